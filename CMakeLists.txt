@@ -8,6 +8,7 @@ set(CELLA_PLATFORM "linux" CACHE STRING "linux or cortex_m")
 option(CELLA_TESTS "Build the tests" ON)
 option(CELLA_SIM "Build host_sim (simulator, baselines, benchmarks); host only" OFF)
 option(CELLA_SANITIZE "Build with ASan + UBSan" OFF)
+option(CELLA_FUZZ "Build the libFuzzer targets (clang only) in tests/fuzz" OFF)
 option(CELLA_FAIL_ON_PURPOSE "Test-only: make the smoke tests fail, to show a failure fails make test" OFF)
 
 set(CMAKE_CXX_STANDARD 17)
@@ -47,6 +48,20 @@ function(cella_firmware_target target)
   target_link_libraries(${target} PUBLIC cella_firmware_flags)
 endfunction()
 
+# cella_layer_library(<name> <dir>): a library of <dir>/include and every <dir>/src/**/*.cpp
+# under the firmware rules (INTERFACE while it has no sources yet).
+function(cella_layer_library name dir)
+  file(GLOB_RECURSE sources CONFIGURE_DEPENDS ${dir}/src/*.cpp)
+  if(sources)
+    add_library(${name} STATIC ${sources})
+    target_include_directories(${name} PUBLIC ${dir}/include)
+    cella_firmware_target(${name})
+  else()
+    add_library(${name} INTERFACE)
+    target_include_directories(${name} INTERFACE ${dir}/include)
+  endif()
+endfunction()
+
 # Every public header of core, drivers and port must compile on its own under the firmware
 # rules on every target (templates only get checked where they are instantiated otherwise).
 function(cella_header_check layer include_dir)
@@ -77,4 +92,8 @@ endif()
 if(CELLA_TESTS)
   enable_testing()
   add_subdirectory(tests)
+endif()
+if(CELLA_FUZZ)
+  enable_testing()
+  add_subdirectory(tests/fuzz)
 endif()

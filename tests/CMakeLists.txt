@@ -1,38 +1,53 @@
-# Host and TX2 suites use GoogleTest; Cortex-M suites are bare-metal images run under QEMU.
-if(CELLA_PLATFORM STREQUAL "cortex_m")
-  add_subdirectory(mcu)
-  return()
-endif()
-
-if(CMAKE_CROSSCOMPILING)
-  # No target GoogleTest package for aarch64: build Debian's sources with the cross compiler.
-  set(BUILD_GMOCK OFF CACHE BOOL "" FORCE)
-  set(INSTALL_GTEST OFF CACHE BOOL "" FORCE)
-  add_subdirectory(/usr/src/googletest ${CMAKE_BINARY_DIR}/googletest EXCLUDE_FROM_ALL)
-else()
-  find_package(GTest REQUIRED)
-endif()
-include(GoogleTest)
-
-# The allocation guard. An OBJECT library so its operator new and __wrap_malloc are always
-# linked in: --wrap needs __wrap_malloc even in a test that never opens a guard.
-add_library(cella_test_support OBJECT support/alloc_guard.cpp)
-target_include_directories(cella_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/support)
-target_link_libraries(cella_test_support PUBLIC GTest::gtest cella_eigen)
-target_link_options(cella_test_support INTERFACE
-  -Wl,--wrap=malloc -Wl,--wrap=calloc -Wl,--wrap=realloc -Wl,--wrap=aligned_alloc -Wl,--wrap=posix_memalign)
-
+# Test suites, one folder per area (foundation, map, planner, port, drivers, ...). Each area's
+# CMakeLists.txt serves every platform: on linux it adds GoogleTest executables with
+# cella_add_gtest(); on cortex_m it adds bare-metal images with cella_add_mcu_image() and
+# cella_add_mcu_test() (port/cortex_m/CMakeLists.txt).
 if(CELLA_FAIL_ON_PURPOSE)
   add_compile_definitions(CELLA_FAIL_ON_PURPOSE)
 endif()
 
-# cella_add_gtest(<name> SOURCES <src>... [LIBS <lib>...] [LABELS <label>...])
-function(cella_add_gtest name)
-  cmake_parse_arguments(ARG "" "" "SOURCES;LIBS;LABELS" ${ARGN})
-  add_executable(${name} ${ARG_SOURCES})
-  target_link_libraries(${name} PRIVATE cella_test_support GTest::gtest_main ${ARG_LIBS})
-  gtest_discover_tests(${name} DISCOVERY_MODE PRE_TEST DISCOVERY_TIMEOUT 120
-    PROPERTIES LABELS "${ARG_LABELS}")
-endfunction()
+if(CELLA_PLATFORM STREQUAL "cortex_m")
+  add_compile_definitions(CELLA_MCU_NAME="${CELLA_MCU}")
+  # The bare-metal check harness (tests/support/mcu_check.hpp).
+  add_library(cella_mcu_check INTERFACE)
+  target_include_directories(cella_mcu_check INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}/support)
+else()
+  if(CMAKE_CROSSCOMPILING)
+    # No target GoogleTest package for aarch64: build Debian's sources with the cross compiler.
+    set(BUILD_GMOCK OFF CACHE BOOL "" FORCE)
+    set(INSTALL_GTEST OFF CACHE BOOL "" FORCE)
+    add_subdirectory(/usr/src/googletest ${CMAKE_BINARY_DIR}/googletest EXCLUDE_FROM_ALL)
+  else()
+    find_package(GTest REQUIRED)
+  endif()
+  include(GoogleTest)
 
-cella_add_gtest(smoke_test SOURCES core/smoke_test.cpp LIBS cella_core LABELS core)
+  # The allocation guard. An OBJECT library so its operator new and __wrap_malloc are always
+  # linked in: --wrap needs __wrap_malloc even in a test that never opens a guard.
+  add_library(cella_test_support OBJECT support/alloc_guard.cpp)
+  target_include_directories(cella_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/support)
+  target_link_libraries(cella_test_support PUBLIC GTest::gtest cella_eigen)
+  target_link_options(cella_test_support INTERFACE
+    -Wl,--wrap=malloc -Wl,--wrap=calloc -Wl,--wrap=realloc -Wl,--wrap=aligned_alloc -Wl,--wrap=posix_memalign)
+  # Tests may read ../shared (the project's reference data) directly.
+  set(CELLA_SHARED_DIR ${PROJECT_SOURCE_DIR}/../shared CACHE PATH "The read-only shared/ folder beside the clone")
+
+  # cella_add_gtest(<name> SOURCES <src>... [LIBS <lib>...] [LABELS <label>...])
+  # One executable; each of its tests becomes a ctest test (discovered at test time, through
+  # the emulator on tx2). The tests get CELLA_SHARED_DIR as a compile definition.
+  function(cella_add_gtest name)
+    cmake_parse_arguments(ARG "" "" "SOURCES;LIBS;LABELS" ${ARGN})
+    add_executable(${name} ${ARG_SOURCES})
+    target_link_libraries(${name} PRIVATE cella_test_support GTest::gtest_main ${ARG_LIBS})
+    target_compile_definitions(${name} PRIVATE CELLA_SHARED_DIR="${CELLA_SHARED_DIR}")
+    gtest_discover_tests(${name} DISCOVERY_MODE PRE_TEST DISCOVERY_TIMEOUT 120
+      PROPERTIES LABELS "${ARG_LABELS}")
+  endfunction()
+endif()
+
+file(GLOB areas LIST_DIRECTORIES true ${CMAKE_CURRENT_SOURCE_DIR}/*)
+foreach(dir IN LISTS areas)
+  if(IS_DIRECTORY ${dir} AND EXISTS ${dir}/CMakeLists.txt)
+    add_subdirectory(${dir})
+  endif()
+endforeach()

@@ -1,0 +1,1 @@
+cella_add_fuzzer(geometry LIBS cella_core)
