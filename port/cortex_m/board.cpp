@@ -5,7 +5,9 @@ namespace {
 constexpr std::uintptr_t kUart0 = 0x40004000u;
 constexpr std::uintptr_t kScb = 0xE000ED00u;
 
-volatile std::uint32_t& reg(std::uintptr_t addr) { return *reinterpret_cast<volatile std::uint32_t*>(addr); }
+volatile std::uint32_t& reg(std::uintptr_t addr) {
+  return *reinterpret_cast<volatile std::uint32_t*>(addr);
+}
 
 // Semihosting call: operation in r0, argument in r1; QEMU traps `bkpt 0xab`.
 std::uint32_t semihost(std::uint32_t op, const void* arg) {
@@ -69,7 +71,9 @@ void exit(int status) {
 
 }  // namespace cella::board
 
-extern "C" void cella_board_exit(int status) { cella::board::exit(status); }
+extern "C" void cella_board_exit(int status) {
+  cella::board::exit(status);
+}
 
 extern "C" void cella_board_fault(std::uint32_t* stacked, std::uint32_t exc_return, int kind) {
   using namespace cella::board;
@@ -98,4 +102,6 @@ extern "C" void cella_board_fault(std::uint32_t* stacked, std::uint32_t exc_retu
 }
 
 // Pure virtual calls cannot happen in correct code; if one does, report it as a fault.
-extern "C" void __cxa_pure_virtual() { cella_board_fault(nullptr, 0u, 4); }
+extern "C" void __cxa_pure_virtual() {
+  cella_board_fault(nullptr, 0u, 4);
+}

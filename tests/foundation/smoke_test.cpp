@@ -18,7 +18,9 @@ namespace {
 using cella::Vec3;
 
 // Lets a pointer escape, so the compiler cannot elide the allocation under test.
-void escape(const void* p) { asm volatile("" : : "g"(p) : "memory"); }
+void escape(const void* p) {
+  asm volatile("" : : "g"(p) : "memory");
+}
 
 TEST(EigenFixedSize, CrossProductOfAxesIsTheThirdAxis) {
   const Vec3 x(1.0f, 0.0f, 0.0f), y(0.0f, 1.0f, 0.0f);
@@ -103,7 +105,9 @@ TEST(AllocationGuard, StaysQuietWhenNothingAllocates) {
 }
 
 #ifdef CELLA_FAIL_ON_PURPOSE
-TEST(FailOnPurpose, ThisAssertionIsMeantToFail) { EXPECT_EQ(1 + 1, 3) << "CELLA_FAIL_ON_PURPOSE is set"; }
+TEST(FailOnPurpose, ThisAssertionIsMeantToFail) {
+  EXPECT_EQ(1 + 1, 3) << "CELLA_FAIL_ON_PURPOSE is set";
+}
 #endif
 
 }  // namespace

@@ -52,14 +52,19 @@ void* counted_new(std::size_t size) {
 void* counted_new_aligned(std::size_t size, std::align_val_t al) {
   g_allocations.fetch_add(1, std::memory_order_relaxed);
   void* p = nullptr;
-  const auto alignment = static_cast<std::size_t>(al) < sizeof(void*) ? sizeof(void*) : static_cast<std::size_t>(al);
+  const auto alignment =
+      static_cast<std::size_t>(al) < sizeof(void*) ? sizeof(void*) : static_cast<std::size_t>(al);
   if (__real_posix_memalign(&p, alignment, size == 0 ? 1 : size) != 0) throw std::bad_alloc();
   return p;
 }
 }  // namespace
 
-void* operator new(std::size_t size) { return counted_new(size); }
-void* operator new[](std::size_t size) { return counted_new(size); }
+void* operator new(std::size_t size) {
+  return counted_new(size);
+}
+void* operator new[](std::size_t size) {
+  return counted_new(size);
+}
 void* operator new(std::size_t size, const std::nothrow_t&) noexcept {
   g_allocations.fetch_add(1, std::memory_order_relaxed);
   return __real_malloc(size == 0 ? 1 : size);
@@ -68,20 +73,42 @@ void* operator new[](std::size_t size, const std::nothrow_t&) noexcept {
   g_allocations.fetch_add(1, std::memory_order_relaxed);
   return __real_malloc(size == 0 ? 1 : size);
 }
-void* operator new(std::size_t size, std::align_val_t al) { return counted_new_aligned(size, al); }
-void* operator new[](std::size_t size, std::align_val_t al) { return counted_new_aligned(size, al); }
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete[](void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
-void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
-void operator delete(void* p, std::align_val_t) noexcept { std::free(p); }
-void operator delete[](void* p, std::align_val_t) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t, std::align_val_t) noexcept { std::free(p); }
-void operator delete[](void* p, std::size_t, std::align_val_t) noexcept { std::free(p); }
+void* operator new(std::size_t size, std::align_val_t al) {
+  return counted_new_aligned(size, al);
+}
+void* operator new[](std::size_t size, std::align_val_t al) {
+  return counted_new_aligned(size, al);
+}
+void operator delete(void* p) noexcept {
+  std::free(p);
+}
+void operator delete[](void* p) noexcept {
+  std::free(p);
+}
+void operator delete(void* p, std::size_t) noexcept {
+  std::free(p);
+}
+void operator delete[](void* p, std::size_t) noexcept {
+  std::free(p);
+}
+void operator delete(void* p, std::align_val_t) noexcept {
+  std::free(p);
+}
+void operator delete[](void* p, std::align_val_t) noexcept {
+  std::free(p);
+}
+void operator delete(void* p, std::size_t, std::align_val_t) noexcept {
+  std::free(p);
+}
+void operator delete[](void* p, std::size_t, std::align_val_t) noexcept {
+  std::free(p);
+}
 
 namespace cella::test {
 
-std::size_t allocation_count() { return g_allocations.load(std::memory_order_relaxed); }
+std::size_t allocation_count() {
+  return g_allocations.load(std::memory_order_relaxed);
+}
 
 AllocationGuard::AllocationGuard(const char* what) : what_(what) {
   Eigen::internal::set_is_malloc_allowed(false);

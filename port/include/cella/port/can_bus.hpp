@@ -15,9 +15,7 @@ struct CanFrame {
   std::uint8_t data[8] = {};  ///< the first dlc bytes are meaningful
 
   /// id within range for its format and dlc <= 8.
-  [[nodiscard]] bool valid() const {
-    return dlc <= 8u && id <= (extended ? kMaxExtendedId : kMaxStandardId);
-  }
+  [[nodiscard]] bool valid() const { return dlc <= 8u && id <= (extended ? kMaxExtendedId : kMaxStandardId); }
 };
 
 /// The controller's fault-confinement state, plus Down for an interface that is not up.
