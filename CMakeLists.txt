@@ -45,7 +45,8 @@ target_compile_options(cella_firmware_flags INTERFACE
 
 # Apply the firmware rules to a target of core/, drivers/ or port/.
 function(cella_firmware_target target)
-  target_link_libraries(${target} PUBLIC cella_firmware_flags)
+  # PRIVATE: the rules bind the layer's own sources; consumers (tests, host_sim) keep their own flags.
+  target_link_libraries(${target} PRIVATE cella_firmware_flags)
 endfunction()
 
 # cella_layer_library(<name> <dir>): a library of <dir>/include and every <dir>/src/**/*.cpp

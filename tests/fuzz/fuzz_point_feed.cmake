@@ -1,0 +1,1 @@
+cella_add_fuzzer(point_feed LIBS cella_drivers)
