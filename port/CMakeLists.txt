@@ -8,8 +8,12 @@ target_include_directories(cella_port INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}/incl
 
 if(CELLA_PLATFORM STREQUAL "cortex_m")
   add_subdirectory(cortex_m)
-elseif(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/linux/CMakeLists.txt)
-  add_subdirectory(linux)
+else()
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/linux/CMakeLists.txt)
+    add_subdirectory(linux)
+  endif()
+  # cella_node, the TX2 daemon (its own entry point, in the linux platform folder).
+  add_subdirectory(linux/node)
 endif()
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/sim/CMakeLists.txt)
   add_subdirectory(sim)

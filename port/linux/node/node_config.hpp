@@ -1,0 +1,93 @@
+// cella_node's configuration file: INI sections of `key = value` lines, `#` comments.
+// Host code (TX2 Linux), so it may allocate at start-up; nothing here runs in the loop.
+// The format, every key, its unit and default are documented in example.conf beside this file.
+#pragma once
+
+#include <cstdint>
+#include <map>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace cella::node {
+
+/// A parse or validation error, naming file, line and key ("node.conf:12: [vehicle] radius: ...").
+struct ConfigError {
+  std::string message;
+};
+
+/// The raw INI file: section -> key -> (value, line). Later duplicates are errors.
+class IniFile {
+ public:
+  /// Reads and tokenises `path`. Returns an error for unreadable files, lines that are not
+  /// `[section]`, `key = value`, blank or comment, keys outside a section, and duplicates.
+  static std::optional<IniFile> load(const std::string& path, ConfigError& error);
+  static std::optional<IniFile> parse(const std::string& text, const std::string& name, ConfigError& error);
+
+  struct Entry {
+    std::string value;
+    int line = 0;
+    bool used = false;
+  };
+  /// The entry for section.key, marking it used; nullptr when absent.
+  Entry* find(const std::string& section, const std::string& key);
+  /// Entries never asked for: every one is a typo or an unsupported key.
+  std::vector<std::string> unused() const;
+  const std::string& name() const { return name_; }
+
+ private:
+  std::string name_;
+  std::map<std::string, std::map<std::string, Entry>> sections_;
+};
+
+enum class VehicleType : std::uint8_t { Uav, Car };
+enum class AutopilotProfile : std::uint8_t { Px4, ArduPilot };
+enum class CarActuation : std::uint8_t { VescAndDroneCanServo, DroneCanBoth };
+
+struct NodeConfig {
+  // [node]
+  double rate_hz = 50.0;  ///< planner / setpoint rate
+  // [mavlink]
+  std::string mavlink_device;  ///< serial device to the flight controller; empty: none
+  std::uint32_t mavlink_baud = 921600;
+  std::uint8_t system_id = 1;
+  std::uint8_t component_id = 191;  ///< MAV_COMP_ID_ONBOARD_COMPUTER
+  AutopilotProfile autopilot = AutopilotProfile::Px4;
+  std::string signing_key_hex;  ///< 64 hex digits; empty: signing off
+  // [can]
+  std::string can_interface;  ///< SocketCAN interface to the ESC and servo; empty: none
+  CarActuation actuation = CarActuation::VescAndDroneCanServo;
+  std::uint8_t vesc_id = 1;
+  std::uint8_t servo_actuator_id = 0;
+  std::uint8_t dronecan_node_id = 100;
+  // [points]
+  std::string points_bind = "127.0.0.1";
+  std::uint16_t points_port = 14660;
+  std::vector<std::string> points_allow_from = {"127.0.0.1"};
+  // [vehicle]
+  VehicleType vehicle = VehicleType::Uav;
+  double radius_m = 0.3;
+  double max_speed_mps = 2.0;
+  double max_accel_mps2 = 2.0;
+  double max_yaw_rate_rps = 1.0;
+  double wheelbase_m = 0.33;
+  double max_steer_rad = 0.45;
+  // [planner]
+  double w1 = 1.0;
+  double w2 = 0.5;
+  double big_step_m = 1.0;
+  double grid_m = 0.3;
+  double avoid_range_m = 3.0;
+  double goal_tolerance_m = 0.3;
+  // [goal] ENU, metres
+  double goal_x = 0.0, goal_y = 0.0, goal_z = 0.0;
+  bool goal_set = false;
+};
+
+/// Parses and validates a configuration. Every value is range-checked; unknown keys, missing
+/// required keys ([goal] x/y/z, at least one of [mavlink] device or [can] interface) and
+/// out-of-range values are errors naming file, line and key.
+std::optional<NodeConfig> load_node_config(IniFile& ini, ConfigError& error);
+std::optional<NodeConfig> load_node_config(const std::string& path, ConfigError& error);
+
+}  // namespace cella::node

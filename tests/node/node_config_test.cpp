@@ -1,0 +1,84 @@
+#include <gtest/gtest.h>
+
+#include "node_config.hpp"
+
+namespace {
+
+using namespace cella::node;
+
+std::optional<NodeConfig> parse(const std::string& text, ConfigError& e) {
+  auto ini = IniFile::parse(text, "t.conf", e);
+  if (!ini) return std::nullopt;
+  return load_node_config(*ini, e);
+}
+
+const char* kMinimal = "[mavlink]\ndevice = /dev/ttyUSB0\n[goal]\nx = 1\ny = 2\nz = 3\n";
+
+TEST(NodeConfig, TheShippedExampleLoads) {
+  ConfigError e;
+  const auto c = load_node_config(CELLA_NODE_EXAMPLE_CONF, e);
+  ASSERT_TRUE(c) << e.message;
+  EXPECT_EQ(c->mavlink_device, "/dev/ttyTHS2");
+  EXPECT_EQ(c->mavlink_baud, 921600u);
+  EXPECT_EQ(c->component_id, 191);
+  EXPECT_EQ(c->vehicle, VehicleType::Uav);
+  EXPECT_DOUBLE_EQ(c->goal_x, 7.0);
+  EXPECT_DOUBLE_EQ(c->goal_z, 2.5);
+  EXPECT_EQ(c->points_bind, "127.0.0.1");
+  ASSERT_EQ(c->points_allow_from.size(), 1u);
+}
+
+TEST(NodeConfig, DefaultsFillWhatIsLeftOut) {
+  ConfigError e;
+  const auto c = parse(kMinimal, e);
+  ASSERT_TRUE(c) << e.message;
+  EXPECT_EQ(c->points_bind, "127.0.0.1");  // loopback unless configured
+  EXPECT_EQ(c->autopilot, AutopilotProfile::Px4);
+  EXPECT_DOUBLE_EQ(c->goal_y, 2.0);
+  // A section may be opened again later in the file.
+  EXPECT_TRUE(parse(std::string(kMinimal) + "[mavlink]\nbaud = 57600\n", e)) << e.message;
+}
+
+void expect_error(const std::string& text, const std::string& want) {
+  ConfigError e;
+  EXPECT_FALSE(parse(text, e)) << text;
+  EXPECT_NE(e.message.find(want), std::string::npos) << "got: " << e.message << "\nwanted: " << want;
+}
+
+TEST(NodeConfig, ErrorsNameFileLineAndKey) {
+  expect_error(std::string(kMinimal) + "[vehicle]\nradius = -1\n",
+               "t.conf:8: [vehicle] radius: -1 is out of range");
+  expect_error(std::string(kMinimal) + "[vehicle]\nradius = wide\n",
+               "t.conf:8: [vehicle] radius: 'wide' is not a number");
+  expect_error(std::string(kMinimal) + "[vehicle]\nradius = nan\n",
+               "t.conf:8: [vehicle] radius: 'nan' is not a number");
+  expect_error(std::string(kMinimal) + "[vehicle]\nradus = 1\n", "t.conf:8: [vehicle] radus: unknown key");
+  expect_error(std::string(kMinimal) + "[vehicle]\ntype = boat\n",
+               "[vehicle] type: 'boat' is not one of car, uav");
+  expect_error(std::string(kMinimal) + "[mavlink]\nbaud = 12\n", "[mavlink] baud: 12 is out of range");
+  expect_error(std::string(kMinimal) + "[goal]\nx = 5\n", "t.conf:8: [goal] x: duplicate (first on line 4)");
+  expect_error("[mavlink]\ndevice = /dev/x\n[goal]\nx = 1\ny = 2\n", "[goal] x, y and z are required");
+  expect_error("[goal]\nx = 1\ny = 2\nz = 3\n", "nothing to drive");
+  expect_error("x = 1\n", "t.conf:1: key outside any [section]");
+  expect_error("[goal\n", "t.conf:1: malformed section header");
+  expect_error("[goal]\njunk\n", "t.conf:2: expected 'key = value'");
+  expect_error(std::string(kMinimal) + "[mavlink]\nsigning_key = 1234\n",
+               "signing_key: must be 64 hex digits");
+}
+
+TEST(NodeConfig, MissingFileIsAClearError) {
+  ConfigError e;
+  EXPECT_FALSE(load_node_config("/nonexistent/cella.conf", e));
+  EXPECT_EQ(e.message, "/nonexistent/cella.conf: cannot open the configuration file");
+}
+
+TEST(NodeConfig, AllowListIsParsed) {
+  ConfigError e;
+  const auto c =
+      parse(std::string(kMinimal) + "[points]\nbind = 0.0.0.0\nallow_from = 127.0.0.1, 10.0.0.7\n", e);
+  ASSERT_TRUE(c) << e.message;
+  ASSERT_EQ(c->points_allow_from.size(), 2u);
+  EXPECT_EQ(c->points_allow_from[1], "10.0.0.7");
+}
+
+}  // namespace
