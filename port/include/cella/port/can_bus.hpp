@@ -15,8 +15,21 @@ struct CanFrame {
   std::uint8_t data[8] = {};  ///< the first dlc bytes are meaningful
 
   /// id within range for its format and dlc <= 8.
-  [[nodiscard]] bool valid() const {
-    return dlc <= 8u && id <= (extended ? kMaxExtendedId : kMaxStandardId);
+  [[nodiscard]] bool valid() const { return dlc <= 8u && id <= (extended ? kMaxExtendedId : kMaxStandardId); }
+};
+
+/// A receive acceptance filter: passes a frame when (frame.id & mask) == (id & mask) and,
+/// unless any_format, the frame's format (standard/extended) equals `extended`. The default
+/// (mask 0, any format) passes everything. Implementations that take filters use this type.
+struct CanFilter {
+  std::uint32_t id = 0;
+  std::uint32_t mask = 0;
+  bool extended = false;
+  bool any_format = true;
+
+  /// O(1).
+  [[nodiscard]] bool accepts(const CanFrame& f) const {
+    return (f.id & mask) == (id & mask) && (any_format || f.extended == extended);
   }
 };
 

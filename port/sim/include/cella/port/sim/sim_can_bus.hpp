@@ -35,17 +35,7 @@ struct CanWireStats {
   std::uint32_t corrupted = 0u;  ///< frames corrupted by corrupt_ppm
 };
 
-/// Accepts a frame when (frame.id & mask) == (id & mask) and, unless any_format, the
-/// frame's format (standard/extended) equals `extended`. The default accepts everything.
-struct CanFilter {
-  std::uint32_t id = 0u;
-  std::uint32_t mask = 0u;
-  bool extended = false;
-  bool any_format = true;
-  [[nodiscard]] bool accepts(const CanFrame& f) const {
-    return (f.id & mask) == (id & mask) && (any_format || f.extended == extended);
-  }
-};
+using cella::port::CanFilter;
 
 class SimCanWire;
 
