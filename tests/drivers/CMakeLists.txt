@@ -7,3 +7,4 @@ endif()
 cella_add_gtest(drivers_vectors_test
   SOURCES mavlink_vectors_test.cpp
   LIBS cella_drivers LABELS "drivers;protocol-vectors")
+target_sources(drivers_vectors_test PRIVATE can_vectors_test.cpp)
