@@ -8,3 +8,7 @@ cella_add_gtest(drivers_vectors_test
   SOURCES mavlink_vectors_test.cpp
   LIBS cella_drivers LABELS "drivers;protocol-vectors")
 target_sources(drivers_vectors_test PRIVATE can_vectors_test.cpp)
+
+cella_add_gtest(drivers_link_test
+  SOURCES offboard_link_test.cpp
+  LIBS cella_drivers LABELS "drivers")

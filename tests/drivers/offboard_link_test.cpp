@@ -1,0 +1,398 @@
+// The offboard link against a simulated PX4: the autopilot accepts OFFBOARD only after it
+// has seen a second of setpoint stream, denies the first arm, and later goes silent. The
+// link's states, retries, rates, frame conversion and loss detection must follow.
+#include <gtest/gtest.h>
+
+#include <limits>
+#include <memory>
+#include <vector>
+
+#include "alloc_guard.hpp"
+#include "cella/drivers/offboard_link.hpp"
+#include "test_doubles.hpp"
+
+namespace {
+
+using namespace cella::drivers;
+namespace mav = cella::drivers::mavlink;
+using cella::Vec3;
+using cella::port::Micros;
+
+// A PX4-like autopilot speaking our own MAVLink encoder/parser (vector-tested separately).
+class SimPx4 {
+ public:
+  SimPx4(cella::port::SerialStream& s, AutopilotProfile profile) : serial_(s), profile_(profile) {}
+
+  void step(Micros now) {
+    std::uint8_t in[4096];
+    const auto io = serial_.read(in, sizeof in);
+    parser_.push(in, io.bytes, [&](const mav::Frame& f, mav::ParseResult r) {
+      if (r == mav::ParseResult::Frame) handle(f, now);
+    });
+    if (silent_after != 0 && now >= silent_after) return;  // the link drops
+    if (now >= next_hb_) {
+      mav::Heartbeat hb;
+      hb.type = 2;
+      hb.autopilot = profile_ == AutopilotProfile::Px4 ? 12 : 3;
+      hb.base_mode = static_cast<std::uint8_t>(mav::kModeFlagCustomModeEnabled |
+                                               (armed ? mav::kModeFlagSafetyArmed : 0));
+      hb.custom_mode = custom_mode;
+      hb.system_status = 4;
+      send(hb);
+      ++heartbeats_sent;
+      next_hb_ = now + 1000000;
+    }
+    if (now >= next_pos_) {
+      mav::LocalPositionNed lp;
+      lp.time_boot_ms = static_cast<std::uint32_t>(now / 1000);
+      lp.x = 2.0f, lp.y = 1.0f, lp.z = -3.0f;  // NED: 2 m north, 1 m east, 3 m up
+      lp.vx = 0.5f, lp.vy = 0.0f, lp.vz = -0.25f;
+      send(lp);
+      next_pos_ = now + 100000;
+    }
+  }
+
+  template <class M>
+  void send(const M& m) {
+    mav::FrameHeader h;
+    h.sysid = 1, h.compid = 1, h.seq = seq_++;
+    std::uint8_t buf[mav::kMaxFrameLen];
+    const std::size_t n = mav::encode_message(h, m, buf, sizeof buf);
+    serial_.write(buf, n);
+  }
+
+  void handle(const mav::Frame& f, Micros now) {
+    mav::Heartbeat hb;
+    if (mav::decode_message(f, hb)) {
+      ++gcs_heartbeats;
+      heartbeat_times.push_back(now);
+      return;
+    }
+    mav::SetPositionTargetLocalNed sp;
+    if (mav::decode_message(f, sp)) {
+      if (sp.target_system != 1 || sp.target_component != 1) return;  // PX4 drops misaddressed targets
+      if (now - last_setpoint_ > 500000) stream_since_ = now;  // below 2 Hz: the proof of life restarts
+      last_setpoint_ = now;
+      last_sp = sp;
+      setpoint_times.push_back(now);
+      return;
+    }
+    mav::CommandLong cmd;
+    if (mav::decode_message(f, cmd)) {
+      commands.push_back(cmd);
+      if (ignore_commands) return;
+      mav::CommandAck ack;
+      ack.command = cmd.command;
+      ack.target_system = f.sysid;
+      ack.target_component = f.compid;
+      const bool streamed =
+          last_setpoint_ != 0 && now - last_setpoint_ < 500000 && now - stream_since_ > 1000000;
+      if (cmd.command == mav::kCmdDoSetMode) {
+        const auto main_mode = static_cast<std::uint32_t>(cmd.param[1]);
+        if (streamed && cmd.param[0] == 1.0f) {
+          ack.result = 0;
+          custom_mode = profile_ == AutopilotProfile::Px4 ? main_mode << 16 : main_mode;
+        } else {
+          ack.result = static_cast<std::uint8_t>(mav::MavResult::Denied);
+          ++mode_denials;
+        }
+      } else if (cmd.command == mav::kCmdComponentArmDisarm) {
+        if (arm_requests++ == 0) {
+          ack.result = static_cast<std::uint8_t>(mav::MavResult::Denied);  // the first arm is denied
+        } else {
+          ack.result = 0;
+          armed = cmd.param[0] == 1.0f;
+        }
+      }
+      if (silent_after == 0 || now < silent_after) send(ack);
+    }
+  }
+
+  Micros silent_after = 0;
+  bool ignore_commands = false;            // heartbeats go on, commands are never answered
+  std::uint32_t custom_mode = 0x00030000;  // POSCTL
+  bool armed = false;
+  int arm_requests = 0, mode_denials = 0, gcs_heartbeats = 0, heartbeats_sent = 0;
+  std::vector<Micros> setpoint_times, heartbeat_times;
+  std::vector<mav::CommandLong> commands;
+  mav::SetPositionTargetLocalNed last_sp;
+
+ private:
+  cella::port::SerialStream& serial_;
+  AutopilotProfile profile_;
+  mav::Parser parser_;
+  std::uint8_t seq_ = 0;
+  Micros next_hb_ = 0, next_pos_ = 0, last_setpoint_ = 0, stream_since_ = 0;
+};
+
+struct Rig {
+  cella::test::ByteChannel<> up, down;  // up: link -> autopilot
+  cella::test::SerialEnd link_end{down, up}, ap_end{up, down};
+  cella::test::ManualClock clock;
+  std::unique_ptr<OffboardLink> link;
+  std::unique_ptr<SimPx4> ap;
+  std::vector<std::pair<Micros, LinkState>> transitions;
+
+  explicit Rig(OffboardConfig cfg) {
+    link = std::make_unique<OffboardLink>(link_end, clock, cfg);
+    ap = std::make_unique<SimPx4>(ap_end, cfg.profile);
+    transitions.emplace_back(0, link->state());
+  }
+  // Runs both sides in 10 ms steps; the link's calls are allocation-guarded.
+  void run_until(Micros end) {
+    transitions.reserve(transitions.size() + 64);
+    while (clock.now < end) {
+      clock.now += 10000;
+      ap->step(clock.now);
+      {
+        cella::test::AllocationGuard guard("OffboardLink::poll");
+        link->poll();
+      }
+      if (link->state() != transitions.back().second) transitions.emplace_back(clock.now, link->state());
+    }
+  }
+  Micros entered(LinkState s) const {
+    for (auto& t : transitions)
+      if (t.second == s) return t.first;
+    return 0;
+  }
+};
+
+TEST(OffboardLink, Px4HandshakeFollowsTheAutopilot) {
+  OffboardConfig cfg;
+  Rig rig(cfg);
+  rig.link->engage();
+  rig.run_until(8000000);
+  const auto& c = rig.link->counters();
+
+  // WaitingForAutopilot -> PreStreaming -> RequestingMode -> Arming -> Active, in order.
+  std::vector<LinkState> seq;
+  for (auto& t : rig.transitions) seq.push_back(t.second);
+  const std::vector<LinkState> want = {LinkState::WaitingForAutopilot, LinkState::PreStreaming,
+                                       LinkState::RequestingMode, LinkState::Arming, LinkState::Active};
+  ASSERT_EQ(seq, want);
+  // The mode was asked for only after prestream_us of setpoints.
+  ASSERT_FALSE(rig.ap->commands.empty());
+  const Micros first_sp = rig.ap->setpoint_times.front();
+  EXPECT_GE(rig.entered(LinkState::RequestingMode) - first_sp, cfg.prestream_us - 20000);
+  EXPECT_EQ(rig.ap->commands[0].command, mav::kCmdDoSetMode);
+  EXPECT_EQ(rig.ap->commands[0].param[1], 6.0f);  // PX4 OFFBOARD
+  EXPECT_EQ(rig.ap->mode_denials, 0);
+  EXPECT_EQ(c.mode_attempts, 1u);
+  // The first arm is denied and retried once.
+  EXPECT_EQ(rig.ap->arm_requests, 2);
+  EXPECT_EQ(c.arm_attempts, 2u);
+  EXPECT_EQ(c.acks_rejected, 1u);
+  EXPECT_EQ(c.acks_accepted, 2u);
+  EXPECT_EQ(rig.ap->commands[2].confirmation, 1u);  // a retransmission says so
+  EXPECT_TRUE(rig.ap->armed);
+  EXPECT_EQ(rig.link->state(), LinkState::Active);
+  EXPECT_EQ(rig.link->parser_counters().crc_errors, 0u);
+}
+
+TEST(OffboardLink, ModeConfirmedByHeartbeatNotByAck) {
+  OffboardConfig cfg;
+  Rig rig(cfg);
+  rig.link->engage();
+  // Run until the ACK for the mode has certainly arrived but before the next heartbeat.
+  rig.run_until(1000000);
+  ASSERT_EQ(rig.link->state(), LinkState::PreStreaming);
+  while (rig.link->counters().acks_accepted == 0 && rig.clock.now < 4000000)
+    rig.run_until(rig.clock.now + 10000);
+  ASSERT_EQ(rig.link->counters().acks_accepted, 1u);
+  EXPECT_EQ(rig.link->state(), LinkState::RequestingMode);  // accepted, but no heartbeat shows it yet
+  const Micros acked = rig.clock.now;
+  rig.run_until(acked + 1100000);  // the next autopilot heartbeat shows OFFBOARD
+  EXPECT_NE(rig.link->state(), LinkState::RequestingMode);
+}
+
+TEST(OffboardLink, TooShortAStreamIsDeniedThenRetriedUntilAccepted) {
+  OffboardConfig cfg;
+  cfg.prestream_us = 400000;  // shorter than the autopilot's one second
+  cfg.retry_delay_us = 300000;
+  Rig rig(cfg);
+  rig.link->engage();
+  rig.run_until(8000000);
+  const auto& c = rig.link->counters();
+  EXPECT_GE(rig.ap->mode_denials, 1);
+  EXPECT_EQ(c.mode_attempts, static_cast<std::uint32_t>(rig.ap->mode_denials) + 1u);
+  EXPECT_EQ(c.acks_rejected, static_cast<std::uint32_t>(rig.ap->mode_denials) + 1u);  // + the arm denial
+  EXPECT_EQ(rig.link->state(), LinkState::Active);
+}
+
+TEST(OffboardLink, RetriesAreLimited) {
+  OffboardConfig cfg;
+  cfg.prestream_us = 100000;
+  cfg.retry_delay_us = 50000;
+  cfg.max_attempts = 3;
+  Rig rig(cfg);
+  rig.link->engage();
+  rig.run_until(600000);  // the autopilot denies everything before one second of stream
+  EXPECT_EQ(rig.link->state(), LinkState::Failed);
+  EXPECT_EQ(rig.link->counters().mode_attempts, 3u);
+  EXPECT_EQ(rig.ap->mode_denials, 3);
+  // Failed stops the stream. engage() starts over from PreStreaming with a fresh budget; the
+  // stream is again too short for this autopilot, so it fails the same way.
+  rig.link->engage();
+  EXPECT_EQ(rig.link->state(), LinkState::PreStreaming);
+  rig.run_until(rig.clock.now + 600000);
+  EXPECT_EQ(rig.link->state(), LinkState::Failed);
+  EXPECT_EQ(rig.link->counters().mode_attempts, 6u);
+}
+
+TEST(OffboardLink, MissingAcksAreRetriedOnTimeoutThenFail) {
+  OffboardConfig cfg;
+  cfg.ack_timeout_us = 400000;
+  cfg.max_attempts = 4;
+  Rig rig(cfg);
+  rig.ap->ignore_commands = true;
+  rig.link->engage();
+  rig.run_until(6000000);
+  EXPECT_EQ(rig.link->state(), LinkState::Failed);
+  EXPECT_EQ(rig.link->counters().mode_attempts, 4u);
+  EXPECT_EQ(rig.link->counters().ack_timeouts, 4u);  // every attempt timed out; the 4th ends in Failed
+  ASSERT_EQ(rig.ap->commands.size(), 4u);
+  for (std::size_t i = 1; i < 4; ++i) {
+    EXPECT_EQ(rig.ap->commands[i].confirmation, i);
+    EXPECT_NEAR(static_cast<double>(rig.ap->commands[i].param[1]), 6.0, 0.0);
+  }
+}
+
+TEST(OffboardLink, LinkLossIsDetectedAfterTheTimeout) {
+  OffboardConfig cfg;
+  cfg.link_timeout_us = 3000000;
+  Rig rig(cfg);
+  rig.link->engage();
+  rig.run_until(6000000);
+  ASSERT_EQ(rig.link->state(), LinkState::Active);
+  rig.ap->silent_after = rig.clock.now;
+  // The last heartbeat came at most 1 s before the drop.
+  rig.run_until(rig.clock.now + 5000000);
+  EXPECT_EQ(rig.link->state(), LinkState::LinkLost);
+  EXPECT_EQ(rig.link->counters().link_losses, 1u);
+  const Micros lost = rig.entered(LinkState::LinkLost);
+  const Micros last_hb = rig.ap->silent_after - 1000000;
+  EXPECT_GT(lost, rig.ap->silent_after);
+  EXPECT_GE(lost - last_hb, cfg.link_timeout_us);
+  EXPECT_LE(lost - rig.ap->silent_after, cfg.link_timeout_us + 20000);
+  // The link keeps sending heartbeats but no setpoints once lost.
+  const std::size_t sps = rig.ap->setpoint_times.size();
+  const int hbs = rig.ap->gcs_heartbeats;
+  rig.run_until(rig.clock.now + 2000000);
+  EXPECT_EQ(rig.ap->setpoint_times.size(), sps);
+  EXPECT_GE(rig.ap->gcs_heartbeats, hbs + 1);
+  // When the autopilot comes back the link is up again but does not re-engage by itself.
+  rig.ap->silent_after = 0;
+  rig.run_until(rig.clock.now + 1500000);
+  EXPECT_EQ(rig.link->state(), LinkState::Standby);
+}
+
+TEST(OffboardLink, RatesAndFrameConversion) {
+  OffboardConfig cfg;
+  Rig rig(cfg);
+  rig.link->engage();
+  SetpointEnu sp;
+  sp.kind = SetpointEnu::Kind::PositionYaw;
+  sp.value = Vec3(1.0f, 2.0f, 3.0f);  // 1 m east, 2 m north, 3 m up
+  sp.yaw = 0.0f;                      // facing east
+  rig.run_until(3000000);
+  for (int i = 0; i < 300; ++i) {
+    ASSERT_EQ(rig.link->set_setpoint(sp), SetpointError::None);
+    rig.run_until(rig.clock.now + 10000);
+  }
+  const auto& last = rig.ap->last_sp;
+  EXPECT_FLOAT_EQ(last.x, 2.0f);             // north
+  EXPECT_FLOAT_EQ(last.y, 1.0f);             // east
+  EXPECT_FLOAT_EQ(last.z, -3.0f);            // down
+  EXPECT_NEAR(last.yaw, 1.5707963f, 1e-6f);  // east is +90 deg in NED
+  EXPECT_EQ(last.type_mask, 0x09F8);         // position + yaw
+  EXPECT_EQ(last.coordinate_frame, mav::kFrameLocalNed);
+  // At least 20 setpoints in every second of stream, about one heartbeat per second.
+  const auto& t = rig.ap->setpoint_times;
+  for (Micros from = t.front(); from + 1000000 <= t.back(); from += 500000) {
+    int n = 0;
+    for (Micros x : t) n += (x >= from && x < from + 1000000) ? 1 : 0;
+    EXPECT_GE(n, 20) << "window at " << from;
+  }
+  const auto& h = rig.ap->heartbeat_times;
+  ASSERT_GE(h.size(), 5u);
+  for (std::size_t i = 1; i < h.size(); ++i) EXPECT_NEAR(static_cast<double>(h[i] - h[i - 1]), 1e6, 20000.0);
+  // Pose in ENU: the sim reports NED (2 N, 1 E, 3 up).
+  const VehiclePose& p = rig.link->pose();
+  ASSERT_TRUE(p.valid);
+  EXPECT_FLOAT_EQ(p.position.x(), 1.0f);
+  EXPECT_FLOAT_EQ(p.position.y(), 2.0f);
+  EXPECT_FLOAT_EQ(p.position.z(), 3.0f);
+  EXPECT_FLOAT_EQ(p.velocity.y(), 0.5f);
+  EXPECT_FLOAT_EQ(p.velocity.z(), 0.25f);
+}
+
+TEST(OffboardLink, NonFiniteSetpointsAreRefusedAndTheOldOneKept) {
+  OffboardConfig cfg;
+  Rig rig(cfg);
+  rig.link->engage();
+  SetpointEnu good;
+  good.kind = SetpointEnu::Kind::VelocityYawRate;
+  good.value = Vec3(0.5f, 0.0f, 0.0f);
+  good.yaw_rate = 0.25f;
+  SetpointEnu bad = good;
+  bad.value.y() = std::numeric_limits<float>::quiet_NaN();
+  rig.run_until(2000000);
+  for (int i = 0; i < 50; ++i) {
+    ASSERT_EQ(rig.link->set_setpoint(good), SetpointError::None);
+    {
+      cella::test::AllocationGuard guard("set_setpoint");
+      EXPECT_EQ(rig.link->set_setpoint(bad), SetpointError::NotFinite);
+    }
+    rig.run_until(rig.clock.now + 10000);
+  }
+  EXPECT_EQ(rig.link->counters().setpoints_rejected, 50u);
+  const auto& last = rig.ap->last_sp;
+  EXPECT_FLOAT_EQ(last.vx, 0.0f);  // north
+  EXPECT_FLOAT_EQ(last.vy, 0.5f);  // east
+  EXPECT_FLOAT_EQ(last.yaw_rate, -0.25f);
+  EXPECT_EQ(last.type_mask, 0x05C7);  // velocity + yaw rate
+}
+
+TEST(OffboardLink, PartialSerialWritesLoseNothing) {
+  OffboardConfig cfg;
+  Rig rig(cfg);
+  rig.link_end.max_write = 7;  // a slow UART that takes 7 bytes per call
+  rig.link->engage();
+  rig.run_until(5000000);
+  EXPECT_EQ(rig.link->state(), LinkState::Active);
+  EXPECT_GT(rig.link_end.counters().partial_writes, 0u);
+  EXPECT_EQ(rig.link->counters().tx_overflow, 0u);
+}
+
+TEST(OffboardLink, ArduCopterGuidedProfile) {
+  OffboardConfig cfg;
+  cfg.profile = AutopilotProfile::ArduCopter;
+  Rig rig(cfg);
+  rig.link->engage();
+  rig.run_until(6000000);
+  EXPECT_EQ(rig.link->state(), LinkState::Active);
+  ASSERT_FALSE(rig.ap->commands.empty());
+  EXPECT_EQ(rig.ap->commands[0].param[1], 4.0f);  // GUIDED
+  EXPECT_EQ(rig.ap->custom_mode, 4u);
+}
+
+TEST(OffboardLink, ArduRoverGuidedIgnoresZAndYaw) {
+  OffboardConfig cfg;
+  cfg.profile = AutopilotProfile::ArduRover;
+  Rig rig(cfg);
+  rig.link->engage();
+  SetpointEnu sp;
+  sp.kind = SetpointEnu::Kind::VelocityYawRate;
+  sp.value = Vec3(1.0f, 0.0f, 0.0f);
+  rig.run_until(1000000);
+  for (int i = 0; i < 400; ++i) {
+    rig.link->set_setpoint(sp);
+    rig.run_until(rig.clock.now + 10000);
+  }
+  EXPECT_EQ(rig.link->state(), LinkState::Active);
+  EXPECT_EQ(rig.ap->commands[0].param[1], 15.0f);
+  EXPECT_EQ(rig.ap->last_sp.type_mask, 0x0DE7);  // ArduPilot's documented rover velocity mask
+}
+
+}  // namespace
