@@ -45,9 +45,10 @@ else()
   endfunction()
 endif()
 
+# tests/fuzz is not an area: the fuzz preset (clang) builds it on its own.
 file(GLOB areas LIST_DIRECTORIES true ${CMAKE_CURRENT_SOURCE_DIR}/*)
 foreach(dir IN LISTS areas)
-  if(IS_DIRECTORY ${dir} AND EXISTS ${dir}/CMakeLists.txt)
+  if(IS_DIRECTORY ${dir} AND EXISTS ${dir}/CMakeLists.txt AND NOT dir MATCHES "/fuzz$")
     add_subdirectory(${dir})
   endif()
 endforeach()
