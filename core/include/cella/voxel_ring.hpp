@@ -1,0 +1,795 @@
+// A bounded 3-D occupancy window that moves with the vehicle (a voxel ring buffer).
+//
+// Keys: the global voxel key of a point is floor(p * (1 / resolution)) per axis (voxel_key()),
+// correct for negative coordinates. The window covers keys [origin, origin + N) per axis and a
+// key lives in storage slot key & (N - 1), so moving the window only resets the slabs that
+// leave it. Storage is plain arrays inside the object: no heap, sizeof() is the whole cost.
+//
+// Cells hold quantised log-odds (int8, one unit = 1/32) with OctoMap's defaults (hit +0.85,
+// miss -0.4, clamp [-2, +3.5], occupied above 0), or Unknown. A batch of points from one
+// sensor origin is integrated as OctoMap's insertPointCloud does: every voxel on a ray from the
+// origin up to (not including) its end voxel is free, the end voxel occupied, occupied wins
+// over free, and each voxel gets at most one update per batch. Unlike OctoMap, only one ray
+// is cast per distinct end voxel (the first point to reach it), which is what makes a depth
+// frame cheap: a 320 x 240 frame has tens of thousands of points but a few thousand end voxels.
+//
+// Every 4 x 4 x 4 brick of slots keeps a count of its occupied and free voxels, so the
+// planner's around()/along() queries skip all-free bricks (and decide fully covered bricks
+// from the counts) instead of reading every voxel.
+#pragma once
+
+#include <cmath>
+#include <cstddef>
+#include <cstdint>
+#include <cstring>
+#include <limits>
+
+#include "cella/geometry.hpp"
+#include "cella/map_query.hpp"
+#include "cella/result.hpp"
+
+namespace cella {
+
+/// Global integer voxel coordinates.
+struct VoxelKey {
+  std::int32_t x = 0;
+  std::int32_t y = 0;
+  std::int32_t z = 0;
+  friend constexpr bool operator==(const VoxelKey& a, const VoxelKey& b) {
+    return a.x == b.x && a.y == b.y && a.z == b.z;
+  }
+  friend constexpr bool operator!=(const VoxelKey& a, const VoxelKey& b) { return !(a == b); }
+};
+
+/// Largest |p / resolution| a key may have; points beyond are treated as invalid input.
+inline constexpr float kMaxKeyMagnitude = 1073741824.0f;  // 2^30
+
+/// floor(x) as int32 for finite |x| < 2^30, without libm. O(1).
+[[nodiscard]] inline std::int32_t floor_to_int(float x) {
+  const auto i = static_cast<std::int32_t>(x);  // truncates toward zero
+  return static_cast<float>(i) > x ? i - 1 : i;
+}
+
+/// The key of the voxel holding p, or false when p is not finite or too far out (|p/res| >=
+/// 2^30). The key is floor(p_i * inv_resolution) with inv_resolution = 1 / resolution, in
+/// float, exactly as every VoxelRing computes it. O(1).
+[[nodiscard]] inline bool voxel_key(const Vec3& p, float inv_resolution, VoxelKey& key) {
+  const float sx = p.x() * inv_resolution;
+  const float sy = p.y() * inv_resolution;
+  const float sz = p.z() * inv_resolution;
+  // Written so that NaN fails every comparison and is rejected.
+  if (!(std::fabs(sx) < kMaxKeyMagnitude && std::fabs(sy) < kMaxKeyMagnitude &&
+        std::fabs(sz) < kMaxKeyMagnitude)) {
+    return false;
+  }
+  key = VoxelKey{floor_to_int(sx), floor_to_int(sy), floor_to_int(sz)};
+  return true;
+}
+
+/// Amanatides-Woo traversal of the segment a -> b through voxels of edge `resolution`: calls
+/// visit(const VoxelKey&) for every voxel from key(a) up to but NOT including key(b), in
+/// order, each face-adjacent to the previous one (OctoMap's computeRayKeys convention: nothing
+/// when both ends share a voxel). Ties between axes step the higher axis first, as OctoMap.
+/// The walk is forced to end exactly in key(b) after |dkx| + |dky| + |dkz| steps, so rounding
+/// can never make it overshoot or loop. visit returns false to stop early. Returns the number
+/// of voxels visited; 0 when a or b is invalid (see voxel_key). O(steps), no allocation.
+template <class Visit>
+std::uint32_t traverse_ray(const Vec3& a, const Vec3& b, float resolution, Visit&& visit) {
+  const float inv = 1.0f / resolution;
+  VoxelKey ka;
+  VoxelKey kb;
+  if (!voxel_key(a, inv, ka) || !voxel_key(b, inv, kb)) return 0;
+  std::int32_t k[3] = {ka.x, ka.y, ka.z};
+  const std::int32_t end[3] = {kb.x, kb.y, kb.z};
+  std::int32_t step[3];
+  std::uint32_t left[3];
+  float t_max[3];
+  float t_delta[3];
+  constexpr float kInf = std::numeric_limits<float>::infinity();
+  std::uint32_t total = 0;
+  for (int i = 0; i < 3; ++i) {
+    const float d = b(i) - a(i);
+    if (end[i] == k[i]) {
+      step[i] = 0;
+      left[i] = 0;
+      t_max[i] = kInf;
+      t_delta[i] = kInf;
+      continue;
+    }
+    // Different keys imply a(i) != b(i), so d != 0 and its sign matches the step.
+    step[i] = end[i] > k[i] ? 1 : -1;
+    left[i] = static_cast<std::uint32_t>(end[i] > k[i] ? end[i] - k[i] : k[i] - end[i]);
+    const float border = static_cast<float>(step[i] > 0 ? k[i] + 1 : k[i]) * resolution;
+    t_max[i] = (border - a(i)) / d;
+    t_delta[i] = resolution / std::fabs(d);
+    total += left[i];
+  }
+  if (total == 0) return 0;
+  std::uint32_t visited = 1;
+  if (!visit(VoxelKey{k[0], k[1], k[2]})) return visited;
+  for (std::uint32_t s = 1; s < total; ++s) {
+    int dim;
+    if (t_max[0] < t_max[1]) {
+      dim = t_max[0] < t_max[2] ? 0 : 2;
+    } else {
+      dim = t_max[1] < t_max[2] ? 1 : 2;
+    }
+    k[dim] += step[dim];
+    t_max[dim] = --left[dim] == 0 ? kInf : t_max[dim] + t_delta[dim];
+    ++visited;
+    if (!visit(VoxelKey{k[0], k[1], k[2]})) return visited;
+  }
+  return visited;
+}
+
+/// Update model of a map. Log-odds are stored in units of kLogOddsQuantum (1/32), rounded to
+/// nearest, so each value must lie within about +-3.96.
+struct MapParams {
+  float hit = 0.85f;            ///< log-odds added to an end voxel (OctoMap: prob 0.7)
+  float miss = -0.4f;           ///< log-odds added to a voxel a ray passes (prob 0.4)
+  float clamp_min = -2.0f;      ///< lower clamp (prob 0.1192)
+  float clamp_max = 3.5f;       ///< upper clamp (prob 0.971)
+  float occupied_above = 0.0f;  ///< a known voxel is Occupied when its log-odds exceed this
+  float max_range = 4.5f;       ///< m; longer rays clear up to this range and mark nothing
+};
+
+inline constexpr float kLogOddsQuantum = 1.0f / 32.0f;
+/// The stored value of an unknown voxel.
+inline constexpr std::int8_t kUnknownLogOdds = -128;
+
+/// round(x / kLogOddsQuantum), halves away from zero, for |x| < 4. O(1).
+[[nodiscard]] inline std::int32_t quantise_log_odds(float x) {
+  const float q = x * 32.0f;
+  return q >= 0.0f ? floor_to_int(q + 0.5f) : -floor_to_int(-q + 0.5f);
+}
+
+enum class MapError : std::uint8_t {
+  None = 0,
+  BadResolution,        ///< resolution not finite or not in (0, 100] m
+  BadParams,            ///< log-odds out of range / inconsistent, or max_range not in (0, 1e4] m
+  NonFiniteInput,       ///< a NaN/Inf (or absurdly far) origin or recentre position
+  OriginOutsideWindow,  ///< insert(): the sensor origin is not inside the window
+  BadBatch,             ///< insert(): null points with count > 0, or more than 2^31 points
+};
+
+/// Work done by one insert() call.
+struct InsertStats {
+  std::uint32_t points = 0;            ///< points offered
+  std::uint32_t rejected = 0;          ///< NaN/Inf/overflowing points: counted, never written
+  std::uint32_t beyond_range = 0;      ///< points past max_range: cleared up to it, marked nothing
+  std::uint32_t rays_cast = 0;         ///< rays actually traversed
+  std::uint32_t duplicate_ends = 0;    ///< points whose end voxel already had a ray this batch
+  std::uint32_t rays_clipped = 0;      ///< rays that left the window before their end voxel
+  std::uint32_t voxels_traversed = 0;  ///< voxels visited by all rays, inside the window
+  std::uint32_t occupied_updates = 0;  ///< voxels given a hit
+  std::uint32_t free_updates = 0;      ///< voxels given a miss
+};
+
+/// The rolling window. NX, NY, NZ: voxels per axis, powers of two, at least 4. The resolution
+/// is a run-time value (configure()). Construction leaves every voxel unknown, at resolution
+/// 0.10 m, default MapParams, window centred on the world origin; it touches the whole storage
+/// once (O(NX*NY*NZ)), so place large windows in static storage, not on the stack.
+template <std::uint32_t NX, std::uint32_t NY, std::uint32_t NZ>
+class VoxelRing {
+  static constexpr bool is_pow2(std::uint32_t n) { return n >= 4 && (n & (n - 1)) == 0; }
+  static_assert(is_pow2(NX) && is_pow2(NY) && is_pow2(NZ), "voxels per axis: powers of two, >= 4");
+  static_assert(static_cast<std::uint64_t>(NX) * NY * NZ <= (1ull << 30), "window too large");
+
+  static constexpr std::uint32_t log2(std::uint32_t n) { return n <= 1 ? 0 : 1 + log2(n >> 1); }
+  // Bricks of 4 x 4 x 4 slots: one 64-bit word per brick for each batch bitmap.
+  static constexpr std::uint32_t kBx = NX / 4;
+  static constexpr std::uint32_t kBy = NY / 4;
+  static constexpr std::uint32_t kBz = NZ / 4;
+  static constexpr std::uint32_t kLogBy = log2(kBy);
+  static constexpr std::uint32_t kLogBz = log2(kBz);
+  static constexpr std::uint32_t kBricks = kBx * kBy * kBz;
+  static constexpr std::uint32_t kDirtyWords = (kBricks + 63) / 64;
+
+ public:
+  static constexpr std::uint32_t kVoxels = NX * NY * NZ;
+  static constexpr std::uint32_t size_x() { return NX; }
+  static constexpr std::uint32_t size_y() { return NY; }
+  static constexpr std::uint32_t size_z() { return NZ; }
+
+  VoxelRing() { (void)configure(0.1f, MapParams{}, Vec3::Zero()); }
+
+  /// Sets resolution and update model, forgets every voxel (all unknown) and centres the
+  /// window on `centre`. On error nothing changes. O(NX*NY*NZ) (clears the storage).
+  MapError configure(float resolution, const MapParams& params, const Vec3& centre) {
+    if (!(std::isfinite(resolution) && resolution > 0.0f && resolution <= 100.0f)) {
+      return MapError::BadResolution;
+    }
+    const std::int32_t hit = quantise_log_odds_checked(params.hit);
+    const std::int32_t miss = quantise_log_odds_checked(params.miss);
+    const std::int32_t lo = quantise_log_odds_checked(params.clamp_min);
+    const std::int32_t hi = quantise_log_odds_checked(params.clamp_max);
+    const std::int32_t thr = quantise_log_odds_checked(params.occupied_above);
+    if (hit < 1 || hit > 127 || miss > -1 || miss < -127 || lo < -127 || hi > 127 || lo > 0 || hi < 0 ||
+        lo >= hi || thr < lo || thr >= hi ||
+        !(std::isfinite(params.max_range) && params.max_range > 0.0f && params.max_range <= 1e4f)) {
+      return MapError::BadParams;
+    }
+    VoxelKey c;
+    if (!voxel_key(centre, 1.0f / resolution, c)) return MapError::NonFiniteInput;
+    resolution_ = resolution;
+    inv_resolution_ = 1.0f / resolution;
+    params_ = params;
+    hit_q_ = hit;
+    miss_q_ = miss;
+    clamp_lo_q_ = lo;
+    clamp_hi_q_ = hi;
+    threshold_q_ = thr;
+    max_range2_ = params.max_range * params.max_range;
+    origin_ = VoxelKey{c.x - static_cast<std::int32_t>(NX / 2), c.y - static_cast<std::int32_t>(NY / 2),
+                       c.z - static_cast<std::int32_t>(NZ / 2)};
+    clear_all();
+    std::memset(occ_bits_, 0, sizeof(occ_bits_));
+    std::memset(free_bits_, 0, sizeof(free_bits_));
+    std::memset(ray_bits_, 0, sizeof(ray_bits_));
+    std::memset(dirty_, 0, sizeof(dirty_));
+    return MapError::None;
+  }
+
+  // ---- the planner's queries (map_query.hpp) ----------------------------------------------
+
+  /// Voxel edge in m. O(1).
+  [[nodiscard]] float resolution() const { return resolution_; }
+
+  /// True when p is finite and its voxel is inside the window. O(1).
+  [[nodiscard]] bool in_window(const Vec3& p) const {
+    VoxelKey k;
+    return voxel_key(p, inv_resolution_, k) && key_in_window(k);
+  }
+
+  /// State of the voxel holding p; Unknown outside the window or for non-finite p. O(1).
+  [[nodiscard]] Occupancy at(const Vec3& p) const {
+    VoxelKey k;
+    if (!voxel_key(p, inv_resolution_, k)) return Occupancy::Unknown;
+    return at_key(k);
+  }
+
+  /// Worst state (Occupied > Unknown > Free) over every voxel whose cube comes within `radius`
+  /// of p (closest point of the cube at distance <= radius; radius 0 is the voxel holding p).
+  /// Voxels outside the window count as Unknown; non-finite input or negative radius answers
+  /// Unknown. Cost: O(bricks of 4^3 voxels overlapping the ball's bounding box) with two byte
+  /// reads each (all-free bricks are skipped, fully covered bricks decided from their counts),
+  /// plus O(voxels) only in the partly covered bricks that hold occupied or unknown voxels;
+  /// stops at the first occupied voxel. Never allocates, reads only.
+  [[nodiscard]] Occupancy around(const Vec3& p, float radius) const {
+    if (!(radius >= 0.0f) || !std::isfinite(radius) || !all_finite(p)) return Occupancy::Unknown;
+    VoxelKey lo;
+    VoxelKey hi;
+    const Vec3 r = Vec3::Constant(radius);
+    if (!voxel_key(p - r, inv_resolution_, lo) || !voxel_key(p + r, inv_resolution_, hi)) {
+      return Occupancy::Unknown;
+    }
+    const float r2 = radius * radius;
+    const float c[3] = {p.x(), p.y(), p.z()};
+    return scan_region(lo, hi, [&](const float blo[3], const float bhi[3], bool whole) {
+      // Squared distance from p to the box [blo, bhi]; with whole, to its farthest point.
+      float d2 = 0.0f;
+      for (int i = 0; i < 3; ++i) {
+        float g;
+        if (whole) {
+          const float g0 = c[i] - blo[i];
+          const float g1 = bhi[i] - c[i];
+          g = g0 > g1 ? g0 : g1;
+        } else {
+          g = c[i] < blo[i] ? blo[i] - c[i] : (c[i] > bhi[i] ? c[i] - bhi[i] : 0.0f);
+        }
+        d2 += g * g;
+      }
+      return d2 <= r2;
+    });
+  }
+
+  /// Worst state over every voxel whose cube comes within `radius` of the segment ab (the
+  /// swept volume of a sphere of that radius). along(a, a, r) == around(a, r). Same answers
+  /// for out-of-window / bad input as around(). Cost: like around() over the segment's bounding
+  /// box dilated by radius; voxels near the capsule's surface need an exact segment-to-cube
+  /// distance (a few dozen flops), the rest are decided from their centre distance. Never
+  /// allocates, reads only.
+  [[nodiscard]] Occupancy along(const Vec3& a, const Vec3& b, float radius) const {
+    if (!(radius >= 0.0f) || !std::isfinite(radius) || !all_finite(a) || !all_finite(b)) {
+      return Occupancy::Unknown;
+    }
+    if (a == b) return around(a, radius);
+    VoxelKey lo;
+    VoxelKey hi;
+    const Vec3 r = Vec3::Constant(radius);
+    if (!voxel_key(a.cwiseMin(b) - r, inv_resolution_, lo) ||
+        !voxel_key(a.cwiseMax(b) + r, inv_resolution_, hi)) {
+      return Occupancy::Unknown;
+    }
+    const float pa[3] = {a.x(), a.y(), a.z()};
+    const float d[3] = {b.x() - a.x(), b.y() - a.y(), b.z() - a.z()};
+    const float dd = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
+    const float r2 = radius * radius;
+    return scan_region(lo, hi, [&](const float blo[3], const float bhi[3], bool whole) {
+      // Centre and half-diagonal of the box decide most cases; the exact distance the rest.
+      float cen[3];
+      float half2 = 0.0f;
+      for (int i = 0; i < 3; ++i) {
+        cen[i] = 0.5f * (blo[i] + bhi[i]);
+        const float h = 0.5f * (bhi[i] - blo[i]);
+        half2 += h * h;
+      }
+      const float half = std::sqrt(half2);
+      const float dc = std::sqrt(point_segment_distance2(cen, pa, d, dd));
+      if (whole) return dc + half <= radius;  // sufficient: every point of the box is covered
+      if (dc > radius + half) return false;
+      float inner = bhi[0] - blo[0];  // twice the inscribed-ball radius of the box
+      for (int i = 1; i < 3; ++i) inner = bhi[i] - blo[i] < inner ? bhi[i] - blo[i] : inner;
+      inner *= 0.5f;
+      if (dc <= radius + inner) return true;
+      return segment_box_distance2(pa, d, blo, bhi) <= r2;
+    });
+  }
+
+  // ---- updates -----------------------------------------------------------------------------
+
+  /// Integrates `count` points seen from sensor `origin` (see the file comment). NaN/Inf points
+  /// are counted in `rejected` and never written; points farther than max_range clear free
+  /// space up to max_range along their direction and mark nothing; rays stop where they leave
+  /// the window; one ray per distinct in-window end voxel. The origin must be inside the
+  /// window (error OriginOutsideWindow otherwise, and nothing changes).
+  /// Cost: O(count) for the points + O(voxels traversed) for the rays + O(touched bricks) to
+  /// apply (each touched voxel updated once) + O(bricks / 64) to find them. Never allocates.
+  Result<InsertStats, MapError> insert(const Vec3& origin, const Vec3* points, std::size_t count) {
+    if (count > 0 && points == nullptr) return Result<InsertStats, MapError>::fail(MapError::BadBatch);
+    if (count > (std::size_t{1} << 31)) return Result<InsertStats, MapError>::fail(MapError::BadBatch);
+    VoxelKey ko;
+    if (!voxel_key(origin, inv_resolution_, ko)) {
+      return Result<InsertStats, MapError>::fail(MapError::NonFiniteInput);
+    }
+    if (!key_in_window(ko)) return Result<InsertStats, MapError>::fail(MapError::OriginOutsideWindow);
+
+    InsertStats st;
+    st.points = static_cast<std::uint32_t>(count);
+    const float ox = origin.x();
+    const float oy = origin.y();
+    const float oz = origin.z();
+    for (std::size_t i = 0; i < count; ++i) {
+      const Vec3& p = points[i];
+      const float dx = p.x() - ox;
+      const float dy = p.y() - oy;
+      const float dz = p.z() - oz;
+      const float len2 = dx * dx + dy * dy + dz * dz;
+      if (!std::isfinite(len2)) {  // also catches any NaN/Inf coordinate
+        ++st.rejected;
+        continue;
+      }
+      Vec3 e = p;
+      const bool hit = len2 <= max_range2_;
+      if (!hit) {
+        ++st.beyond_range;
+        const float s = params_.max_range / std::sqrt(len2);
+        e = Vec3(ox + dx * s, oy + dy * s, oz + dz * s);
+      }
+      VoxelKey ke;
+      if (!voxel_key(e, inv_resolution_, ke)) {  // unreachable for in-window origins; be safe
+        ++st.rejected;
+        continue;
+      }
+      if (key_in_window(ke)) {
+        const std::uint32_t b = brick_of(ke);
+        const std::uint64_t bit = std::uint64_t{1} << local_of(ke);
+        mark_dirty(b);
+        if (hit) occ_bits_[b] |= bit;
+        if ((ray_bits_[b] & bit) != 0) {
+          ++st.duplicate_ends;
+          continue;
+        }
+        ray_bits_[b] |= bit;
+      }
+      bool clipped = false;
+      st.voxels_traversed += traverse_ray(origin, e, resolution_, [&](const VoxelKey& k) {
+        if (!key_in_window(k)) {
+          clipped = true;
+          return false;
+        }
+        const std::uint32_t b = brick_of(k);
+        free_bits_[b] |= std::uint64_t{1} << local_of(k);
+        mark_dirty(b);
+        return true;
+      });
+      if (clipped) {
+        --st.voxels_traversed;  // the first voxel outside was visited but not traversed
+        ++st.rays_clipped;
+      }
+      ++st.rays_cast;
+    }
+    apply_batch(st);
+    return Result<InsertStats, MapError>::ok(st);
+  }
+
+  /// Moves the window so that `position` lies in its centre voxel (origin = key(position) -
+  /// N/2 per axis), by whole voxels. Every slab of slots that leaves the window is reset to
+  /// unknown; a shift of N or more on any axis resets everything. Returns the number of voxel
+  /// slots cleared. Cost: O(slabs cleared x slab area), with all-unknown bricks skipped 16
+  /// slots at a time; O(1) when the centre voxel is unchanged. Never allocates.
+  Result<std::uint32_t, MapError> recentre(const Vec3& position) {
+    VoxelKey c;
+    if (!voxel_key(position, inv_resolution_, c)) {
+      return Result<std::uint32_t, MapError>::fail(MapError::NonFiniteInput);
+    }
+    const VoxelKey next{c.x - static_cast<std::int32_t>(NX / 2), c.y - static_cast<std::int32_t>(NY / 2),
+                        c.z - static_cast<std::int32_t>(NZ / 2)};
+    const std::int64_t dx = static_cast<std::int64_t>(next.x) - origin_.x;
+    const std::int64_t dy = static_cast<std::int64_t>(next.y) - origin_.y;
+    const std::int64_t dz = static_cast<std::int64_t>(next.z) - origin_.z;
+    std::uint32_t cleared = 0;
+    if (abs64(dx) >= NX || abs64(dy) >= NY || abs64(dz) >= NZ) {
+      clear_all();
+      cleared = kVoxels;
+    } else {
+      cleared += clear_leaving(0, origin_.x, dx, NX);
+      cleared += clear_leaving(1, origin_.y, dy, NY);
+      cleared += clear_leaving(2, origin_.z, dz, NZ);
+    }
+    origin_ = next;
+    return Result<std::uint32_t, MapError>::ok(cleared);
+  }
+
+  // ---- inspection (tests, benchmarks, telemetry) -------------------------------------------
+
+  /// Key of the window's minimum corner. O(1).
+  [[nodiscard]] VoxelKey window_origin() const { return origin_; }
+  [[nodiscard]] const MapParams& params() const { return params_; }
+  [[nodiscard]] bool key_in_window(const VoxelKey& k) const {
+    return static_cast<std::uint32_t>(k.x - origin_.x) < NX &&
+           static_cast<std::uint32_t>(k.y - origin_.y) < NY &&
+           static_cast<std::uint32_t>(k.z - origin_.z) < NZ;
+  }
+  /// State of one voxel by key; Unknown outside the window. O(1).
+  [[nodiscard]] Occupancy at_key(const VoxelKey& k) const {
+    if (!key_in_window(k)) return Occupancy::Unknown;
+    return classify(cells_[index_of(k)]);
+  }
+  /// Stored log-odds of one voxel in units of kLogOddsQuantum; kUnknownLogOdds when unknown
+  /// or outside the window. O(1).
+  [[nodiscard]] std::int8_t log_odds_q(const VoxelKey& k) const {
+    return key_in_window(k) ? cells_[index_of(k)] : kUnknownLogOdds;
+  }
+  /// Voxels in the window in state s (kept up to date by every update). O(1).
+  [[nodiscard]] std::uint32_t count(Occupancy s) const {
+    if (s == Occupancy::Occupied) return total_occ_;
+    if (s == Occupancy::Free) return total_free_;
+    return kVoxels - total_occ_ - total_free_;
+  }
+
+ private:
+  static std::int64_t abs64(std::int64_t v) { return v < 0 ? -v : v; }
+
+  // Out-of-range input maps to a value configure() rejects.
+  static std::int32_t quantise_log_odds_checked(float x) {
+    if (!(std::fabs(x) <= 3.97f)) return 1000;
+    return quantise_log_odds(x);
+  }
+
+  [[nodiscard]] Occupancy classify(std::int8_t v) const {
+    if (v == kUnknownLogOdds) return Occupancy::Unknown;
+    return v > threshold_q_ ? Occupancy::Occupied : Occupancy::Free;
+  }
+
+  static constexpr std::uint32_t brick_index(std::uint32_t sx, std::uint32_t sy, std::uint32_t sz) {
+    return ((sx >> 2) << (kLogBy + kLogBz)) | ((sy >> 2) << kLogBz) | (sz >> 2);
+  }
+  static constexpr std::uint32_t local_index(std::uint32_t sx, std::uint32_t sy, std::uint32_t sz) {
+    return ((sx & 3u) << 4) | ((sy & 3u) << 2) | (sz & 3u);
+  }
+  static std::uint32_t slot_x(std::int32_t k) { return static_cast<std::uint32_t>(k) & (NX - 1); }
+  static std::uint32_t slot_y(std::int32_t k) { return static_cast<std::uint32_t>(k) & (NY - 1); }
+  static std::uint32_t slot_z(std::int32_t k) { return static_cast<std::uint32_t>(k) & (NZ - 1); }
+  static std::uint32_t brick_of(const VoxelKey& k) {
+    return brick_index(slot_x(k.x), slot_y(k.y), slot_z(k.z));
+  }
+  static std::uint32_t local_of(const VoxelKey& k) {
+    return local_index(slot_x(k.x), slot_y(k.y), slot_z(k.z));
+  }
+  static std::uint32_t index_of(const VoxelKey& k) { return (brick_of(k) << 6) | local_of(k); }
+
+  void mark_dirty(std::uint32_t brick) { dirty_[brick >> 6] |= std::uint64_t{1} << (brick & 63u); }
+
+  // Sets one cell and keeps the brick and window counts in step. O(1).
+  void set_cell(std::uint32_t brick, std::uint32_t idx, std::int8_t v) {
+    const Occupancy before = classify(cells_[idx]);
+    const Occupancy after = classify(v);
+    cells_[idx] = v;
+    if (before == after) return;
+    if (before == Occupancy::Occupied) {
+      --occ_count_[brick];
+      --total_occ_;
+    } else if (before == Occupancy::Free) {
+      --free_count_[brick];
+      --total_free_;
+    }
+    if (after == Occupancy::Occupied) {
+      ++occ_count_[brick];
+      ++total_occ_;
+    } else if (after == Occupancy::Free) {
+      ++free_count_[brick];
+      ++total_free_;
+    }
+  }
+
+  void update_cell(std::uint32_t brick, std::uint32_t idx, std::int32_t delta) {
+    const std::int8_t v = cells_[idx];
+    std::int32_t n = (v == kUnknownLogOdds ? 0 : v) + delta;
+    n = n < clamp_lo_q_ ? clamp_lo_q_ : (n > clamp_hi_q_ ? clamp_hi_q_ : n);
+    set_cell(brick, idx, static_cast<std::int8_t>(n));
+  }
+
+  // Applies the batch bitmaps (occupied wins over free) and clears them. O(touched bricks).
+  void apply_batch(InsertStats& st) {
+    for (std::uint32_t w = 0; w < kDirtyWords; ++w) {
+      std::uint64_t word = dirty_[w];
+      dirty_[w] = 0;
+      while (word != 0) {
+        const auto j = static_cast<std::uint32_t>(__builtin_ctzll(word));
+        word &= word - 1;
+        const std::uint32_t b = (w << 6) | j;
+        std::uint64_t occ = occ_bits_[b];
+        std::uint64_t fr = free_bits_[b] & ~occ;
+        occ_bits_[b] = 0;
+        free_bits_[b] = 0;
+        ray_bits_[b] = 0;
+        while (occ != 0) {
+          const auto l = static_cast<std::uint32_t>(__builtin_ctzll(occ));
+          occ &= occ - 1;
+          update_cell(b, (b << 6) | l, hit_q_);
+          ++st.occupied_updates;
+        }
+        while (fr != 0) {
+          const auto l = static_cast<std::uint32_t>(__builtin_ctzll(fr));
+          fr &= fr - 1;
+          update_cell(b, (b << 6) | l, miss_q_);
+          ++st.free_updates;
+        }
+      }
+    }
+  }
+
+  void clear_all() {
+    std::memset(cells_, kUnknownLogOdds, sizeof(cells_));
+    std::memset(occ_count_, 0, sizeof(occ_count_));
+    std::memset(free_count_, 0, sizeof(free_count_));
+    total_occ_ = 0;
+    total_free_ = 0;
+  }
+
+  // Resets the slots whose keys leave the window when its origin on `axis` moves from `from`
+  // by `delta` (|delta| < n). Returns slots cleared.
+  std::uint32_t clear_leaving(int axis, std::int32_t from, std::int64_t delta, std::uint32_t n) {
+    if (delta == 0) return 0;
+    // Leaving keys: [from, from + delta) moving up, [from + n + delta, from + n) moving down.
+    const std::int64_t first = delta > 0 ? from : static_cast<std::int64_t>(from) + n + delta;
+    const std::int64_t last =
+        delta > 0 ? static_cast<std::int64_t>(from) + delta : static_cast<std::int64_t>(from) + n;
+    std::uint32_t cleared = 0;
+    for (std::int64_t k = first; k < last; ++k) {
+      cleared += clear_slab(axis, static_cast<std::uint32_t>(k) & (n - 1));
+    }
+    return cleared;
+  }
+
+  // Resets one slab of slots (slot `s` on `axis`) to unknown, skipping all-unknown bricks.
+  std::uint32_t clear_slab(int axis, std::uint32_t s) {
+    // The two other axes, as (count of bricks, brick stride) pairs, and the fixed brick part.
+    std::uint32_t fixed_brick;
+    std::uint32_t local_fixed;
+    std::uint32_t na, nb, stride_a, stride_b, lshift_a, lshift_b;
+    if (axis == 0) {
+      fixed_brick = (s >> 2) << (kLogBy + kLogBz);
+      local_fixed = (s & 3u) << 4;
+      na = kBy, stride_a = 1u << kLogBz, lshift_a = 2;
+      nb = kBz, stride_b = 1u, lshift_b = 0;
+    } else if (axis == 1) {
+      fixed_brick = (s >> 2) << kLogBz;
+      local_fixed = (s & 3u) << 2;
+      na = kBx, stride_a = 1u << (kLogBy + kLogBz), lshift_a = 4;
+      nb = kBz, stride_b = 1u, lshift_b = 0;
+    } else {
+      fixed_brick = s >> 2;
+      local_fixed = s & 3u;
+      na = kBx, stride_a = 1u << (kLogBy + kLogBz), lshift_a = 4;
+      nb = kBy, stride_b = 1u << kLogBz, lshift_b = 2;
+    }
+    for (std::uint32_t ia = 0; ia < na; ++ia) {
+      for (std::uint32_t ib = 0; ib < nb; ++ib) {
+        const std::uint32_t b = fixed_brick + ia * stride_a + ib * stride_b;
+        if (occ_count_[b] == 0 && free_count_[b] == 0) continue;
+        for (std::uint32_t u = 0; u < 4; ++u) {
+          for (std::uint32_t v = 0; v < 4; ++v) {
+            const std::uint32_t idx = (b << 6) | local_fixed | (u << lshift_a) | (v << lshift_b);
+            if (cells_[idx] != kUnknownLogOdds) set_cell(b, idx, kUnknownLogOdds);
+          }
+        }
+      }
+    }
+    return NX * NY * NZ / (axis == 0 ? NX : (axis == 1 ? NY : NZ));
+  }
+
+  static float point_segment_distance2(const float c[3], const float a[3], const float d[3], float dd) {
+    float t = ((c[0] - a[0]) * d[0] + (c[1] - a[1]) * d[1] + (c[2] - a[2]) * d[2]) / dd;
+    t = t < 0.0f ? 0.0f : (t > 1.0f ? 1.0f : t);
+    float s = 0.0f;
+    for (int i = 0; i < 3; ++i) {
+      const float e = a[i] + t * d[i] - c[i];
+      s += e * e;
+    }
+    return s;
+  }
+
+  static float point_box_distance2(const float q[3], const float lo[3], const float hi[3]) {
+    float s = 0.0f;
+    for (int i = 0; i < 3; ++i) {
+      const float g = q[i] < lo[i] ? lo[i] - q[i] : (q[i] > hi[i] ? q[i] - hi[i] : 0.0f);
+      s += g * g;
+    }
+    return s;
+  }
+
+  // Exact (up to float rounding) squared distance between segment a + t d, t in [0, 1], and
+  // the box [lo, hi]: the squared distance is a convex piecewise quadratic in t whose pieces
+  // end where the segment crosses a box plane; minimise each piece in closed form.
+  static float segment_box_distance2(const float a[3], const float d[3], const float lo[3],
+                                     const float hi[3]) {
+    float ts[8];
+    int n = 0;
+    ts[n++] = 0.0f;
+    for (int i = 0; i < 3; ++i) {
+      if (d[i] == 0.0f) continue;
+      const float t0 = (lo[i] - a[i]) / d[i];
+      const float t1 = (hi[i] - a[i]) / d[i];
+      if (t0 > 0.0f && t0 < 1.0f) ts[n++] = t0;
+      if (t1 > 0.0f && t1 < 1.0f) ts[n++] = t1;
+    }
+    ts[n++] = 1.0f;
+    for (int i = 1; i < n; ++i) {  // insertion sort, at most 8 values
+      const float v = ts[i];
+      int j = i - 1;
+      while (j >= 0 && ts[j] > v) {
+        ts[j + 1] = ts[j];
+        --j;
+      }
+      ts[j + 1] = v;
+    }
+    float best = std::numeric_limits<float>::infinity();
+    for (int j = 0; j + 1 < n; ++j) {
+      const float t0 = ts[j];
+      const float t1 = ts[j + 1];
+      const float tm = 0.5f * (t0 + t1);
+      float qa = 0.0f;  // gap(t)^2 summed = qa t^2 + qb t + const on this piece
+      float qb = 0.0f;
+      for (int i = 0; i < 3; ++i) {
+        const float s = a[i] + tm * d[i];
+        if (s < lo[i]) {
+          qa += d[i] * d[i];
+          qb -= 2.0f * (lo[i] - a[i]) * d[i];
+        } else if (s > hi[i]) {
+          qa += d[i] * d[i];
+          qb += 2.0f * (a[i] - hi[i]) * d[i];
+        }
+      }
+      float t = t0;
+      if (qa > 0.0f) {
+        t = -qb / (2.0f * qa);
+        t = t < t0 ? t0 : (t > t1 ? t1 : t);
+      }
+      const float q[3] = {a[0] + t * d[0], a[1] + t * d[1], a[2] + t * d[2]};
+      const float v = point_box_distance2(q, lo, hi);
+      if (v < best) best = v;
+      const float qe[3] = {a[0] + t1 * d[0], a[1] + t1 * d[1], a[2] + t1 * d[2]};
+      const float ve = point_box_distance2(qe, lo, hi);
+      if (ve < best) best = ve;
+    }
+    const float q0 = point_box_distance2(a, lo, hi);
+    return q0 < best ? q0 : best;
+  }
+
+  // Worst state over the voxels in key box [lo, hi] accepted by covers(box_lo, box_hi, whole):
+  // with whole == false "does the shape come within reach of some point of this box", with
+  // whole == true "does it reach every point of this box" (a sufficient test is enough).
+  template <class Covers>
+  Occupancy scan_region(VoxelKey lo, VoxelKey hi, Covers&& covers) const {
+    Occupancy result = Occupancy::Free;
+    const VoxelKey wlo = origin_;
+    const VoxelKey whi{origin_.x + static_cast<std::int32_t>(NX) - 1,
+                       origin_.y + static_cast<std::int32_t>(NY) - 1,
+                       origin_.z + static_cast<std::int32_t>(NZ) - 1};
+    // Any part outside the window is unknown. (The box is conservative: it holds every voxel
+    // the shape can reach, so a shape that stays inside never gets Unknown from this.)
+    if (lo.x < wlo.x || lo.y < wlo.y || lo.z < wlo.z || hi.x > whi.x || hi.y > whi.y || hi.z > whi.z) {
+      result = Occupancy::Unknown;
+    }
+    lo = VoxelKey{lo.x > wlo.x ? lo.x : wlo.x, lo.y > wlo.y ? lo.y : wlo.y, lo.z > wlo.z ? lo.z : wlo.z};
+    hi = VoxelKey{hi.x < whi.x ? hi.x : whi.x, hi.y < whi.y ? hi.y : whi.y, hi.z < whi.z ? hi.z : whi.z};
+    if (lo.x > hi.x || lo.y > hi.y || lo.z > hi.z) return Occupancy::Unknown;
+    const float res = resolution_;
+    // Bricks are aligned in key space: keys 4m..4m+3 share one brick of slots.
+    for (std::int32_t bx = lo.x >> 2; bx <= hi.x >> 2; ++bx) {
+      for (std::int32_t by = lo.y >> 2; by <= hi.y >> 2; ++by) {
+        for (std::int32_t bz = lo.z >> 2; bz <= hi.z >> 2; ++bz) {
+          const VoxelKey k0{bx * 4, by * 4, bz * 4};
+          const std::uint32_t b = brick_of(k0);
+          const std::uint8_t nf = free_count_[b];
+          const std::uint8_t no = occ_count_[b];
+          if (nf == 64) continue;                                 // all free
+          if (no == 0 && result == Occupancy::Unknown) continue;  // cannot get worse here
+          // The brick's keys clipped to the query box.
+          const VoxelKey a{k0.x > lo.x ? k0.x : lo.x, k0.y > lo.y ? k0.y : lo.y, k0.z > lo.z ? k0.z : lo.z};
+          const VoxelKey z{k0.x + 3 < hi.x ? k0.x + 3 : hi.x, k0.y + 3 < hi.y ? k0.y + 3 : hi.y,
+                           k0.z + 3 < hi.z ? k0.z + 3 : hi.z};
+          const float blo[3] = {static_cast<float>(a.x) * res, static_cast<float>(a.y) * res,
+                                static_cast<float>(a.z) * res};
+          const float bhi[3] = {static_cast<float>(z.x + 1) * res, static_cast<float>(z.y + 1) * res,
+                                static_cast<float>(z.z + 1) * res};
+          if (!covers(blo, bhi, false)) continue;
+          // The counts speak for the whole brick only when all of it is in the query box
+          // (and so in the window: otherwise its slots also hold keys from the far side).
+          const bool entire = a.x == k0.x && a.y == k0.y && a.z == k0.z && z.x == k0.x + 3 &&
+                              z.y == k0.y + 3 && z.z == k0.z + 3;
+          if (entire && covers(blo, bhi, true)) {
+            if (no > 0) return Occupancy::Occupied;
+            result = Occupancy::Unknown;  // not all free, none occupied: some unknown
+            continue;
+          }
+          for (std::int32_t x = a.x; x <= z.x; ++x) {
+            for (std::int32_t y = a.y; y <= z.y; ++y) {
+              for (std::int32_t zz = a.z; zz <= z.z; ++zz) {
+                const Occupancy s = classify(cells_[index_of(VoxelKey{x, y, zz})]);
+                if (s == Occupancy::Free || (s == Occupancy::Unknown && result == Occupancy::Unknown))
+                  continue;
+                const float vlo[3] = {static_cast<float>(x) * res, static_cast<float>(y) * res,
+                                      static_cast<float>(zz) * res};
+                const float vhi[3] = {static_cast<float>(x + 1) * res, static_cast<float>(y + 1) * res,
+                                      static_cast<float>(zz + 1) * res};
+                if (!covers(vlo, vhi, false)) continue;
+                if (s == Occupancy::Occupied) return Occupancy::Occupied;
+                result = Occupancy::Unknown;
+              }
+            }
+          }
+        }
+      }
+    }
+    return result;
+  }
+
+  float resolution_ = 0.1f;
+  float inv_resolution_ = 10.0f;
+  MapParams params_{};
+  std::int32_t hit_q_ = 27;
+  std::int32_t miss_q_ = -13;
+  std::int32_t clamp_lo_q_ = -64;
+  std::int32_t clamp_hi_q_ = 112;
+  std::int32_t threshold_q_ = 0;
+  float max_range2_ = 20.25f;
+  VoxelKey origin_{};
+  std::uint32_t total_occ_ = 0;
+  std::uint32_t total_free_ = 0;
+
+  std::int8_t cells_[kVoxels];        // brick-major: (brick << 6) | local
+  std::uint8_t occ_count_[kBricks];   // occupied voxels per brick
+  std::uint8_t free_count_[kBricks];  // free voxels per brick
+  // Per-batch bitmaps, one bit per voxel, one word per brick; all zero between batches.
+  std::uint64_t occ_bits_[kBricks];   // end voxels of this batch (hits)
+  std::uint64_t free_bits_[kBricks];  // voxels some ray of this batch passed
+  std::uint64_t ray_bits_[kBricks];   // end voxels that already cast their ray
+  std::uint64_t dirty_[kDirtyWords];  // bricks with any bit set above
+};
+
+/// Microcontroller window: 64 x 64 x 8 voxels (6.4 x 6.4 x 0.8 m at 0.10 m, 12.8 x 12.8 x 1.6 m
+/// at 0.20 m); the whole object, batch bitmaps included, fits in 64 KiB.
+using McuVoxelRing = VoxelRing<64, 64, 8>;
+static_assert(sizeof(McuVoxelRing) <= 64u * 1024u, "the MCU map must fit in 64 KiB");
+
+/// TX2 window: 256 x 256 x 64 voxels, 25.6 x 25.6 x 6.4 m at 0.10 m (about 5.6 MiB).
+using Tx2VoxelRing = VoxelRing<256, 256, 64>;
+static_assert(Tx2VoxelRing::size_x() * 0.1 >= 25.0 && Tx2VoxelRing::size_y() * 0.1 >= 25.0 &&
+                  Tx2VoxelRing::size_z() * 0.1 >= 6.0,
+              "the TX2 map must cover 25 x 25 x 6 m at 0.10 m");
+static_assert(sizeof(Tx2VoxelRing) <= 6u * 1024u * 1024u, "the TX2 map stays within 6 MiB");
+
+}  // namespace cella
