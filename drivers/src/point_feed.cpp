@@ -1,41 +1,18 @@
 #include "cella/drivers/point_feed.hpp"
 
+#include "cella/drivers/byte_order.hpp"
+
 #include <cmath>
 #include <cstring>
 
 namespace cella::drivers {
 namespace {
 
-std::uint16_t get_u16(const std::uint8_t* p) {
-  return static_cast<std::uint16_t>(p[0] | (p[1] << 8));
-}
-std::uint32_t get_u32(const std::uint8_t* p) {
-  return static_cast<std::uint32_t>(p[0]) | (static_cast<std::uint32_t>(p[1]) << 8) |
-         (static_cast<std::uint32_t>(p[2]) << 16) | (static_cast<std::uint32_t>(p[3]) << 24);
-}
-std::uint64_t get_u64(const std::uint8_t* p) {
-  return static_cast<std::uint64_t>(get_u32(p)) | (static_cast<std::uint64_t>(get_u32(p + 4)) << 32);
-}
-float get_f32(const std::uint8_t* p) {
-  const std::uint32_t bits = get_u32(p);
-  float f;
-  std::memcpy(&f, &bits, sizeof f);
-  return f;
-}
 Vec3 get_vec3(const std::uint8_t* p) {
-  return Vec3(get_f32(p), get_f32(p + 4), get_f32(p + 8));
-}
-
-void put_u32(std::uint8_t* p, std::uint32_t v) {
-  for (int i = 0; i < 4; ++i) p[i] = static_cast<std::uint8_t>(v >> (8 * i));
-}
-void put_f32(std::uint8_t* p, float f) {
-  std::uint32_t bits;
-  std::memcpy(&bits, &f, sizeof bits);
-  put_u32(p, bits);
+  return Vec3(get_f32_le(p), get_f32_le(p + 4), get_f32_le(p + 8));
 }
 void put_vec3(std::uint8_t* p, const Vec3& v) {
-  for (int i = 0; i < 3; ++i) put_f32(p + 4 * i, v(i));
+  for (int i = 0; i < 3; ++i) put_f32_le(p + 4 * i, v(i));
 }
 
 constexpr std::uint8_t kMagic[4] = {'C', 'P', 'F', '1'};
@@ -47,18 +24,18 @@ PointFeedError decode_point_feed(const std::uint8_t* data, std::size_t size, Poi
   if (data == nullptr || size < PointFeed::kHeaderBytes) return PointFeedError::TooShort;
   if (size > PointFeed::kMaxDatagramBytes) return PointFeedError::TooLong;
   if (std::memcmp(data, kMagic, sizeof kMagic) != 0) return PointFeedError::BadMagic;
-  if (get_u16(data + 30) != 0u) return PointFeedError::BadReserved;
-  const std::size_t n = get_u16(data + 28);
+  if (get_u16_le(data + 30) != 0u) return PointFeedError::BadReserved;
+  const std::size_t n = get_u16_le(data + 28);
   if (n == 0 || n > PointFeed::kMaxPoints || n > capacity || points == nullptr)
     return PointFeedError::BadCount;
   if (size != PointFeed::kHeaderBytes + PointFeed::kPointBytes * n) return PointFeedError::LengthMismatch;
   // Validate every value before writing anything, so a bad datagram leaves no trace.
   for (std::size_t off = 16; off < size; off += 4) {
     if (off == 28) off = 32;
-    if (!std::isfinite(get_f32(data + off))) return PointFeedError::NonFinite;
+    if (!std::isfinite(get_f32_le(data + off))) return PointFeedError::NonFinite;
   }
-  header.sequence = get_u32(data + 4);
-  header.timestamp_us = get_u64(data + 8);
+  header.sequence = get_u32_le(data + 4);
+  header.timestamp_us = get_u64_le(data + 8);
   header.origin = get_vec3(data + 16);
   header.count = static_cast<std::uint16_t>(n);
   for (std::size_t i = 0; i < n; ++i)
@@ -78,14 +55,11 @@ std::size_t encode_point_feed(const PointBatchHeader& header, const Vec3* points
     if (!all_finite(points[i])) return 0;
   }
   std::memcpy(out, kMagic, sizeof kMagic);
-  put_u32(out + 4, header.sequence);
-  put_u32(out + 8, static_cast<std::uint32_t>(header.timestamp_us));
-  put_u32(out + 12, static_cast<std::uint32_t>(header.timestamp_us >> 32));
+  put_u32_le(out + 4, header.sequence);
+  put_u64_le(out + 8, header.timestamp_us);
   put_vec3(out + 16, header.origin);
-  out[28] = static_cast<std::uint8_t>(count);
-  out[29] = static_cast<std::uint8_t>(count >> 8);
-  out[30] = 0;
-  out[31] = 0;
+  put_u16_le(out + 28, static_cast<std::uint16_t>(count));
+  put_u16_le(out + 30, 0);
   for (std::size_t i = 0; i < count; ++i)
     put_vec3(out + PointFeed::kHeaderBytes + PointFeed::kPointBytes * i, points[i]);
   return size;

@@ -4,6 +4,7 @@
 #include <string>
 #include <vector>
 
+#include "../drivers/mini_json.hpp"
 #include "alloc_guard.hpp"
 #include "cella/drivers/mavlink_signing.hpp"
 #include "cella/drivers/sha256.hpp"
@@ -12,21 +13,12 @@ namespace {
 
 using namespace cella::drivers;
 
+// The hex helpers of the driver tests' JSON reader.
 std::string hex(const std::uint8_t* p, std::size_t n) {
-  static const char* d = "0123456789abcdef";
-  std::string s;
-  for (std::size_t i = 0; i < n; ++i) {
-    s += d[p[i] >> 4];
-    s += d[p[i] & 15];
-  }
-  return s;
+  return cella::test::to_hex(p, n);
 }
-
 std::vector<std::uint8_t> unhex(const std::string& s) {
-  std::vector<std::uint8_t> v;
-  for (std::size_t i = 0; i + 1 < s.size(); i += 2)
-    v.push_back(static_cast<std::uint8_t>(std::stoul(s.substr(i, 2), nullptr, 16)));
-  return v;
+  return cella::test::from_hex(s);
 }
 
 std::string sha(const std::string& msg) {
