@@ -12,8 +12,8 @@ std::uint16_t crc16_msb_first(const std::uint8_t* data, std::size_t n, std::uint
   for (std::size_t i = 0; i < n; ++i) {
     crc = static_cast<std::uint16_t>(crc ^ (static_cast<std::uint16_t>(data[i]) << 8));
     for (int b = 0; b < 8; ++b) {
-      crc = (crc & 0x8000u) ? static_cast<std::uint16_t>((crc << 1) ^ 0x1021u)
-                            : static_cast<std::uint16_t>(crc << 1);
+      const unsigned wide = crc;  // shift in unsigned, not in promoted int
+      crc = static_cast<std::uint16_t>((wide & 0x8000u) != 0u ? (wide << 1) ^ 0x1021u : wide << 1);
     }
   }
   return crc;

@@ -77,7 +77,7 @@ std::uint64_t BitReader::read_unsigned(unsigned bits) {
     for (unsigned i = 0; i < chunk; ++i) {
       unsigned bit = 0;
       if (pos_ < len_bits_) {
-        bit = (buf_[pos_ / 8u] >> (7u - pos_ % 8u)) & 1u;
+        bit = (static_cast<unsigned>(buf_[pos_ / 8u]) >> (7u - pos_ % 8u)) & 1u;
       } else {
         overrun_ = true;
       }
