@@ -34,3 +34,12 @@ function(cella_add_mcu_test name image)
     set_tests_properties(${image}_no_heap PROPERTIES LABELS "mcu;no-heap")
   endif()
 endfunction()
+
+# The port implementations for this board: SysTick clock and CMSDK UART as a serial stream.
+# A static library, so an image only links what it uses (and only then SysTick_Handler, which
+# overrides startup.c's weak default).
+add_library(cella_port_cortex_m STATIC src/systick_clock.cpp src/cmsdk_uart.cpp)
+target_include_directories(cella_port_cortex_m PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(cella_port_cortex_m PUBLIC cella_port)
+cella_firmware_target(cella_port_cortex_m)
+cella_header_check(cella_port_cortex_m ${CMAKE_CURRENT_SOURCE_DIR}/include)

@@ -2,6 +2,8 @@
 # the termios serial on a real pty pair (label serial) and SocketCAN inside an emulated Debian
 # kernel (label socketcan; tests/socketcan).
 if(CELLA_PLATFORM STREQUAL "cortex_m")
+  cella_add_mcu_image(mcu_uart_stream SOURCES mcu_uart_stream_main.cpp LIBS cella_port_cortex_m cella_port_sim)
+  cella_add_mcu_test(mcu_uart_stream mcu_uart_stream)
   return()
 endif()
 cella_add_gtest(port_sim_test SOURCES sim_test.cpp LIBS cella_port_sim LABELS port)
