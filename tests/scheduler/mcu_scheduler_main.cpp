@@ -141,5 +141,14 @@ int main() {
     MCU_CHECK(g_sched.task_stats(3).deferrals == 1u);
     MCU_CHECK(slow1.calls == 1u);
   }
+  // 3. The WFI wait (the default on real boards) also never wakes early. Under QEMU's
+  // default -icount sleep=on its wake-up follows host time, so only the lower bound is checked.
+  MCU_CHECK(g_clock.start());
+  for (int i = 0; i < 5; ++i) {
+    const Micros wfi_deadline = g_clock.now_us() + 700u + static_cast<Micros>(i) * 1000u;
+    g_clock.sleep_until_us(wfi_deadline);
+    MCU_CHECK(g_clock.now_us() >= wfi_deadline);
+  }
+  MCU_CHECK(SysTickClock::interrupts() >= 5u);
   return cella::mcu_test::finish("scheduler");
 }
