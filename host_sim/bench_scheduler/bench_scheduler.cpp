@@ -1,7 +1,8 @@
 // bench_scheduler --json OUT [--seconds S]
 // Runs the fixed-rate scheduler at a 400 Hz base tick on the POSIX monotonic clock (absolute
 // deadlines, clock_nanosleep) for S seconds (default 10) and measures wake-up jitter: how late
-// the 400 Hz task starts after its tick's deadline, in microseconds (nanosecond readings).
+// the 400 Hz task starts after its tick's deadline, in microseconds (nanosecond readings); a
+// tick so late that the scheduler skipped slots counts against the first deadline it missed.
 // Writes {"scheduler": {"jitter_us_p50", "jitter_us_p99", ...}} to OUT.
 #include <sched.h>
 #include <sys/mman.h>
@@ -23,13 +24,18 @@ constexpr std::uint32_t kTickUs = 2500u;  // 400 Hz
 struct Probe {
   cella::Scheduler<2>* sched = nullptr;
   std::vector<double> late_us;
+  std::uint64_t missed_seen = 0;
   static void run(void* ctx) {
     auto* p = static_cast<Probe*>(ctx);
     timespec ts{};
     clock_gettime(CLOCK_MONOTONIC, &ts);
     const double now_us = static_cast<double>(ts.tv_sec) * 1e6 + static_cast<double>(ts.tv_nsec) / 1e3;
-    // During the tick, next_deadline_us() is this tick's deadline.
-    p->late_us.push_back(now_us - static_cast<double>(p->sched->next_deadline_us()));
+    // During the tick, next_deadline_us() is this tick's deadline; if the loop was so late that
+    // it skipped slots, the deadline it really missed lies that many ticks earlier.
+    const std::uint64_t missed = p->sched->stats().missed_ticks - p->missed_seen;
+    p->missed_seen = p->sched->stats().missed_ticks;
+    p->late_us.push_back(now_us - static_cast<double>(p->sched->next_deadline_us()) +
+                         static_cast<double>(missed * kTickUs));
   }
 };
 

@@ -158,6 +158,7 @@ TEST(Scheduler, AStallSkipsBaseTicksAndCountsSlips) {
   sched.run_until_us(clock, 10u * 1000000u);
   // The stalled tick ends 10 200 us after its deadline: three whole slots are skipped.
   EXPECT_EQ(sched.stats().missed_ticks, 3u);
+  EXPECT_EQ(sched.stats().max_late_us, 10200u - 2500u);  // the next deadline, 2500 us after the stalled one
   EXPECT_EQ(sched.stats().ticks, 4000u - 3u);
   EXPECT_EQ(fast.calls, 4000u - 3u);
   EXPECT_EQ(sched.task_stats(0).slips, 3u);

@@ -38,8 +38,8 @@ struct SchedulerStats {
   std::uint64_t missed_ticks = 0u;   ///< base-tick slots skipped because the loop was a tick or more late
   std::uint32_t load_permille = 0u;  ///< busy time / elapsed tick time over the last complete window
   std::uint32_t peak_tick_permille = 0u;  ///< the busiest single tick (may exceed 1000 on an overrun)
-  std::uint64_t last_late_us = 0u;        ///< how late the last tick started after its deadline
-  std::uint64_t max_late_us = 0u;         ///< the latest any tick started
+  std::uint64_t last_late_us = 0u;  ///< how late the last tick started after its deadline (before skipping)
+  std::uint64_t max_late_us = 0u;   ///< the latest any tick started
 };
 
 enum class SchedulerError : std::uint8_t {
@@ -125,7 +125,7 @@ class Scheduler {
         tick_index_ += missed;
         next_deadline_us_ += missed * tick_us_;
       }
-      stats_.last_late_us = now > next_deadline_us_ ? now - next_deadline_us_ : 0u;
+      stats_.last_late_us = late;  // against the first deadline it missed, before any skip
       if (stats_.last_late_us > stats_.max_late_us) stats_.max_late_us = stats_.last_late_us;
       tick(clock);
       next_deadline_us_ += tick_us_;
@@ -184,6 +184,7 @@ class Scheduler {
   }
   /// The task at position k of the rate order (0 = fastest). O(1).
   [[nodiscard]] std::size_t rate_order(std::size_t k) const { return order_[k]; }
+  /// Loop statistics, task count, base tick. O(1).
   [[nodiscard]] const SchedulerStats& stats() const { return stats_; }
   [[nodiscard]] std::size_t task_count() const { return count_; }
   [[nodiscard]] std::uint32_t tick_us() const { return tick_us_; }

@@ -85,6 +85,7 @@ class SimCanWire {
  public:
   /// Fault settings for every frame sent from now on. O(1).
   void set_faults(const CanFaults& faults) { faults_ = faults; }
+  /// O(1).
   [[nodiscard]] const CanFaults& faults() const { return faults_; }
   /// Deterministically loses the next n frames put on the wire (besides drop_ppm). O(1).
   void drop_next(std::uint32_t n) { drop_next_ = n; }
@@ -92,10 +93,12 @@ class SimCanWire {
   /// flushed, as a controller reset would), ErrorPassive, or ErrorActive (recovery). Each
   /// change counts one error-state event in the node's `errors`. O(queue) when flushing.
   void set_state(std::size_t node, CanState state);
+  /// What the wire did so far. O(1).
   [[nodiscard]] const CanWireStats& stats() const { return stats_; }
 
   /// The node at index i (0 <= i < node_count()). O(1).
   SimCanNode& node(std::size_t i) { return nodes_[i]; }
+  /// O(1).
   [[nodiscard]] std::size_t node_count() const { return node_count_; }
 
  protected:

@@ -46,8 +46,11 @@ class SimBytePipe {
     std::uint8_t byte = 0u;
     Micros ready_us = 0u;
   };
+  /// Fault settings for every byte written from now on. O(1).
   void set_faults(const SerialFaults& faults) { faults_ = faults; }
+  /// O(1).
   [[nodiscard]] const SerialFaults& faults() const { return faults_; }
+  /// What the faults did so far. O(1).
   [[nodiscard]] const SerialLinkStats& stats() const { return stats_; }
   /// Bytes held (including those still delayed). O(1).
   [[nodiscard]] std::size_t queued() const { return count_; }
@@ -122,10 +125,12 @@ class SimSerialLink {
   SimSerialLink(const SimSerialLink&) = delete;
   SimSerialLink& operator=(const SimSerialLink&) = delete;
 
+  /// The ends and the two directions (faults, stats). All O(1).
   SimSerialEnd& a() { return a_; }
   SimSerialEnd& b() { return b_; }
   SimBytePipe& a_to_b() { return ab_; }
   SimBytePipe& b_to_a() { return ba_; }
+  /// Either end called close(). O(1).
   [[nodiscard]] bool closed() const { return closed_; }
 
  private:
