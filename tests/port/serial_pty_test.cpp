@@ -64,6 +64,21 @@ TEST_F(PtyPair, OpensRaw8N1AtTheConfiguredBaud) {
   EXPECT_EQ(tio.c_oflag & OPOST, 0u);
 }
 
+TEST_F(PtyPair, EverySupportedBaudIsApplied) {
+  struct Rate {
+    std::uint32_t baud;
+    speed_t constant;
+  };
+  for (const Rate r : {Rate{1200u, B1200}, Rate{9600u, B9600}, Rate{115200u, B115200}, Rate{460800u, B460800},
+                       Rate{921600u, B921600}, Rate{4000000u, B4000000}}) {
+    TermiosSerial port;
+    ASSERT_EQ(port.open(name_, r.baud), SerialOpenError::None) << r.baud;
+    termios tio{};
+    ASSERT_EQ(tcgetattr(port.fd(), &tio), 0);
+    EXPECT_EQ(cfgetospeed(&tio), r.constant) << r.baud;
+  }
+}
+
 TEST_F(PtyPair, RejectsUnsupportedBaudAndMissingDevices) {
   TermiosSerial port;
   EXPECT_EQ(port.open(name_, 12345u), SerialOpenError::UnsupportedBaud);
