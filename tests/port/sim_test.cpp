@@ -143,6 +143,21 @@ TEST(SimCanBus, DropAndCorruptRatesMatchTheSettingAndRepeatForASeed) {
   EXPECT_NEAR(static_cast<double>(c1) / r1, 0.2, 0.02);
 }
 
+TEST(SimCanBus, BlockedSendsReportWouldBlockThenFlowAgain) {
+  VirtualClock clock;
+  SimCanBus<2, 4> bus(clock);
+  bus.block_sends(0, 2);
+  EXPECT_EQ(bus.node(0).send(frame(1, 0, 0)), CanResult::WouldBlock);
+  EXPECT_EQ(bus.node(0).send(frame(2, 0, 0)), CanResult::WouldBlock);
+  EXPECT_EQ(bus.node(0).send(frame(3, 0, 0)), CanResult::Ok);
+  EXPECT_EQ(bus.node(0).counters().dropped, 2u);
+  EXPECT_EQ(bus.node(0).counters().sent, 1u);
+  CanFrame got;
+  ASSERT_EQ(bus.node(1).receive(got), CanResult::Ok);
+  EXPECT_EQ(got.id, 3u);
+  EXPECT_EQ(bus.node(1).receive(got), CanResult::WouldBlock);
+}
+
 TEST(SimCanBus, BusOffNodeNeitherSendsNorReceivesUntilRecovered) {
   VirtualClock clock;
   SimCanBus<3, 4> bus(clock);

@@ -8,6 +8,11 @@ CanResult SimCanNode::send(const CanFrame& frame) {
     ++counters_.dropped;
     return state_ == CanState::BusOff ? CanResult::BusOff : CanResult::Down;
   }
+  if (blocked_sends_ > 0u) {
+    --blocked_sends_;
+    ++counters_.dropped;
+    return CanResult::WouldBlock;
+  }
   ++counters_.sent;
   wire_->transmit(*this, frame);
   return CanResult::Ok;

@@ -10,7 +10,8 @@
 // - faults are drawn once per frame on the wire (a dropped frame is lost for every receiver, a
 //   corrupted one arrives corrupted everywhere) from a SimRandom seeded at construction, so a
 //   seed gives the same faults every run;
-// - a node in BusOff or Down neither sends nor receives; ErrorPassive still does both.
+// - a node in BusOff or Down neither sends nor receives; ErrorPassive still does both;
+// - send() never blocks on its own; block_sends() makes it report WouldBlock on purpose.
 #pragma once
 
 #include <cstddef>
@@ -78,6 +79,7 @@ class SimCanNode final : public CanBus {
   CanState state_ = CanState::ErrorActive;
   CanCounters counters_{};
   CanFilter filter_{};
+  std::uint32_t blocked_sends_ = 0u;
 };
 
 /// The medium shared by the nodes: clock, faults, random source. SimCanBus owns the storage.
@@ -89,6 +91,11 @@ class SimCanWire {
   [[nodiscard]] const CanFaults& faults() const { return faults_; }
   /// Deterministically loses the next n frames put on the wire (besides drop_ppm). O(1).
   void drop_next(std::uint32_t n) { drop_next_ = n; }
+  /// The node's next n send() calls return WouldBlock (counted as dropped), as with a full
+  /// transmit queue. O(1).
+  void block_sends(std::size_t node, std::uint32_t n) {
+    if (node < node_count_) nodes_[node].blocked_sends_ = n;
+  }
   /// Forces a node into a state: BusOff or Down (it stops sending and receiving; its queue is
   /// flushed, as a controller reset would), ErrorPassive, or ErrorActive (recovery). Each
   /// change counts one error-state event in the node's `errors`. O(queue) when flushing.
