@@ -71,6 +71,11 @@ TEST_F(PtyPair, EverySupportedBaudIsApplied) {
   };
   for (const Rate r : {Rate{1200u, B1200}, Rate{9600u, B9600}, Rate{115200u, B115200}, Rate{460800u, B460800},
                        Rate{921600u, B921600}, Rate{4000000u, B4000000}}) {
+#ifdef CELLA_TERMIOS_EMULATED_MAX_BAUD
+    // qemu-user translates termios flags through a table that stops at this rate (it is an
+    // emulator limit: the native host run and a real TX2 take every rate).
+    if (r.baud > CELLA_TERMIOS_EMULATED_MAX_BAUD) continue;
+#endif
     TermiosSerial port;
     ASSERT_EQ(port.open(name_, r.baud), SerialOpenError::None) << r.baud;
     termios tio{};

@@ -98,6 +98,7 @@ int main() {
   CHECK(a.state() == CanState::ErrorActive);
   CHECK(a.open("nosuchcan0") == CanOpenError::NoSuchDevice);
   CHECK(!a.is_open());
+  CHECK(a.send(frame(0x1u, false, {})) == CanResult::Down);  // nothing open, nothing re-opened
   CHECK(a.open("vcan0") == CanOpenError::None);
   CanFilter only_456;
   only_456.id = 0x456u;

@@ -37,6 +37,7 @@ int interface_up(int fd, const char* name) {
 
 CanOpenError SocketCan::open(const char* interface, const CanFilter* filters, std::size_t filter_count) {
   close();
+  name_[0] = '\0';  // a failed open leaves nothing for recover() to re-open
   if (interface == nullptr) return CanOpenError::BadName;
   const std::size_t len = std::strlen(interface);
   if (len == 0u || len > kMaxNameLength) return CanOpenError::BadName;
@@ -49,13 +50,18 @@ CanOpenError SocketCan::open(const char* interface, const CanFilter* filters, st
   link_ = CanLinkStats{};
 
   fd_ = socket(PF_CAN, SOCK_RAW | SOCK_NONBLOCK | SOCK_CLOEXEC, CAN_RAW);
-  if (fd_ < 0) return CanOpenError::SocketFailed;
+  if (fd_ < 0) {
+    name_[0] = '\0';
+    return CanOpenError::SocketFailed;
+  }
   if (interface_index(fd_, name_) < 0) {
     close();
+    name_[0] = '\0';
     return CanOpenError::NoSuchDevice;
   }
   if (!bind_socket()) {
     close();
+    name_[0] = '\0';
     return CanOpenError::SetupFailed;
   }
   state_ = interface_up(fd_, name_) == 1 ? CanState::ErrorActive : CanState::Down;
