@@ -1,0 +1,346 @@
+// Cell A* for a car-like vehicle on a plane (the paper's section III.A): state (x, y, theta, d)
+// with the rear axle as the centre of rotation, bicycle-model primitives of arc length l for
+// SteerSamples steering angles evenly spread over [-max_steer, +max_steer], direction
+// d = +1 (forward) or -1 (reverse).
+//
+//   J = w1 * H + s * w2 * L + wg * g      g: path length from the local start (this step's
+//                                          pose), reverse primitives counted reverse_penalty x
+//
+// Fast mode (way ahead clear): one layer of forward primitives of length fast_length; the
+// valid one of least J is committed. Avoidance mode: a chain of up to `layers` successive
+// primitives of length step_length, each the least-J valid successor of the previous one
+// (never changing direction inside a chain). The chain starts forward; when it cannot
+// reach the full depth (a pocket ahead), a chain starting in reverse is grown too and wins if
+// it gets deeper (the paper's "change the sign of d"). A chain that stops short is retried
+// as a constant-curvature arc and then from the next first primitive in J order (at most
+// 2 * SteerSamples chains per direction), so a hard turn that clears the obstacle is found
+// even when the greedy picks run into it. Once reversing, the car keeps backing
+// out for reverse_min_distance so it does not dither. The first layers - 1 picks are committed.
+// The way ahead, the sign flip with hysteresis and the unknown-space policy are those of
+// CellSearch (cell_search.hpp); primitives are checked as their chord swept by
+// vehicle_radius + the arc's sagitta, so the whole arc is covered.
+// Arc geometry uses cella::fmath (deterministic on every target), never libm sin/cos/tan.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+
+#include "cella/cell_cost.hpp"
+#include "cella/cell_search.hpp"
+#include "cella/float_math.hpp"
+#include "cella/geometry.hpp"
+#include "cella/map_query.hpp"
+#include "cella/static_vector.hpp"
+
+namespace cella {
+
+/// Tuning of a CarSearch. Lengths in metres, angles in radians.
+struct CarSearchConfig {
+  float wheelbase = 0.33f;       ///< rear to front axle
+  float max_steer = 0.45f;       ///< steering limit, |delta| <= max_steer (< pi/2)
+  float step_length = 0.4f;      ///< l in avoidance mode
+  float fast_length = 0.8f;      ///< l in fast mode
+  float vehicle_radius = 0.3f;   ///< obstacle inflation
+  float avoidance_range = 2.5f;  ///< how far "the way ahead" reaches
+  float goal_tolerance = 0.3f;   ///< Arrived when H is below this
+  float w1 = 1.0f;               ///< weight of H
+  float w2 = 0.6f;               ///< weight of L
+  float wg = 0.1f;               ///< weight of the local path length g
+  float reverse_penalty = 2.0f;  ///< g multiplier of reverse primitives
+  std::uint8_t layers = 0;       ///< avoidance layers; 0 means MaxLayers
+  std::uint8_t clear_steps_to_restore = 5;
+  float reverse_min_distance = 0.6f;  ///< once reversing, back up at least this far
+  bool commit_unknown = false;        ///< treat Unknown as Free (only for fully known maps)
+};
+
+/// A node of a car path: the pose reached and the primitive that reached it.
+struct CarNode {
+  Vec3 position = Vec3::Zero();  ///< z is the plane height
+  float theta = 0.0f;            ///< heading, rad
+  float steer = 0.0f;            ///< steering angle of the primitive into this node
+  std::int8_t direction = 1;     ///< +1 forward, -1 reverse
+};
+
+/// The result of one CarSearch::step.
+template <std::size_t MaxLayers>
+struct CarPlan {
+  PlanMode mode = PlanMode::NoPath;
+  bool way_blocked = false;
+  std::int8_t sign = 1;
+  std::uint16_t nodes_evaluated = 0;  ///< primitives whose J was computed
+  std::uint16_t map_queries = 0;
+  StaticVector<CarNode, MaxLayers> path;  ///< committed primitives, in order
+};
+
+/// Cell A* planner for a car. MaxLayers: maximum avoidance layers (primitives chained per
+/// step); SteerSamples: steering angles per direction (odd, so straight ahead is one).
+template <std::size_t MaxLayers = 5, std::size_t SteerSamples = 7>
+class CarSearch {
+  static_assert(MaxLayers >= 2 && MaxLayers <= 32, "MaxLayers must be 2..32");
+  static_assert(SteerSamples >= 3 && SteerSamples % 2 == 1 && SteerSamples <= 31, "SteerSamples: odd, 3..31");
+
+ public:
+  using Plan = CarPlan<MaxLayers>;
+  static constexpr std::size_t kMaxLayers = MaxLayers;
+  static constexpr std::size_t kSteerSamples = SteerSamples;
+  /// Compile-time bound of nodes_evaluated per step: a fast layer, then for each direction up
+  /// to SteerSamples first primitives, each continued greedily and as an arc.
+  static constexpr std::size_t kMaxNodesPerStep =
+      SteerSamples + 2 * SteerSamples * (2 * SteerSamples + (SteerSamples + 1) * (MaxLayers - 1));
+
+  /// Starts a mission from `start` (z = the plane) to `goal` (its z is replaced by the
+  /// plane's). O(SteerSamples). On error the previous mission is left untouched.
+  PlanError reset(const Vec3& start, const Vec3& goal, const CarSearchConfig& config = CarSearchConfig{}) {
+    if (!all_finite(start) || !all_finite(goal)) return PlanError::NotFinite;
+    if (!(config.wheelbase > 0.0f) || !(config.max_steer > 0.0f) || !(config.max_steer < 1.5f) ||
+        !(config.step_length > 0.0f) || !(config.fast_length > 0.0f) || !(config.vehicle_radius >= 0.0f) ||
+        !(config.goal_tolerance > 0.0f) || !(config.avoidance_range >= 0.0f) || config.layers > MaxLayers ||
+        (config.layers != 0 && config.layers < 2) || !(config.w1 >= 0.0f) || !(config.w2 >= 0.0f) ||
+        !(config.wg >= 0.0f) || !(config.reverse_penalty >= 0.0f) || !(config.reverse_min_distance >= 0.0f)) {
+      return PlanError::BadConfig;
+    }
+    cfg_ = config;
+    if (cfg_.layers == 0) cfg_.layers = static_cast<std::uint8_t>(MaxLayers);
+    plane_z_ = start.z();
+    goal_ = Vec3(goal.x(), goal.y(), plane_z_);
+    cost_.reset(start, goal_, cfg_.w1, cfg_.w2, cfg_.clear_steps_to_restore);
+    for (std::size_t i = 0; i < SteerSamples; ++i) {
+      const float t = static_cast<float>(i) / static_cast<float>(SteerSamples - 1);  // 0..1
+      steer_[i] = -cfg_.max_steer + 2.0f * cfg_.max_steer * t;
+      if (i == SteerSamples / 2) steer_[i] = 0.0f;  // exactly straight
+      float s = 0.0f, c = 0.0f;
+      fmath::sin_cos(steer_[i], s, c);
+      curvature_[i] = s / c / cfg_.wheelbase;
+    }
+    reversing_ = false;
+    return PlanError::None;
+  }
+
+  /// One planning step from the measured pose (`position`, heading `theta`). Never blocks, no
+  /// heap; at most kMaxNodesPerStep primitives evaluated, map queries made lazily in J order.
+  template <class Map>
+  Plan step(const Map& map, const Vec3& position, float theta) {
+    Plan plan;
+    plan.sign = cost_.sign();
+    if (!all_finite(position) || !std::isfinite(theta)) return plan;
+    const Vec3 p(position.x(), position.y(), plane_z_);
+    const float h = (p - goal_).norm();
+    if (h <= cfg_.goal_tolerance) {
+      plan.mode = PlanMode::Arrived;
+      return plan;
+    }
+    const Vec3 to_goal = (goal_ - p) / h;
+    const float reach = cfg_.avoidance_range < h ? cfg_.avoidance_range : h;
+    plan.way_blocked = query(map, p, p + to_goal * reach, cfg_.vehicle_radius, plan) == Occupancy::Occupied;
+    cost_.observe(plan.way_blocked);
+    plan.sign = cost_.sign();
+
+    CarNode start;
+    start.position = p;
+    start.theta = fmath::wrap_angle(theta);
+    if (cost_.sign() > 0 && !reversing_) {
+      CarNode pick;
+      float g = 0.0f;
+      if (best_successor(map, start, cfg_.fast_length, 1, 0.0f, true, plan, pick, g)) {
+        (void)plan.path.push_back(pick);
+        plan.mode = PlanMode::Fast;
+        return plan;
+      }
+    }
+    // Avoidance: a chain of primitives starting forward and, if that chain cannot grow to
+    // the full cell (a pocket ahead), one starting in reverse. While backing out (until
+    // reverse_min_distance is covered) the reverse chain is preferred, so the car does not
+    // dither between the two.
+    const std::size_t layers = cfg_.layers;
+    Chain fwd, rev;
+    best_chain(map, start, 1, plan, fwd);
+    if (reversing_ && (p - reverse_origin_).norm() >= cfg_.reverse_min_distance) reversing_ = false;
+    const Chain* chosen = &fwd;
+    if (reversing_ || fwd.count < layers) {
+      best_chain(map, start, -1, plan, rev);
+      if (reversing_ ? rev.count > 0 : rev.count > fwd.count) chosen = &rev;
+    }
+    const std::size_t commit = chosen->count < layers ? chosen->count : layers - 1;
+    for (std::size_t i = 0; i < commit && chosen->known[i]; ++i) (void)plan.path.push_back(chosen->picks[i]);
+    if (chosen->count > 0) cost_.choose_side(chosen->picks[chosen->count - 1].position);
+    if (!plan.path.empty()) {
+      plan.mode = PlanMode::Avoid;
+      if (plan.path[0].direction < 0 && !reversing_) {
+        reversing_ = true;
+        reverse_origin_ = p;
+      }
+    }
+    return plan;
+  }
+
+  /// The pose reached from `from` by the primitive (steer, direction d, arc length l).
+  /// O(1), deterministic (fmath). Exact arc of the bicycle model.
+  [[nodiscard]] CarNode primitive(const CarNode& from, float steer, std::int8_t d, float l) const {
+    float s = 0.0f, c = 0.0f;
+    fmath::sin_cos(steer, s, c);
+    return advance(from, s / c / cfg_.wheelbase, steer, d, l);
+  }
+
+  [[nodiscard]] const CarSearchConfig& config() const { return cfg_; }
+  [[nodiscard]] const Vec3& goal() const { return goal_; }
+  [[nodiscard]] std::int8_t sign() const { return cost_.sign(); }
+  /// Steering angle of sample i (i < SteerSamples). O(1).
+  [[nodiscard]] float steer_sample(std::size_t i) const { return steer_[i]; }
+
+ private:
+  [[nodiscard]] CarNode advance(const CarNode& from, float kappa, float steer, std::int8_t d, float l) const {
+    const float dl = static_cast<float>(d) * l;
+    const float dtheta = dl * kappa;
+    const float half = 0.5f * dtheta;
+    // Chord of the arc: l * sin(half) / half (-> l when straight).
+    float chord = dl;
+    if (half > 1e-4f || half < -1e-4f) chord = dl * fmath::sin(half) / half;
+    float s = 0.0f, c = 0.0f;
+    fmath::sin_cos(from.theta + half, s, c);
+    CarNode to;
+    to.position = from.position + Vec3(chord * c, chord * s, 0.0f);
+    to.theta = fmath::wrap_angle(from.theta + dtheta);
+    to.steer = steer;
+    to.direction = d;
+    return to;
+  }
+
+  struct Chain {
+    CarNode picks[MaxLayers];
+    bool known[MaxLayers] = {};
+    std::size_t count = 0;
+  };
+
+  // A chain of up to `layers` primitives in direction d, the first the valid one of J rank >=
+  // first_rank (its rank goes to used_rank). Later ones: the least-J valid successor (greedy),
+  // or with hold_steer the same steering as the first (a constant-curvature arc). Only the
+  // outermost may be Unknown. Direction never changes inside a chain (that would dither).
+  template <class Map>
+  void grow_chain(const Map& map, const CarNode& start, std::int8_t d, std::size_t first_rank,
+                  bool hold_steer, Plan& plan, Chain& chain, std::size_t& used_rank) {
+    const std::size_t layers = cfg_.layers;
+    chain.count = 0;
+    used_rank = SteerSamples;
+    CarNode prev = start;
+    float g = 0.0f;
+    std::size_t steer_index = SteerSamples;
+    for (std::size_t k = 1; k <= layers; ++k) {
+      const bool outer = k == layers;
+      CarNode pick;
+      float g_next = g;
+      bool ok = false;
+      if (k == 1) {
+        ok = best_successor(map, prev, cfg_.step_length, d, g, !outer, plan, pick, g_next, first_rank,
+                            &used_rank, &steer_index);
+      } else if (hold_steer) {
+        ok = fixed_successor(map, prev, cfg_.step_length, d, g, !outer, steer_index, plan, pick, g_next);
+      } else {
+        ok = best_successor(map, prev, cfg_.step_length, d, g, !outer, plan, pick, g_next);
+      }
+      if (!ok) return;
+      chain.picks[chain.count] = pick;
+      chain.known[chain.count] = last_known_;
+      ++chain.count;
+      prev = pick;
+      g = g_next;
+    }
+  }
+
+  // The successor of `from` with steering sample `i`, if valid.
+  template <class Map>
+  bool fixed_successor(const Map& map, const CarNode& from, float l, std::int8_t d, float g, bool need_known,
+                       std::size_t i, Plan& plan, CarNode& out, float& g_out) {
+    if (plan.nodes_evaluated < 0xFFFFu) ++plan.nodes_evaluated;
+    const CarNode n = advance(from, curvature_[i], steer_[i], d, l);
+    const float kappa = curvature_[i] < 0.0f ? -curvature_[i] : curvature_[i];
+    const Occupancy o =
+        query(map, from.position, n.position, cfg_.vehicle_radius + l * l * kappa * 0.125f, plan);
+    if (!(o == Occupancy::Free || (!need_known && o == Occupancy::Unknown))) return false;
+    out = n;
+    g_out = g + (d > 0 ? l : l * cfg_.reverse_penalty);
+    last_known_ = o == Occupancy::Free;
+    return true;
+  }
+
+  // The first chain that reaches the full depth, trying the first primitives in J order, each
+  // continued greedily and, failing that, as a constant-curvature arc; else the deepest chain.
+  // At most 2 * SteerSamples chains.
+  template <class Map>
+  void best_chain(const Map& map, const CarNode& start, std::int8_t d, Plan& plan, Chain& best) {
+    best.count = 0;
+    Chain chain;
+    std::size_t rank = 0;
+    while (rank < SteerSamples) {
+      std::size_t used = SteerSamples;
+      grow_chain(map, start, d, rank, false, plan, chain, used);
+      if (chain.count > best.count) best = chain;
+      if (best.count == cfg_.layers || used >= SteerSamples) return;
+      grow_chain(map, start, d, used, true, plan, chain, used);
+      if (chain.count > best.count) best = chain;
+      if (best.count == cfg_.layers) return;
+      rank = used + 1;
+    }
+  }
+
+  template <class Map>
+  Occupancy query(const Map& map, const Vec3& a, const Vec3& b, float r, Plan& plan) const {
+    if (plan.map_queries < 0xFFFFu) ++plan.map_queries;
+    const Occupancy o = map.along(a, b, r);
+    return (cfg_.commit_unknown && o == Occupancy::Unknown) ? Occupancy::Free : o;
+  }
+
+  // Least-J valid successor of `from` in direction d. need_known: Unknown is not acceptable.
+  template <class Map>
+  bool best_successor(const Map& map, const CarNode& from, float l, std::int8_t d, float g, bool need_known,
+                      Plan& plan, CarNode& out, float& g_out, std::size_t from_rank = 0,
+                      std::size_t* used_rank = nullptr, std::size_t* used_steer = nullptr) {
+    CarNode nodes[SteerSamples];
+    float j[SteerSamples];
+    std::uint8_t order[SteerSamples];
+    const float g_step = d > 0 ? l : l * cfg_.reverse_penalty;
+    for (std::size_t i = 0; i < SteerSamples; ++i) {
+      nodes[i] = advance(from, curvature_[i], steer_[i], d, l);
+      j[i] = cost_(nodes[i].position) + cfg_.wg * (g + g_step);
+      order[i] = static_cast<std::uint8_t>(i);
+    }
+    const std::size_t v = plan.nodes_evaluated + SteerSamples;
+    plan.nodes_evaluated = static_cast<std::uint16_t>(v > 0xFFFFu ? 0xFFFFu : v);
+    // Insertion sort of the order by J; ties keep the sample order (deterministic).
+    for (std::size_t i = 1; i < SteerSamples; ++i) {
+      const std::uint8_t key = order[i];
+      std::size_t k = i;
+      while (k > 0 && j[order[k - 1]] > j[key]) {
+        order[k] = order[k - 1];
+        --k;
+      }
+      order[k] = key;
+    }
+    for (std::size_t i = from_rank; i < SteerSamples; ++i) {
+      const std::size_t n = order[i];
+      const float kappa = curvature_[n] < 0.0f ? -curvature_[n] : curvature_[n];
+      const float sagitta = l * l * kappa * 0.125f;
+      const Occupancy o = query(map, from.position, nodes[n].position, cfg_.vehicle_radius + sagitta, plan);
+      if (o == Occupancy::Free || (!need_known && o == Occupancy::Unknown)) {
+        out = nodes[n];
+        g_out = g + g_step;
+        last_known_ = o == Occupancy::Free;
+        if (used_rank != nullptr) *used_rank = i;
+        if (used_steer != nullptr) *used_steer = n;
+        return true;
+      }
+    }
+    return false;
+  }
+
+  CarSearchConfig cfg_{};
+  CellCost cost_{};
+  Vec3 goal_ = Vec3::Zero();
+  float plane_z_ = 0.0f;
+  float steer_[SteerSamples]{};
+  float curvature_[SteerSamples]{};
+  Vec3 reverse_origin_ = Vec3::Zero();
+  bool reversing_ = false;
+  bool last_known_ = true;
+};
+
+}  // namespace cella

@@ -1,0 +1,527 @@
+// Cell A* for a holonomic vehicle (UAV in 3-D, or any vehicle on a plane with `planar`):
+// every control period, from the vehicle's *measured* position, pick a short collision-free
+// path on a small lattice around it (Hao et al., section II; ../shared/docs/cell-astar.md).
+//
+//   J(P) = w1 * H(P) + s * w2 * L(P)     H: distance to goal, L: distance to the start-goal line
+//
+// Fast mode (the way ahead is clear): one layer, the 26 neighbours (8 when planar) at
+// `big_step`; the valid one of least J is committed.
+// Avoidance mode (the way ahead is blocked, or the sign is still flipped by hysteresis): the
+// cell grows layer by layer, layer k being the lattice nodes at Chebyshev distance k (spacing
+// `grid`) from the vehicle, up to `cell_size` layers (at most MaxCellSize). Each layer's pick
+// is the least-J valid node among the lattice neighbours of the previous pick that lie on
+// layer k, connected to it by a collision-free segment. The first cell_size - 1 picks are
+// committed; the outermost one never is.
+//
+// "Way ahead blocked": the segment from the vehicle toward the goal, of length
+// min(avoidance_range, H), swept by vehicle_radius, touches an Occupied voxel (map.along).
+// Sign flip with hysteresis: blocked sets s = -1 and keeps it until the way has been clear
+// for `clear_steps_to_restore` consecutive steps. While s = -1 the L term is signed toward one
+// side of the line (the side of the first pick that left it), so the vehicle keeps going
+// round the same side instead of hesitating left/right.
+//
+// Unknown space: a committed node or segment must be known Free (map answers Free). Only the
+// outermost, never-committed pick may touch Unknown, as a look-ahead into unseen space. With
+// `commit_unknown` (known maps, e.g. baselines on a complete grid) Unknown counts as Free.
+//
+// Dead ends (beyond the paper): when the best distance to the goal has not dropped by
+// `progress_min` for `stall_steps` steps, an escape search starts: breadth-first over the
+// known-free lattice around the vehicle (spacing escape_grid, at most EscapeNodes nodes,
+// EscapeStepExpansions expansions per step so a step stays bounded; the vehicle holds while it
+// runs). Its target is the reached node of least H + escape_path_weight * path length among
+// those that either make real progress (H < best H - progress_min) or lie on the frontier
+// (next to Unknown). The vehicle follows that path, then Cell A* takes over again with the
+// start-goal line re-anchored at the escape target (so L no longer pulls back into the trap).
+//
+// Memory: everything lives in the object (sizeof grows with EscapeNodes: about 16 bytes per
+// escape node). No heap, no exceptions, no libm transcendentals.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+
+#include "cella/cell_cost.hpp"
+#include "cella/geometry.hpp"
+#include "cella/map_query.hpp"
+#include "cella/static_vector.hpp"
+
+namespace cella {
+
+/// What a planning step did.
+enum class PlanMode : std::uint8_t {
+  Fast = 0,     ///< one layer at big_step, the way ahead is clear
+  Avoid = 1,    ///< layered cell, the way ahead is blocked (or hysteresis still holds)
+  Escape = 2,   ///< dead-end escape: searching (empty path: hold) or following its path
+  Arrived = 3,  ///< within goal_tolerance; empty path
+  NoPath = 4,   ///< no valid committed node this step; empty path (hold and retry)
+};
+
+/// Why reset() refused a start/goal.
+enum class PlanError : std::uint8_t {
+  None = 0,
+  NotFinite = 1,  ///< start or goal has NaN/Inf
+  BadConfig = 2,  ///< a config value is out of range (non-positive step, cell_size > MaxCellSize, ...)
+};
+
+/// Tuning of a CellSearch. Lengths in metres.
+struct CellSearchConfig {
+  float grid = 0.3f;                        ///< g: avoidance-mode lattice spacing
+  float big_step = 0.6f;                    ///< fast-mode step
+  float vehicle_radius = 0.35f;             ///< obstacles are inflated by this for nodes and segments
+  float avoidance_range = 2.0f;             ///< how far "the way ahead" reaches
+  float goal_tolerance = 0.2f;              ///< Arrived when H is below this
+  float w1 = 1.0f;                          ///< weight of H
+  float w2 = 0.6f;                          ///< weight of L
+  std::uint8_t cell_size = 0;               ///< avoidance layers; 0 means MaxCellSize
+  std::uint8_t clear_steps_to_restore = 5;  ///< hysteresis of the sign flip, in steps
+  bool planar = false;                      ///< 2-D: 8 neighbours, z stays at the start's z
+  bool commit_unknown = false;              ///< treat Unknown as Free (only for fully known maps)
+  // Dead-end escape.
+  bool escape_enabled = true;
+  std::uint16_t stall_steps = 60;    ///< steps without progress before the escape starts
+  float progress_min = 0.3f;         ///< "progress": best H dropped by at least this
+  float escape_grid = 0.0f;          ///< escape lattice spacing; 0 means grid
+  std::uint8_t escape_z_levels = 1;  ///< escape lattice layers above and below (3-D only)
+  float escape_path_weight = 0.5f;   ///< trade of escape path length against H
+};
+
+/// The result of one CellSearch::step.
+template <std::size_t MaxCellSize>
+struct CellPlan {
+  PlanMode mode = PlanMode::NoPath;
+  bool way_blocked = false;           ///< the way-ahead query hit an obstacle this step
+  std::int8_t sign = 1;               ///< s used in J this step (+1 or -1)
+  std::uint16_t nodes_evaluated = 0;  ///< lattice nodes whose J or validity was computed
+  std::uint16_t map_queries = 0;      ///< calls into the map (along/around)
+  /// Committed nodes, in order, the first one step from the vehicle (the vehicle's own
+  /// position is not included). Empty for Arrived, NoPath and a running escape search.
+  StaticVector<Vec3, MaxCellSize> path;
+};
+
+/// Cell A* planner state. MaxCellSize: maximum avoidance layers (the paper's cell size; 7 in
+/// the benchmark). EscapeNodes: node budget of the dead-end escape search.
+/// EscapeStepExpansions: escape nodes expanded per step (bounds a step's work).
+template <std::size_t MaxCellSize = 7, std::size_t EscapeNodes = 2048, std::size_t EscapeStepExpansions = 48>
+class CellSearch {
+  static_assert(MaxCellSize >= 2 && MaxCellSize <= 32, "MaxCellSize must be 2..32");
+  static_assert(EscapeNodes >= 8 && EscapeNodes < 32768, "EscapeNodes must be 8..32767");
+  static_assert(EscapeStepExpansions >= 1, "EscapeStepExpansions must be positive");
+
+ public:
+  using Plan = CellPlan<MaxCellSize>;
+  static constexpr std::size_t kMaxCellSize = MaxCellSize;
+  static constexpr std::size_t kEscapeNodes = EscapeNodes;
+  /// Upper bound of nodes_evaluated in one step (the compile-time work bound): a fast layer
+  /// (26) that may fall back to the full avoidance cell (26 per layer), or one escape slice.
+  static constexpr std::size_t kMaxNodesPerStep = (26 + 26 * MaxCellSize) >
+                                                          (26 * EscapeStepExpansions + MaxCellSize)
+                                                      ? (26 + 26 * MaxCellSize)
+                                                      : (26 * EscapeStepExpansions + MaxCellSize);
+
+  CellSearch() = default;
+
+  /// Starts a mission from `start` to `goal` with `config`: clears the hysteresis, the
+  /// progress watch and any escape. O(1) (the escape hash table is cleared lazily). On error
+  /// the previous mission is left untouched.
+  PlanError reset(const Vec3& start, const Vec3& goal, const CellSearchConfig& config = CellSearchConfig{}) {
+    if (!all_finite(start) || !all_finite(goal)) return PlanError::NotFinite;
+    if (!(config.grid > 0.0f) || !(config.big_step > 0.0f) || !(config.vehicle_radius >= 0.0f) ||
+        !(config.avoidance_range >= 0.0f) || !(config.goal_tolerance > 0.0f) ||
+        config.cell_size > MaxCellSize || (config.cell_size != 0 && config.cell_size < 2) ||
+        !(config.escape_grid >= 0.0f) || !(config.w1 >= 0.0f) || !(config.w2 >= 0.0f) ||
+        !(config.escape_path_weight >= 0.0f)) {
+      return PlanError::BadConfig;
+    }
+    cfg_ = config;
+    if (cfg_.cell_size == 0) cfg_.cell_size = static_cast<std::uint8_t>(MaxCellSize);
+    if (cfg_.escape_grid == 0.0f) cfg_.escape_grid = cfg_.grid;
+    start_ = start;
+    goal_ = goal;
+    if (cfg_.planar) goal_.z() = start.z();
+    cost_.reset(start, goal_, cfg_.w1, cfg_.w2, cfg_.clear_steps_to_restore);
+    best_h_ = (start - goal_).norm();
+    stall_count_ = 0;
+    escape_ = EscapeState::Off;
+    escapes_started_ = 0;
+    return PlanError::None;
+  }
+
+  /// Moves the goal (same mission, e.g. the navigator got a new goal): the start-goal line is
+  /// re-anchored at `from`. Same checks and cost as reset(); keeps the config.
+  PlanError retarget(const Vec3& from, const Vec3& goal) { return reset(from, goal, cfg_); }
+
+  /// One planning step from the measured position `position`. Reads `map` only through the
+  /// query concept (map_query.hpp). Never blocks, no heap. Cost: at most kMaxNodesPerStep
+  /// node evaluations; map queries are made lazily in J order (one per tried node plus one
+  /// for the way ahead), so a clear step makes two or three.
+  template <class Map>
+  Plan step(const Map& map, const Vec3& position) {
+    Plan plan;
+    plan.sign = cost_.sign();
+    if (!all_finite(position)) return plan;  // NoPath: never plan from a broken estimate
+    Vec3 p = position;
+    if (cfg_.planar) p.z() = start_.z();
+    const float h = (p - goal_).norm();
+    if (h <= cfg_.goal_tolerance) {
+      plan.mode = PlanMode::Arrived;
+      return plan;
+    }
+    // Progress watch for dead ends.
+    if (h < best_h_ - cfg_.progress_min) {
+      best_h_ = h;
+      stall_count_ = 0;
+    } else if (stall_count_ < 0xFFFFu) {
+      ++stall_count_;
+    }
+    if (escape_ == EscapeState::Off && cfg_.escape_enabled && stall_count_ >= cfg_.stall_steps) {
+      begin_escape(p);
+    }
+    if (escape_ != EscapeState::Off) {
+      escape_step(map, p, plan);
+      if (plan.mode == PlanMode::Escape) return plan;
+      // The escape finished or was abandoned: plan normally this step.
+    }
+
+    // Way ahead, and the sign flip with hysteresis.
+    const Vec3 to_goal = (goal_ - p) / h;
+    const float reach = cfg_.avoidance_range < h ? cfg_.avoidance_range : h;
+    plan.way_blocked = query_along(map, p, p + to_goal * reach, plan) == Occupancy::Occupied;
+    cost_.observe(plan.way_blocked);
+    plan.sign = cost_.sign();
+
+    if (cost_.sign() > 0) {
+      plan_fast(map, p, plan);
+      if (!plan.path.empty()) return plan;
+    }
+    plan_avoid(map, p, plan);
+    return plan;
+  }
+
+  // --- Introspection (O(1)) ---
+  [[nodiscard]] const CellSearchConfig& config() const { return cfg_; }
+  [[nodiscard]] const Vec3& goal() const { return goal_; }
+  /// Start of the start-goal line (the mission start, or the last escape target).
+  [[nodiscard]] const Vec3& line_start() const { return cost_.line_start(); }
+  [[nodiscard]] std::int8_t sign() const { return cost_.sign(); }
+  /// Unit vector from the line toward the side kept while s = -1; zero when none is chosen.
+  [[nodiscard]] const Vec3& side() const { return cost_.side(); }
+  [[nodiscard]] bool escaping() const { return escape_ != EscapeState::Off; }
+  /// Escape searches started since reset().
+  [[nodiscard]] std::uint32_t escapes_started() const { return escapes_started_; }
+  /// J of `p` with the current sign and side (for tests and tools). O(1).
+  [[nodiscard]] float cost(const Vec3& p) const { return cost_(p); }
+
+ private:
+  enum class EscapeState : std::uint8_t { Off, Searching, Following };
+
+  struct Offset {
+    std::int8_t x, y, z;
+  };
+  struct Candidate {
+    float j;
+    std::uint8_t dir;
+  };
+  struct EscapeNode {
+    std::int16_t x, y, z;
+    std::uint16_t parent;  // index into escape_nodes_; the root is its own parent
+    std::uint16_t depth;   // hops from the root
+  };
+
+  static constexpr std::size_t kHashSize = [] {
+    std::size_t n = 1;
+    while (n < 2 * EscapeNodes) n <<= 1;
+    return n;
+  }();
+
+  // The 26 lattice directions (the first 8 are the planar ones), in a fixed order, so ties
+  // in J are broken the same way on every target.
+  static const Offset& direction(std::size_t i) {
+    static constexpr Offset kDirs[26] = {
+        {1, 0, 0},   {-1, 0, 0}, {0, 1, 0},   {0, -1, 0},  {1, 1, 0},   {1, -1, 0},  {-1, 1, 0},
+        {-1, -1, 0}, {0, 0, 1},  {0, 0, -1},  {1, 0, 1},   {-1, 0, 1},  {0, 1, 1},   {0, -1, 1},
+        {1, 1, 1},   {1, -1, 1}, {-1, 1, 1},  {-1, -1, 1}, {1, 0, -1},  {-1, 0, -1}, {0, 1, -1},
+        {0, -1, -1}, {1, 1, -1}, {1, -1, -1}, {-1, 1, -1}, {-1, -1, -1}};
+    return kDirs[i];
+  }
+  [[nodiscard]] std::size_t direction_count() const { return cfg_.planar ? 8u : 26u; }
+  static Vec3 to_vec(const Offset& o) {
+    return Vec3(static_cast<float>(o.x), static_cast<float>(o.y), static_cast<float>(o.z));
+  }
+
+  template <class Map>
+  Occupancy query_along(const Map& map, const Vec3& a, const Vec3& b, Plan& plan) const {
+    if (plan.map_queries < 0xFFFFu) ++plan.map_queries;
+    const Occupancy o = map.along(a, b, cfg_.vehicle_radius);
+    return (cfg_.commit_unknown && o == Occupancy::Unknown) ? Occupancy::Free : o;
+  }
+
+  static void bump(std::uint16_t& counter, std::size_t n) {
+    const std::size_t v = counter + n;
+    counter = static_cast<std::uint16_t>(v > 0xFFFFu ? 0xFFFFu : v);
+  }
+
+  // Insertion sort by J (<= 26 items); stable, so equal J keeps direction order.
+  static void sort_candidates(Candidate* c, std::size_t n) {
+    for (std::size_t i = 1; i < n; ++i) {
+      const Candidate key = c[i];
+      std::size_t k = i;
+      while (k > 0 && c[k - 1].j > key.j) {
+        c[k] = c[k - 1];
+        --k;
+      }
+      c[k] = key;
+    }
+  }
+
+  template <class Map>
+  void plan_fast(const Map& map, const Vec3& p, Plan& plan) {
+    Candidate cand[26];
+    const std::size_t n = direction_count();
+    for (std::size_t i = 0; i < n; ++i) {
+      const Vec3 node = p + to_vec(direction(i)).normalized() * cfg_.big_step;
+      cand[i] = Candidate{cost_(node), static_cast<std::uint8_t>(i)};
+    }
+    bump(plan.nodes_evaluated, n);
+    sort_candidates(cand, n);
+    for (std::size_t i = 0; i < n; ++i) {
+      const Vec3 node = p + to_vec(direction(cand[i].dir)).normalized() * cfg_.big_step;
+      if (query_along(map, p, node, plan) == Occupancy::Free) {
+        (void)plan.path.push_back(node);
+        plan.mode = PlanMode::Fast;
+        return;
+      }
+    }
+  }
+
+  template <class Map>
+  void plan_avoid(const Map& map, const Vec3& p, Plan& plan) {
+    plan.mode = PlanMode::NoPath;
+    plan.path.clear();
+    const std::size_t layers = cfg_.cell_size;
+    const std::size_t n = direction_count();
+    int cx = 0, cy = 0, cz = 0;  // previous pick, in lattice units around p
+    Vec3 prev = p;
+    Vec3 picks[MaxCellSize];
+    bool pick_known[MaxCellSize] = {};
+    for (Vec3& v : picks) v = p;
+    std::size_t count = 0;
+    for (std::size_t k = 1; k <= layers; ++k) {
+      Candidate cand[26];
+      std::size_t m = 0;
+      const int layer = static_cast<int>(k);
+      for (std::size_t i = 0; i < n; ++i) {
+        const Offset& d = direction(i);
+        const int x = cx + d.x, y = cy + d.y, z = cz + d.z;
+        const int cheb = max3(abs_i(x), abs_i(y), abs_i(z));
+        if (cheb != layer) continue;
+        const Vec3 node =
+            p + Vec3(static_cast<float>(x), static_cast<float>(y), static_cast<float>(z)) * cfg_.grid;
+        cand[m++] = Candidate{cost_(node), static_cast<std::uint8_t>(i)};
+      }
+      bump(plan.nodes_evaluated, m);
+      sort_candidates(cand, m);
+      bool found = false;
+      for (std::size_t i = 0; i < m && !found; ++i) {
+        const Offset& d = direction(cand[i].dir);
+        const int x = cx + d.x, y = cy + d.y, z = cz + d.z;
+        const Vec3 node =
+            p + Vec3(static_cast<float>(x), static_cast<float>(y), static_cast<float>(z)) * cfg_.grid;
+        const Occupancy o = query_along(map, prev, node, plan);
+        // Only the outermost (never committed) layer may look into Unknown.
+        if (o == Occupancy::Free || (o == Occupancy::Unknown && k == layers)) {
+          picks[count] = node;
+          pick_known[count] = o == Occupancy::Free;
+          ++count;
+          cx = x;
+          cy = y;
+          cz = z;
+          prev = node;
+          found = true;
+        }
+      }
+      if (!found) break;
+    }
+    // Commit the first cell_size - 1 picks (fewer if the cell stopped growing), never an
+    // Unknown one.
+    const std::size_t commit = count < layers ? count : layers - 1;
+    for (std::size_t i = 0; i < commit && pick_known[i]; ++i) (void)plan.path.push_back(picks[i]);
+    if (count > 0) cost_.choose_side(picks[count - 1]);
+    if (!plan.path.empty()) plan.mode = PlanMode::Avoid;
+  }
+
+  static int abs_i(int v) { return v < 0 ? -v : v; }
+  static int max3(int a, int b, int c) { return a > b ? (a > c ? a : c) : (b > c ? b : c); }
+
+  // --- Dead-end escape ---
+
+  void begin_escape(const Vec3& p) {
+    escape_ = EscapeState::Searching;
+    ++escapes_started_;
+    escape_origin_ = p;
+    for (std::size_t i = 0; i < kHashSize; ++i) hash_[i] = 0;
+    escape_nodes_[0] = EscapeNode{0, 0, 0, 0, 0};
+    (void)hash_insert(0, 0, 0, 0);
+    escape_count_ = 1;
+    escape_head_ = 0;
+    escape_best_ = -1;
+    escape_best_score_ = 0.0f;
+    path_len_ = 0;
+    path_cursor_ = 0;
+  }
+
+  static std::uint32_t hash_of(int x, int y, int z) {
+    std::uint32_t h = static_cast<std::uint32_t>(x) * 73856093u;
+    h ^= static_cast<std::uint32_t>(y) * 19349663u;
+    h ^= static_cast<std::uint32_t>(z) * 83492791u;
+    return h;
+  }
+  // Returns the node index or -1. Bounded probe: the table is at most half full.
+  [[nodiscard]] int hash_find(int x, int y, int z) const {
+    std::size_t slot = hash_of(x, y, z) & (kHashSize - 1);
+    for (std::size_t probe = 0; probe < kHashSize; ++probe) {
+      const std::uint16_t v = hash_[slot];
+      if (v == 0) return -1;
+      const EscapeNode& e = escape_nodes_[v - 1u];
+      if (e.x == x && e.y == y && e.z == z) return static_cast<int>(v - 1u);
+      slot = (slot + 1) & (kHashSize - 1);
+    }
+    return -1;
+  }
+  bool hash_insert(int x, int y, int z, std::size_t index) {
+    std::size_t slot = hash_of(x, y, z) & (kHashSize - 1);
+    for (std::size_t probe = 0; probe < kHashSize; ++probe) {
+      if (hash_[slot] == 0) {
+        hash_[slot] = static_cast<std::uint16_t>(index + 1);
+        return true;
+      }
+      slot = (slot + 1) & (kHashSize - 1);
+    }
+    return false;
+  }
+  [[nodiscard]] Vec3 escape_pos(const EscapeNode& e) const {
+    return escape_origin_ +
+           Vec3(static_cast<float>(e.x), static_cast<float>(e.y), static_cast<float>(e.z)) * cfg_.escape_grid;
+  }
+
+  void consider_target(std::size_t index, bool frontier) {
+    const Vec3 pos = escape_pos(escape_nodes_[index]);
+    const float h = (pos - goal_).norm();
+    if (!frontier && !(h < best_h_ - cfg_.progress_min)) return;
+    const float score =
+        h + cfg_.escape_path_weight * static_cast<float>(escape_nodes_[index].depth) * cfg_.escape_grid;
+    if (escape_best_ < 0 || score < escape_best_score_) {
+      escape_best_ = static_cast<int>(index);
+      escape_best_score_ = score;
+    }
+  }
+
+  template <class Map>
+  void escape_step(const Map& map, const Vec3& p, Plan& plan) {
+    if (escape_ == EscapeState::Searching) {
+      plan.mode = PlanMode::Escape;
+      const std::size_t n = direction_count();
+      const int zl = static_cast<int>(cfg_.escape_z_levels);
+      for (std::size_t e = 0; e < EscapeStepExpansions && escape_head_ < escape_count_; ++e) {
+        const std::size_t u = escape_head_++;
+        const EscapeNode cur = escape_nodes_[u];
+        const Vec3 upos = escape_pos(cur);
+        bool frontier = false;
+        for (std::size_t i = 0; i < n; ++i) {
+          const Offset& d = direction(i);
+          const int x = cur.x + d.x, y = cur.y + d.y, z = cur.z + d.z;
+          if (z > zl || z < -zl) continue;
+          if (x > 30000 || x < -30000 || y > 30000 || y < -30000) continue;
+          if (hash_find(x, y, z) >= 0) continue;
+          bump(plan.nodes_evaluated, 1);
+          const EscapeNode next{static_cast<std::int16_t>(x), static_cast<std::int16_t>(y),
+                                static_cast<std::int16_t>(z), static_cast<std::uint16_t>(u),
+                                static_cast<std::uint16_t>(cur.depth + 1u)};
+          const Vec3 vpos = escape_pos(next);
+          if (!map.in_window(vpos)) {
+            frontier = true;
+            continue;
+          }
+          const Occupancy o = query_along(map, upos, vpos, plan);
+          if (o == Occupancy::Unknown) frontier = true;
+          if (o != Occupancy::Free || escape_count_ >= EscapeNodes) continue;
+          escape_nodes_[escape_count_] = next;
+          (void)hash_insert(x, y, z, escape_count_);
+          consider_target(escape_count_, false);
+          ++escape_count_;
+        }
+        if (frontier && u != 0) consider_target(u, true);
+      }
+      if (escape_head_ < escape_count_) return;  // keep searching next step
+      if (escape_best_ <= 0) {                   // nothing better reachable
+        escape_ = EscapeState::Off;
+        stall_count_ = 0;
+        plan.mode = PlanMode::NoPath;
+        return;
+      }
+      // Extract the path root -> target (stored reversed, followed from the back).
+      path_len_ = 0;
+      for (int v = escape_best_; v != 0 && path_len_ < EscapeNodes; v = escape_nodes_[v].parent) {
+        path_[path_len_++] = static_cast<std::uint16_t>(v);
+      }
+      path_cursor_ = path_len_;  // next waypoint is path_[path_cursor_ - 1]
+      escape_ = EscapeState::Following;
+      return;
+    }
+    // Following: advance past reached waypoints, pull the string as far as the map allows.
+    const float reach = cfg_.escape_grid * 0.6f;
+    while (path_cursor_ > 0 && (escape_pos(escape_nodes_[path_[path_cursor_ - 1]]) - p).norm() < reach)
+      --path_cursor_;
+    if (path_cursor_ == 0) {  // target reached: hand back to Cell A*
+      const Vec3 target = escape_pos(escape_nodes_[static_cast<std::size_t>(escape_best_)]);
+      escape_ = EscapeState::Off;
+      cost_.reanchor(target);
+      best_h_ = (p - goal_).norm();
+      stall_count_ = 0;
+      return;
+    }
+    std::size_t first = path_cursor_;  // 1-based position of the first waypoint to commit
+    const std::size_t look = MaxCellSize;
+    for (std::size_t j = (path_cursor_ > look ? path_cursor_ - look : 1); j < path_cursor_; ++j) {
+      bump(plan.nodes_evaluated, 1);
+      if (query_along(map, p, escape_pos(escape_nodes_[path_[j - 1]]), plan) == Occupancy::Free) {
+        first = j;
+        break;
+      }
+    }
+    if (first == path_cursor_) {
+      bump(plan.nodes_evaluated, 1);
+      if (query_along(map, p, escape_pos(escape_nodes_[path_[first - 1]]), plan) != Occupancy::Free) {
+        escape_ = EscapeState::Off;  // the path got blocked: back to Cell A*, the watch restarts
+        stall_count_ = 0;
+        return;
+      }
+    }
+    path_cursor_ = first;
+    plan.mode = PlanMode::Escape;
+    for (std::size_t j = first; j > 0 && !plan.path.full(); --j) {
+      (void)plan.path.push_back(escape_pos(escape_nodes_[path_[j - 1]]));
+    }
+  }
+
+  CellSearchConfig cfg_{};
+  Vec3 start_ = Vec3::Zero();
+  Vec3 goal_ = Vec3::Zero();
+  CellCost cost_{};
+  float best_h_ = 0.0f;
+  std::uint16_t stall_count_ = 0;
+  std::uint32_t escapes_started_ = 0;
+
+  EscapeState escape_ = EscapeState::Off;
+  Vec3 escape_origin_ = Vec3::Zero();
+  EscapeNode escape_nodes_[EscapeNodes]{};
+  std::uint16_t hash_[kHashSize]{};
+  std::uint16_t path_[EscapeNodes]{};
+  std::size_t escape_count_ = 0;
+  std::size_t escape_head_ = 0;
+  int escape_best_ = -1;
+  float escape_best_score_ = 0.0f;
+  std::size_t path_len_ = 0;
+  std::size_t path_cursor_ = 0;
+};
+
+}  // namespace cella

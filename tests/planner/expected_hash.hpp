@@ -1,0 +1,11 @@
+// The one expected setpoint-sequence hash of the fixed scenario (scenario.hpp, wall test with a
+// fully known map), shared by the host and tx2 gtests and the Cortex-M image. Generated once by
+// running the scenario; all targets must reproduce it bit for bit.
+#pragma once
+
+#include <cstdint>
+
+namespace cella::test {
+inline constexpr std::uint32_t kWallScenarioSetpointHash = 0x827e7c97u;
+inline constexpr std::uint32_t kCarScenarioSetpointHash = 0xd176b268u;
+}  // namespace cella::test
