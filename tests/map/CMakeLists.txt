@@ -8,7 +8,7 @@ else()
   add_library(voxel_ring_instantiate OBJECT voxel_ring_instantiate.cpp)
   target_link_libraries(voxel_ring_instantiate PRIVATE cella_core)
   cella_firmware_target(voxel_ring_instantiate)
-  cella_add_gtest(voxel_ring_test SOURCES voxel_ring_test.cpp
+  cella_add_gtest(voxel_ring_test SOURCES voxel_ring_test.cpp voxel_ring_property_test.cpp
     $<TARGET_OBJECTS:voxel_ring_instantiate> LIBS cella_core LABELS core map)
   if(NOT CMAKE_CROSSCOMPILING)
     find_package(octomap QUIET)

@@ -1,0 +1,205 @@
+// Property test: VoxelRing against a naive reference written here, an unbounded std::map keyed
+// by voxel that forgets whatever is outside the current window. Thousands of random batches
+// and moves (negative coordinates, wrap-around, jumps beyond the window, NaN points, points
+// beyond range, duplicate end voxels, origins outside the window); after every step every
+// voxel of the window must hold the same quantised log-odds in both.
+//
+// The reference shares only cella::traverse_ray (the Amanatides-Woo walk, tested on its own
+// in voxel_ring_test.cpp); keys, windowing, clipping, de-duplication, "occupied wins", the
+// log-odds arithmetic and the recentre bookkeeping are re-implemented from the documentation.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <map>
+#include <random>
+#include <set>
+#include <tuple>
+#include <vector>
+
+#include "alloc_guard.hpp"
+#include "cella/voxel_ring.hpp"
+
+namespace {
+
+using cella::Vec3;
+using cella::VoxelKey;
+using Key = std::tuple<int, int, int>;
+
+constexpr int kNx = 16, kNy = 16, kNz = 8;
+using Ring = cella::VoxelRing<kNx, kNy, kNz>;
+
+struct Reference {
+  float res = 0.25f;
+  float inv = 1.0f / 0.25f;
+  float max_range = 2.5f;
+  // OctoMap's defaults in 1/32 log-odds units: +0.85, -0.4, [-2, 3.5], occupied above 0.
+  int hit = 27, miss = -13, lo = -64, hi = 112;
+  Key origin{};
+  std::map<Key, int> cells;  // absent: unknown
+
+  static int fl(float v) { return static_cast<int>(std::floor(v)); }
+  Key key(const Vec3& p) const { return Key{fl(p.x() * inv), fl(p.y() * inv), fl(p.z() * inv)}; }
+  bool in_window(const Key& k) const {
+    return std::get<0>(k) >= std::get<0>(origin) && std::get<0>(k) < std::get<0>(origin) + kNx &&
+           std::get<1>(k) >= std::get<1>(origin) && std::get<1>(k) < std::get<1>(origin) + kNy &&
+           std::get<2>(k) >= std::get<2>(origin) && std::get<2>(k) < std::get<2>(origin) + kNz;
+  }
+  void recentre(const Vec3& p) {
+    const Key c = key(p);
+    origin = Key{std::get<0>(c) - kNx / 2, std::get<1>(c) - kNy / 2, std::get<2>(c) - kNz / 2};
+    for (auto it = cells.begin(); it != cells.end();)
+      it = in_window(it->first) ? std::next(it) : cells.erase(it);
+  }
+  void update(const Key& k, int delta) {
+    auto it = cells.find(k);
+    const int v = (it == cells.end() ? 0 : it->second) + delta;
+    cells[k] = std::min(hi, std::max(lo, v));
+  }
+  // Returns false (and changes nothing) when the origin is outside the window.
+  bool insert(const Vec3& o, const std::vector<Vec3>& pts, unsigned& rays, unsigned& rejected) {
+    if (!in_window(key(o))) return false;
+    std::set<Key> occ, fr, cast;
+    rays = rejected = 0;
+    for (const Vec3& p : pts) {
+      const float dx = p.x() - o.x(), dy = p.y() - o.y(), dz = p.z() - o.z();
+      const float len2 = dx * dx + dy * dy + dz * dz;
+      if (!std::isfinite(len2)) {
+        ++rejected;
+        continue;
+      }
+      const bool is_hit = len2 <= max_range * max_range;
+      Vec3 e = p;
+      if (!is_hit) {
+        const float s = max_range / std::sqrt(len2);
+        e = Vec3(o.x() + dx * s, o.y() + dy * s, o.z() + dz * s);
+      }
+      const Key ke = key(e);
+      if (in_window(ke)) {
+        if (is_hit) occ.insert(ke);
+        if (!cast.insert(ke).second) continue;  // one ray per end voxel
+      }
+      ++rays;
+      cella::traverse_ray(o, e, res, [&](const VoxelKey& k) {
+        const Key kk{k.x, k.y, k.z};
+        if (in_window(kk)) fr.insert(kk);  // clipping: nothing outside the window is kept
+        return true;
+      });
+    }
+    for (const Key& k : occ) update(k, hit);
+    for (const Key& k : fr) {
+      if (!occ.count(k)) update(k, miss);
+    }
+    return true;
+  }
+};
+
+// Compares every voxel of the window; returns the number of mismatches (reports the first few).
+int compare(const Ring& m, const Reference& ref, int step) {
+  int bad = 0;
+  const VoxelKey o = m.window_origin();
+  EXPECT_EQ((Key{o.x, o.y, o.z}), ref.origin) << "step " << step;
+  unsigned occ = 0, fr = 0;
+  for (int x = 0; x < kNx; ++x)
+    for (int y = 0; y < kNy; ++y)
+      for (int z = 0; z < kNz; ++z) {
+        const Key k{o.x + x, o.y + y, o.z + z};
+        auto it = ref.cells.find(k);
+        const int expect = it == ref.cells.end() ? cella::kUnknownLogOdds : it->second;
+        const int got = m.log_odds_q(VoxelKey{o.x + x, o.y + y, o.z + z});
+        if (expect != cella::kUnknownLogOdds) (expect > 0 ? occ : fr)++;
+        if (got != expect && ++bad <= 5) {
+          ADD_FAILURE() << "step " << step << " voxel (" << o.x + x << "," << o.y + y << "," << o.z + z
+                        << "): cella " << got << " reference " << expect;
+        }
+      }
+  EXPECT_EQ(m.count(cella::Occupancy::Occupied), occ) << "step " << step;
+  EXPECT_EQ(m.count(cella::Occupancy::Free), fr) << "step " << step;
+  return bad;
+}
+
+Ring g_ring;
+
+void run(unsigned seed, int steps, float res) {
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<float> u(-1.0f, 1.0f);
+  std::uniform_int_distribution<int> pick(0, 99);
+  Reference ref;
+  ref.res = res;
+  ref.inv = 1.0f / res;
+  ref.max_range = 10.0f * res;
+  cella::MapParams params;
+  params.max_range = ref.max_range;
+  Vec3 pos(-3.1f, -5.7f, -2.2f);  // start in negative coordinates
+  ASSERT_EQ(g_ring.configure(res, params, pos), cella::MapError::None);
+  ref.recentre(pos);
+  ref.cells.clear();
+  int mismatches = 0, rejected_batches = 0, jumps = 0;
+  for (int step = 0; step < steps && mismatches == 0; ++step) {
+    const int kind = pick(rng);
+    if (kind < 30) {
+      // Move: mostly small steps, some multi-slab shifts (wrap-around), some jumps.
+      const float scale = kind < 20 ? 1.5f * res : (kind < 27 ? 6.0f * res : 60.0f * res);
+      jumps += kind >= 27;
+      pos += Vec3(u(rng), u(rng), 0.5f * u(rng)) * scale;
+      {
+        cella::test::AllocationGuard g("recentre");
+        ASSERT_TRUE(g_ring.recentre(pos).has_value());
+      }
+      ref.recentre(pos);
+    } else {
+      // A batch from an origin near the centre (sometimes outside the window).
+      const float spread = pick(rng) < 5 ? 12.0f * res : 3.0f * res;
+      const Vec3 o = pos + Vec3(u(rng), u(rng), 0.5f * u(rng)) * spread;
+      std::vector<Vec3> pts;
+      const int n = pick(rng) % 40;
+      for (int i = 0; i < n; ++i) {
+        const int c = pick(rng);
+        if (c < 5) {
+          pts.emplace_back(NAN, u(rng), u(rng));
+        } else if (c < 8) {
+          pts.emplace_back(u(rng), -INFINITY, u(rng));
+        } else if (c < 25 && !pts.empty()) {
+          pts.push_back(pts.back() + Vec3(u(rng), u(rng), u(rng)) * (0.2f * res));  // same voxel, mostly
+        } else if (c < 30) {
+          pts.push_back(o + Vec3(u(rng), u(rng), u(rng)) * (0.3f * res));  // end in the origin's voxel
+        } else {
+          const Vec3 d(u(rng), u(rng), 0.6f * u(rng));
+          pts.push_back(o + d * (16.0f * res));  // some beyond max range, some leave the window
+        }
+      }
+      unsigned ref_rays = 0, ref_rejected = 0;
+      const bool ref_ok = ref.insert(o, pts, ref_rays, ref_rejected);
+      cella::InsertStats st;
+      {
+        cella::test::AllocationGuard g("insert");
+        auto r = g_ring.insert(o, pts.data(), pts.size());
+        ASSERT_EQ(r.has_value(), ref_ok) << "step " << step;
+        if (!ref_ok) {
+          ASSERT_EQ(r.error(), cella::MapError::OriginOutsideWindow);
+          ++rejected_batches;
+        }
+        st = r.value();
+      }
+      if (ref_ok) {
+        ASSERT_EQ(st.rays_cast, ref_rays) << "step " << step;
+        ASSERT_EQ(st.rejected, ref_rejected) << "step " << step;
+      }
+    }
+    mismatches += compare(g_ring, ref, step);
+  }
+  EXPECT_EQ(mismatches, 0);
+  EXPECT_GT(rejected_batches, 0);
+  EXPECT_GT(jumps, 0);
+}
+
+TEST(VoxelRingProperty, MatchesNaiveReferenceAtQuarterMetre) {
+  run(1, 4000, 0.25f);
+}
+TEST(VoxelRingProperty, MatchesNaiveReferenceAtTenCentimetres) {
+  run(2, 4000, 0.1f);
+}
+TEST(VoxelRingProperty, MatchesNaiveReferenceAtOddResolution) {
+  run(3, 2000, 0.137f);
+}
+
+}  // namespace
