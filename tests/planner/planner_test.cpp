@@ -111,4 +111,45 @@ TEST(Scenario, FixedScenariosGiveTheSharedSetpointHash) {
   EXPECT_EQ(crun.hash, cella::test::kCarScenarioSetpointHash);
 }
 
+// A U-shaped trap opening toward the start: greedy Cell A* runs into the cup; the escape
+// search must get it out and the mission must still arrive.
+template <class Map>
+void add_u_trap(Map& map) {
+  map.add_box(Vec3(4.0f, -2.0f, -1.0f), Vec3(4.4f, 2.0f, 6.0f));  // bottom of the cup
+  map.add_box(Vec3(1.6f, 1.8f, -1.0f), Vec3(4.4f, 2.2f, 6.0f));   // arms
+  map.add_box(Vec3(1.6f, -2.2f, -1.0f), Vec3(4.4f, -1.8f, 6.0f));
+}
+
+TEST(DeadEnd, UShapedTrapEscapesAndArrives) {
+  auto map = make_world<WallWorld>();
+  add_u_trap(*map);
+  UavNav nav;
+  auto cfg = uav_config();
+  cfg.search.stall_steps = 40;
+  ASSERT_TRUE(nav.configure(cfg));
+  const auto run = cella::test::fly(nav, *map, Vec3(0.0f, 0.0f, 2.5f), Vec3(7.5f, 0.0f, 2.5f), 3000, 4.0f);
+  std::printf(
+      "u-trap: arrived %d steps %d fast %d avoid %d escape %d nopath %d escapes %u len %.2f clear %.3f\n",
+      run.arrived, run.steps, run.fast_steps, run.avoid_steps, run.escape_steps, run.nopath_steps,
+      nav.search().escapes_started(), static_cast<double>(run.path_length),
+      static_cast<double>(run.min_clearance));
+  EXPECT_TRUE(run.arrived);
+  EXPECT_GE(nav.search().escapes_started(), 1u);
+  EXPECT_GT(run.escape_steps, 0);
+  EXPECT_GE(run.min_clearance, 0.3f);
+}
+
+TEST(DeadEnd, WithoutEscapeTheSameTrapStalls) {
+  // The control experiment: the escape is what gets the vehicle out.
+  auto map = make_world<WallWorld>();
+  add_u_trap(*map);
+  UavNav nav;
+  auto cfg = uav_config();
+  cfg.search.escape_enabled = false;
+  ASSERT_TRUE(nav.configure(cfg));
+  const auto run = cella::test::fly(nav, *map, Vec3(0.0f, 0.0f, 2.5f), Vec3(7.5f, 0.0f, 2.5f), 3000, 4.0f);
+  EXPECT_FALSE(run.arrived);
+  EXPECT_EQ(nav.search().escapes_started(), 0u);
+}
+
 }  // namespace

@@ -25,13 +25,14 @@
 // `commit_unknown` (known maps, e.g. baselines on a complete grid) Unknown counts as Free.
 //
 // Dead ends (beyond the paper): when the best distance to the goal has not dropped by
-// `progress_min` for `stall_steps` steps, an escape search starts: breadth-first over the
-// known-free lattice around the vehicle (spacing escape_grid, at most EscapeNodes nodes,
-// EscapeStepExpansions expansions per step so a step stays bounded; the vehicle holds while it
-// runs). Its target is the reached node of least H + escape_path_weight * path length among
-// those that either make real progress (H < best H - progress_min) or lie on the frontier
-// (next to Unknown). The vehicle follows that path, then Cell A* takes over again with the
-// start-goal line re-anchored at the escape target (so L no longer pulls back into the trap).
+// `progress_min` for `stall_steps` steps, an escape search starts: best-first (A*, f = g + H)
+// over the known-free lattice around the vehicle (spacing escape_grid, escape_z_levels layers
+// up and down, at most EscapeNodes nodes, EscapeStepExpansions expansions per step so a step
+// stays bounded; the vehicle holds while it runs). Its target is the first expanded node that
+// makes real progress (H < best H - progress_min); failing that (search space exhausted), the
+// frontier node (next to Unknown or the window's edge) of least H + escape_path_weight * g. The vehicle
+// follows that path, then Cell A* takes over again with the start-goal line re-anchored at the escape target
+// (so L no longer pulls back into the trap).
 //
 // Memory: everything lives in the object (sizeof grows with EscapeNodes: about 16 bytes per
 // escape node). No heap, no exceptions, no libm transcendentals.
@@ -224,7 +225,8 @@ class CellSearch {
   struct EscapeNode {
     std::int16_t x, y, z;
     std::uint16_t parent;  // index into escape_nodes_; the root is its own parent
-    std::uint16_t depth;   // hops from the root
+    float g;               // path length from the root, m
+    float f;               // priority: g + H
   };
 
   static constexpr std::size_t kHashSize = [] {
@@ -359,10 +361,11 @@ class CellSearch {
     ++escapes_started_;
     escape_origin_ = p;
     for (std::size_t i = 0; i < kHashSize; ++i) hash_[i] = 0;
-    escape_nodes_[0] = EscapeNode{0, 0, 0, 0, 0};
+    escape_nodes_[0] = EscapeNode{0, 0, 0, 0, 0.0f, (p - goal_).norm()};
     (void)hash_insert(0, 0, 0, 0);
     escape_count_ = 1;
-    escape_head_ = 0;
+    heap_size_ = 0;
+    heap_push(0);
     escape_best_ = -1;
     escape_best_score_ = 0.0f;
     path_len_ = 0;
@@ -407,12 +410,42 @@ class CellSearch {
     const Vec3 pos = escape_pos(escape_nodes_[index]);
     const float h = (pos - goal_).norm();
     if (!frontier && !(h < best_h_ - cfg_.progress_min)) return;
-    const float score =
-        h + cfg_.escape_path_weight * static_cast<float>(escape_nodes_[index].depth) * cfg_.escape_grid;
+    const float score = h + cfg_.escape_path_weight * escape_nodes_[index].g;
     if (escape_best_ < 0 || score < escape_best_score_) {
       escape_best_ = static_cast<int>(index);
       escape_best_score_ = score;
     }
+  }
+
+  // Binary min-heap of node indices by f (open list of the escape search). O(log n).
+  void heap_push(std::size_t index) {
+    std::size_t i = heap_size_++;
+    heap_[i] = static_cast<std::uint16_t>(index);
+    while (i > 0) {
+      const std::size_t up = (i - 1) / 2;
+      if (!(escape_nodes_[heap_[i]].f < escape_nodes_[heap_[up]].f)) break;
+      const std::uint16_t t = heap_[i];
+      heap_[i] = heap_[up];
+      heap_[up] = t;
+      i = up;
+    }
+  }
+  std::size_t heap_pop() {
+    const std::size_t top = heap_[0];
+    heap_[0] = heap_[--heap_size_];
+    std::size_t i = 0;
+    for (;;) {
+      const std::size_t l = 2 * i + 1, r = l + 1;
+      std::size_t m = i;
+      if (l < heap_size_ && escape_nodes_[heap_[l]].f < escape_nodes_[heap_[m]].f) m = l;
+      if (r < heap_size_ && escape_nodes_[heap_[r]].f < escape_nodes_[heap_[m]].f) m = r;
+      if (m == i) break;
+      const std::uint16_t t = heap_[i];
+      heap_[i] = heap_[m];
+      heap_[m] = t;
+      i = m;
+    }
+    return top;
   }
 
   template <class Map>
@@ -421,10 +454,16 @@ class CellSearch {
       plan.mode = PlanMode::Escape;
       const std::size_t n = direction_count();
       const int zl = static_cast<int>(cfg_.escape_z_levels);
-      for (std::size_t e = 0; e < EscapeStepExpansions && escape_head_ < escape_count_; ++e) {
-        const std::size_t u = escape_head_++;
+      bool done = false;
+      for (std::size_t e = 0; e < EscapeStepExpansions && heap_size_ > 0 && !done; ++e) {
+        const std::size_t u = heap_pop();
         const EscapeNode cur = escape_nodes_[u];
         const Vec3 upos = escape_pos(cur);
+        if (u != 0 && (upos - goal_).norm() < best_h_ - cfg_.progress_min) {
+          escape_best_ = static_cast<int>(u);  // real progress: go there
+          done = true;
+          break;
+        }
         bool frontier = false;
         for (std::size_t i = 0; i < n; ++i) {
           const Offset& d = direction(i);
@@ -433,9 +472,13 @@ class CellSearch {
           if (x > 30000 || x < -30000 || y > 30000 || y < -30000) continue;
           if (hash_find(x, y, z) >= 0) continue;
           bump(plan.nodes_evaluated, 1);
-          const EscapeNode next{static_cast<std::int16_t>(x), static_cast<std::int16_t>(y),
-                                static_cast<std::int16_t>(z), static_cast<std::uint16_t>(u),
-                                static_cast<std::uint16_t>(cur.depth + 1u)};
+          const float g = cur.g + to_vec(d).norm() * cfg_.escape_grid;
+          EscapeNode next{static_cast<std::int16_t>(x),
+                          static_cast<std::int16_t>(y),
+                          static_cast<std::int16_t>(z),
+                          static_cast<std::uint16_t>(u),
+                          g,
+                          0.0f};
           const Vec3 vpos = escape_pos(next);
           if (!map.in_window(vpos)) {
             frontier = true;
@@ -444,15 +487,16 @@ class CellSearch {
           const Occupancy o = query_along(map, upos, vpos, plan);
           if (o == Occupancy::Unknown) frontier = true;
           if (o != Occupancy::Free || escape_count_ >= EscapeNodes) continue;
+          next.f = g + (vpos - goal_).norm();
           escape_nodes_[escape_count_] = next;
           (void)hash_insert(x, y, z, escape_count_);
-          consider_target(escape_count_, false);
+          heap_push(escape_count_);
           ++escape_count_;
         }
         if (frontier && u != 0) consider_target(u, true);
       }
-      if (escape_head_ < escape_count_) return;  // keep searching next step
-      if (escape_best_ <= 0) {                   // nothing better reachable
+      if (!done && heap_size_ > 0) return;  // keep searching next step
+      if (escape_best_ <= 0) {              // nothing better reachable
         escape_ = EscapeState::Off;
         stall_count_ = 0;
         plan.mode = PlanMode::NoPath;
@@ -516,8 +560,9 @@ class CellSearch {
   EscapeNode escape_nodes_[EscapeNodes]{};
   std::uint16_t hash_[kHashSize]{};
   std::uint16_t path_[EscapeNodes]{};
+  std::uint16_t heap_[EscapeNodes]{};
+  std::size_t heap_size_ = 0;
   std::size_t escape_count_ = 0;
-  std::size_t escape_head_ = 0;
   int escape_best_ = -1;
   float escape_best_score_ = 0.0f;
   std::size_t path_len_ = 0;
