@@ -6,6 +6,6 @@
 #include <cstdint>
 
 namespace cella::test {
-inline constexpr std::uint32_t kWallScenarioSetpointHash = 0x827e7c97u;
+inline constexpr std::uint32_t kWallScenarioSetpointHash = 0x61c16d5fu;
 inline constexpr std::uint32_t kCarScenarioSetpointHash = 0xd176b268u;
 }  // namespace cella::test

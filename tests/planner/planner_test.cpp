@@ -152,4 +152,414 @@ TEST(DeadEnd, WithoutEscapeTheSameTrapStalls) {
   EXPECT_EQ(nav.search().escapes_started(), 0u);
 }
 
+// Truth-oracle check of a committed segment: every point on it keeps the vehicle radius from
+// every occupied voxel cube of the *true* world (which the planner only partly knows).
+template <class Map>
+float segment_clearance(const Map& map, const Vec3& a, const Vec3& b, float limit) {
+  float worst = limit;
+  const int n = 1 + static_cast<int>((b - a).norm() / 0.02f);
+  for (int i = 0; i <= n; ++i) {
+    const Vec3 q = a + (b - a) * (static_cast<float>(i) / static_cast<float>(n));
+    worst = std::min(worst, map.clearance(q, limit));
+  }
+  return worst;
+}
+
+TEST(CellSearch, RandomWorldsNeverCommitIntoInflatedObstacles) {
+  // Thousands of planning steps in random box worlds seen through a 3 m sensor; the vehicle
+  // jumps to the first committed node each step. Unknown space is truth-occupied in places,
+  // so this also checks the unknown-space policy.
+  auto map = make_world<WallWorld>();
+  std::mt19937 rng(1234);
+  std::uniform_real_distribution<float> ux(0.5f, 8.0f), uy(-4.0f, 4.0f), uz(0.5f, 4.5f), us(0.2f, 1.2f);
+  const float radius = 0.35f;
+  int steps = 0, committed = 0, arrived = 0, worlds = 0;
+  float worst = 1.0f;
+  auto search = std::make_unique<Search>();
+  while (steps < 6000 && worlds < 200) {
+    ++worlds;
+    map->clear();
+    for (int b = 0; b < 14; ++b) {
+      const Vec3 c(ux(rng), uy(rng), uz(rng)), h(us(rng), us(rng), us(rng));
+      map->add_box(c - h, c + h);
+    }
+    map->add_box(Vec3(-1.0f, -0.6f, 2.0f), Vec3(-0.2f, 0.6f, 3.0f), Occupancy::Free);
+    map->add_box(Vec3(-2.0f, -5.0f, -1.0f), Vec3(-0.6f, 5.0f, 6.0f), Occupancy::Free);
+    const Vec3 start(-1.0f, 0.0f, 2.5f);
+    if (map->clearance(start, 1.0f) < radius) continue;
+    const Vec3 goal(8.5f, uy(rng), uz(rng));
+    cella::CellSearchConfig cfg;
+    cfg.vehicle_radius = radius;
+    ASSERT_EQ(search->reset(start, goal, cfg), cella::PlanError::None);
+    Vec3 p = start;
+    cella::test::AllocationGuard guard("CellSearch::step in random worlds");
+    for (int i = 0; i < 150; ++i) {
+      (void)map->reveal(p, 3.0f);
+      const auto plan = search->step(*map, p);
+      ++steps;
+      ASSERT_LE(plan.nodes_evaluated, Search::kMaxNodesPerStep);
+      if (plan.mode == PlanMode::Arrived) {
+        ++arrived;
+        break;
+      }
+      Vec3 from = p;
+      for (const Vec3& node : plan.path) {
+        const float c = segment_clearance(*map, from, node, 1.0f);
+        worst = std::min(worst, c);
+        ASSERT_GE(c, radius) << "committed segment " << from.transpose() << " -> " << node.transpose()
+                             << " in world " << worlds << " step " << i;
+        ++committed;
+        from = node;
+      }
+      if (!plan.path.empty()) p = plan.path[0];
+    }
+  }
+  std::printf("random worlds: %d worlds, %d steps, %d committed segments, %d arrived, worst clearance %.3f\n",
+              worlds, steps, committed, arrived, static_cast<double>(worst));
+  EXPECT_GE(steps, 3000);
+  EXPECT_GT(committed, steps / 2);
+  EXPECT_GT(arrived, worlds / 4);
+}
+
+TEST(CellSearch, OpenSpaceStaysOnTheStartGoalLine) {
+  auto map = make_world<WallWorld>();
+  map->fill_known();
+  Search search;
+  const Vec3 start(0.0f, -1.0f, 1.5f), goal(7.5f, 2.0f, 3.5f);
+  ASSERT_EQ(search.reset(start, goal), cella::PlanError::None);
+  Vec3 p = start;
+  float max_l = 0.0f;
+  bool arrived = false;
+  for (int i = 0; i < 100 && !arrived; ++i) {
+    const auto plan = search.step(*map, p);
+    if (plan.mode == PlanMode::Arrived) {
+      arrived = true;
+      break;
+    }
+    ASSERT_EQ(plan.mode, PlanMode::Fast) << "step " << i << " at " << p.transpose();
+    ASSERT_EQ(plan.path.size(), 1u);
+    p = plan.path[0];
+    max_l = std::max(max_l, cella::distance_to_line(p, start, goal));
+  }
+  EXPECT_TRUE(arrived);
+  // The 26 lattice directions cannot follow an oblique line exactly; L keeps it within a step.
+  EXPECT_LT(max_l, search.config().big_step * 0.6f);
+}
+
+TEST(CellSearch, DegenerateLineAndBadInputAreSafe) {
+  auto map = make_world<WallWorld>();
+  map->fill_known();
+  Search search;
+  const Vec3 p(1.0f, 1.0f, 2.0f);
+  ASSERT_EQ(search.reset(p, p), cella::PlanError::None);  // start == goal: L = 0, no NaN
+  EXPECT_EQ(search.step(*map, p).mode, PlanMode::Arrived);
+  EXPECT_TRUE(std::isfinite(search.cost(Vec3(2.0f, 3.0f, 1.0f))));
+  const Vec3 nan(std::nanf(""), 0.0f, 0.0f);
+  EXPECT_EQ(search.reset(nan, p), cella::PlanError::NotFinite);
+  cella::CellSearchConfig bad;
+  bad.grid = -1.0f;
+  EXPECT_EQ(search.reset(p, Vec3(5.0f, 1.0f, 2.0f), bad), cella::PlanError::BadConfig);
+  bad = cella::CellSearchConfig{};
+  bad.cell_size = 9;  // above MaxCellSize 7
+  EXPECT_EQ(search.reset(p, Vec3(5.0f, 1.0f, 2.0f), bad), cella::PlanError::BadConfig);
+  // The previous mission (start == goal at p) is intact.
+  EXPECT_EQ(search.goal(), p);
+  const auto plan = search.step(*map, nan);
+  EXPECT_EQ(plan.mode, PlanMode::NoPath);
+  EXPECT_TRUE(plan.path.empty());
+}
+
+TEST(CellSearch, AvoidanceCommitsCellSizeMinusOneConnectedPicks) {
+  auto map = make_world<WallWorld>();
+  cella::test::add_paper_wall(*map);
+  map->fill_known();
+  Search search;
+  cella::CellSearchConfig cfg;
+  cfg.cell_size = 5;
+  ASSERT_EQ(search.reset(Vec3(1.5f, 0.0f, 2.5f), Vec3(7.0f, 0.0f, 2.5f), cfg), cella::PlanError::None);
+  const Vec3 p(1.5f, 0.0f, 2.5f);
+  const auto plan = search.step(*map, p);
+  EXPECT_TRUE(plan.way_blocked);
+  EXPECT_EQ(plan.sign, -1);
+  ASSERT_EQ(plan.mode, PlanMode::Avoid);
+  ASSERT_EQ(plan.path.size(), 4u);
+  Vec3 prev = p;
+  for (std::size_t k = 0; k < plan.path.size(); ++k) {
+    const Vec3 step = (plan.path[k] - prev) / cfg.grid;
+    // Lattice neighbour of the previous pick, on layer k + 1 around p.
+    EXPECT_LE(step.cwiseAbs().maxCoeff(), 1.0f + 1e-4f);
+    EXPECT_NEAR(((plan.path[k] - p) / cfg.grid).cwiseAbs().maxCoeff(), static_cast<float>(k + 1), 1e-4f);
+    prev = plan.path[k];
+  }
+  EXPECT_LE(plan.nodes_evaluated, 26u * 5u);
+}
+
+TEST(CellSearch, PassingAWallDoesNotOscillate) {
+  // Heading reversals (sign changes of the lateral velocity) while going round the wall: with
+  // the hysteresis and the kept side there is at most one (out, then back to the line).
+  auto map = make_world<WallWorld>();
+  cella::test::add_paper_wall(*map);
+  UavNav nav;
+  ASSERT_TRUE(nav.configure(uav_config()));
+  const auto run = cella::test::fly(nav, *map, Vec3(0.0f, 0.0f, 2.5f), Vec3(7.0f, 0.0f, 2.5f), 1200, 4.0f);
+  EXPECT_TRUE(run.arrived);
+  EXPECT_LE(run.heading_reversals, 2);
+}
+
+// --- Navigator ---
+
+struct NavRig {
+  std::unique_ptr<WallWorld> map = make_world<WallWorld>();
+  std::unique_ptr<UavNav> nav = std::make_unique<UavNav>();
+  std::uint64_t now = 1000000;
+  cella::PoseEstimate pose;
+  explicit NavRig(cella::UavNavigatorConfig cfg = uav_config()) {
+    map->fill_known();
+    EXPECT_TRUE(nav->configure(cfg));
+    pose.position = Vec3(0.0f, 0.0f, 2.5f);
+    pose.stamp_us = now;
+  }
+  UavNav::Step tick(bool fresh = true) {
+    now += 50000;
+    if (fresh) pose.stamp_us = now;
+    return nav->update(pose, *map, now);
+  }
+};
+
+TEST(Navigator, RefusesBadGoalsAndKeepsItsState) {
+  NavRig rig;
+  cella::test::add_paper_wall(*rig.map);
+  rig.map->fill_known();
+  EXPECT_EQ(rig.nav->set_goal(Vec3(5.0f, 0.0f, 2.5f), *rig.map, rig.now), GoalError::NoPose);
+  (void)rig.tick();
+  EXPECT_EQ(rig.nav->set_goal(Vec3(std::nanf(""), 0.0f, 2.5f), *rig.map, rig.now), GoalError::NotFinite);
+  EXPECT_EQ(rig.nav->set_goal(Vec3(3.5f, 0.0f, 2.5f), *rig.map, rig.now), GoalError::InsideObstacle);
+  EXPECT_EQ(rig.nav->set_goal(Vec3(3.5f, 0.0f, 2.5f + 0.0f), *rig.map, rig.now), GoalError::InsideObstacle);
+  EXPECT_EQ(rig.nav->set_goal(Vec3(900.0f, 0.0f, 2.5f), *rig.map, rig.now), GoalError::OutOfReach);
+  EXPECT_EQ(rig.nav->state(), MissionState::Idle);
+  EXPECT_EQ(rig.nav->set_goal(Vec3(7.0f, 0.0f, 2.5f), *rig.map, rig.now), GoalError::None);
+  EXPECT_EQ(rig.nav->state(), MissionState::Navigate);
+  EXPECT_EQ(rig.nav->last_transition().reason, TransitionReason::GoalAccepted);
+  EXPECT_EQ(rig.nav->set_goal(Vec3(3.5f, 0.1f, 2.5f), *rig.map, rig.now), GoalError::InsideObstacle);
+  EXPECT_EQ(rig.nav->goal(), Vec3(7.0f, 0.0f, 2.5f));  // the refused goal changed nothing
+}
+
+TEST(Navigator, AltitudeBandIsOutOfReach) {
+  auto cfg = uav_config();
+  cfg.goal.min_z = 0.5f;
+  cfg.goal.max_z = 4.0f;
+  NavRig rig(cfg);
+  (void)rig.tick();
+  EXPECT_EQ(rig.nav->set_goal(Vec3(3.0f, 0.0f, 4.5f), *rig.map, rig.now), GoalError::OutOfReach);
+  EXPECT_EQ(rig.nav->set_goal(Vec3(3.0f, 0.0f, 0.2f), *rig.map, rig.now), GoalError::OutOfReach);
+  EXPECT_EQ(rig.nav->set_goal(Vec3(3.0f, 0.0f, 3.0f), *rig.map, rig.now), GoalError::None);
+}
+
+void follow(NavRig& rig, const UavNav::Step& s) {
+  rig.pose.position += (s.setpoint.position - rig.pose.position) * 0.35f;
+}
+
+TEST(Navigator, NanStaleAndJumpingPoseHoldAndResume) {
+  NavRig rig;
+  (void)rig.tick();
+  ASSERT_EQ(rig.nav->set_goal(Vec3(7.0f, 0.0f, 2.5f), *rig.map, rig.now), GoalError::None);
+  for (int i = 0; i < 20; ++i) follow(rig, rig.tick());
+  (void)rig.tick();
+  const Vec3 good = rig.pose.position;  // the last estimate the navigator saw
+
+  // NaN: hold at the last good position, say why.
+  rig.pose.position.x() = std::nanf("");
+  auto s = rig.tick();
+  EXPECT_EQ(s.state, MissionState::Hold);
+  EXPECT_EQ(s.reason, TransitionReason::PoseNotFinite);
+  EXPECT_TRUE(s.transitioned);
+  EXPECT_TRUE(cella::all_finite(s.setpoint.position));
+  EXPECT_EQ(s.setpoint.position, good);
+  rig.pose.position = good;
+  s = rig.tick();
+  EXPECT_EQ(s.state, MissionState::Hold);  // one good pose is not enough
+  (void)rig.tick();
+  s = rig.tick();
+  EXPECT_EQ(s.state, MissionState::Navigate);
+  EXPECT_EQ(s.reason, TransitionReason::PoseRecovered);
+
+  // Stale: the estimate stops updating.
+  for (int i = 0; i < 6; ++i) s = rig.tick(false);
+  EXPECT_EQ(s.state, MissionState::Hold);
+  EXPECT_EQ(s.reason, TransitionReason::PoseStale);
+  EXPECT_EQ(rig.nav->hold_reason(), TransitionReason::PoseStale);
+  for (int i = 0; i < 3; ++i) s = rig.tick();
+  EXPECT_EQ(s.state, MissionState::Navigate);
+
+  // Jump: 3 m in 50 ms.
+  for (int i = 0; i < 5; ++i) follow(rig, rig.tick());
+  rig.pose.position.y() += 3.0f;
+  s = rig.tick();
+  EXPECT_EQ(s.state, MissionState::Hold);
+  EXPECT_EQ(s.reason, TransitionReason::PoseJump);
+  for (int i = 0; i < 3; ++i) s = rig.tick();  // the relocalised estimate is consistent again
+  EXPECT_EQ(s.state, MissionState::Navigate);
+  EXPECT_EQ(s.reason, TransitionReason::PoseRecovered);
+}
+
+TEST(Navigator, SetpointsRespectSpeedAccelerationAndYawRate) {
+  auto cfg = uav_config();
+  cfg.max_speed = 0.8f;
+  cfg.max_accel = 0.7f;
+  cfg.max_yaw_rate = 0.5f;
+  NavRig rig(cfg);
+  cella::test::add_paper_wall(*rig.map);
+  rig.map->fill_known();
+  rig.pose.yaw = 3.0f;  // facing away: the yaw must turn, rate-limited
+  (void)rig.tick();
+  ASSERT_EQ(rig.nav->set_goal(Vec3(7.0f, 0.0f, 2.5f), *rig.map, rig.now), GoalError::None);
+  cella::UavSetpoint prev = rig.nav->setpoint();
+  bool arrived = false;
+  float max_v = 0.0f, max_a = 0.0f, max_yaw_rate = 0.0f;
+  for (int i = 0; i < 1500 && !arrived; ++i) {
+    const auto s = rig.tick();
+    follow(rig, s);
+    max_v = std::max(max_v, s.setpoint.velocity.norm());
+    max_a = std::max(max_a, (s.setpoint.velocity - prev.velocity).norm() / 0.05f);
+    max_yaw_rate =
+        std::max(max_yaw_rate, std::fabs(cella::fmath::wrap_angle(s.setpoint.yaw - prev.yaw)) / 0.05f);
+    const float moved = (s.setpoint.position - prev.position).norm();
+    EXPECT_LE(moved, cfg.max_speed * 0.05f + 1e-4f)
+        << "step " << i << " state " << cella::to_string(s.state) << " mode " << static_cast<int>(s.plan.mode)
+        << " lead " << (prev.position - rig.pose.position).norm();
+    prev = s.setpoint;
+    arrived = s.state == MissionState::Arrived;
+  }
+  EXPECT_TRUE(arrived);
+  EXPECT_LE(max_v, cfg.max_speed + 1e-5f);
+  EXPECT_LE(max_a, cfg.max_accel + 1e-3f);
+  EXPECT_LE(max_yaw_rate, cfg.max_yaw_rate + 1e-3f);
+  EXPECT_GT(max_yaw_rate, cfg.max_yaw_rate * 0.9f);  // it did have to turn
+}
+
+TEST(Navigator, TakeOffThenNavigateThenArrive) {
+  auto cfg = uav_config();
+  cfg.takeoff_altitude = 2.0f;
+  NavRig rig(cfg);
+  rig.pose.position = Vec3(0.0f, 0.0f, 0.1f);
+  (void)rig.tick();
+  ASSERT_EQ(rig.nav->set_goal(Vec3(4.0f, 1.0f, 2.0f), *rig.map, rig.now), GoalError::None);
+  EXPECT_EQ(rig.nav->state(), MissionState::TakeOff);
+  MissionState last = MissionState::TakeOff;
+  int transitions = 0;
+  for (int i = 0; i < 800 && last != MissionState::Arrived; ++i) {
+    const auto s = rig.tick();
+    follow(rig, s);
+    if (s.transitioned) {
+      ++transitions;
+      if (s.state == MissionState::Navigate) {
+        EXPECT_EQ(s.reason, TransitionReason::TakeOffDone);
+        EXPECT_NEAR(rig.pose.position.z(), 2.0f, cfg.takeoff_tolerance + 0.01f);
+        EXPECT_NEAR(rig.pose.position.x(), 0.0f, 0.05f);  // straight up
+      }
+      if (s.state == MissionState::Arrived) {
+        EXPECT_EQ(s.reason, TransitionReason::GoalReached);
+      }
+    }
+    last = s.state;
+  }
+  EXPECT_EQ(last, MissionState::Arrived);
+  EXPECT_EQ(transitions, 2);
+}
+
+TEST(Navigator, WholeMissionStepsDoNotAllocate) {
+  auto map = make_world<WallWorld>();
+  cella::test::add_paper_wall(*map);
+  auto nav = std::make_unique<UavNav>();
+  ASSERT_TRUE(nav->configure(uav_config()));
+  cella::test::UavRun run;
+  {
+    cella::test::AllocationGuard guard("UavNavigator mission (set_goal + update)");
+    run = cella::test::fly(*nav, *map, Vec3(0.0f, 0.0f, 2.5f), Vec3(7.0f, 0.0f, 2.5f), 1200, 4.0f);
+  }
+  EXPECT_TRUE(run.arrived);
+  auto car = std::make_unique<CarNav>();
+  cella::test::CarRun crun;
+  {
+    cella::test::AllocationGuard guard("CarNavigator mission");
+    crun = cella::test::run_car_scenario(*car, *map);
+  }
+  EXPECT_TRUE(crun.arrived);
+}
+
+// --- Car ---
+
+TEST(Car, ReachesGoalsAroundObstaclesWithinTheSteeringLimit) {
+  auto map = make_world<WallWorld>();
+  const Vec3 goals[] = {Vec3(7.0f, 0.5f, 1.0f), Vec3(7.5f, -3.0f, 1.0f), Vec3(6.0f, 3.5f, 1.0f),
+                        Vec3(8.0f, 1.5f, 1.0f)};
+  int arrived = 0;
+  for (const Vec3& goal : goals) {
+    map->clear();
+    cella::test::add_car_block(*map);
+    map->add_box(Vec3(5.0f, 1.5f, -1.0f), Vec3(5.6f, 3.0f, 6.0f));
+    map->add_box(Vec3(5.0f, -2.5f, -1.0f), Vec3(5.6f, -1.8f, 6.0f));
+    auto nav = std::make_unique<CarNav>();
+    const auto run = cella::test::drive(*nav, *map, Vec3(0.0f, 0.0f, 1.0f), 0.0f, goal, 1500);
+    std::printf("car to (%.1f, %.1f): arrived %d steps %d max steer %.3f reverse steps %d clearance %.3f\n",
+                static_cast<double>(goal.x()), static_cast<double>(goal.y()), run.arrived, run.steps,
+                static_cast<double>(run.max_abs_steer), run.reverse_steps,
+                static_cast<double>(run.min_clearance));
+    arrived += run.arrived ? 1 : 0;
+    EXPECT_TRUE(run.arrived) << goal.transpose();
+    EXPECT_LE(run.max_abs_steer, nav->config().search.max_steer);
+    EXPECT_GE(run.min_clearance, 0.2f);
+  }
+  EXPECT_EQ(arrived, 4);
+}
+
+TEST(Car, ReversesOutOfADeadEndAhead) {
+  // Facing a wall at 0.6 m: no forward primitive is valid, the car must back up (d = -1).
+  auto map = make_world<WallWorld>();
+  map->add_box(Vec3(1.0f, -2.0f, -1.0f), Vec3(1.4f, 2.0f, 6.0f));
+  auto nav = std::make_unique<CarNav>();
+  const auto run = cella::test::drive(*nav, *map, Vec3(0.4f, 0.0f, 1.0f), 0.0f, Vec3(4.0f, 0.0f, 1.0f), 2000);
+  std::printf("car reverse: arrived %d steps %d reverse steps %d clearance %.3f\n", run.arrived, run.steps,
+              run.reverse_steps, static_cast<double>(run.min_clearance));
+  EXPECT_GT(run.reverse_steps, 0);
+  EXPECT_TRUE(run.arrived);
+  EXPECT_GE(run.min_clearance, 0.2f);
+}
+
+TEST(Car, HoldBrakesAndCarStepReportsWork) {
+  auto map = make_world<WallWorld>();
+  map->fill_known();
+  auto nav = std::make_unique<CarNav>();
+  ASSERT_TRUE(nav->configure(cella::test::scenario_car_config()));
+  cella::PoseEstimate pose;
+  std::uint64_t now = 1000000;
+  pose.stamp_us = now;
+  pose.position = Vec3(0.0f, 0.0f, 1.0f);
+  (void)nav->update(pose, *map, now);
+  ASSERT_EQ(nav->set_goal(Vec3(8.0f, 0.0f, 1.0f), *map, now), GoalError::None);
+  CarNav::Step s;
+  for (int i = 0; i < 30; ++i) {
+    now += 50000;
+    pose.stamp_us = now;
+    s = nav->update(pose, *map, now);
+    pose.position.x() += s.setpoint.speed * 0.05f;
+    EXPECT_TRUE(s.planned);
+    EXPECT_GT(s.plan.nodes_evaluated, 0u);
+    EXPECT_LE(s.plan.nodes_evaluated, (cella::CarSearch<5, 7>::kMaxNodesPerStep));
+  }
+  EXPECT_GT(s.setpoint.speed, 0.5f);
+  pose.yaw = std::nanf("");
+  float prev = s.setpoint.speed;
+  for (int i = 0; i < 20; ++i) {
+    now += 50000;
+    pose.stamp_us = now;
+    s = nav->update(pose, *map, now);
+    EXPECT_EQ(s.state, MissionState::Hold);
+    EXPECT_EQ(s.reason, TransitionReason::PoseNotFinite);
+    EXPECT_LE(s.setpoint.speed, prev);
+    prev = s.setpoint.speed;
+  }
+  EXPECT_EQ(s.setpoint.speed, 0.0f);
+}
+
 }  // namespace

@@ -112,12 +112,12 @@ class CellSearch {
   using Plan = CellPlan<MaxCellSize>;
   static constexpr std::size_t kMaxCellSize = MaxCellSize;
   static constexpr std::size_t kEscapeNodes = EscapeNodes;
-  /// Upper bound of nodes_evaluated in one step (the compile-time work bound): a fast layer
-  /// (26) that may fall back to the full avoidance cell (26 per layer), or one escape slice.
-  static constexpr std::size_t kMaxNodesPerStep = (26 + 26 * MaxCellSize) >
-                                                          (26 * EscapeStepExpansions + MaxCellSize)
-                                                      ? (26 + 26 * MaxCellSize)
-                                                      : (26 * EscapeStepExpansions + MaxCellSize);
+  /// Upper bound of nodes_evaluated in one step (the compile-time work bound): one escape
+  /// slice (26 per expansion) or escape-path check (MaxCellSize + 1), then, when the escape
+  /// ends in that step, a fast layer (26, plus the goal itself within a big step) falling back
+  /// to the full avoidance cell (26 per layer).
+  static constexpr std::size_t kMaxNodesPerStep =
+      26 * EscapeStepExpansions + MaxCellSize + 1 + 27 + 26 * MaxCellSize;
 
   CellSearch() = default;
 
@@ -277,6 +277,16 @@ class CellSearch {
 
   template <class Map>
   void plan_fast(const Map& map, const Vec3& p, Plan& plan) {
+    // Within one big step of the goal: go straight to it if the segment is free (the lattice
+    // directions alone would circle it).
+    if ((goal_ - p).norm() <= cfg_.big_step) {
+      bump(plan.nodes_evaluated, 1);
+      if (query_along(map, p, goal_, plan) == Occupancy::Free) {
+        (void)plan.path.push_back(goal_);
+        plan.mode = PlanMode::Fast;
+        return;
+      }
+    }
     Candidate cand[26];
     const std::size_t n = direction_count();
     for (std::size_t i = 0; i < n; ++i) {

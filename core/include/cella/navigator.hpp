@@ -9,8 +9,10 @@
 // Navigate -> Arrived, and Hold (failsafe) from any active state, each transition with a
 // TransitionReason. A NaN, stale or jumping pose puts the mission in Hold (the UAV hovers at
 // the last good position, the car brakes); after resume_good_poses good estimates it resumes
-// where it was. A planner step without a committed node (boxed in) is Hold(NoPath); the
-// planner keeps trying and Navigate resumes with PathFound.
+// where it was. A planner step without a committed node (boxed in) is Hold(NoPath): the
+// setpoint brakes to a stop within the acceleration limit, the planner keeps trying and
+// Navigate resumes with PathFound. While the dead-end escape search runs (PlanMode::Escape
+// with an empty path) the state stays Navigate and the setpoint brakes the same way.
 //
 // Setpoints are shaped: speed <= max_speed, |change of velocity| <= max_accel * dt, yaw rate
 // (UAV) or steering rate (car) <= its limit, steering <= the planner's max_steer. dt is the
@@ -244,18 +246,14 @@ class UavNavigator {
       return;
     }
     if (plan.path.empty()) {
-      if (plan.mode == PlanMode::Escape) {  // escape search running: hover where we are
+      if (plan.mode == PlanMode::Escape) {  // escape search running: stop and wait for it
         if (machine_.state() == MissionState::Hold)
           (void)machine_.go(MissionState::Navigate, TransitionReason::PathFound, now_us);
-        hold_position_ = pose.position;
-        hold(dt);
+        brake(pose, dt);
         return;
       }
-      if (machine_.state() != MissionState::Hold) {
-        hold_position_ = pose.position;
-        machine_.hold(TransitionReason::NoPath, now_us);
-      }
-      hold(dt);
+      if (machine_.state() != MissionState::Hold) machine_.hold(TransitionReason::NoPath, now_us);
+      brake(pose, dt);
       return;
     }
     if (machine_.state() == MissionState::Hold) {
@@ -306,7 +304,18 @@ class UavNavigator {
     }
   }
 
-  // Hover at hold_position_: the feed-forward velocity decays within the acceleration limit.
+  // Stop along the current direction within the acceleration limit (escape search, NoPath).
+  void brake(const PoseEstimate& pose, float dt) {
+    limit_velocity_change(Vec3::Zero(), dt);
+    sp_.position += sp_.velocity * dt;
+    const Vec3 lead = sp_.position - pose.position;
+    const float lead_n = lead.norm();
+    if (lead_n > cfg_.max_lead) sp_.position = pose.position + lead * (cfg_.max_lead / lead_n);
+    hold_position_ = sp_.position;
+  }
+
+  // Hover at hold_position_ (pose failures: the last good position; Idle: where it stopped):
+  // the feed-forward velocity decays within the acceleration limit.
   void hold(float dt) {
     limit_velocity_change(Vec3::Zero(), dt);
     sp_.position = hold_position_;
