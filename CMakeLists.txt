@@ -30,6 +30,9 @@ endif()
 # the strict warnings below (shared/docs/targets.md section 4).
 add_library(cella_eigen INTERFACE)
 target_include_directories(cella_eigen SYSTEM INTERFACE /usr/include/eigen3)
+# Same bits on every target: Eigen's NEON packets (aarch64) use fused multiply-add intrinsics,
+# which -ffp-contract=off cannot stop; scalar code is identical on x86-64, aarch64 and Cortex-M.
+target_compile_definitions(cella_eigen INTERFACE EIGEN_DONT_VECTORIZE)
 if(CELLA_PLATFORM STREQUAL "cortex_m")
   target_compile_definitions(cella_eigen INTERFACE EIGEN_NO_MALLOC EIGEN_NO_DEBUG)
 elseif(CELLA_TESTS)

@@ -93,7 +93,7 @@ struct CellPlan {
   bool way_blocked = false;           ///< the way-ahead query hit an obstacle this step
   std::int8_t sign = 1;               ///< s used in J this step (+1 or -1)
   std::uint16_t nodes_evaluated = 0;  ///< lattice nodes whose J or validity was computed
-  std::uint16_t map_queries = 0;      ///< calls into the map (along/around)
+  std::uint16_t map_queries = 0;      ///< swept queries into the map (along)
   /// Committed nodes, in order, the first one step from the vehicle (the vehicle's own
   /// position is not included). Empty for Arrived, NoPath and a running escape search.
   StaticVector<Vec3, MaxCellSize> path;

@@ -1,0 +1,258 @@
+// bench_plan_step --json OUT: per-step wall time (us) and nodes evaluated of the navigators on a
+// VoxelRing<64,64,32> at 0.2 m (12.8 x 12.8 x 6.4 m window, recentred on the vehicle every step)
+// filled every step by a simulated spherical range sensor (1500 rays, 4.5 m) in box worlds.
+// Only the navigator's update() is timed (thread CPU time, CLOCK_THREAD_CPUTIME_ID, so that
+// preemption on a shared machine is not counted), not the sensor or the map update.
+//   fast_3d : open corridor flight, steps that ran in fast mode; flown in a 20 m and a 200 m
+//             world to show the cost does not depend on the world's size
+//   avoid_3d: a row of the paper's walls, steps that ran in avoidance mode (cell size 7)
+//   car_2d  : the Ackermann car through a field of blocks, every planning step
+#include <time.h>
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "cella/navigator.hpp"
+#include "cella/voxel_ring.hpp"
+
+namespace {
+
+using cella::Vec3;
+using Ring = cella::VoxelRing<64, 64, 32>;
+using Search3 = cella::CellSearch<7, 2048, 48>;
+using Uav = cella::UavNavigator<Search3>;
+using Car = cella::CarNavigator<cella::CarSearch<5, 7>>;
+
+struct Box {
+  Vec3 lo, hi;
+};
+
+// Slab test: distance along the unit ray to the first box hit, or -1.
+float ray_hit(const std::vector<Box>& world, const Vec3& o, const Vec3& d, float range) {
+  float best = -1.0f;
+  for (const Box& b : world) {
+    float t0 = 0.0f, t1 = range;
+    bool miss = false;
+    for (int i = 0; i < 3 && !miss; ++i) {
+      if (std::fabs(d(i)) < 1e-9f) {
+        if (o(i) < b.lo(i) || o(i) > b.hi(i)) miss = true;
+        continue;
+      }
+      float a = (b.lo(i) - o(i)) / d(i), c = (b.hi(i) - o(i)) / d(i);
+      if (a > c) std::swap(a, c);
+      t0 = std::max(t0, a);
+      t1 = std::min(t1, c);
+      if (t0 > t1) miss = true;
+    }
+    if (!miss && (best < 0.0f || t0 < best)) best = t0;
+  }
+  return best;
+}
+
+struct Sensor {
+  std::vector<Vec3> dirs;
+  std::vector<Vec3> points;
+  explicit Sensor(int n) {
+    const float golden = 2.39996323f;
+    for (int i = 0; i < n; ++i) {
+      const float z = 1.0f - 2.0f * (static_cast<float>(i) + 0.5f) / static_cast<float>(n);
+      const float r = std::sqrt(1.0f - z * z);
+      const float a = golden * static_cast<float>(i);
+      dirs.emplace_back(r * std::cos(a), r * std::sin(a), z);
+    }
+  }
+  void scan(Ring& map, const std::vector<Box>& world, const Vec3& o) {
+    points.clear();
+    for (const Vec3& d : dirs) {
+      const float t = ray_hit(world, o, d, 4.5f);
+      points.push_back(t >= 0.0f ? Vec3(o + d * (t + 0.01f)) : Vec3(o + d * 5.0f));
+    }
+    (void)map.recentre(o);
+    (void)map.insert(o, points.data(), points.size());
+  }
+};
+
+struct Stats {
+  std::vector<double> us;
+  std::vector<double> nodes;
+  std::vector<double> queries;
+  void add(double t, double n, double q) {
+    us.push_back(t);
+    nodes.push_back(n);
+    queries.push_back(q);
+  }
+  static double quantile(std::vector<double> v, double q) {
+    if (v.empty()) return 0.0;
+    std::sort(v.begin(), v.end());
+    const std::size_t i = static_cast<std::size_t>(
+        std::min<double>(static_cast<double>(v.size() - 1), std::floor(q * static_cast<double>(v.size()))));
+    return v[i];
+  }
+  std::string json(const std::string& extra = "") const {
+    char buf[512];
+    std::snprintf(
+        buf, sizeof buf,
+        "{\"us_p50\": %.3f, \"us_p99\": %.3f, \"us_max\": %.3f, \"nodes_p50\": %.0f, \"nodes_max\": %.0f, "
+        "\"map_queries_p50\": %.0f, \"map_queries_max\": %.0f, \"steps\": %zu%s}",
+        quantile(us, 0.5), quantile(us, 0.99), quantile(us, 1.0), quantile(nodes, 0.5), quantile(nodes, 1.0),
+        quantile(queries, 0.5), quantile(queries, 1.0), us.size(), extra.c_str());
+    return buf;
+  }
+};
+
+// Thread CPU time: the machine is shared, and wall time would mostly measure preemption.
+struct Clock {
+  static double now() {
+    timespec ts{};
+    clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+    return static_cast<double>(ts.tv_sec) * 1e6 + static_cast<double>(ts.tv_nsec) * 1e-3;
+  }
+};
+
+cella::UavNavigatorConfig uav_config() {
+  cella::UavNavigatorConfig c;
+  c.search.vehicle_radius = 0.35f;
+  c.search.grid = 0.3f;
+  c.search.big_step = 0.6f;
+  c.search.cell_size = 7;
+  c.max_speed = 1.5f;
+  c.max_accel = 1.5f;
+  c.goal.max_goal_distance = 1000.0f;
+  return c;
+}
+
+// Flies start -> goal; adds the timing of the steps whose plan mode is `mode` to `out`.
+bool fly(Ring& map, Sensor& sensor, const std::vector<Box>& world, const Vec3& start, const Vec3& goal,
+         cella::PlanMode mode, Stats& out, int max_steps) {
+  auto nav = std::make_unique<Uav>();
+  if (!nav->configure(uav_config())) return false;
+  (void)map.configure(0.2f, cella::MapParams{}, start);
+  Vec3 p = start;
+  std::uint64_t now = 1000000;
+  cella::PoseEstimate pose;
+  pose.stamp_us = now;
+  pose.position = p;
+  sensor.scan(map, world, p);
+  (void)nav->update(pose, map, now);
+  if (nav->set_goal(goal, map, now) != cella::GoalError::None) return false;
+  for (int i = 0; i < max_steps; ++i) {
+    now += 50000;
+    pose.stamp_us = now;
+    pose.position = p;
+    sensor.scan(map, world, p);
+    const auto t0 = Clock::now();
+    const auto s = nav->update(pose, map, now);
+    const auto t1 = Clock::now();
+    if (s.planned && s.plan.mode == mode) {
+      out.add(t1 - t0, s.plan.nodes_evaluated, s.plan.map_queries);
+    }
+    p += (s.setpoint.position - p) * 0.35f;
+    if (s.state == cella::MissionState::Arrived) return true;
+  }
+  return false;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  const char* out_path = nullptr;
+  for (int i = 1; i < argc; ++i) {
+    if (std::strcmp(argv[i], "--json") == 0 && i + 1 < argc) out_path = argv[++i];
+  }
+  if (out_path == nullptr) {
+    std::fprintf(stderr, "usage: bench_plan_step --json OUT\n");
+    return 2;
+  }
+  auto map = std::make_unique<Ring>();
+  Sensor sensor(1500);
+
+  // fast_3d: corridor with trees off the line, 20 m and 200 m long.
+  Stats fast_small, fast_large;
+  bool ok = true;
+  for (int pass = 0; pass < 2; ++pass) {
+    const float length = pass == 0 ? 20.0f : 200.0f;
+    std::vector<Box> world;
+    for (float x = 3.0f; x < length; x += 4.0f) {
+      world.push_back({Vec3(x, 2.0f, 0.0f), Vec3(x + 0.4f, 2.4f, 5.0f)});
+      world.push_back({Vec3(x + 2.0f, -2.4f, 0.0f), Vec3(x + 2.4f, -2.0f, 5.0f)});
+    }
+    ok &= fly(*map, sensor, world, Vec3(0.0f, 0.0f, 2.5f), Vec3(length, 0.0f, 2.5f), cella::PlanMode::Fast,
+              pass == 0 ? fast_small : fast_large, 20000);
+  }
+  // avoid_3d: a row of the paper's walls (4 m wide, full height), alternating offsets.
+  Stats avoid;
+  {
+    std::vector<Box> world;
+    for (int k = 0; k < 6; ++k) {
+      const float x = 3.5f + 8.0f * static_cast<float>(k);
+      const float y = (k % 2 == 0) ? 0.0f : 0.8f;
+      world.push_back({Vec3(x - 0.2f, y - 2.0f, -1.0f), Vec3(x + 0.2f, y + 2.0f, 8.0f)});
+    }
+    ok &= fly(*map, sensor, world, Vec3(0.0f, 0.0f, 2.5f), Vec3(50.0f, 0.0f, 2.5f), cella::PlanMode::Avoid,
+              avoid, 20000);
+  }
+  // car_2d: blocks, several goals.
+  Stats car_stats;
+  int car_arrived = 0;
+  {
+    std::vector<Box> world;
+    for (int k = 0; k < 5; ++k) {
+      const float x = 3.0f + 4.0f * static_cast<float>(k);
+      const float y = (k % 2 == 0) ? -0.5f : 0.8f;
+      world.push_back({Vec3(x, y - 1.0f, -1.0f), Vec3(x + 0.6f, y + 1.0f, 3.0f)});
+    }
+    auto car = std::make_unique<Car>();
+    cella::CarNavigatorConfig cc;
+    cc.search.wheelbase = 0.33f;
+    cc.search.max_steer = 0.45f;
+    cc.search.vehicle_radius = 0.3f;
+    cc.goal.max_goal_distance = 1000.0f;
+    (void)car->configure(cc);
+    Vec3 p(0.0f, 0.0f, 1.0f);
+    float theta = 0.0f;
+    (void)map->configure(0.2f, cella::MapParams{}, p);
+    std::uint64_t now = 1000000;
+    cella::PoseEstimate pose;
+    pose.stamp_us = now;
+    pose.position = p;
+    sensor.scan(*map, world, p);
+    (void)car->update(pose, *map, now);
+    if (car->set_goal(Vec3(24.0f, 0.0f, 1.0f), *map, now) != cella::GoalError::None) ok = false;
+    for (int i = 0; i < 20000; ++i) {
+      now += 50000;
+      pose.stamp_us = now;
+      pose.position = p;
+      pose.yaw = theta;
+      sensor.scan(*map, world, p);
+      const auto t0 = Clock::now();
+      const auto s = car->update(pose, *map, now);
+      const auto t1 = Clock::now();
+      if (s.planned) car_stats.add(t1 - t0, s.plan.nodes_evaluated, s.plan.map_queries);
+      const float dl = s.setpoint.speed * 0.05f;
+      p += Vec3(dl * std::cos(theta), dl * std::sin(theta), 0.0f);
+      theta += dl * std::tan(s.setpoint.steer) / cc.search.wheelbase;
+      if (s.state == cella::MissionState::Arrived) {
+        ++car_arrived;
+        break;
+      }
+    }
+  }
+
+  char extra[256];
+  std::snprintf(extra, sizeof extra, ", \"us_p99_world_20m\": %.3f, \"us_p99_world_200m\": %.3f",
+                Stats::quantile(fast_small.us, 0.99), Stats::quantile(fast_large.us, 0.99));
+  std::string json = "{\"plan_step\": {\"fast_3d\": " + fast_large.json(extra) +
+                     ", \"avoid_3d\": " + avoid.json(", \"cell_size\": 7") +
+                     ", \"car_2d\": " + car_stats.json() +
+                     ", \"all_arrived\": " + ((ok && car_arrived == 1) ? "true" : "false") + "}}\n";
+  std::FILE* f = std::fopen(out_path, "w");
+  if (f == nullptr) return 1;
+  std::fputs(json.c_str(), f);
+  std::fclose(f);
+  std::fputs(json.c_str(), stdout);
+  return (ok && car_arrived == 1) ? 0 : 1;
+}
