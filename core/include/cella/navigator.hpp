@@ -18,6 +18,19 @@
 // (UAV) or steering rate (car) <= its limit, steering <= the planner's max_steer. dt is the
 // time since the previous update(), clamped to [0, max_dt_us]. Outputs are always finite.
 // Everything is in the object: no heap; update() costs one planner step plus O(path).
+//
+// Usage (UAV; the car is the same with CarNavigator / CarSetpoint):
+//
+//   static cella::UavNavigator<cella::CellSearch<7>> nav;   // ~50 KB: static storage, not the stack
+//   cella::UavNavigatorConfig cfg;                           // limits, planner tuning, pose watchdog
+//   cfg.search.vehicle_radius = 0.35f;
+//   nav.configure(cfg);
+//   nav.update(pose, map, now_us);                           // at least one good pose first
+//   if (nav.set_goal(goal, map, now_us) != cella::GoalError::None) { /* refused, say why */ }
+//   every period:
+//     const auto step = nav.update(pose, map, now_us);
+//     send(step.setpoint);                                   // position + velocity + yaw, ENU
+//     log(step.state, step.reason, step.plan.mode, step.plan.nodes_evaluated);
 #pragma once
 
 #include <cmath>
