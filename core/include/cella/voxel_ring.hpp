@@ -106,18 +106,28 @@ std::uint32_t traverse_ray(const Vec3& a, const Vec3& b, float resolution, Visit
   }
   if (total == 0) return 0;
   std::uint32_t visited = 1;
-  if (!visit(VoxelKey{k[0], k[1], k[2]})) return visited;
+  VoxelKey cur{k[0], k[1], k[2]};
+  if (!visit(cur)) return visited;
+  // Registers only and selects instead of branches: the axis choice is unpredictable, and a
+  // mispredicted branch per step would cost more than the rest of the step.
+  float tx = t_max[0], ty = t_max[1], tz = t_max[2];
+  std::uint32_t lx = left[0], ly = left[1], lz = left[2];
   for (std::uint32_t s = 1; s < total; ++s) {
-    int dim;
-    if (t_max[0] < t_max[1]) {
-      dim = t_max[0] < t_max[2] ? 0 : 2;
-    } else {
-      dim = t_max[1] < t_max[2] ? 1 : 2;
-    }
-    k[dim] += step[dim];
-    t_max[dim] = --left[dim] == 0 ? kInf : t_max[dim] + t_delta[dim];
+    const bool x_first = tx < ty;  // tie x/y: y, tie with z: z (OctoMap's order)
+    const bool bx = x_first && tx < tz;
+    const bool by = !x_first && ty < tz;
+    const bool bz = !bx && !by;
+    cur.x += bx ? step[0] : 0;
+    cur.y += by ? step[1] : 0;
+    cur.z += bz ? step[2] : 0;
+    lx -= bx ? 1u : 0u;
+    ly -= by ? 1u : 0u;
+    lz -= bz ? 1u : 0u;
+    tx = bx ? (lx == 0 ? kInf : tx + t_delta[0]) : tx;
+    ty = by ? (ly == 0 ? kInf : ty + t_delta[1]) : ty;
+    tz = bz ? (lz == 0 ? kInf : tz + t_delta[2]) : tz;
     ++visited;
-    if (!visit(VoxelKey{k[0], k[1], k[2]})) return visited;
+    if (!visit(cur)) return visited;
   }
   return visited;
 }
@@ -349,6 +359,10 @@ class VoxelRing {
     const float ox = origin.x();
     const float oy = origin.y();
     const float oz = origin.z();
+    // Neighbouring pixels mostly end in the same voxel: remember the last in-window end voxel.
+    VoxelKey last_end{};
+    bool last_valid = false;
+    bool last_hit = false;
     for (std::size_t i = 0; i < count; ++i) {
       const Vec3& p = points[i];
       const float dx = p.x() - ox;
@@ -371,7 +385,14 @@ class VoxelRing {
         ++st.rejected;
         continue;
       }
-      if (key_in_window(ke)) {
+      if (last_valid && ke == last_end && (last_hit || !hit)) {  // nothing new: same as the last
+        ++st.duplicate_ends;
+        continue;
+      }
+      last_valid = key_in_window(ke);  // out-of-window ends are not de-duplicated
+      last_end = ke;
+      last_hit = hit;
+      if (last_valid) {
         const std::uint32_t b = brick_of(ke);
         const std::uint64_t bit = std::uint64_t{1} << local_of(ke);
         mark_dirty(b);
@@ -383,16 +404,25 @@ class VoxelRing {
         ray_bits_[b] |= bit;
       }
       bool clipped = false;
+      // Bits of the current brick gather in a register and go to memory when the ray leaves
+      // the brick: no load-or-store chain through memory on every step.
+      std::uint32_t acc_brick = ~0u;
+      std::uint64_t acc_bits = 0;
       st.voxels_traversed += traverse_ray(origin, e, resolution_, [&](const VoxelKey& k) {
         if (!key_in_window(k)) {
           clipped = true;
           return false;
         }
         const std::uint32_t b = brick_of(k);
-        free_bits_[b] |= std::uint64_t{1} << local_of(k);
-        mark_dirty(b);
+        if (b != acc_brick) {
+          if (acc_bits != 0) flush_free(acc_brick, acc_bits);
+          acc_brick = b;
+          acc_bits = 0;
+        }
+        acc_bits |= std::uint64_t{1} << local_of(k);
         return true;
       });
+      if (acc_bits != 0) flush_free(acc_brick, acc_bits);
       if (clipped) {
         --st.voxels_traversed;  // the first voxel outside was visited but not traversed
         ++st.rays_clipped;
@@ -490,6 +520,10 @@ class VoxelRing {
   static std::uint32_t index_of(const VoxelKey& k) { return (brick_of(k) << 6) | local_of(k); }
 
   void mark_dirty(std::uint32_t brick) { dirty_[brick >> 6] |= std::uint64_t{1} << (brick & 63u); }
+  void flush_free(std::uint32_t brick, std::uint64_t bits) {
+    free_bits_[brick] |= bits;
+    mark_dirty(brick);
+  }
 
   // Sets one cell and keeps the brick and window counts in step. O(1).
   void set_cell(std::uint32_t brick, std::uint32_t idx, std::int8_t v) {
