@@ -25,7 +25,9 @@ using Clock = std::chrono::steady_clock;
 using cella::Occupancy;
 using cella::Vec3;
 
-double seconds_since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
+double seconds_since(Clock::time_point t0) {
+  return std::chrono::duration<double>(Clock::now() - t0).count();
+}
 
 // CPU time of this thread: on a machine shared with other builds the wall clock also counts
 // the time other processes held the core.
@@ -53,8 +55,10 @@ int main(int argc, char** argv) {
   std::string json_path;
   int reps = 40;
   for (int i = 1; i < argc; ++i) {
-    if (!std::strcmp(argv[i], "--json") && i + 1 < argc) json_path = argv[++i];
-    else if (!std::strcmp(argv[i], "--reps") && i + 1 < argc) reps = std::max(3, std::atoi(argv[++i]));
+    if (!std::strcmp(argv[i], "--json") && i + 1 < argc)
+      json_path = argv[++i];
+    else if (!std::strcmp(argv[i], "--reps") && i + 1 < argc)
+      reps = std::max(3, std::atoi(argv[++i]));
     else {
       std::fprintf(stderr, "usage: %s --json OUT [--reps N]\n", argv[0]);
       return 2;
@@ -141,6 +145,22 @@ int main(int argc, char** argv) {
     cleared = r.value();
   }
 
+  // The same shifts through observed space: put the frame at the window's low-x edge (origin
+  // 12.3 m ahead), then step +x one voxel at a time, so every cleared slab cuts the frustum.
+  if (g_map.configure(res, params, origin) != cella::MapError::None) return 1;
+  (void)g_map.insert(origin, frame.data(), frame.size());
+  const std::uint32_t known_before = g_map.count(Occupancy::Occupied) + g_map.count(Occupancy::Free);
+  std::vector<double> observed_us;
+  for (int k = 0; k < 45; ++k) {
+    const Vec3 c = origin + Vec3(12.8f - 0.5f + res * static_cast<float>(k), 0.0f, 0.0f);
+    const auto t0 = Clock::now();
+    auto r = g_map.recentre(c);
+    const double us = 1e6 * seconds_since(t0);
+    if (!r.has_value()) return 1;
+    if (k > 0) observed_us.push_back(us);  // the first call moves 123 voxels: all slabs at once
+  }
+  const std::uint32_t known_after = g_map.count(Occupancy::Occupied) + g_map.count(Occupancy::Free);
+
   const double c50 = median(cella_ms), o50 = median(octo_ms);
   double load1 = -1.0;
   if (FILE* la = std::fopen("/proc/loadavg", "r")) {
@@ -149,23 +169,28 @@ int main(int argc, char** argv) {
   }
   const double ns_per_voxel = 1e6 * c50 / static_cast<double>(st.voxels_traversed);
   char buf[4096];
-  std::snprintf(buf, sizeof buf,
-                "{\"map_update\": {\"frame\": \"synthetic 320x240, 4.5 m range, 0.10 m voxels\", \"points\": %u, "
-                "\"repetitions_cella\": %zu, \"repetitions_octomap\": %zu, "
-                "\"cella_ms_p50\": %.4f, \"cella_ms_p90\": %.4f, \"cella_steady_ms_p50\": %.4f, "
-                "\"octomap_ms_p50\": %.3f, \"speedup\": %.2f, \"cella_wall_ms_p50\": %.4f, "
-                "\"octomap_wall_ms_p50\": %.3f, \"timing\": \"thread CPU time, medians; wall-clock medians beside\", "
-                "\"load_average_1min\": %.2f, \"ns_per_voxel\": %.3f, "
-                "\"rays_cast\": %u, \"voxels_traversed\": %u, "
-                "\"occupied_voxels_cella\": %u, \"occupied_voxels_octomap\": %zu, "
-                "\"free_voxels_cella\": %u, \"free_voxels_octomap\": %zu, "
-                "\"recentre_us_p50\": %.3f, \"recentre_slots_cleared\": %u, "
-                "\"around_ns_p50\": %.1f, \"around_ns_p99\": %.1f, \"along_ns_p50\": %.1f, \"along_ns_p99\": %.1f, "
-                "\"storage_bytes_tx2\": %zu, \"storage_bytes_mcu\": %zu}}\n",
-                st.points, cella_ms.size(), octo_ms.size(), c50, percentile(cella_ms, 0.9), median(steady_ms), o50,
-                o50 / c50, median(cella_wall_ms), median(octo_wall_ms), load1, ns_per_voxel, st.rays_cast, st.voxels_traversed, occ, octo_occ, fr, octo_free,
-                median(recentre_us), cleared, median(around_ns), percentile(around_ns, 0.99), median(along_ns),
-                percentile(along_ns, 0.99), sizeof(cella::Tx2VoxelRing), sizeof(cella::McuVoxelRing));
+  std::snprintf(
+      buf, sizeof buf,
+      "{\"map_update\": {\"frame\": \"synthetic 320x240, 4.5 m range, 0.10 m voxels\", \"points\": %u, "
+      "\"repetitions_cella\": %zu, \"repetitions_octomap\": %zu, "
+      "\"cella_ms_p50\": %.4f, \"cella_ms_p90\": %.4f, \"cella_steady_ms_p50\": %.4f, "
+      "\"octomap_ms_p50\": %.3f, \"speedup\": %.2f, \"cella_wall_ms_p50\": %.4f, "
+      "\"octomap_wall_ms_p50\": %.3f, \"timing\": \"thread CPU time, medians; wall-clock medians beside\", "
+      "\"load_average_1min\": %.2f, \"ns_per_voxel\": %.3f, "
+      "\"rays_cast\": %u, \"voxels_traversed\": %u, "
+      "\"occupied_voxels_cella\": %u, \"occupied_voxels_octomap\": %zu, "
+      "\"free_voxels_cella\": %u, \"free_voxels_octomap\": %zu, "
+      "\"recentre_us_p50\": %.3f, \"recentre_slots_cleared\": %u, "
+      "\"recentre_observed_slab_us_p50\": %.3f, \"recentre_observed_slab_us_max\": %.3f, "
+      "\"recentre_observed_known_voxels_cleared\": %u, "
+      "\"around_ns_p50\": %.1f, \"around_ns_p99\": %.1f, \"along_ns_p50\": %.1f, \"along_ns_p99\": %.1f, "
+      "\"storage_bytes_tx2\": %zu, \"storage_bytes_mcu\": %zu}}\n",
+      st.points, cella_ms.size(), octo_ms.size(), c50, percentile(cella_ms, 0.9), median(steady_ms), o50,
+      o50 / c50, median(cella_wall_ms), median(octo_wall_ms), load1, ns_per_voxel, st.rays_cast,
+      st.voxels_traversed, occ, octo_occ, fr, octo_free, median(recentre_us), cleared, median(observed_us),
+      *std::max_element(observed_us.begin(), observed_us.end()), known_before - known_after,
+      median(around_ns), percentile(around_ns, 0.99), median(along_ns), percentile(along_ns, 0.99),
+      sizeof(cella::Tx2VoxelRing), sizeof(cella::McuVoxelRing));
   std::fputs(buf, stdout);
   std::fprintf(stdout, "(queries answering Occupied: %d of 40000)\n", blocked);
   if (!json_path.empty()) {
