@@ -193,7 +193,6 @@ class VoxelRing {
   static constexpr std::uint32_t kLogBy = log2(kBy);
   static constexpr std::uint32_t kLogBz = log2(kBz);
   static constexpr std::uint32_t kBricks = kBx * kBy * kBz;
-  static constexpr std::uint32_t kDirtyWords = (kBricks + 63) / 64;
 
  public:
   static constexpr std::uint32_t kVoxels = NX * NY * NZ;
@@ -236,7 +235,6 @@ class VoxelRing {
     std::memset(occ_bits_, 0, sizeof(occ_bits_));
     std::memset(free_bits_, 0, sizeof(free_bits_));
     std::memset(ray_bits_, 0, sizeof(ray_bits_));
-    std::memset(dirty_, 0, sizeof(dirty_));
     return MapError::None;
   }
 
@@ -343,8 +341,9 @@ class VoxelRing {
   /// space up to max_range along their direction and mark nothing; rays stop where they leave
   /// the window; one ray per distinct in-window end voxel. The origin must be inside the
   /// window (error OriginOutsideWindow otherwise, and nothing changes).
-  /// Cost: O(count) for the points + O(voxels traversed) for the rays + O(touched bricks) to
-  /// apply (each touched voxel updated once) + O(bricks / 64) to find them. Never allocates.
+  /// Cost: O(count) for the points + O(voxels traversed) for the rays + O(NX*NY*NZ / 64) to
+  /// find the touched bricks (three words per brick, read in order) + O(touched voxels) to
+  /// apply (each updated once). Never allocates.
   Result<InsertStats, MapError> insert(const Vec3& origin, const Vec3* points, std::size_t count) {
     if (count > 0 && points == nullptr) return Result<InsertStats, MapError>::fail(MapError::BadBatch);
     if (count > (std::size_t{1} << 31)) return Result<InsertStats, MapError>::fail(MapError::BadBatch);
@@ -395,7 +394,6 @@ class VoxelRing {
       if (last_valid) {
         const std::uint32_t b = brick_of(ke);
         const std::uint64_t bit = std::uint64_t{1} << local_of(ke);
-        mark_dirty(b);
         if (hit) occ_bits_[b] |= bit;
         if ((ray_bits_[b] & bit) != 0) {
           ++st.duplicate_ends;
@@ -404,25 +402,16 @@ class VoxelRing {
         ray_bits_[b] |= bit;
       }
       bool clipped = false;
-      // Bits of the current brick gather in a register and go to memory when the ray leaves
-      // the brick: no load-or-store chain through memory on every step.
-      std::uint32_t acc_brick = ~0u;
-      std::uint64_t acc_bits = 0;
       st.voxels_traversed += traverse_ray(origin, e, resolution_, [&](const VoxelKey& k) {
         if (!key_in_window(k)) {
           clipped = true;
           return false;
         }
-        const std::uint32_t b = brick_of(k);
-        if (b != acc_brick) {
-          if (acc_bits != 0) flush_free(acc_brick, acc_bits);
-          acc_brick = b;
-          acc_bits = 0;
-        }
-        acc_bits |= std::uint64_t{1} << local_of(k);
+        // No per-brick bookkeeping here: apply_batch() finds the touched bricks by scanning,
+        // which is cheaper than a data-dependent branch on every step.
+        free_bits_[brick_of(k)] |= std::uint64_t{1} << local_of(k);
         return true;
       });
-      if (acc_bits != 0) flush_free(acc_brick, acc_bits);
       if (clipped) {
         --st.voxels_traversed;  // the first voxel outside was visited but not traversed
         ++st.rays_clipped;
@@ -519,12 +508,6 @@ class VoxelRing {
   }
   static std::uint32_t index_of(const VoxelKey& k) { return (brick_of(k) << 6) | local_of(k); }
 
-  void mark_dirty(std::uint32_t brick) { dirty_[brick >> 6] |= std::uint64_t{1} << (brick & 63u); }
-  void flush_free(std::uint32_t brick, std::uint64_t bits) {
-    free_bits_[brick] |= bits;
-    mark_dirty(brick);
-  }
-
   // Sets one cell and keeps the brick and window counts in step. O(1).
   void set_cell(std::uint32_t brick, std::uint32_t idx, std::int8_t v) {
     const Occupancy before = classify(cells_[idx]);
@@ -554,15 +537,12 @@ class VoxelRing {
     set_cell(brick, idx, static_cast<std::int8_t>(n));
   }
 
-  // Applies the batch bitmaps (occupied wins over free) and clears them. O(touched bricks).
+  // Applies the batch bitmaps (occupied wins over free) and clears them. O(bricks) for the
+  // scan (three words per brick, read in order) + O(touched voxels).
   void apply_batch(InsertStats& st) {
-    for (std::uint32_t w = 0; w < kDirtyWords; ++w) {
-      std::uint64_t word = dirty_[w];
-      dirty_[w] = 0;
-      while (word != 0) {
-        const auto j = static_cast<std::uint32_t>(__builtin_ctzll(word));
-        word &= word - 1;
-        const std::uint32_t b = (w << 6) | j;
+    for (std::uint32_t b = 0; b < kBricks; ++b) {
+      if ((occ_bits_[b] | free_bits_[b] | ray_bits_[b]) == 0) continue;
+      {
         std::uint64_t occ = occ_bits_[b];
         std::uint64_t fr = free_bits_[b] & ~occ;
         occ_bits_[b] = 0;
@@ -811,7 +791,6 @@ class VoxelRing {
   std::uint64_t occ_bits_[kBricks];   // end voxels of this batch (hits)
   std::uint64_t free_bits_[kBricks];  // voxels some ray of this batch passed
   std::uint64_t ray_bits_[kBricks];   // end voxels that already cast their ray
-  std::uint64_t dirty_[kDirtyWords];  // bricks with any bit set above
 };
 
 /// Microcontroller window: 64 x 64 x 8 voxels (6.4 x 6.4 x 0.8 m at 0.10 m, 12.8 x 12.8 x 1.6 m
