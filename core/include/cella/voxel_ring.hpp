@@ -106,18 +106,28 @@ std::uint32_t traverse_ray(const Vec3& a, const Vec3& b, float resolution, Visit
   }
   if (total == 0) return 0;
   std::uint32_t visited = 1;
-  if (!visit(VoxelKey{k[0], k[1], k[2]})) return visited;
+  VoxelKey cur{k[0], k[1], k[2]};
+  if (!visit(cur)) return visited;
+  // Registers only and selects instead of branches: the axis choice is unpredictable, and a
+  // mispredicted branch per step would cost more than the rest of the step.
+  float tx = t_max[0], ty = t_max[1], tz = t_max[2];
+  std::uint32_t lx = left[0], ly = left[1], lz = left[2];
   for (std::uint32_t s = 1; s < total; ++s) {
-    int dim;
-    if (t_max[0] < t_max[1]) {
-      dim = t_max[0] < t_max[2] ? 0 : 2;
-    } else {
-      dim = t_max[1] < t_max[2] ? 1 : 2;
-    }
-    k[dim] += step[dim];
-    t_max[dim] = --left[dim] == 0 ? kInf : t_max[dim] + t_delta[dim];
+    const bool x_first = tx < ty;  // tie x/y: y, tie with z: z (OctoMap's order)
+    const bool bx = x_first && tx < tz;
+    const bool by = !x_first && ty < tz;
+    const bool bz = !bx && !by;
+    cur.x += bx ? step[0] : 0;
+    cur.y += by ? step[1] : 0;
+    cur.z += bz ? step[2] : 0;
+    lx -= bx ? 1u : 0u;
+    ly -= by ? 1u : 0u;
+    lz -= bz ? 1u : 0u;
+    tx = bx ? (lx == 0 ? kInf : tx + t_delta[0]) : tx;
+    ty = by ? (ly == 0 ? kInf : ty + t_delta[1]) : ty;
+    tz = bz ? (lz == 0 ? kInf : tz + t_delta[2]) : tz;
     ++visited;
-    if (!visit(VoxelKey{k[0], k[1], k[2]})) return visited;
+    if (!visit(cur)) return visited;
   }
   return visited;
 }
@@ -183,7 +193,6 @@ class VoxelRing {
   static constexpr std::uint32_t kLogBy = log2(kBy);
   static constexpr std::uint32_t kLogBz = log2(kBz);
   static constexpr std::uint32_t kBricks = kBx * kBy * kBz;
-  static constexpr std::uint32_t kDirtyWords = (kBricks + 63) / 64;
 
  public:
   static constexpr std::uint32_t kVoxels = NX * NY * NZ;
@@ -226,7 +235,6 @@ class VoxelRing {
     std::memset(occ_bits_, 0, sizeof(occ_bits_));
     std::memset(free_bits_, 0, sizeof(free_bits_));
     std::memset(ray_bits_, 0, sizeof(ray_bits_));
-    std::memset(dirty_, 0, sizeof(dirty_));
     return MapError::None;
   }
 
@@ -333,8 +341,9 @@ class VoxelRing {
   /// space up to max_range along their direction and mark nothing; rays stop where they leave
   /// the window; one ray per distinct in-window end voxel. The origin must be inside the
   /// window (error OriginOutsideWindow otherwise, and nothing changes).
-  /// Cost: O(count) for the points + O(voxels traversed) for the rays + O(touched bricks) to
-  /// apply (each touched voxel updated once) + O(bricks / 64) to find them. Never allocates.
+  /// Cost: O(count) for the points + O(voxels traversed) for the rays + O(NX*NY*NZ / 64) to
+  /// find the touched bricks (three words per brick, read in order) + O(touched voxels) to
+  /// apply (each updated once). Never allocates.
   Result<InsertStats, MapError> insert(const Vec3& origin, const Vec3* points, std::size_t count) {
     if (count > 0 && points == nullptr) return Result<InsertStats, MapError>::fail(MapError::BadBatch);
     if (count > (std::size_t{1} << 31)) return Result<InsertStats, MapError>::fail(MapError::BadBatch);
@@ -349,6 +358,10 @@ class VoxelRing {
     const float ox = origin.x();
     const float oy = origin.y();
     const float oz = origin.z();
+    // Neighbouring pixels mostly end in the same voxel: remember the last in-window end voxel.
+    VoxelKey last_end{};
+    bool last_valid = false;
+    bool last_hit = false;
     for (std::size_t i = 0; i < count; ++i) {
       const Vec3& p = points[i];
       const float dx = p.x() - ox;
@@ -371,10 +384,16 @@ class VoxelRing {
         ++st.rejected;
         continue;
       }
-      if (key_in_window(ke)) {
+      if (last_valid && ke == last_end && (last_hit || !hit)) {  // nothing new: same as the last
+        ++st.duplicate_ends;
+        continue;
+      }
+      last_valid = key_in_window(ke);  // out-of-window ends are not de-duplicated
+      last_end = ke;
+      last_hit = hit;
+      if (last_valid) {
         const std::uint32_t b = brick_of(ke);
         const std::uint64_t bit = std::uint64_t{1} << local_of(ke);
-        mark_dirty(b);
         if (hit) occ_bits_[b] |= bit;
         if ((ray_bits_[b] & bit) != 0) {
           ++st.duplicate_ends;
@@ -388,9 +407,9 @@ class VoxelRing {
           clipped = true;
           return false;
         }
-        const std::uint32_t b = brick_of(k);
-        free_bits_[b] |= std::uint64_t{1} << local_of(k);
-        mark_dirty(b);
+        // No per-brick bookkeeping here: apply_batch() finds the touched bricks by scanning,
+        // which is cheaper than a data-dependent branch on every step.
+        free_bits_[brick_of(k)] |= std::uint64_t{1} << local_of(k);
         return true;
       });
       if (clipped) {
@@ -489,8 +508,6 @@ class VoxelRing {
   }
   static std::uint32_t index_of(const VoxelKey& k) { return (brick_of(k) << 6) | local_of(k); }
 
-  void mark_dirty(std::uint32_t brick) { dirty_[brick >> 6] |= std::uint64_t{1} << (brick & 63u); }
-
   // Sets one cell and keeps the brick and window counts in step. O(1).
   void set_cell(std::uint32_t brick, std::uint32_t idx, std::int8_t v) {
     const Occupancy before = classify(cells_[idx]);
@@ -520,15 +537,12 @@ class VoxelRing {
     set_cell(brick, idx, static_cast<std::int8_t>(n));
   }
 
-  // Applies the batch bitmaps (occupied wins over free) and clears them. O(touched bricks).
+  // Applies the batch bitmaps (occupied wins over free) and clears them. O(bricks) for the
+  // scan (three words per brick, read in order) + O(touched voxels).
   void apply_batch(InsertStats& st) {
-    for (std::uint32_t w = 0; w < kDirtyWords; ++w) {
-      std::uint64_t word = dirty_[w];
-      dirty_[w] = 0;
-      while (word != 0) {
-        const auto j = static_cast<std::uint32_t>(__builtin_ctzll(word));
-        word &= word - 1;
-        const std::uint32_t b = (w << 6) | j;
+    for (std::uint32_t b = 0; b < kBricks; ++b) {
+      if ((occ_bits_[b] | free_bits_[b] | ray_bits_[b]) == 0) continue;
+      {
         std::uint64_t occ = occ_bits_[b];
         std::uint64_t fr = free_bits_[b] & ~occ;
         occ_bits_[b] = 0;
@@ -777,7 +791,6 @@ class VoxelRing {
   std::uint64_t occ_bits_[kBricks];   // end voxels of this batch (hits)
   std::uint64_t free_bits_[kBricks];  // voxels some ray of this batch passed
   std::uint64_t ray_bits_[kBricks];   // end voxels that already cast their ray
-  std::uint64_t dirty_[kDirtyWords];  // bricks with any bit set above
 };
 
 /// Microcontroller window: 64 x 64 x 8 voxels (6.4 x 6.4 x 0.8 m at 0.10 m, 12.8 x 12.8 x 1.6 m
