@@ -12,3 +12,11 @@ target_sources(drivers_vectors_test PRIVATE can_vectors_test.cpp)
 cella_add_gtest(drivers_link_test
   SOURCES offboard_link_test.cpp
   LIBS cella_drivers LABELS "drivers")
+
+cella_add_gtest(drivers_can_test
+  SOURCES car_actuation_test.cpp
+  LIBS cella_drivers LABELS "drivers")
+
+cella_add_gtest(drivers_garbage_test
+  SOURCES parser_garbage_test.cpp
+  LIBS cella_drivers LABELS "drivers")
