@@ -20,3 +20,40 @@ cella_add_gtest(drivers_can_test
 cella_add_gtest(drivers_garbage_test
   SOURCES parser_garbage_test.cpp
   LIBS cella_drivers LABELS "drivers")
+
+# Captures checked by independent peers (host only: Node.js and can-utils run natively).
+if(NOT CMAKE_CROSSCOMPILING)
+  set(_captures ${CMAKE_CURRENT_BINARY_DIR}/captures)
+  file(MAKE_DIRECTORY ${_captures})
+  add_executable(drivers_capture_writer capture_writer.cpp)
+  target_link_libraries(drivers_capture_writer PRIVATE cella_test_support GTest::gtest_main cella_drivers)
+  add_test(NAME drivers_capture_writer COMMAND drivers_capture_writer)
+  set_tests_properties(drivers_capture_writer PROPERTIES ENVIRONMENT CELLA_CAPTURE_DIR=${_captures}
+    FIXTURES_SETUP drivers_captures LABELS "drivers")
+
+  find_program(CELLA_NODE node)
+  find_program(CELLA_NPM npm)
+  if(CELLA_NODE AND CELLA_NPM)
+    set(_node_dir ${CMAKE_BINARY_DIR}/node-peers)
+    add_test(NAME drivers_install_node_mavlink COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/peers/install-node-mavlink ${_node_dir})
+    set_tests_properties(drivers_install_node_mavlink PROPERTIES FIXTURES_SETUP node_mavlink LABELS "drivers;peer"
+      TIMEOUT 300 RESOURCE_LOCK npm)
+    add_test(NAME drivers_tlog_read_by_node_mavlink
+      COMMAND ${CELLA_NODE} ${CMAKE_CURRENT_SOURCE_DIR}/peers/check_tlog.js ${_node_dir}
+              ${_captures}/offboard.tlog ${_captures}/offboard.expected.json)
+    set_tests_properties(drivers_tlog_read_by_node_mavlink PROPERTIES
+      FIXTURES_REQUIRED "drivers_captures;node_mavlink" LABELS "drivers;peer")
+  else()
+    message(WARNING "node/npm not found: the node-mavlink peer test is not built (toolchain/install-deps installs them)")
+  endif()
+
+  find_program(CELLA_LOG2ASC log2asc)
+  if(CELLA_LOG2ASC)
+    add_test(NAME drivers_candump_read_by_log2asc
+      COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/peers/check-candump ${_captures}/car.log ${_captures}/car.expected.txt)
+    set_tests_properties(drivers_candump_read_by_log2asc PROPERTIES
+      FIXTURES_REQUIRED drivers_captures LABELS "drivers;peer")
+  else()
+    message(WARNING "log2asc (can-utils) not found: the candump peer test is not built")
+  endif()
+endif()
