@@ -10,10 +10,10 @@ std::uint16_t crc16_mcrf4xx(const std::uint8_t* data, std::size_t n, std::uint16
 namespace {
 std::uint16_t crc16_msb_first(const std::uint8_t* data, std::size_t n, std::uint16_t crc) {
   for (std::size_t i = 0; i < n; ++i) {
-    crc = static_cast<std::uint16_t>(crc ^ (static_cast<std::uint16_t>(data[i]) << 8));
+    crc = static_cast<std::uint16_t>(crc ^ (static_cast<unsigned>(data[i]) << 8));
     for (int b = 0; b < 8; ++b) {
-      crc = (crc & 0x8000u) ? static_cast<std::uint16_t>((crc << 1) ^ 0x1021u)
-                            : static_cast<std::uint16_t>(crc << 1);
+      const unsigned c = crc;
+      crc = static_cast<std::uint16_t>((c & 0x8000u) ? (c << 1) ^ 0x1021u : c << 1);
     }
   }
   return crc;
