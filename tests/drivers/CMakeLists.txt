@@ -1,6 +1,8 @@
 # Driver tests: protocol vectors (label protocol-vectors), parsers under garbage, the offboard
 # link against a simulated autopilot, and independent peers (node-mavlink, can-utils).
 if(CELLA_PLATFORM STREQUAL "cortex_m")
+  cella_add_mcu_image(mcu_drivers SOURCES mcu_drivers_main.cpp LIBS cella_drivers cella_mcu_check)
+  cella_add_mcu_test(mcu_drivers mcu_drivers)
   return()
 endif()
 
