@@ -57,7 +57,7 @@ bool BitWriter::write(std::uint64_t v, unsigned bits) {
     for (unsigned i = chunk; i-- > 0;) {
       const std::size_t byte_index = bits_ / 8u;
       const auto mask = static_cast<std::uint8_t>(0x80u >> (bits_ % 8u));
-      if ((byte >> i) & 1u) {
+      if ((static_cast<unsigned>(byte) >> i) & 1u) {
         buf_[byte_index] = static_cast<std::uint8_t>(buf_[byte_index] | mask);
       } else {
         buf_[byte_index] = static_cast<std::uint8_t>(buf_[byte_index] & ~mask);
@@ -77,7 +77,7 @@ std::uint64_t BitReader::read_unsigned(unsigned bits) {
     for (unsigned i = 0; i < chunk; ++i) {
       unsigned bit = 0;
       if (pos_ < len_bits_) {
-        bit = (buf_[pos_ / 8u] >> (7u - pos_ % 8u)) & 1u;
+        bit = (static_cast<unsigned>(buf_[pos_ / 8u]) >> static_cast<unsigned>(7u - pos_ % 8u)) & 1u;
       } else {
         overrun_ = true;
       }

@@ -222,6 +222,50 @@ TEST(OffboardLink, RatesAndFrameConversion) {
   EXPECT_FLOAT_EQ(p.velocity.z(), 0.25f);
 }
 
+TEST(OffboardLink, OdometryPoseArrivesInEnuFlu) {
+  OffboardConfig cfg;
+  Rig rig(cfg);
+  rig.ap->send_odometry = true;
+  rig.run_until(500000);
+  const VehiclePose& p = rig.link->pose();
+  ASSERT_TRUE(p.valid);
+  ASSERT_TRUE(p.has_attitude);
+  EXPECT_FLOAT_EQ(p.position.x(), 1.0f);
+  EXPECT_FLOAT_EQ(p.position.y(), 2.0f);
+  EXPECT_FLOAT_EQ(p.position.z(), 3.0f);
+  // 1 m/s forward while facing east: east in ENU.
+  EXPECT_NEAR(p.velocity.x(), 1.0f, 1e-6f);
+  EXPECT_NEAR(p.velocity.y(), 0.0f, 1e-6f);
+  EXPECT_NEAR(p.velocity.z(), 0.0f, 1e-6f);
+  // Facing east with FLU body axes is the identity attitude in ENU.
+  EXPECT_NEAR(p.attitude.w, 1.0f, 1e-6f);
+  EXPECT_NEAR(p.attitude.x, 0.0f, 1e-6f);
+  EXPECT_NEAR(p.attitude.y, 0.0f, 1e-6f);
+  EXPECT_NEAR(p.attitude.z, 0.0f, 1e-6f);
+}
+
+TEST(NedEnu, YawAndAttitudeConventions) {
+  const float pi = 3.14159265f;
+  EXPECT_NEAR(yaw_enu_to_ned(0.0f), pi / 2, 1e-6f);  // east
+  EXPECT_NEAR(yaw_enu_to_ned(pi / 2), 0.0f, 1e-6f);  // north
+  EXPECT_NEAR(yaw_enu_to_ned(-pi / 2), -pi, 1e-6f);  // south: +-pi, wrapped to [-pi, pi)
+  EXPECT_NEAR(yaw_enu_to_ned(pi), -pi / 2, 1e-6f);   // west
+  EXPECT_NEAR(yaw_ned_to_enu(yaw_enu_to_ned(0.3f)), 0.3f, 1e-6f);
+  EXPECT_EQ(ned_to_enu(Vec3(1, 2, 3)), Vec3(2, 1, -3));
+  EXPECT_EQ(enu_to_ned(ned_to_enu(Vec3(1, 2, 3))), Vec3(1, 2, 3));
+  // Level, nose north (identity in NED/FRD) is yaw +90 deg about up in ENU/FLU.
+  const Quat q = quat_ned_frd_to_enu_flu(Quat{});
+  EXPECT_NEAR(q.w, 0.70710678f, 1e-6f);
+  EXPECT_NEAR(q.z, 0.70710678f, 1e-6f);
+  // Rotating the FLU body x axis by it gives north.
+  const Vec3 nose = rotate(q, Vec3(1, 0, 0));
+  EXPECT_NEAR(nose.x(), 0.0f, 1e-6f);
+  EXPECT_NEAR(nose.y(), 1.0f, 1e-6f);
+  // Body FRD y (right wing) of a north-facing vehicle points east; in FLU, left wing points west.
+  const Vec3 left = rotate(q, Vec3(0, 1, 0));
+  EXPECT_NEAR(left.x(), -1.0f, 1e-6f);
+}
+
 TEST(OffboardLink, NonFiniteSetpointsAreRefusedAndTheOldOneKept) {
   OffboardConfig cfg;
   Rig rig(cfg);

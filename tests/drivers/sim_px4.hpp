@@ -38,6 +38,15 @@ class SimPx4 {
       ++heartbeats_sent;
       next_hb_ = now + 1000000;
     }
+    if (now >= next_pos_ && send_odometry) {
+      mav::Odometry od;  // facing east (yaw +90 deg in NED), 1 m/s forward in the body frame
+      od.time_usec = now, od.frame_id = 1, od.child_frame_id = 12;
+      od.x = 2.0f, od.y = 1.0f, od.z = -3.0f;
+      od.q[0] = 0.70710678f, od.q[1] = 0.0f, od.q[2] = 0.0f, od.q[3] = 0.70710678f;
+      od.vx = 1.0f;
+      send(od);
+      next_pos_ = now + 100000;
+    }
     if (now >= next_pos_) {
       mav::LocalPositionNed lp;
       lp.time_boot_ms = static_cast<std::uint32_t>(now / 1000);
@@ -105,6 +114,7 @@ class SimPx4 {
   }
 
   Micros silent_after = 0;
+  bool send_odometry = false;              // ODOMETRY instead of LOCAL_POSITION_NED
   bool ignore_commands = false;            // heartbeats go on, commands are never answered
   std::uint32_t custom_mode = 0x00030000;  // POSCTL
   bool armed = false;
