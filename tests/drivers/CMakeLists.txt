@@ -16,7 +16,7 @@ cella_add_gtest(drivers_link_test
   LIBS cella_drivers LABELS "drivers")
 
 cella_add_gtest(drivers_can_test
-  SOURCES car_actuation_test.cpp
+  SOURCES car_actuation_test.cpp dronecan_receiver_test.cpp
   LIBS cella_drivers LABELS "drivers")
 
 cella_add_gtest(drivers_garbage_test
