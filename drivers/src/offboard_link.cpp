@@ -91,21 +91,6 @@ void OffboardLink::enter(LinkState s, port::Micros now) {
   }
 }
 
-template <class M>
-void OffboardLink::send(const M& m) {
-  mavlink::FrameHeader h;
-  h.sysid = config_.sysid;
-  h.compid = config_.compid;
-  h.seq = seq_;
-  std::uint8_t buf[mavlink::kMaxFrameLen];
-  const std::size_t n = mavlink::encode_message(h, m, buf, sizeof buf);
-  if (n == 0 || !tx_.push(buf, n)) {
-    ++counters_.tx_overflow;
-    return;
-  }
-  seq_ = static_cast<std::uint8_t>(seq_ + 1u);
-}
-
 void OffboardLink::poll() {
   const port::Micros now = clock_.now_us();
   std::uint8_t in[kMaxReadPerPoll];
@@ -236,7 +221,7 @@ void OffboardLink::send_request(port::Micros now) {
     cmd.param[0] = 1.0f;
     ++counters_.arm_attempts;
   }
-  send(cmd);
+  send_message(cmd);
   ++counters_.commands_sent;
   ++attempts_;
   awaiting_ack_ = true;
@@ -348,7 +333,7 @@ bool OffboardLink::stream_setpoint(port::Micros now) {
     mask = static_cast<std::uint16_t>(mask | kIgnoreZ | kIgnoreVz | kIgnoreYaw | kIgnoreYawRate);
   }
   m.type_mask = mask;
-  send(m);
+  send_message(m);
   ++counters_.setpoints_sent;
   return true;
 }
@@ -359,7 +344,7 @@ void OffboardLink::emit(port::Micros now) {
     hb.type = mavlink::kMavTypeOnboardController;
     hb.autopilot = mavlink::kMavAutopilotInvalid;
     hb.system_status = mavlink::kMavStateActive;
-    send(hb);
+    send_message(hb);
     ++counters_.heartbeats_sent;
     next_heartbeat_ += config_.heartbeat_period_us;
     if (next_heartbeat_ <= now)

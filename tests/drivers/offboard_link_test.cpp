@@ -293,6 +293,21 @@ TEST(OffboardLink, NonFiniteSetpointsAreRefusedAndTheOldOneKept) {
   EXPECT_EQ(last.type_mask, 0x05C7);  // velocity + yaw rate
 }
 
+TEST(OffboardLink, OtherMessagesGoOutOnTheSameLink) {
+  OffboardConfig cfg;
+  Rig rig(cfg);
+  mav::ObstacleDistance od;
+  od.min_distance = 20, od.max_distance = 1200, od.increment_f = 5.0f, od.frame = 12;
+  for (auto& d : od.distances) d = 65535;
+  {
+    cella::test::AllocationGuard guard("send_message");
+    EXPECT_TRUE(rig.link->send_message(od));
+  }
+  rig.run_until(100000);
+  ASSERT_EQ(rig.ap->other.size(), 1u);
+  EXPECT_EQ(rig.ap->other[0], mav::ObstacleDistance::kId);
+}
+
 TEST(OffboardLink, PartialSerialWritesLoseNothing) {
   OffboardConfig cfg;
   Rig rig(cfg);

@@ -83,7 +83,11 @@ class SimPx4 {
       return;
     }
     mav::CommandLong cmd;
-    if (mav::decode_message(f, cmd)) {
+    if (!mav::decode_message(f, cmd)) {
+      other.push_back(f.msgid);
+      return;
+    }
+    {
       commands.push_back(cmd);
       if (ignore_commands) return;
       mav::CommandAck ack;
@@ -114,6 +118,7 @@ class SimPx4 {
   }
 
   Micros silent_after = 0;
+  std::vector<std::uint32_t> other;        // ids of every other message received
   bool send_odometry = false;              // ODOMETRY instead of LOCAL_POSITION_NED
   bool ignore_commands = false;            // heartbeats go on, commands are never answered
   std::uint32_t custom_mode = 0x00030000;  // POSCTL

@@ -121,6 +121,26 @@ class OffboardLink {
   /// sends what is due (heartbeat, setpoint, command). Never blocks; O(kMaxReadPerPoll).
   void poll();
 
+  /// Queues any other message (OBSTACLE_DISTANCE for PX4's collision prevention, ODOMETRY
+  /// from a VIO, ...) with this link's ids and sequence; sent by the next poll(). The caller
+  /// fills it in MAVLink's own frames. False (and counted as tx_overflow) when the queue is full.
+  /// O(M::kMaxLen).
+  template <class M>
+  bool send_message(const M& m) {
+    mavlink::FrameHeader h;
+    h.sysid = config_.sysid;
+    h.compid = config_.compid;
+    h.seq = seq_;
+    std::uint8_t buf[mavlink::kMaxFrameLen];
+    const std::size_t n = mavlink::encode_message(h, m, buf, sizeof buf);
+    if (n == 0 || !tx_.push(buf, n)) {
+      ++counters_.tx_overflow;
+      return false;
+    }
+    seq_ = static_cast<std::uint8_t>(seq_ + 1u);
+    return true;
+  }
+
   [[nodiscard]] LinkState state() const { return state_; }
   [[nodiscard]] const OffboardCounters& counters() const { return counters_; }
   [[nodiscard]] const mavlink::ParserCounters& parser_counters() const { return parser_.counters(); }
@@ -136,8 +156,6 @@ class OffboardLink {
   [[nodiscard]] bool mode_shown() const;
   [[nodiscard]] bool armed_shown() const;
   bool stream_setpoint(port::Micros now);
-  template <class M>
-  void send(const M& m);
   void enter(LinkState s, port::Micros now);
 
   port::SerialStream& serial_;
