@@ -251,23 +251,24 @@ TEST(DroneCanVectors, CrcChecks) {
 // ------------------------------------------------------------------------ VESC
 
 cella::Result<CanFrame, vesc::VescError> encode_vesc(const Json& v, vesc::Rounding r) {
+  // The JSON look-ups allocate; the encoder call alone runs under the guard.
   const Json& f = v["fields"];
   const auto id = static_cast<std::uint8_t>(v["controller_id"].u64());
   const std::string p = v["packet"].str();
-  if (p == "CAN_PACKET_SET_DUTY") return vesc::set_duty(id, f["duty"].f32(), r);
-  if (p == "CAN_PACKET_SET_CURRENT") return vesc::set_current(id, f["current_A"].f32(), r);
-  if (p == "CAN_PACKET_SET_CURRENT_BRAKE") return vesc::set_current_brake(id, f["brake_current_A"].f32(), r);
-  if (p == "CAN_PACKET_SET_RPM") return vesc::set_rpm(id, f["erpm"].f32(), r);
-  if (p == "CAN_PACKET_SET_POS") return vesc::set_pos(id, f["pos_deg"].f32(), r);
-  if (p == "CAN_PACKET_SET_CURRENT_REL") {
-    return vesc::set_current_rel(id, f["current_rel"].f32(),
-                                 f.has("off_delay_s") ? f["off_delay_s"].f32() : -1.0f, r);
-  }
-  if (p == "CAN_PACKET_SET_CURRENT_BRAKE_REL")
-    return vesc::set_current_brake_rel(id, f["brake_current_rel"].f32(), r);
-  if (p == "CAN_PACKET_SET_CURRENT_HANDBRAKE") {
-    return vesc::set_current_handbrake(id, f["handbrake_current_A"].f32(), r);
-  }
+  auto field = [&](const char* k) { return f.has(k) ? f[k].f32() : -1.0f; };
+  const float duty = field("duty"), amps = field("current_A"), brake = field("brake_current_A");
+  const float erpm = field("erpm"), pos = field("pos_deg"), rel = field("current_rel"),
+              delay = field("off_delay_s");
+  const float brake_rel = field("brake_current_rel"), handbrake = field("handbrake_current_A");
+  cella::test::AllocationGuard guard("vesc encode");
+  if (p == "CAN_PACKET_SET_DUTY") return vesc::set_duty(id, duty, r);
+  if (p == "CAN_PACKET_SET_CURRENT") return vesc::set_current(id, amps, r);
+  if (p == "CAN_PACKET_SET_CURRENT_BRAKE") return vesc::set_current_brake(id, brake, r);
+  if (p == "CAN_PACKET_SET_RPM") return vesc::set_rpm(id, erpm, r);
+  if (p == "CAN_PACKET_SET_POS") return vesc::set_pos(id, pos, r);
+  if (p == "CAN_PACKET_SET_CURRENT_REL") return vesc::set_current_rel(id, rel, delay, r);
+  if (p == "CAN_PACKET_SET_CURRENT_BRAKE_REL") return vesc::set_current_brake_rel(id, brake_rel, r);
+  if (p == "CAN_PACKET_SET_CURRENT_HANDBRAKE") return vesc::set_current_handbrake(id, handbrake, r);
   ADD_FAILURE() << "unknown packet " << p;
   return cella::Result<CanFrame, vesc::VescError>::fail(vesc::VescError::NotVesc);
 }
@@ -319,7 +320,12 @@ TEST(VescVectors, EveryStatusDecodes) {
     const auto d = cella::test::from_hex(v["expected"]["data_hex"].str());
     f.dlc = static_cast<std::uint8_t>(d.size());
     std::copy(d.begin(), d.end(), f.data);
-    cella::Result<vesc::StatusFrame, vesc::VescError> r = vesc::decode_status(f);
+    cella::Result<vesc::StatusFrame, vesc::VescError> r =
+        cella::Result<vesc::StatusFrame, vesc::VescError>::fail({});
+    {
+      cella::test::AllocationGuard guard("vesc decode");
+      r = vesc::decode_status(f);
+    }
     ASSERT_TRUE(r.has_value());
     const vesc::StatusFrame& s = r.value();
     EXPECT_EQ(s.controller_id, v["controller_id"].u64());
@@ -387,7 +393,11 @@ TEST(VescVectors, EveryUartPacketIsReproduced) {
     }
     if (f.has("erpm")) append_i32(cella::drivers::get_i32_be(vesc::set_rpm(1, f["erpm"].f32()).value().data));
     std::uint8_t out[300];
-    const std::size_t len = vesc::uart_packet(payload.data(), payload.size(), out, sizeof out);
+    std::size_t len = 0;
+    {
+      cella::test::AllocationGuard guard("vesc uart packet");
+      len = vesc::uart_packet(payload.data(), payload.size(), out, sizeof out);
+    }
     EXPECT_EQ(cella::test::to_hex(out, len), v["expected"]["frame_hex"].str());
     ++n;
   }

@@ -41,6 +41,7 @@ class BitWriter {
 };
 
 /// Reads what BitWriter writes. Reads past the end give zero bits and set overrun().
+/// O(bits) per read.
 class BitReader {
  public:
   BitReader(const std::uint8_t* buf, std::size_t len_bytes) : buf_(buf), len_bits_(len_bytes * 8u) {}
@@ -77,7 +78,7 @@ struct TransferMeta {
 /// The 29-bit CAN id of a transfer. O(1).
 std::uint32_t can_id(const TransferMeta& meta);
 
-/// CRC-16/CCITT-FALSE over the 8 signature bytes, little-endian: the transfer CRC's start.
+/// CRC-16/CCITT-FALSE over the 8 signature bytes, little-endian: the transfer CRC's start. O(1).
 std::uint16_t signature_seed(std::uint64_t data_type_signature);
 
 /// Splits one transfer into frames: one frame (payload <= 7 bytes) or CRC + 7-byte chunks,
@@ -171,6 +172,8 @@ struct Publication {
 };
 
 // ---- data types ------------------------------------------------------------------------
+// encode() writes into a caller buffer and returns the byte count (0 on a bad value or a
+// short buffer); decode() reads a reassembled payload. Both O(payload), no state.
 
 struct RawCommand {
   static constexpr std::uint16_t kId = 1030;
