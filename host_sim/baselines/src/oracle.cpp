@@ -44,7 +44,8 @@ std::string find_map_for(const std::string& scen_path, const std::string& map_co
 }
 
 bool check_oracle_file(const std::string& scen_path, std::size_t stride, OracleFileResult& out,
-                       std::string& error, const std::function<void(std::size_t, std::size_t)>& progress) {
+                       std::string& error, const std::function<void(std::size_t, std::size_t)>& progress,
+                       const std::string& map_override) {
   const auto t0 = std::chrono::steady_clock::now();
   out = OracleFileResult{};
   out.scen = scen_path;
@@ -52,7 +53,8 @@ bool check_oracle_file(const std::string& scen_path, std::size_t stride, OracleF
   if (!read_any_scen(scen_path, problems, error)) return false;
   out.problems = problems.size();
   if (stride == 0) stride = 1;
-  const std::string map_path = find_map_for(scen_path, problems.front().map);
+  const std::string map_path =
+      map_override.empty() ? find_map_for(scen_path, problems.front().map) : map_override;
   if (map_path.empty()) {
     error = scen_path + ": map '" + problems.front().map + "' not found";
     return false;
@@ -63,7 +65,7 @@ bool check_oracle_file(const std::string& scen_path, std::size_t stride, OracleF
   const std::size_t total = (problems.size() + stride - 1) / stride;
   for (std::size_t i = 0; i < problems.size(); i += stride) {
     const Problem& p = problems[i];
-    if (basename_of(p.map) != basename_of(problems.front().map)) {
+    if (basename_of(p.map) != basename_of(problems.front().map) && map_override.empty()) {
       error = scen_path + ":" + std::to_string(p.line) + ": a second map in one file is not supported";
       return false;
     }

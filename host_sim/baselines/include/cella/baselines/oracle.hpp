@@ -36,9 +36,10 @@ std::vector<std::string> list_scenarios(const std::string& shared_dir);
 std::string find_map_for(const std::string& scen_path, const std::string& map_column);
 
 /// Runs A* on records 0, stride, 2*stride, ... of `scen_path` (stride 1: all). `progress`, if
-/// set, is called after each record with (done, total). O(records * A*). False on a read error.
+/// set, is called after each record with (done, total). `map_path` overrides find_map_for().
+/// O(records * A*). False on a read error.
 bool check_oracle_file(const std::string& scen_path, std::size_t stride, OracleFileResult& out,
-                       std::string& error,
-                       const std::function<void(std::size_t, std::size_t)>& progress = {});
+                       std::string& error, const std::function<void(std::size_t, std::size_t)>& progress = {},
+                       const std::string& map_path = {});
 
 }  // namespace cella::baselines

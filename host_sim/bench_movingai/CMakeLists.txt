@@ -1,0 +1,12 @@
+# cella-bench (run any Moving AI map + scenario with any planner) and bench_movingai (the
+# `make bench` part of issue 8: astar_oracle, online, paper_tables).
+add_library(cella_bench_suite STATIC bench_suite.cpp paper_tables.cpp)
+target_include_directories(cella_bench_suite PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(cella_bench_suite PUBLIC cella_baselines)
+target_compile_definitions(cella_bench_suite PUBLIC CELLA_SHARED_DIR="${PROJECT_SOURCE_DIR}/../shared"
+  CELLA_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+add_executable(cella-bench cella_bench_main.cpp)
+target_link_libraries(cella-bench PRIVATE cella_bench_suite)
+add_executable(bench_movingai bench_movingai_main.cpp)
+target_link_libraries(bench_movingai PRIVATE cella_bench_suite)
