@@ -68,11 +68,11 @@ void ProgressBar::finish() {
 }
 
 std::vector<std::string> known_planners() {
-  return {"dstar_lite", "astar_replan"};
+  return {"cell_astar", "dstar_lite", "astar_replan"};
 }
 
 PlannerFactory planner_factory(const std::string& name) {
-  if (name == "dstar_lite" || name == "astar_replan") {
+  if (name == "dstar_lite" || name == "astar_replan" || name == "cell_astar") {
     return [name](const KnownGrid& known) { return make_grid_planner(name, known); };
   }
   return {};
@@ -139,8 +139,9 @@ std::string summary_json(const OnlineSummary& s, double sensor_radius) {
     << ", \"step_us_max\": " << json_number(s.step_us_max)
     << ", \"nodes_per_step\": " << json_number(s.nodes_per_step) << ", \"memory_bytes\": " << s.memory_bytes
     << ", \"revisits_mean\": " << json_number(s.revisits_mean) << ", \"collisions\": " << s.collisions
-    << ", \"legit_failures\": " << s.legit_failures << ", \"steps\": " << s.steps
-    << ", \"sensor_radius\": " << json_number(sensor_radius) << "}";
+    << ", \"false_no_path\": " << s.false_no_path << ", \"out_of_steps\": " << s.out_of_steps
+    << ", \"holds\": " << s.holds << ", \"legit_failures\": " << s.legit_failures
+    << ", \"steps\": " << s.steps << ", \"sensor_radius\": " << json_number(sensor_radius) << "}";
   return o.str();
 }
 

@@ -94,11 +94,14 @@ int main(int argc, char** argv) {
   const std::string suite = basename_of(map);
   std::printf("%-16s %-13s %8s %9s %9s %10s %10s %12s %9s\n", "suite", "planner", "problems", "success",
               "walked/opt", "step p50us", "step p99us", "memory B", "revisits");
+  std::printf("%16s %-13s (failures: collided / said no path / out of steps; steps held)\n", "", "");
   for (std::size_t k = 0; k < planners.size(); ++k) {
     const OnlineSummary s = summarize(suite, planners[k], runs[k]);
     std::printf("%-16s %-13s %8zu %8.1f%% %10.3f %10.1f %10.1f %12zu %9.2f\n", suite.c_str(),
                 planners[k].c_str(), s.problems, 100.0 * s.success_rate, s.length_ratio_mean, s.step_us_p50,
                 s.step_us_p99, s.memory_bytes, s.revisits_mean);
+    std::printf("%16s %-13s failures %zu / %zu / %zu; held %zu of %zu steps\n", "", "", s.collisions,
+                s.false_no_path, s.out_of_steps, s.holds, s.steps);
     out += (k ? ", " : "") + summary_json(s, options.sensor_radius);
   }
   out += "]";

@@ -183,3 +183,40 @@ TEST(OnlineHarness, ShippedMazeWalkedLengthIsAtLeastOptimal) {
 }
 
 }  // namespace
+
+namespace {
+
+// Cell A* through the same harness: it never makes an illegal move, reaches a goal across an
+// open grid on a straight line, and its memory is constant in the map size.
+TEST(CellAStarInHarness, NoIllegalMovesAndConstantMemory) {
+  std::size_t reached = 0;
+  for (unsigned seed = 1; seed <= 10; ++seed) {
+    cella::baselines::Grid g = random_grid(60, 60, 1, 0.1, seed);
+    const cella::baselines::Cell s{2, 2, 0}, t{55, 50, 0};
+    g.blocked[g.index(s)] = g.blocked[g.index(t)] = 0;
+    cella::baselines::KnownGrid known(g);
+    cella::baselines::GridAStar oracle(g);
+    auto planner = cella::baselines::make_grid_planner("cell_astar", known);
+    ASSERT_NE(planner, nullptr);
+    const auto r =
+        cella::baselines::run_online(*planner, known, oracle, s, t, cella::baselines::OnlineOptions{});
+    EXPECT_FALSE(r.collided) << seed;
+    reached += r.success;
+  }
+  EXPECT_GE(reached, 8u);  // 10 % clutter: Cell A* should nearly always get through
+  cella::baselines::Grid open;
+  open.resize(40, 40, 1);
+  cella::baselines::KnownGrid known(open);
+  cella::baselines::GridAStar oracle(open);
+  auto planner = cella::baselines::make_grid_planner("cell_astar", known);
+  const auto r = cella::baselines::run_online(*planner, known, oracle, {1, 1, 0}, {38, 1, 0}, {});
+  ASSERT_TRUE(r.success);
+  EXPECT_NEAR(r.walked, 37.0, 1e-9);  // straight along the start-goal line
+  cella::baselines::Grid big;
+  big.resize(400, 400, 1);
+  cella::baselines::KnownGrid known_big(big);
+  EXPECT_EQ(cella::baselines::make_grid_planner("cell_astar", known_big)->memory_bytes(),
+            planner->memory_bytes());
+}
+
+}  // namespace

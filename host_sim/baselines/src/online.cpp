@@ -3,7 +3,11 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
+#include <cstdlib>
 #include <unordered_set>
+
+#include "cella/baselines/cell_astar_planner.hpp"
 
 namespace cella::baselines {
 
@@ -96,6 +100,11 @@ OnlineRun run_online(OnlinePlanner& planner, KnownGrid& known, GridAStar& oracle
     run.nodes += s.nodes;
     run.peak_bytes = std::max(run.peak_bytes, planner.memory_bytes());
     ++run.steps;
+    if (!s.has_move && s.hold) {
+      ++run.holds;
+      newly_blocked.clear();
+      continue;
+    }
     if (!s.has_move) {
       run.no_path_claimed = true;
       break;
@@ -104,6 +113,10 @@ OnlineRun run_online(OnlinePlanner& planner, KnownGrid& known, GridAStar& oracle
     for (const Move& m : ms)
       if (cur.x + m.dx == s.next.x && cur.y + m.dy == s.next.y && cur.z + m.dz == s.next.z) mv = &m;
     if (mv == nullptr || !move_allowed(truth, cur, *mv)) {
+      if (std::getenv("CELLA_BENCH_DEBUG"))
+        std::fprintf(stderr, "collision: %s (%d,%d,%d) -> (%d,%d,%d) %s, target %s\n", planner.name(), cur.x,
+                     cur.y, cur.z, s.next.x, s.next.y, s.next.z, mv ? "illegal move" : "not a neighbour",
+                     truth.is_blocked(s.next) ? "blocked" : "free");
       run.collided = true;
       break;
     }
@@ -146,6 +159,8 @@ OnlineSummary summarize(const std::string& suite, const std::string& planner,
       continue;
     }
     ++s.reachable;
+    s.holds += r.holds;
+    if (!r.success && !r.collided) ++(r.no_path_claimed ? s.false_no_path : s.out_of_steps);
     if (r.success) {
       ++s.successes;
       ratios.push_back(r.optimal > 0.0 ? r.walked / r.optimal : 1.0);
@@ -169,6 +184,7 @@ OnlineSummary summarize(const std::string& suite, const std::string& planner,
 std::unique_ptr<OnlinePlanner> make_grid_planner(const std::string& name, const KnownGrid& known) {
   if (name == "dstar_lite") return std::make_unique<DStarLitePlanner>(known);
   if (name == "astar_replan") return std::make_unique<AStarReplanPlanner>(known);
+  if (name == "cell_astar") return std::make_unique<CellAStarPlanner>(known);
   return nullptr;
 }
 

@@ -19,7 +19,8 @@
 namespace cella::baselines {
 
 struct StepOutcome {
-  bool has_move = false;  // false: the planner reports no path (or gives up)
+  bool has_move = false;  // false: the planner reports no path (or gives up), unless `hold`
+  bool hold = false;      // no move this step, but the planner is still working (Cell A* escape)
   Cell next;
   std::size_t nodes = 0;  // nodes expanded / evaluated in this step
 };
@@ -83,6 +84,7 @@ struct OnlineRun {
   bool no_path_claimed = false;
   bool collided = false;
   std::size_t steps = 0;
+  std::size_t holds = 0;  // steps without a move
   std::size_t optimal_moves = 0;
   double walked = 0.0, optimal = 0.0;
   std::size_t revisits = 0;
@@ -99,6 +101,9 @@ OnlineRun run_online(OnlinePlanner& planner, KnownGrid& known, GridAStar& oracle
 struct OnlineSummary {
   std::string suite, planner;
   std::size_t problems = 0, reachable = 0, successes = 0, legit_failures = 0, collisions = 0;
+  std::size_t false_no_path = 0;  // reachable, but the planner said no path
+  std::size_t out_of_steps = 0;   // reachable, budget used up
+  std::size_t holds = 0;          // steps without a move
   double success_rate = 0.0, length_ratio_mean = 0.0, length_ratio_median = 0.0;
   double step_us_p50 = 0.0, step_us_p99 = 0.0, step_us_max = 0.0;
   double nodes_per_step = 0.0, revisits_mean = 0.0;

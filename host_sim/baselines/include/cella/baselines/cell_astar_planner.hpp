@@ -1,0 +1,33 @@
+// Cell A* (cella::CellSearch from core) in the online harness, on the same KnownGrid the grid
+// baselines use: the vehicle stands at its cell's centre, the lattice spacing and the fast-mode
+// step are one cell, so every committed node is a neighbouring cell centre, and the map query
+// concept applies the no-corner-cutting rule (a diagonal segment touches both side cells'
+// corners). Each step follows the first committed node and replans, as on the vehicle. Holding
+// (a running escape search, or no valid node this step) is a step without a move. Host only.
+#pragma once
+
+#include "cella/baselines/online.hpp"
+#include "cella/cell_search.hpp"
+
+namespace cella::baselines {
+
+class CellAStarPlanner final : public OnlinePlanner {
+ public:
+  using Search = CellSearch<7, 2048, 48>;
+  /// The configuration used on grids of `resolution` metres per cell (2-D planar or 3-D).
+  static CellSearchConfig grid_config(float resolution, bool planar);
+
+  explicit CellAStarPlanner(const KnownGrid& known);
+  const char* name() const override { return "cell_astar"; }
+  void reset(const KnownGrid& known, const Cell& start, const Cell& goal) override;
+  StepOutcome step(const KnownGrid& known, const Cell& current,
+                   const std::vector<Cell>& newly_blocked) override;
+  /// Constant: the whole planner state is the CellSearch object (no heap).
+  std::size_t memory_bytes() const override { return sizeof(Search); }
+
+ private:
+  Search search_;
+  CellSearchConfig config_;
+};
+
+}  // namespace cella::baselines

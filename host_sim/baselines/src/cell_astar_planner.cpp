@@ -1,0 +1,58 @@
+#include "cella/baselines/cell_astar_planner.hpp"
+
+#include <cstdlib>
+
+namespace cella::baselines {
+
+CellSearchConfig CellAStarPlanner::grid_config(float resolution, bool planar) {
+  CellSearchConfig c;
+  c.grid = resolution;
+  c.big_step = resolution;
+  c.vehicle_radius = 0.0f;  // a cell is free or not; the segment rule handles corners
+  c.avoidance_range = 3.0f * resolution;
+  c.goal_tolerance = 0.5f * resolution;
+  c.planar = planar;
+  c.escape_grid = resolution;
+  c.progress_min = 0.5f * resolution;
+  c.stall_steps = 12;
+  return c;
+}
+
+CellAStarPlanner::CellAStarPlanner(const KnownGrid& known)
+    : config_(grid_config(known.resolution(), !known.truth().three_d())) {}
+
+void CellAStarPlanner::reset(const KnownGrid& known, const Cell& start, const Cell& goal) {
+  search_.reset(known.centre(start), known.centre(goal), config_);
+}
+
+StepOutcome CellAStarPlanner::step(const KnownGrid& known, const Cell& current, const std::vector<Cell>&) {
+  StepOutcome out;
+  const Search::Plan plan = search_.step(known, known.centre(current));
+  out.nodes = plan.nodes_evaluated;
+  if (plan.path.empty()) {
+    // Arrived never happens away from the goal cell (tolerance half a cell); the rest hold.
+    out.hold = plan.mode == PlanMode::Escape || plan.mode == PlanMode::NoPath;
+    return out;
+  }
+  const Cell target = known.cell_of(plan.path[0]);
+  const int dx = target.x - current.x, dy = target.y - current.y, dz = target.z - current.z;
+  if (std::abs(dx) <= 1 && std::abs(dy) <= 1 && std::abs(dz) <= 1) {
+    out.has_move = true;
+    out.next = target;
+    return out;
+  }
+  // An escape path's waypoints can be several cells apart (its segments are checked free):
+  // the vehicle drives toward the waypoint one cell per step, over known-free cells only.
+  double best = 1e300;
+  for (const Move& m : moves(known.truth().three_d())) {
+    const Cell v{current.x + m.dx, current.y + m.dy, current.z + m.dz};
+    if (known.state(v) != Occupancy::Free || !move_allowed(known.assumed(), current, m)) continue;
+    const double ex = target.x - v.x, ey = target.y - v.y, ez = target.z - v.z;
+    const double d = ex * ex + ey * ey + ez * ez;
+    if (d < best) best = d, out.next = v, out.has_move = true;
+  }
+  out.hold = !out.has_move;
+  return out;
+}
+
+}  // namespace cella::baselines
