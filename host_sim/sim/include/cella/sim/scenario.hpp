@@ -1,0 +1,109 @@
+// Scenario files (YAML): vehicle, start, goal, world, sensor, pose estimate, planner and
+// vehicle parameters, seed. The format is documented in README.md ("## Simulator").
+#pragma once
+
+#include <cstdint>
+#include <stdexcept>
+#include <string>
+
+#include "cella/sim/world.hpp"
+
+namespace cella::sim {
+
+/// A bad scenario: names the file, the 1-based line and the field (dotted path).
+class ScenarioError : public std::runtime_error {
+ public:
+  ScenarioError(std::string file, int line, std::string field, const std::string& message);
+  std::string file, field;
+  int line;
+};
+
+enum class VehicleKind { Uav, Car };
+
+struct DepthCameraConfig {
+  double fov_h_deg = 87.0, fov_v_deg = 58.0;  ///< full field of view
+  int width = 64, height = 48;                ///< rays per frame (a down-sampled depth image)
+  double range = 8.0;                         ///< returns beyond this are reported as free rays
+  double rate_hz = 15.0;
+  double noise_std = 0.01;  ///< depth noise std at 1 m; grows with range^2 like stereo
+  double dropout = 0.0;     ///< probability that a pixel has no depth
+};
+
+struct RangeScannerConfig {
+  int beams = 181;
+  double fov_deg = 270.0;
+  double range = 12.0;
+  double rate_hz = 10.0;
+  double noise_std = 0.02;  ///< range noise std, m
+  double dropout = 0.0;
+  double mount_height = 0.3;  ///< scan plane height above the ground, m
+};
+
+struct PoseEstimateConfig {
+  double noise_std = 0.0;  ///< white position noise std, m
+  double drift_std = 0.0;  ///< random-walk position drift, m per sqrt(s)
+};
+
+/// PX4-like cascaded position control (names follow PX4's MPC_* parameters).
+struct UavConfig {
+  double radius = 0.35;                                   ///< collision radius, m
+  double max_speed_xy = 2.0;                              ///< MPC_XY_VEL_MAX
+  double max_speed_up = 1.0;                              ///< MPC_Z_VEL_MAX_UP
+  double max_speed_down = 1.0;                            ///< MPC_Z_VEL_MAX_DN
+  double max_tilt_deg = 35.0;                             ///< MPC_TILTMAX_AIR
+  double pos_gain_xy = 0.95, pos_gain_z = 1.0;            ///< MPC_XY_P, MPC_Z_P
+  double vel_p_xy = 1.8, vel_i_xy = 0.4, vel_d_xy = 0.2;  ///< MPC_XY_VEL_*_ACC
+  double vel_p_z = 4.0, vel_i_z = 2.0, vel_d_z = 0.0;     ///< MPC_Z_VEL_*_ACC
+  double thrust_tau = 0.08;                               ///< attitude + thrust response time constant, s
+  double drag = 0.15;                                     ///< linear drag, 1/s
+};
+
+/// Kinematic bicycle (rear axle reference) with actuator limits.
+struct CarConfig {
+  double radius = 0.4;     ///< collision radius, m
+  double wheelbase = 0.5;  ///< m
+  double max_steer_deg = 30.0;
+  double max_steer_rate_deg = 180.0;  ///< deg/s
+  double max_accel = 2.0;             ///< m/s^2
+  double max_speed = 2.0;             ///< m/s
+};
+
+/// The sim's side of the planner: its rate and the Cell A* parameters it passes on.
+struct PlannerConfig {
+  std::string kind = "cell_astar";  ///< cell_astar (the firmware's) or direct (no avoidance, a reference)
+  double rate_hz = 10.0;
+  double grid = 0.25;            ///< lattice spacing g, m
+  double big_step = 1.0;         ///< fast-mode step, m
+  int cell_size = 7;             ///< maximum layers in avoidance mode
+  double avoidance_range = 3.0;  ///< m
+  double w1 = 1.0, w2 = 1.0;     ///< J = w1*H + s*w2*L
+};
+
+struct Scenario {
+  std::string file;  ///< path it was read from
+  std::string name;
+  VehicleKind vehicle = VehicleKind::Uav;
+  std::uint64_t seed = 1;
+  Vec3d start = Vec3d::Zero(), goal = Vec3d::Zero();
+  double start_yaw = 0.0;       ///< rad, ENU
+  double goal_tolerance = 0.3;  ///< m
+  double time_limit = 300.0;    ///< simulated s before the run is a failure
+  double physics_hz = 200.0;
+  World world;
+  DepthCameraConfig camera;    ///< the UAV's sensor
+  RangeScannerConfig scanner;  ///< the car's sensor
+  PoseEstimateConfig estimate;
+  UavConfig uav;
+  CarConfig car;
+  PlannerConfig planner;
+};
+
+/// Reads and checks a scenario; throws ScenarioError (file, line, field) on any mistake,
+/// including unknown keys, and when the start or goal lies inside an obstacle (inflated by the
+/// vehicle radius). Relative paths inside are relative to the scenario file's folder.
+Scenario load_scenario(const std::string& path);
+
+/// The same from text (`file` only names it in errors and anchors relative paths).
+Scenario parse_scenario(const std::string& text, const std::string& file);
+
+}  // namespace cella::sim
