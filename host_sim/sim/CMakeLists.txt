@@ -16,6 +16,6 @@ file(GLOB_RECURSE sim_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/
 add_library(cella_sim STATIC ${sim_sources})
 target_include_directories(cella_sim PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_include_directories(cella_sim SYSTEM PRIVATE ${OCTOMAP_INCLUDE_DIRS})
-target_link_libraries(cella_sim PUBLIC cella_core cella_eigen PRIVATE yaml-cpp ${OCTOMAP_LIBRARIES})
+target_link_libraries(cella_sim PUBLIC cella_core cella_port_sim cella_drivers cella_eigen PRIVATE yaml-cpp ${OCTOMAP_LIBRARIES})
 cella_sim_sources(${sim_sources})
 target_compile_options(cella_sim PRIVATE -Wall -Wextra -Werror -Wshadow)

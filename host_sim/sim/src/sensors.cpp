@@ -97,8 +97,9 @@ void DepthCamera::capture(const World& world, const SensorPose& truth, const Sen
   out.end.clear();
   out.hit.clear();
   out.dropped = 0;
+  const World local = world.near(truth.position, c_.range);
   for (const auto& r : rays_)
-    cast(world, truth, believed, r, c_.range, c_.noise_std, true, c_.dropout, rng, out);
+    cast(local, truth, believed, r, c_.range, c_.noise_std, true, c_.dropout, rng, out);
 }
 
 RangeScanner::RangeScanner(const RangeScannerConfig& config) : c_(config) {}
@@ -115,9 +116,10 @@ void RangeScanner::capture(const World& world, const SensorPose& truth, const Se
   const double fov = c_.fov_deg * M_PI / 180.0;
   const bool full_circle = c_.fov_deg >= 360.0;
   const int n = c_.beams;
+  const World local = world.near(t.position, c_.range);
   for (int i = 0; i < n; ++i) {
     const double a = full_circle ? 2.0 * M_PI * i / n - M_PI : -0.5 * fov + fov * i / (n - 1);
-    cast(world, t, b, Vec3d(std::cos(a), std::sin(a), 0.0), c_.range, c_.noise_std, false, c_.dropout, rng,
+    cast(local, t, b, Vec3d(std::cos(a), std::sin(a), 0.0), c_.range, c_.noise_std, false, c_.dropout, rng,
          out);
   }
 }

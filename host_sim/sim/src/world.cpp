@@ -325,6 +325,20 @@ double World::clearance(const Vec3d& p, double cap, bool with_ground) const {
   return best;
 }
 
+World World::near(const Vec3d& p, double range) const {
+  World w;
+  w.ground_z = ground_z;
+  w.grid = grid;
+  w.octree = octree;
+  for (const auto& b : boxes) {
+    if (box_distance(b, p) <= range) w.boxes.push_back(b);
+  }
+  for (const auto& c : cylinders) {
+    if (cylinder_distance(c, p) <= range) w.cylinders.push_back(c);
+  }
+  return w;
+}
+
 Bounds World::obstacle_bounds() const {
   Bounds b;
   for (const auto& x : boxes) {

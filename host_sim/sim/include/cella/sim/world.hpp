@@ -114,6 +114,10 @@ class World {
   /// (cap/cell)^2 grid cells + occupied scan leaves within cap).
   [[nodiscard]] double clearance(const Vec3d& p, double cap, bool with_ground = true) const;
 
+  /// The same world with only the primitives that come within `range` of p (grid and scan are
+  /// shared, not copied): a sensor frame casts its rays against this. O(primitives).
+  [[nodiscard]] World near(const Vec3d& p, double range) const;
+
   /// Bounds of the obstacles (primitives, grid, scan), for plots.
   [[nodiscard]] Bounds obstacle_bounds() const;
 };

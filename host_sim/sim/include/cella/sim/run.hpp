@@ -1,0 +1,53 @@
+// The closed loop: world, sensors, pose estimate and vehicle (the simulated side) around the
+// firmware's planning stack, on a virtual clock driven by core's fixed-rate Scheduler. A run
+// is deterministic for (scenario, seed): only the plan_step_us timings vary.
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "cella/sim/scenario.hpp"
+
+namespace cella::sim {
+
+struct TrajectorySample {
+  double t = 0.0;
+  Vec3d truth = Vec3d::Zero(), estimate = Vec3d::Zero(), setpoint = Vec3d::Zero();
+  double yaw = 0.0, speed = 0.0;
+  double clearance = 0.0;  ///< body clearance (centre distance minus radius), capped
+  std::string state;
+};
+
+struct PlanTimes {
+  double p50 = 0.0, p99 = 0.0, max = 0.0;  ///< host microseconds per planning step
+};
+
+struct RunResult {
+  std::string name, vehicle, outcome;  ///< outcome: arrived, timeout, gave_up
+  bool success = false;                ///< arrived with zero collisions
+  int collisions = 0;                  ///< separate contacts (free -> touching transitions)
+  double min_clearance_m = 0.0;        ///< least body clearance seen (capped at clearance_cap)
+  double path_length_m = 0.0, straight_line_m = 0.0, mission_time_s = 0.0;
+  double final_error_m = 0.0;  ///< true distance to the goal at the end
+  std::uint64_t nodes_evaluated = 0;
+  PlanTimes plan_step_us;
+  std::uint64_t plan_steps = 0, setpoints_sent = 0, sensor_batches = 0, rays = 0;
+  std::string mavlink_capture, can_capture;  ///< capture paths ("" when that link is not in the loop)
+  std::string planner;
+  double wall_time_s = 0.0;
+  std::vector<TrajectorySample> trajectory;
+  std::vector<Vec3d> learned_occupied;
+  double learned_resolution = 0.0;
+};
+
+struct RunOptions {
+  std::string capture_dir;  ///< where link captures go ("" = none)
+  double clearance_cap = 2.0;
+};
+
+/// Runs the scenario to arrival, give-up or its time limit. Throws std::runtime_error when the
+/// scenario's planner kind is not available.
+RunResult run_scenario(const Scenario& scenario, std::uint64_t seed, const RunOptions& options);
+
+}  // namespace cella::sim

@@ -1,0 +1,221 @@
+#include "cella/sim/run.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <memory>
+#include <stdexcept>
+
+#include "cella/port/sim/virtual_clock.hpp"
+#include "cella/scheduler.hpp"
+#include "cella/sim/local_planner.hpp"
+#include "cella/sim/sensors.hpp"
+#include "cella/sim/vehicles.hpp"
+
+namespace cella::sim {
+namespace {
+
+std::uint32_t period_us(double rate_hz, std::uint32_t tick_us) {
+  const double p = 1e6 / rate_hz;
+  const auto ticks = std::max<long>(1, std::lround(p / tick_us));
+  return static_cast<std::uint32_t>(ticks) * tick_us;
+}
+
+double percentile(std::vector<double> v, double q) {
+  if (v.empty()) return 0.0;
+  std::sort(v.begin(), v.end());
+  const auto i = static_cast<std::size_t>(std::ceil(q * static_cast<double>(v.size()))) - 1;
+  return v[std::min(i, v.size() - 1)];
+}
+
+// Everything one run holds; the scheduler's tasks get it as their context.
+struct Loop {
+  const Scenario& s;
+  const RunOptions& opt;
+  Rng rng;
+  port::sim::VirtualClock clock;
+  std::unique_ptr<LocalPlanner> planner;
+  std::unique_ptr<UavModel> uav;
+  std::unique_ptr<CarModel> car;
+  std::unique_ptr<DepthCamera> camera;
+  std::unique_ptr<RangeScanner> scanner;
+  PoseEstimate estimate;
+  Vec3d est = Vec3d::Zero();
+  PlanReply last;
+  UavSetpoint uav_sp;
+  CarCommand car_cmd;
+  bool done = false;
+  std::vector<double> plan_times;
+  PointBatch batch;
+  RunResult r;
+  bool touching = false;
+  double radius;
+
+  Loop(const Scenario& sc, std::uint64_t seed, const RunOptions& o)
+      : s(sc), opt(o), rng(seed), estimate(sc.estimate) {
+    planner = make_planner(s);
+    radius = s.vehicle == VehicleKind::Uav ? s.uav.radius : s.car.radius;
+    if (s.vehicle == VehicleKind::Uav) {
+      uav = std::make_unique<UavModel>(s.uav, s.start, s.start_yaw);
+      camera = std::make_unique<DepthCamera>(s.camera);
+      uav_sp.position = s.start;
+      uav_sp.yaw = s.start_yaw;
+    } else {
+      car = std::make_unique<CarModel>(s.car, s.start, s.start_yaw);
+      scanner = std::make_unique<RangeScanner>(s.scanner);
+    }
+    est = s.start;
+    last.setpoint = s.start;
+    last.yaw = s.start_yaw;
+  }
+
+  [[nodiscard]] Vec3d truth() const { return uav ? uav->position() : car->position(); }
+  [[nodiscard]] double yaw() const { return uav ? uav->yaw() : car->yaw(); }
+  [[nodiscard]] double now_s() { return static_cast<double>(clock.now_us()) * 1e-6; }
+
+  // --- firmware side (scheduler tasks) -----------------------------------------------------
+  void sense() {
+    // The sensor sees the world from the true pose; the firmware places it with its estimate.
+    const SensorPose truth_pose{truth(), yaw()};
+    const SensorPose believed{est, yaw()};
+    if (camera) {
+      camera->capture(s.world, truth_pose, believed, rng, batch);
+    } else {
+      scanner->capture(s.world, truth_pose, believed, rng, batch);
+    }
+    batch.time_s = now_s();
+    ++r.sensor_batches;
+    r.rays += batch.end.size();
+    planner->insert(batch);
+  }
+
+  void plan() {
+    PlanRequest req{est, yaw(), now_s()};
+    const auto t0 = std::chrono::steady_clock::now();
+    last = planner->plan(req);
+    const auto t1 = std::chrono::steady_clock::now();
+    plan_times.push_back(std::chrono::duration<double, std::micro>(t1 - t0).count());
+    ++r.plan_steps;
+    r.nodes_evaluated += last.nodes;
+    if (last.arrived) {
+      r.outcome = "arrived";
+      r.mission_time_s = now_s();
+      done = true;
+    } else if (last.gave_up) {
+      r.outcome = "gave_up";
+      r.mission_time_s = now_s();
+      done = true;
+    }
+    log_sample();
+  }
+
+  void send_setpoint() {
+    ++r.setpoints_sent;
+    if (uav) {
+      uav_sp.position = last.setpoint;
+      uav_sp.yaw = last.yaw;
+    } else {
+      const double speed = s.car.max_speed;
+      car_cmd = pursue(s.car, est, yaw(), last.setpoint, speed);
+      if (last.arrived) car_cmd = CarCommand{};
+    }
+  }
+
+  // --- simulated side -----------------------------------------------------------------------
+  void physics(double dt) {
+    const Vec3d before = truth();
+    if (uav) {
+      uav->step(uav_sp, est, dt);
+    } else {
+      car->step(car_cmd, dt);
+    }
+    r.path_length_m += (truth() - before).norm();
+    est = estimate.update(truth(), dt, rng, car != nullptr);
+  }
+
+  double body_clearance() const {
+    Vec3d p = truth();
+    if (car) p.z() = s.scanner.mount_height;
+    return s.world.clearance(p, radius + opt.clearance_cap, /*with_ground=*/uav != nullptr) - radius;
+  }
+
+  void check_contact() {
+    const double c = body_clearance();
+    r.min_clearance_m = std::min(r.min_clearance_m, c);
+    const bool now_touching = c <= 0.0;
+    if (now_touching && !touching) ++r.collisions;
+    touching = now_touching;
+  }
+
+  void log_sample() {
+    TrajectorySample t;
+    t.t = now_s();
+    t.truth = truth();
+    t.estimate = est;
+    t.setpoint = last.setpoint;
+    t.yaw = yaw();
+    t.speed = uav ? uav->velocity().norm() : std::abs(car->speed());
+    t.clearance = body_clearance();
+    t.state = last.state;
+    r.trajectory.push_back(t);
+  }
+};
+
+template <void (Loop::*Fn)()>
+void task(void* ctx) {
+  (static_cast<Loop*>(ctx)->*Fn)();
+}
+
+}  // namespace
+
+RunResult run_scenario(const Scenario& s, std::uint64_t seed, const RunOptions& opt) {
+  const auto wall0 = std::chrono::steady_clock::now();
+  Loop loop(s, seed, opt);
+  auto& r = loop.r;
+  r.name = s.name;
+  r.vehicle = s.vehicle == VehicleKind::Uav ? "uav" : "car";
+  r.planner = s.planner.kind;
+  r.straight_line_m = (s.goal - s.start).norm();
+  r.min_clearance_m = opt.clearance_cap;
+  r.outcome = "timeout";
+
+  const auto tick_us = static_cast<std::uint32_t>(std::lround(1e6 / s.physics_hz));
+  const double sensor_hz = s.vehicle == VehicleKind::Uav ? s.camera.rate_hz : s.scanner.rate_hz;
+  // The firmware's task table, as on the targets: sense, plan, stream setpoints (50 Hz).
+  const SchedulerTask table[] = {
+      {"setpoint", period_us(50.0, tick_us), tick_us, &task<&Loop::send_setpoint>, &loop},
+      {"sense", period_us(sensor_hz, tick_us), tick_us, &task<&Loop::sense>, &loop},
+      {"plan", period_us(s.planner.rate_hz, tick_us), tick_us, &task<&Loop::plan>, &loop},
+  };
+  Scheduler<3> scheduler;
+  if (scheduler.configure(table, 3, tick_us) != SchedulerError::None) {
+    throw std::runtime_error(s.file + ": cannot build the task table (physics_hz / rates)");
+  }
+  const double dt = tick_us * 1e-6;
+  const auto contact_every = std::max<long>(1, std::lround(0.02 / dt));  // 50 Hz contact checks
+  const auto end_us = static_cast<port::Micros>(s.time_limit * 1e6);
+  long step = 0;
+  port::Micros t = 0;
+  while (!loop.done && t < end_us) {
+    // The firmware's tick at time t, then the world moves on to t + tick.
+    scheduler.run_until_us(loop.clock, t + tick_us);
+    if (loop.done) break;
+    loop.physics(dt);
+    if (++step % contact_every == 0) loop.check_contact();
+    t += tick_us;
+    loop.clock.sleep_until_us(t);
+  }
+  if (r.outcome == "timeout") r.mission_time_s = loop.now_s();
+  loop.check_contact();
+  loop.log_sample();
+  r.final_error_m = (loop.truth() - s.goal).norm();
+  r.success = r.outcome == "arrived" && r.collisions == 0;
+  r.plan_step_us = {percentile(loop.plan_times, 0.5), percentile(loop.plan_times, 0.99),
+                    percentile(loop.plan_times, 1.0)};
+  r.learned_occupied = loop.planner->learned_occupied();
+  r.learned_resolution = loop.planner->learned_resolution();
+  r.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
+  return r;
+}
+
+}  // namespace cella::sim
