@@ -1,7 +1,6 @@
 #include "cella/sim/local_planner.hpp"
 
 #include <cmath>
-#include <stdexcept>
 
 namespace cella::sim {
 
@@ -18,9 +17,7 @@ PlanReply DirectPlanner::plan(const PlanRequest& r) {
 
 std::unique_ptr<LocalPlanner> make_planner(const Scenario& s) {
   if (s.planner.kind == "direct") return std::make_unique<DirectPlanner>(s);
-  throw std::runtime_error(s.file +
-                           ": planner.kind 'cell_astar' needs the firmware planner (cella::Navigator and "
-                           "cella::VoxelRing), which this build does not have yet");
+  return make_cell_astar(s);
 }
 
 }  // namespace cella::sim

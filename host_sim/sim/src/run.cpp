@@ -113,7 +113,10 @@ struct Loop {
     ++r.setpoints_sent;
     if (uav) {
       uav_sp.position = last.setpoint;
+      uav_sp.velocity = last.velocity;
       uav_sp.yaw = last.yaw;
+    } else if (last.has_car_command) {
+      car_cmd = CarCommand{last.car_speed, last.car_steer};
     } else {
       const double speed = s.car.max_speed;
       car_cmd = pursue(s.car, est, yaw(), last.setpoint, speed);

@@ -300,7 +300,8 @@ Scenario from_yaml(const YAML::Node& root, const std::string& file) {
   }
   if (f.has("planner")) {
     const Fields g(f.get("planner"), file, "planner");
-    g.only({"kind", "rate_hz", "grid", "big_step", "cell_size", "avoidance_range", "w1", "w2"});
+    g.only({"kind", "rate_hz", "grid", "big_step", "cell_size", "avoidance_range", "w1", "w2",
+            "map_resolution", "max_accel", "unknown_is_free"});
     auto& p = s.planner;
     if (g.has("kind")) {
       p.kind = g.text("kind");
@@ -312,9 +313,20 @@ Scenario from_yaml(const YAML::Node& root, const std::string& file) {
     g.num("grid", p.grid, 0.0, true);
     g.num("big_step", p.big_step, 0.0, true);
     g.integer("cell_size", p.cell_size, 3);
+    if (p.cell_size > 15)
+      g.fail(g.get("cell_size"), "planner.cell_size", "must be <= 15 (the sim's CellSearch<15>)");
     g.num("avoidance_range", p.avoidance_range, 0.0, true);
     g.num("w1", p.w1, 0.0);
     g.num("w2", p.w2, 0.0);
+    g.num("map_resolution", p.map_resolution, 0.01);
+    g.num("max_accel", p.max_accel, 0.0, true);
+    if (g.has("unknown_is_free")) {
+      const auto n = g.get("unknown_is_free");
+      if (!n.IsScalar() || (n.Scalar() != "true" && n.Scalar() != "false")) {
+        g.fail(n, "planner.unknown_is_free", "expected true or false");
+      }
+      p.unknown_is_free = n.Scalar() == "true";
+    }
   }
   if (f.has("uav")) {
     if (s.vehicle != VehicleKind::Uav) f.fail(f.get("uav"), "uav", "only for vehicle: uav");

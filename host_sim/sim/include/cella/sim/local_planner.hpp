@@ -22,7 +22,10 @@ struct PlanRequest {
 
 struct PlanReply {
   Vec3d setpoint = Vec3d::Zero();
-  double yaw = 0.0;  ///< heading to hold, rad ENU
+  Vec3d velocity = Vec3d::Zero();  ///< feed-forward (UAV)
+  double yaw = 0.0;                ///< heading to hold, rad ENU
+  bool has_car_command = false;    ///< the car's speed and steering come from the navigator
+  double car_speed = 0.0, car_steer = 0.0;
   bool arrived = false;
   bool gave_up = false;     ///< no way forward: the run fails
   std::uint64_t nodes = 0;  ///< nodes evaluated by this step
@@ -54,6 +57,9 @@ class DirectPlanner final : public LocalPlanner {
   Vec3d goal_;
   double step_, tol_;
 };
+
+/// The firmware's stack: VoxelRing + UavNavigator<CellSearch> or CarNavigator<CarSearch>.
+std::unique_ptr<LocalPlanner> make_cell_astar(const Scenario& s);
 
 /// The planner the scenario asks for (planner.kind). Throws std::runtime_error when the kind is
 /// not available in this build (the firmware planner not yet merged).

@@ -76,7 +76,13 @@ struct PlannerConfig {
   double big_step = 1.0;         ///< fast-mode step, m
   int cell_size = 7;             ///< maximum layers in avoidance mode
   double avoidance_range = 3.0;  ///< m
-  double w1 = 1.0, w2 = 1.0;     ///< J = w1*H + s*w2*L
+  double w1 = 1.0, w2 = 0.6;     ///< J = w1*H + s*w2*L
+  double map_resolution = 0.2;   ///< VoxelRing voxel edge, m
+  double max_accel = 1.0;        ///< the navigator's setpoint acceleration limit, m/s^2
+  /// Cell A*'s commit_unknown. The map has no way to mark the vehicle's own space free, and a
+  /// forward camera never sees the voxels beside and under the vehicle, so with false the
+  /// vehicle holds at its start (NoPath). true: optimistic, like PX4-Avoidance.
+  bool unknown_is_free = true;
 };
 
 struct Scenario {
