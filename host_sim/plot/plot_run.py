@@ -66,7 +66,7 @@ def draw(ax, world, traj, learned, voxels, view):
         vs = voxels[::step]
         xs = [float(v["x"]) for v in vs]
         ys = [float(v["y"] if view == "top" else v["z"]) for v in vs]
-        ax.scatter(xs, ys, s=0.3, c="0.5", marker="s", linewidths=0, zorder=1, label="scan (truth)")
+        ax.scatter(xs, ys, s=1.2, c="0.45", marker="s", linewidths=0, zorder=1, label="scan (truth)")
     if world.get("ground") is not None and view == "side":
         ax.axhline(world["ground"], color="0.3", linewidth=1.0, zorder=1)
     if learned:

@@ -122,13 +122,14 @@ class UavCellAstar final : public LocalPlanner {
     UavNavigatorConfig c;
     c.search.grid = static_cast<float>(s.planner.grid);
     c.search.big_step = static_cast<float>(s.planner.big_step);
-    c.search.vehicle_radius = static_cast<float>(s.uav.radius);
+    c.search.vehicle_radius = static_cast<float>(s.uav.radius + s.planner.safety_margin);
     c.search.avoidance_range = static_cast<float>(s.planner.avoidance_range);
     c.search.goal_tolerance = static_cast<float>(s.goal_tolerance);
     c.search.w1 = static_cast<float>(s.planner.w1);
     c.search.w2 = static_cast<float>(s.planner.w2);
     c.search.cell_size = static_cast<std::uint8_t>(s.planner.cell_size);
     c.search.commit_unknown = s.planner.unknown_is_free;
+    c.search.stall_steps = static_cast<std::uint16_t>(s.planner.stall_steps);
     c.max_speed = static_cast<float>(s.uav.max_speed_xy);
     c.max_accel = static_cast<float>(s.planner.max_accel);
     c.max_yaw_rate = 1.5f;
@@ -179,7 +180,7 @@ class CarCellAstar final : public LocalPlanner {
     c.search.max_steer = static_cast<float>(s.car.max_steer_deg * M_PI / 180.0);
     c.search.step_length = static_cast<float>(s.planner.grid);
     c.search.fast_length = static_cast<float>(s.planner.big_step);
-    c.search.vehicle_radius = static_cast<float>(s.car.radius);
+    c.search.vehicle_radius = static_cast<float>(s.car.radius + s.planner.safety_margin);
     c.search.avoidance_range = static_cast<float>(s.planner.avoidance_range);
     c.search.goal_tolerance = static_cast<float>(s.goal_tolerance);
     c.search.w1 = static_cast<float>(s.planner.w1);

@@ -301,7 +301,7 @@ Scenario from_yaml(const YAML::Node& root, const std::string& file) {
   if (f.has("planner")) {
     const Fields g(f.get("planner"), file, "planner");
     g.only({"kind", "rate_hz", "grid", "big_step", "cell_size", "avoidance_range", "w1", "w2",
-            "map_resolution", "max_accel", "unknown_is_free"});
+            "map_resolution", "max_accel", "unknown_is_free", "safety_margin", "stall_steps"});
     auto& p = s.planner;
     if (g.has("kind")) {
       p.kind = g.text("kind");
@@ -320,6 +320,9 @@ Scenario from_yaml(const YAML::Node& root, const std::string& file) {
     g.num("w2", p.w2, 0.0);
     g.num("map_resolution", p.map_resolution, 0.01);
     g.num("max_accel", p.max_accel, 0.0, true);
+    g.num("safety_margin", p.safety_margin, 0.0);
+    g.integer("stall_steps", p.stall_steps, 1);
+    if (p.stall_steps > 60000) g.fail(g.get("stall_steps"), "planner.stall_steps", "must be <= 60000");
     if (g.has("unknown_is_free")) {
       const auto n = g.get("unknown_is_free");
       if (!n.IsScalar() || (n.Scalar() != "true" && n.Scalar() != "false")) {
