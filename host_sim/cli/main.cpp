@@ -118,7 +118,7 @@ int main(int argc, char** argv) {
     }
     all_ok = all_ok && r.success;
     if (!quiet) {
-      if (bar) std::fprintf(stderr, "\r%*s\r", 80, "");
+      if (bar) std::fprintf(stderr, "\r%*s\r", 120, "");
       std::fprintf(stderr, "%-28s %-8s %s  collisions %d  path %.1f m  time %.1f s  (%.0fx real time)\n",
                    stem.c_str(), r.outcome.c_str(), r.success ? "ok  " : "FAIL", r.collisions,
                    r.path_length_m, r.mission_time_s,

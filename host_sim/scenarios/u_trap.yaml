@@ -14,7 +14,7 @@ world:
     - wall: {from: [4, 2.2], to: [7, 2.2], thickness: 0.4, z: [0, 12]}
     - wall: {from: [4, -2.2], to: [7, -2.2], thickness: 0.4, z: [0, 12]}
     - wall: {from: [7, -2.2], to: [7, 2.2], thickness: 0.4, z: [0, 12]}
-sensor: {type: depth_camera, fov_deg: [87, 58], resolution: [32, 24], range: 5, rate_hz: 10,
+sensor: {type: depth_camera, fov_deg: [87, 58], resolution: [24, 18], range: 5, rate_hz: 10,
          noise_std: 0.005, dropout: 0.01}
 estimate: {noise_std: 0.01, drift_std: 0.005}
 planner: {kind: cell_astar, rate_hz: 10, grid: 0.25, big_step: 1.0, cell_size: 7, avoidance_range: 3.0}

@@ -59,10 +59,10 @@ TEST_P(ShippedScenario, ArrivesWithZeroCollisions) {
 
 INSTANTIATE_TEST_SUITE_P(Paper, ShippedScenario,
                          ::testing::Values("wall", "long_distance", "car_goal_6_60", "car_goal_15_50",
-                                           "car_goal_30_43"));
-// Shipped but not yet passing: the vehicle ends boxed in (U-trap) or touches a tree it saw
-// late while climbing (campus scan). Kept visible as disabled tests until the planner copes.
-INSTANTIATE_TEST_SUITE_P(DISABLED_NotYetPassing, ShippedScenario, ::testing::Values("u_trap", "campus_scan"));
+                                           "car_goal_30_43", "campus_scan"));
+// Shipped but not yet passing: in the U-trap the vehicle ends boxed in a corner of the cup
+// (Hold/NoPath, no escape). Kept visible as a disabled test until the planner copes.
+INSTANTIATE_TEST_SUITE_P(DISABLED_NotYetPassing, ShippedScenario, ::testing::Values("u_trap"));
 
 TEST(ClosedLoop, SameSeedSameSummaryAndTrajectoryOtherSeedDiffers) {
   const auto s = load_scenario(scenario_path("wall"));

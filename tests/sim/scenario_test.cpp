@@ -3,6 +3,8 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <fstream>
+#include <sstream>
 
 #include "cella/sim/scenario.hpp"
 
@@ -119,4 +121,26 @@ TEST(Scenario, GoalOrStartInsideAnObstacleIsRefused) {
   e = error_of(replace(kGood, "start: [0, 0, 2.5]", "start: [0, 0, 0.1]"));  // in the ground
   EXPECT_EQ(e.field, "start");
   EXPECT_NO_THROW(parse_scenario(replace(kGood, "goal: [7, 0, 2.5]", "goal: [3.5, 0, 5.5]"), "ok.yaml"));
+}
+
+TEST(Scenario, TheReadmeExampleIsAValidScenario) {
+  std::ifstream f(std::string(CELLA_SOURCE_DIR) + "/README.md");
+  std::stringstream ss;
+  ss << f.rdbuf();
+  const std::string readme = ss.str();
+  const auto section = readme.find("### Scenario format");
+  ASSERT_NE(section, std::string::npos);
+  const auto begin = readme.find("```yaml\n", section);
+  ASSERT_NE(begin, std::string::npos);
+  const auto end = readme.find("```", begin + 8);
+  const std::string text = readme.substr(begin + 8, end - begin - 8);
+  // Relative paths in the example are written as from host_sim/scenarios/.
+  const auto s =
+      parse_scenario(text, std::string(CELLA_SOURCE_DIR) + "/host_sim/scenarios/readme-example.yaml");
+  EXPECT_EQ(s.name, "wall");
+  EXPECT_TRUE(s.world.grid != nullptr);
+  EXPECT_TRUE(s.world.octree != nullptr);
+  EXPECT_EQ(s.world.boxes.size(), 2u);
+  EXPECT_EQ(s.camera.width, 24);
+  EXPECT_TRUE(s.planner.unknown_is_free);
 }
