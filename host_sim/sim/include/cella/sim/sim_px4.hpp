@@ -1,0 +1,64 @@
+// A simulated PX4 flight controller on a serial byte stream, speaking MAVLink 2 (framing from
+// cella_drivers' encoder and parser; the behaviour below is PX4's own, written independently of
+// the firmware's OffboardLink so the two check each other):
+//   - HEARTBEAT at 1 Hz: MAV_TYPE_QUADROTOR, MAV_AUTOPILOT_PX4, custom main mode POSCTL (3) or
+//     OFFBOARD (6) in custom_mode bits 16..23, MAV_MODE_FLAG_SAFETY_ARMED when armed;
+//   - LOCAL_POSITION_NED at 30 Hz from the vehicle's estimate (NED);
+//   - COMMAND_LONG DO_SET_MODE / SET_MODE: OFFBOARD is refused (TEMPORARILY_REJECTED) unless
+//     setpoints are streaming (one within the last 0.5 s); COMPONENT_ARM_DISARM arms/disarms;
+//   - SET_POSITION_TARGET_LOCAL_NED (LOCAL_NED): position, velocity and yaw as the type_mask says;
+//   - offboard loss (COM_OF_LOSS_T = 1 s without a setpoint): leaves OFFBOARD and holds position.
+// Host only.
+#pragma once
+
+#include <cstdint>
+
+#include "cella/drivers/mavlink.hpp"
+#include "cella/port/clock.hpp"
+#include "cella/port/serial_stream.hpp"
+#include "cella/sim/vehicles.hpp"
+
+namespace cella::sim {
+
+struct SimPx4Counters {
+  std::uint32_t setpoints = 0, commands = 0, acks_accepted = 0, acks_rejected = 0, offboard_losses = 0;
+  std::uint32_t heartbeats_sent = 0, positions_sent = 0;
+};
+
+class SimPx4 {
+ public:
+  static constexpr std::uint8_t kMainModePosctl = 3;
+  static constexpr std::uint8_t kMainModeOffboard = 6;
+
+  explicit SimPx4(port::SerialStream& serial, std::uint8_t sysid = 1) : serial_(serial), sysid_(sysid) {}
+
+  /// Reads what the companion sent, acts on it, sends what is due. `est_*`: the flight
+  /// controller's own estimate (ENU). O(bytes waiting).
+  void poll(port::Micros now, const Vec3d& est_position, const Vec3d& est_velocity);
+  /// What the position controller tracks now: the offboard setpoint while in OFFBOARD and armed,
+  /// else a hold where the vehicle was when it left (or before it entered) OFFBOARD.
+  [[nodiscard]] UavSetpoint setpoint() const;
+  [[nodiscard]] bool offboard() const { return offboard_; }
+  [[nodiscard]] bool armed() const { return armed_; }
+  [[nodiscard]] const SimPx4Counters& counters() const { return counters_; }
+
+ private:
+  void handle(const drivers::mavlink::Frame& f, port::Micros now, const Vec3d& est_position);
+  void set_mode(std::uint8_t main_mode, std::uint16_t command, port::Micros now, const Vec3d& est_position,
+                bool ack);
+  void ack(std::uint16_t command, std::uint8_t result);
+  template <class M>
+  void send(const M& m);
+
+  port::SerialStream& serial_;
+  std::uint8_t sysid_;
+  std::uint8_t seq_ = 0;
+  drivers::mavlink::Parser parser_;
+  bool offboard_ = false, armed_ = false, have_hold_ = false;
+  bool have_setpoint_ = false;
+  port::Micros last_setpoint_us_ = 0, next_heartbeat_us_ = 0, next_position_us_ = 0;
+  UavSetpoint offboard_sp_, hold_sp_;
+  SimPx4Counters counters_;
+};
+
+}  // namespace cella::sim

@@ -1,0 +1,149 @@
+#include "cella/sim/sim_px4.hpp"
+
+#include <cmath>
+
+#include "cella/drivers/mavlink_messages.hpp"
+
+namespace cella::sim {
+namespace mav = drivers::mavlink;
+
+namespace {
+constexpr port::Micros kOffboardLossUs = 1000000;  // COM_OF_LOSS_T
+constexpr port::Micros kStreamFreshUs = 500000;    // a setpoint this recent lets OFFBOARD in
+// PX4's NED <-> cella's ENU, written here on its own (the driver has its own copy).
+Vec3d ned_to_enu(double n, double e, double d) {
+  return {e, n, -d};
+}
+}  // namespace
+
+template <class M>
+void SimPx4::send(const M& m) {
+  mav::FrameHeader h;
+  h.seq = seq_++;
+  h.sysid = sysid_;
+  h.compid = 1;  // MAV_COMP_ID_AUTOPILOT1
+  std::uint8_t buf[mav::kMaxFrameLen];
+  const std::size_t n = mav::encode_message(h, m, buf, sizeof buf);
+  std::size_t off = 0;
+  while (off < n) {
+    const auto io = serial_.write(buf + off, n - off);
+    if (io.status != port::SerialStatus::Ok || io.bytes == 0) break;  // link full: the frame is cut
+    off += io.bytes;
+  }
+}
+
+void SimPx4::ack(std::uint16_t command, std::uint8_t result) {
+  mav::CommandAck a;
+  a.command = command;
+  a.result = result;
+  send(a);
+  if (result == static_cast<std::uint8_t>(mav::MavResult::Accepted)) {
+    ++counters_.acks_accepted;
+  } else {
+    ++counters_.acks_rejected;
+  }
+}
+
+void SimPx4::set_mode(std::uint8_t main_mode, std::uint16_t command, port::Micros now,
+                      const Vec3d& est_position, bool with_ack) {
+  if (main_mode == kMainModeOffboard) {
+    const bool streaming = have_setpoint_ && now - last_setpoint_us_ <= kStreamFreshUs;
+    if (!streaming) {
+      if (with_ack) ack(command, static_cast<std::uint8_t>(mav::MavResult::TemporarilyRejected));
+      return;
+    }
+    offboard_ = true;
+  } else {
+    if (offboard_) {
+      hold_sp_ = UavSetpoint{};
+      hold_sp_.position = est_position;
+      have_hold_ = true;
+    }
+    offboard_ = false;
+  }
+  if (with_ack) ack(command, static_cast<std::uint8_t>(mav::MavResult::Accepted));
+}
+
+void SimPx4::handle(const mav::Frame& f, port::Micros now, const Vec3d& est_position) {
+  mav::CommandLong cmd;
+  mav::SetMode sm;
+  mav::SetPositionTargetLocalNed sp;
+  if (mav::decode_message(f, cmd)) {
+    if (cmd.target_system != sysid_ && cmd.target_system != 0) return;
+    ++counters_.commands;
+    if (cmd.command == mav::kCmdDoSetMode) {
+      set_mode(static_cast<std::uint8_t>(std::lround(cmd.param[1])), cmd.command, now, est_position, true);
+    } else if (cmd.command == mav::kCmdComponentArmDisarm) {
+      armed_ = cmd.param[0] > 0.5f;
+      ack(cmd.command, static_cast<std::uint8_t>(mav::MavResult::Accepted));
+    } else {
+      ack(cmd.command, static_cast<std::uint8_t>(mav::MavResult::Unsupported));
+    }
+  } else if (mav::decode_message(f, sm)) {
+    if (sm.target_system != sysid_) return;
+    set_mode(static_cast<std::uint8_t>((sm.custom_mode >> 16) & 0xFFu), 0, now, est_position, false);
+  } else if (mav::decode_message(f, sp)) {
+    if (sp.coordinate_frame != mav::kFrameLocalNed) return;
+    ++counters_.setpoints;
+    const bool use_pos = (sp.type_mask & 0x7u) == 0;
+    const bool use_vel = (sp.type_mask & 0x38u) == 0;
+    const bool use_yaw = (sp.type_mask & 0x400u) == 0;
+    if (use_pos) offboard_sp_.position = ned_to_enu(sp.x, sp.y, sp.z);
+    offboard_sp_.velocity = use_vel ? ned_to_enu(sp.vx, sp.vy, sp.vz) : Vec3d::Zero();
+    if (use_yaw) offboard_sp_.yaw = M_PI / 2 - static_cast<double>(sp.yaw);
+    have_setpoint_ = use_pos;
+    last_setpoint_us_ = now;
+  }
+}
+
+void SimPx4::poll(port::Micros now, const Vec3d& est_position, const Vec3d& est_velocity) {
+  if (!have_hold_) {
+    hold_sp_.position = est_position;
+    have_hold_ = true;
+  }
+  std::uint8_t buf[512];
+  for (;;) {
+    const auto io = serial_.read(buf, sizeof buf);
+    if (io.bytes == 0) break;
+    parser_.push(buf, io.bytes, [&](const mav::Frame& f, mav::ParseResult r) {
+      if (r == mav::ParseResult::Frame) handle(f, now, est_position);
+    });
+  }
+  if (offboard_ && now - last_setpoint_us_ > kOffboardLossUs) {  // failsafe: hold where it is
+    offboard_ = false;
+    ++counters_.offboard_losses;
+    hold_sp_ = UavSetpoint{};
+    hold_sp_.position = est_position;
+  }
+  if (now >= next_heartbeat_us_) {
+    mav::Heartbeat hb;
+    hb.type = 2;        // MAV_TYPE_QUADROTOR
+    hb.autopilot = 12;  // MAV_AUTOPILOT_PX4
+    hb.base_mode =
+        static_cast<std::uint8_t>(mav::kModeFlagCustomModeEnabled | (armed_ ? mav::kModeFlagSafetyArmed : 0));
+    hb.custom_mode = static_cast<std::uint32_t>(offboard_ ? kMainModeOffboard : kMainModePosctl) << 16;
+    hb.system_status = armed_ ? 4 : 3;  // ACTIVE : STANDBY
+    send(hb);
+    ++counters_.heartbeats_sent;
+    next_heartbeat_us_ = now + 1000000;
+  }
+  if (now >= next_position_us_) {
+    mav::LocalPositionNed lp;
+    lp.time_boot_ms = static_cast<std::uint32_t>(now / 1000);
+    lp.x = static_cast<float>(est_position.y());
+    lp.y = static_cast<float>(est_position.x());
+    lp.z = static_cast<float>(-est_position.z());
+    lp.vx = static_cast<float>(est_velocity.y());
+    lp.vy = static_cast<float>(est_velocity.x());
+    lp.vz = static_cast<float>(-est_velocity.z());
+    send(lp);
+    ++counters_.positions_sent;
+    next_position_us_ = now + 33333;
+  }
+}
+
+UavSetpoint SimPx4::setpoint() const {
+  return offboard_ && armed_ ? offboard_sp_ : hold_sp_;
+}
+
+}  // namespace cella::sim
