@@ -9,6 +9,7 @@
 #include <fstream>
 #include <sstream>
 
+#include "cella/drivers/mavlink.hpp"
 #include "cella/sim/output.hpp"
 #include "cella/sim/run.hpp"
 #include "cella/sim/scenario.hpp"
@@ -140,4 +141,44 @@ TEST(Cli, GoalInsideAnObstacleIsRefusedNotFlown) {
   EXPECT_NE(err.find("inside an obstacle"), std::string::npos) << err;
   EXPECT_NE(err.find("field 'goal'"), std::string::npos) << err;
   EXPECT_FALSE(std::filesystem::exists(dir + "/out/summary.json"));
+}
+
+TEST(ClosedLoop, LongDistanceFliesThroughOffboardLinkAndSimulatedPx4WithATlog) {
+  const auto s = load_scenario(scenario_path("long_distance"));
+  ASSERT_EQ(s.uav.link, "mavlink");
+  RunOptions opt;
+  opt.capture_dir = tmp_dir("tlog");
+  const auto r = run_scenario(s, s.seed, opt);
+  EXPECT_TRUE(r.success);
+  ASSERT_EQ(r.mavlink_capture, opt.capture_dir + "/mavlink.tlog");
+  // Read the .tlog back: records of an 8-byte big-endian microsecond stamp and one frame.
+  std::ifstream f(r.mavlink_capture, std::ios::binary);
+  const std::string bytes((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
+  ASSERT_GT(bytes.size(), 1000u);
+  cella::drivers::mavlink::Parser parser;
+  std::uint32_t heartbeats = 0, setpoints = 0, positions = 0, acks = 0;
+  std::size_t at = 0;
+  std::uint64_t last_stamp = 0;
+  while (at + 8 + 12 <= bytes.size()) {
+    std::uint64_t stamp = 0;
+    for (int i = 0; i < 8; ++i) stamp = (stamp << 8) | static_cast<std::uint8_t>(bytes[at + i]);
+    EXPECT_GE(stamp, last_stamp);
+    last_stamp = stamp;
+    const auto* p = reinterpret_cast<const std::uint8_t*>(bytes.data() + at + 8);
+    ASSERT_EQ(p[0], 0xFD) << "record at " << at;
+    const std::size_t len = 10u + p[1] + 2u + ((p[2] & 1u) ? 13u : 0u);
+    parser.push(p, len, [&](const cella::drivers::mavlink::Frame& fr, cella::drivers::mavlink::ParseResult) {
+      heartbeats += fr.msgid == 0;
+      positions += fr.msgid == 32;
+      acks += fr.msgid == 77;
+      setpoints += fr.msgid == 84;
+    });
+    at += 8 + len;
+  }
+  EXPECT_EQ(at, bytes.size());
+  EXPECT_EQ(parser.counters().crc_errors, 0u);
+  EXPECT_GE(acks, 2u);                                                          // mode and arm
+  EXPECT_GT(heartbeats, 2 * static_cast<std::uint32_t>(r.mission_time_s) - 4);  // both sides at 1 Hz
+  EXPECT_GT(positions, 25 * static_cast<std::uint32_t>(r.mission_time_s));
+  EXPECT_EQ(setpoints, r.setpoints_sent);
 }

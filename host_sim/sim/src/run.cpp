@@ -6,10 +6,18 @@
 #include <memory>
 #include <stdexcept>
 
+#include <filesystem>
+#include <fstream>
+
+#include "cella/drivers/capture.hpp"
+#include "cella/drivers/offboard_link.hpp"
+#include "cella/port/capture_tap.hpp"
+#include "cella/port/sim/sim_serial_link.hpp"
 #include "cella/port/sim/virtual_clock.hpp"
 #include "cella/scheduler.hpp"
 #include "cella/sim/local_planner.hpp"
 #include "cella/sim/sensors.hpp"
+#include "cella/sim/sim_px4.hpp"
 #include "cella/sim/vehicles.hpp"
 
 namespace cella::sim {
@@ -28,6 +36,46 @@ double percentile(std::vector<double> v, double q) {
   return v[std::min(i, v.size() - 1)];
 }
 
+// Capture records into a file (host side of drivers::RecordSink).
+class FileRecords final : public drivers::RecordSink {
+ public:
+  explicit FileRecords(const std::string& path) : f_(open(path)) {
+    if (!f_) throw std::runtime_error(path + ": cannot write the capture");
+  }
+  void write_record(const std::uint8_t* data, std::size_t n) override {
+    f_.write(reinterpret_cast<const char*>(data), static_cast<std::streamsize>(n));
+  }
+
+ private:
+  static std::ofstream open(const std::string& path) {
+    std::filesystem::create_directories(std::filesystem::path(path).parent_path());
+    return std::ofstream(path, std::ios::binary);
+  }
+  std::ofstream f_;
+};
+
+// The UAV's MAVLink path: firmware OffboardLink -> (tap -> .tlog) -> serial link -> SimPx4.
+struct MavlinkPath {
+  port::sim::SimSerialLink<16384> link;
+  std::unique_ptr<FileRecords> records;
+  std::unique_ptr<drivers::TlogRecorder> tlog;
+  std::unique_ptr<port::SerialTap> tap;
+  std::unique_ptr<drivers::OffboardLink> fw;
+  SimPx4 px4;
+  MavlinkPath(port::Clock& clock, std::uint64_t seed, const std::string& tlog_path)
+      : link(clock, seed), px4(link.b()) {
+    port::SerialStream* fw_side = &link.a();
+    if (!tlog_path.empty()) {
+      records = std::make_unique<FileRecords>(tlog_path);
+      tlog = std::make_unique<drivers::TlogRecorder>(*records);
+      tap = std::make_unique<port::SerialTap>(link.a(), clock, *tlog);
+      fw_side = tap.get();
+    }
+    fw = std::make_unique<drivers::OffboardLink>(*fw_side, clock, drivers::OffboardConfig{});
+    fw->engage();
+  }
+};
+
 // Everything one run holds; the scheduler's tasks get it as their context.
 struct Loop {
   const Scenario& s;
@@ -39,6 +87,7 @@ struct Loop {
   std::unique_ptr<CarModel> car;
   std::unique_ptr<DepthCamera> camera;
   std::unique_ptr<RangeScanner> scanner;
+  std::unique_ptr<MavlinkPath> mavlink;
   PoseEstimate estimate;
   Vec3d est = Vec3d::Zero();
   PlanReply last;
@@ -60,6 +109,10 @@ struct Loop {
       camera = std::make_unique<DepthCamera>(s.camera);
       uav_sp.position = s.start;
       uav_sp.yaw = s.start_yaw;
+      if (s.uav.link == "mavlink") {
+        if (!o.capture_dir.empty()) r.mavlink_capture = o.capture_dir + "/mavlink.tlog";
+        mavlink = std::make_unique<MavlinkPath>(clock, seed ^ 0x5EED, r.mavlink_capture);
+      }
     } else {
       car = std::make_unique<CarModel>(s.car, s.start, s.start_yaw);
       scanner = std::make_unique<RangeScanner>(s.scanner);
@@ -90,6 +143,11 @@ struct Loop {
   }
 
   void plan() {
+    if (mavlink && mavlink->fw->state() != drivers::LinkState::Active) {
+      last.state = std::string("link:") + drivers::to_string(mavlink->fw->state());
+      log_sample();
+      return;  // the mission starts once the flight controller is in OFFBOARD and armed
+    }
     PlanRequest req{est, yaw(), now_s()};
     const auto t0 = std::chrono::steady_clock::now();
     last = planner->plan(req);
@@ -110,6 +168,15 @@ struct Loop {
   }
 
   void send_setpoint() {
+    if (mavlink) {
+      drivers::SetpointEnu sp;
+      sp.value = last.setpoint.cast<float>();
+      sp.yaw = static_cast<float>(last.yaw);
+      (void)mavlink->fw->set_setpoint(sp);
+      mavlink->fw->poll();
+      r.setpoints_sent = mavlink->fw->counters().setpoints_sent;
+      return;
+    }
     ++r.setpoints_sent;
     if (uav) {
       uav_sp.position = last.setpoint;
@@ -127,6 +194,10 @@ struct Loop {
   // --- simulated side -----------------------------------------------------------------------
   void physics(double dt) {
     const Vec3d before = truth();
+    if (mavlink) {
+      mavlink->px4.poll(clock.now_us(), est, uav->velocity());
+      uav_sp = mavlink->px4.setpoint();
+    }
     if (uav) {
       uav->step(uav_sp, est, dt);
     } else {
