@@ -59,3 +59,7 @@ if(NOT CMAKE_CROSSCOMPILING)
     message(WARNING "log2asc (can-utils) not found: the candump peer test is not built")
   endif()
 endif()
+
+cella_add_gtest(drivers_faulty_link_test
+  SOURCES faulty_link_test.cpp
+  LIBS cella_drivers cella_port_sim LABELS "drivers")

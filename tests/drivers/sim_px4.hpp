@@ -78,6 +78,7 @@ class SimPx4 {
       if (sp.target_system != 1 || sp.target_component != 1) return;  // PX4 drops misaddressed targets
       if (now - last_setpoint_ > 500000) stream_since_ = now;  // below 2 Hz: the proof of life restarts
       last_setpoint_ = now;
+      if (expect_target && (sp.x != want.x || sp.y != want.y || sp.z != want.z)) ++bad_setpoints;
       last_sp = sp;
       setpoint_times.push_back(now);
       return;
@@ -123,6 +124,9 @@ class SimPx4 {
   bool ignore_commands = false;            // heartbeats go on, commands are never answered
   std::uint32_t custom_mode = 0x00030000;  // POSCTL
   bool armed = false;
+  bool expect_target = false;  // count setpoints that differ from `want` in bad_setpoints
+  mav::SetPositionTargetLocalNed want;
+  int bad_setpoints = 0;
   int arm_requests = 0, mode_denials = 0, gcs_heartbeats = 0, heartbeats_sent = 0;
   std::vector<Micros> setpoint_times, heartbeat_times;
   std::vector<mav::CommandLong> commands;
