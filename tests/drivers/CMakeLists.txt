@@ -8,8 +8,12 @@ endif()
 
 cella_add_gtest(drivers_vectors_test
   SOURCES mavlink_vectors_test.cpp
-  LIBS cella_drivers LABELS "drivers;protocol-vectors")
+  LIBS cella_drivers LABELS "drivers")
 target_sources(drivers_vectors_test PRIVATE can_vectors_test.cpp)
+# The whole vector suite as one ctest test under the label protocol-vectors (the discovered
+# per-case tests cannot carry two labels: gtest_discover_tests splits list-valued properties).
+add_test(NAME drivers_protocol_vectors COMMAND drivers_vectors_test)
+set_tests_properties(drivers_protocol_vectors PROPERTIES LABELS "protocol-vectors")
 
 cella_add_gtest(drivers_link_test
   SOURCES offboard_link_test.cpp
