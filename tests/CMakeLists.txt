@@ -33,6 +33,7 @@ else()
   set(CELLA_SHARED_DIR ${PROJECT_SOURCE_DIR}/../shared CACHE PATH "The read-only shared/ folder beside the clone")
 
   # cella_add_gtest(<name> SOURCES <src>... [LIBS <lib>...] [LABELS <label>...])
+  # LABELS apply to every test of the calling directory (the area).
   # One executable; each of its tests becomes a ctest test (discovered at test time, through
   # the emulator on tx2). The tests get CELLA_SHARED_DIR as a compile definition.
   function(cella_add_gtest name)
@@ -40,8 +41,10 @@ else()
     add_executable(${name} ${ARG_SOURCES})
     target_link_libraries(${name} PRIVATE cella_test_support GTest::gtest_main ${ARG_LIBS})
     target_compile_definitions(${name} PRIVATE CELLA_SHARED_DIR="${CELLA_SHARED_DIR}")
-    gtest_discover_tests(${name} DISCOVERY_MODE PRE_TEST DISCOVERY_TIMEOUT 120
-      PROPERTIES LABELS "${ARG_LABELS}")
+    gtest_discover_tests(${name} DISCOVERY_MODE PRE_TEST DISCOVERY_TIMEOUT 120)
+    # Labels go on the area's directory: gtest_discover_tests keeps only the first item of a
+    # LABELS list it is given, and every test of an area shares its labels anyway.
+    set_property(DIRECTORY APPEND PROPERTY LABELS ${ARG_LABELS})
   endfunction()
 endif()
 
