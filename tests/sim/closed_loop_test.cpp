@@ -182,3 +182,37 @@ TEST(ClosedLoop, LongDistanceFliesThroughOffboardLinkAndSimulatedPx4WithATlog) {
   EXPECT_GT(positions, 25 * static_cast<std::uint32_t>(r.mission_time_s));
   EXPECT_EQ(setpoints, r.setpoints_sent);
 }
+
+TEST(ClosedLoop, CarDrivesThroughCarActuationOnTheCanBusWithACandumpLog) {
+  const auto s = load_scenario(scenario_path("car_goal_30_43"));
+  ASSERT_EQ(s.car.link, "can");
+  RunOptions opt;
+  opt.capture_dir = tmp_dir("candump");
+  const auto r = run_scenario(s, s.seed, opt);
+  EXPECT_TRUE(r.success);
+  ASSERT_EQ(r.can_capture, opt.capture_dir + "/can.log");
+  std::ifstream f(r.can_capture);
+  std::string line;
+  int rpm_frames = 0, rpm_moving = 0, reverse = 0, lines = 0;
+  while (std::getline(f, line)) {
+    ++lines;
+    // "(0000000000.020000) can0 00000301#00000000"
+    ASSERT_EQ(line[0], '(') << line;
+    const auto hash = line.find('#');
+    ASSERT_NE(hash, std::string::npos) << line;
+    const std::string id = line.substr(line.find("can0 ") + 5, hash - line.find("can0 ") - 5);
+    if (id == "00000301") {  // VESC SET_RPM to controller 1
+      ++rpm_frames;
+      const auto erpm = static_cast<std::int32_t>(std::stoul(line.substr(hash + 1, 8), nullptr, 16));
+      rpm_moving += erpm > 1000;
+      reverse += erpm < 0;
+    }
+  }
+  EXPECT_GT(lines, 1000);
+  // 50 Hz drive commands over the mission, most of them moving forward.
+  EXPECT_GT(rpm_frames, static_cast<int>(40 * r.mission_time_s));
+  EXPECT_GT(rpm_moving, rpm_frames / 2);
+  // One SET_RPM per setpoint period (the first period precedes the first plan).
+  EXPECT_LE(std::abs(static_cast<long>(r.setpoints_sent) - rpm_frames), 2L);
+  (void)reverse;
+}

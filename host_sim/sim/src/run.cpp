@@ -10,13 +10,16 @@
 #include <fstream>
 
 #include "cella/drivers/capture.hpp"
+#include "cella/drivers/car_actuation.hpp"
 #include "cella/drivers/offboard_link.hpp"
 #include "cella/port/capture_tap.hpp"
+#include "cella/port/sim/sim_can_bus.hpp"
 #include "cella/port/sim/sim_serial_link.hpp"
 #include "cella/port/sim/virtual_clock.hpp"
 #include "cella/scheduler.hpp"
 #include "cella/sim/local_planner.hpp"
 #include "cella/sim/sensors.hpp"
+#include "cella/sim/sim_car_can.hpp"
 #include "cella/sim/sim_px4.hpp"
 #include "cella/sim/vehicles.hpp"
 
@@ -76,6 +79,31 @@ struct MavlinkPath {
   }
 };
 
+// The car's CAN path: firmware CarActuation -> (tap -> candump -L) -> bus -> SimCarCan.
+struct CanPath {
+  static constexpr float kErpmAtMaxSpeed = 20000.0f;
+  port::sim::SimCanBus<2, 64> bus;
+  std::unique_ptr<FileRecords> records;
+  std::unique_ptr<drivers::CandumpRecorder> candump;
+  std::unique_ptr<port::CanTap> tap;
+  std::unique_ptr<drivers::CarActuation> fw;
+  SimCarCan actuators;
+  CanPath(port::Clock& clock, std::uint64_t seed, const CarConfig& car, const std::string& log_path)
+      : bus(clock, seed), actuators(bus.node(1), car, kErpmAtMaxSpeed, 0.3) {
+    port::CanBus* fw_side = &bus.node(0);
+    if (!log_path.empty()) {
+      records = std::make_unique<FileRecords>(log_path);
+      candump = std::make_unique<drivers::CandumpRecorder>(*records, "can0");
+      tap = std::make_unique<port::CanTap>(bus.node(0), clock, *candump);
+      fw_side = tap.get();
+    }
+    drivers::CarActuationConfig c;
+    c.vesc_mode = drivers::VescDriveMode::Rpm;
+    c.vesc_max_erpm = kErpmAtMaxSpeed;
+    fw = std::make_unique<drivers::CarActuation>(*fw_side, clock, c);
+  }
+};
+
 // Everything one run holds; the scheduler's tasks get it as their context.
 struct Loop {
   const Scenario& s;
@@ -88,6 +116,7 @@ struct Loop {
   std::unique_ptr<DepthCamera> camera;
   std::unique_ptr<RangeScanner> scanner;
   std::unique_ptr<MavlinkPath> mavlink;
+  std::unique_ptr<CanPath> can;
   PoseEstimate estimate;
   Vec3d est = Vec3d::Zero();
   PlanReply last;
@@ -115,6 +144,10 @@ struct Loop {
       }
     } else {
       car = std::make_unique<CarModel>(s.car, s.start, s.start_yaw);
+      if (s.car.link == "can") {
+        if (!o.capture_dir.empty()) r.can_capture = o.capture_dir + "/can.log";
+        can = std::make_unique<CanPath>(clock, seed ^ 0xCA11, s.car, r.can_capture);
+      }
       scanner = std::make_unique<RangeScanner>(s.scanner);
     }
     est = s.start;
@@ -182,6 +215,11 @@ struct Loop {
       uav_sp.position = last.setpoint;
       uav_sp.velocity = last.velocity;
       uav_sp.yaw = last.yaw;
+    } else if (last.has_car_command && can) {
+      const double max_steer = s.car.max_steer_deg * M_PI / 180.0;
+      auto clamp1 = [](double v) { return static_cast<float>(std::fmax(-1.0, std::fmin(1.0, v))); };
+      (void)can->fw->command(clamp1(last.car_speed / s.car.max_speed), clamp1(last.car_steer / max_steer));
+      can->fw->poll();
     } else if (last.has_car_command) {
       car_cmd = CarCommand{last.car_speed, last.car_steer};
     } else {
@@ -197,6 +235,10 @@ struct Loop {
     if (mavlink) {
       mavlink->px4.poll(clock.now_us(), est, uav->velocity());
       uav_sp = mavlink->px4.setpoint();
+    }
+    if (can) {
+      can->actuators.poll(clock.now_us());
+      car_cmd = can->actuators.command();
     }
     if (uav) {
       uav->step(uav_sp, est, dt);

@@ -363,7 +363,7 @@ Scenario from_yaml(const YAML::Node& root, const std::string& file) {
   if (f.has("car")) {
     if (s.vehicle != VehicleKind::Car) f.fail(f.get("car"), "car", "only for vehicle: car");
     const Fields g(f.get("car"), file, "car");
-    g.only({"radius", "wheelbase", "max_steer_deg", "max_steer_rate_deg", "max_accel", "max_speed"});
+    g.only({"radius", "wheelbase", "max_steer_deg", "max_steer_rate_deg", "max_accel", "max_speed", "link"});
     auto& c = s.car;
     g.num("radius", c.radius, 0.0, true);
     g.num("wheelbase", c.wheelbase, 0.0, true);
@@ -372,6 +372,11 @@ Scenario from_yaml(const YAML::Node& root, const std::string& file) {
     g.num("max_steer_rate_deg", c.max_steer_rate_deg, 0.0, true);
     g.num("max_accel", c.max_accel, 0.0, true);
     g.num("max_speed", c.max_speed, 0.0, true);
+    if (g.has("link")) {
+      c.link = g.text("link");
+      if (c.link != "can" && c.link != "direct")
+        g.fail(g.get("link"), "car.link", "must be 'can' or 'direct'");
+    }
   }
 
   // A goal (or start) inside an obstacle is refused, not flown.

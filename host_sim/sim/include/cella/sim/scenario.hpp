@@ -69,6 +69,9 @@ struct CarConfig {
   double max_steer_rate_deg = 180.0;  ///< deg/s
   double max_accel = 2.0;             ///< m/s^2
   double max_speed = 2.0;             ///< m/s
+  /// can: speed and steering go through the firmware's CarActuation on a simulated CAN bus to
+  /// a simulated VESC and DroneCAN servo; direct: handed to the bicycle model in-process.
+  std::string link = "can";
 };
 
 /// The sim's side of the planner: its rate and the Cell A* parameters it passes on.

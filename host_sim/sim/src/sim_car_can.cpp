@@ -1,0 +1,73 @@
+#include "cella/sim/sim_car_can.hpp"
+
+#include <cmath>
+
+namespace cella::sim {
+namespace dc = drivers::dronecan;
+
+namespace {
+std::int32_t be32(const std::uint8_t* p) {
+  return static_cast<std::int32_t>((static_cast<std::uint32_t>(p[0]) << 24) |
+                                   (static_cast<std::uint32_t>(p[1]) << 16) |
+                                   (static_cast<std::uint32_t>(p[2]) << 8) | p[3]);
+}
+constexpr std::uint8_t kVescId = 1;
+}  // namespace
+
+SimCarCan::SimCarCan(port::CanBus& bus, const CarConfig& car, double erpm_at_max_speed,
+                     double duty_at_max_speed)
+    : bus_(bus),
+      car_(car),
+      erpm_at_max_(erpm_at_max_speed),
+      duty_at_max_(duty_at_max_speed),
+      types_{{dc::TransferKind::Message, dc::ArrayCommand::kId, dc::ArrayCommand::kSignature,
+              static_cast<std::uint16_t>(dc::ArrayCommand::kMaxPayload)}},
+      rx_(types_, 1, 20) {}
+
+void SimCarCan::poll(port::Micros now) {
+  port::CanFrame f;
+  while (bus_.receive(f) == port::CanResult::Ok) {
+    if (f.extended && (f.id & 0xFFu) == kVescId && f.dlc >= 4 && (f.id >> 8) <= 0xFFu) {
+      const auto packet = static_cast<std::uint8_t>(f.id >> 8);
+      const double v = be32(f.data);
+      bool known = true;
+      if (packet == 3) {  // SET_RPM, erpm
+        cmd_.speed = v / erpm_at_max_ * car_.max_speed;
+      } else if (packet == 0) {  // SET_DUTY, 1e5 per unit
+        cmd_.speed = v / 1e5 / duty_at_max_ * car_.max_speed;
+      } else if (packet == 1) {  // SET_CURRENT, mA: zero current coasts; treated as a stop demand
+        cmd_.speed = v == 0 ? 0.0 : cmd_.speed;
+      } else {
+        known = false;
+      }
+      if (known) {
+        ++counters_.vesc_commands;
+        last_drive_us_ = now;
+        driving_ = true;
+        continue;
+      }
+    }
+    dc::Transfer<64> t;
+    if (rx_.accept(f, now, t) == dc::Accept::Complete) {
+      dc::ArrayCommand a;
+      if (t.meta.data_type_id == dc::ArrayCommand::kId && dc::ArrayCommand::decode(t.payload, t.len, a)) {
+        for (const auto& c : a.commands) {
+          if (c.actuator_id == 0 && c.command_type == dc::ActuatorCommand::kUnitless) {
+            const double u = std::fmax(-1.0, std::fmin(1.0, static_cast<double>(c.command_value)));
+            cmd_.steer = u * car_.max_steer_deg * M_PI / 180.0;
+            ++counters_.servo_commands;
+          }
+        }
+      }
+    } else {
+      ++counters_.other_frames;
+    }
+  }
+  if (driving_ && now - last_drive_us_ > 1000000) {  // the VESC's own command timeout
+    cmd_.speed = 0.0;
+    driving_ = false;
+    ++counters_.timeouts;
+  }
+}
+
+}  // namespace cella::sim
