@@ -2,7 +2,8 @@
 // the optimal length of EVERY problem of every 2-D scenario file in shared/datasets/movingai-2d
 // and of an evenly spread subset of the 3-D Warframe files (every kStride3D-th record of each,
 // so both ends of each file's length range are covered) within 1e-4 relative. `bench_movingai`
-// runs all 50,000 3-D problems (key astar_oracle); 3-D in full takes too long for ctest on 2 cores.
+// runs all 50,000 3-D problems (key astar_oracle); 3-D in full takes too long for ctest on 2 cores
+// (A1's 20 records alone take about a minute).
 #include <gtest/gtest.h>
 
 #include <string>
@@ -13,7 +14,7 @@ namespace {
 
 using namespace cella::baselines;
 
-constexpr std::size_t kStride3D = 50;  // 200 of the 10,000 records of each .3dscen file
+constexpr std::size_t kStride3D = 500;  // 20 of the 10,000 records of each .3dscen file
 
 bool is_3d(const std::string& p) {
   return p.size() > 7 && p.compare(p.size() - 7, 7, ".3dscen") == 0;
