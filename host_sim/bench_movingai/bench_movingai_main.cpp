@@ -6,7 +6,7 @@
 // and regenerates the marked block of BENCHMARKS.md. Options (a subset for quick runs):
 //   --suites random,street,dao,rooms,mazes,warframe3d   --planners dstar_lite,astar_replan
 //   --per-map K (default 10)   --sensor-radius R (default 5)   --oracle full|2d|none (default full)
-//   --oracle-stride-3d N (default 1)   --markdown FILE|none (default: the repo's BENCHMARKS.md)
+//   --oracle-stride-3d N (default 20: 500 per 3-D file; 1 = all 50,000, hours on A1)   --markdown FILE|none (default: the repo's BENCHMARKS.md)
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
@@ -63,7 +63,7 @@ int main(int argc, char** argv) {
   std::string json, markdown = CELLA_SOURCE_DIR "/BENCHMARKS.md", oracle_mode = "full";
   std::string shared = CELLA_SHARED_DIR;
   std::vector<std::string> suites, planners = known_planners();
-  std::size_t per_map = 10, stride3d = 1;
+  std::size_t per_map = 10, stride3d = 20;
   OnlineOptions options;
   for (const auto& s : default_suites()) suites.push_back(s.name);
   for (int i = 1; i < argc; ++i) {
