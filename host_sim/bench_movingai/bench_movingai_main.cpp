@@ -6,7 +6,8 @@
 // and regenerates the marked block of BENCHMARKS.md. Options (a subset for quick runs):
 //   --suites random,street,dao,rooms,mazes,warframe3d   --planners dstar_lite,astar_replan
 //   --per-map K (default 10)   --sensor-radius R (default 5)   --oracle full|2d|none (default full)
-//   --oracle-stride-3d N (default 20: 500 per 3-D file; 1 = all 50,000, hours on A1)   --markdown FILE|none (default: the repo's BENCHMARKS.md)
+//   --oracle-stride-3d N (default 20: 500 per 3-D file; 1 = all 50,000, hours on A1)   --markdown FILE|none
+//   (default: the repo's BENCHMARKS.md)
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>

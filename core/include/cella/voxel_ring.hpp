@@ -796,13 +796,13 @@ class VoxelRing {
 /// Microcontroller window: 64 x 64 x 8 voxels (6.4 x 6.4 x 0.8 m at 0.10 m, 12.8 x 12.8 x 1.6 m
 /// at 0.20 m); the whole object, batch bitmaps included, fits in 64 KiB.
 using McuVoxelRing = VoxelRing<64, 64, 8>;
-static_assert(sizeof(McuVoxelRing) <= 64u * 1024u, "the MCU map must fit in 64 KiB");
+static_assert(sizeof(McuVoxelRing) <= std::size_t{64} * 1024u, "the MCU map must fit in 64 KiB");
 
 /// TX2 window: 256 x 256 x 64 voxels, 25.6 x 25.6 x 6.4 m at 0.10 m (about 5.6 MiB).
 using Tx2VoxelRing = VoxelRing<256, 256, 64>;
 static_assert(Tx2VoxelRing::size_x() * 0.1 >= 25.0 && Tx2VoxelRing::size_y() * 0.1 >= 25.0 &&
                   Tx2VoxelRing::size_z() * 0.1 >= 6.0,
               "the TX2 map must cover 25 x 25 x 6 m at 0.10 m");
-static_assert(sizeof(Tx2VoxelRing) <= 6u * 1024u * 1024u, "the TX2 map stays within 6 MiB");
+static_assert(sizeof(Tx2VoxelRing) <= std::size_t{6} * 1024u * 1024u, "the TX2 map stays within 6 MiB");
 
 }  // namespace cella
