@@ -27,16 +27,18 @@ std::size_t Frame::to_wire(std::uint8_t* out, std::size_t cap) const {
 }
 
 std::size_t encode_frame(const FrameHeader& header, std::uint32_t msgid, const std::uint8_t* payload,
-                         std::size_t full_len, std::uint8_t* out, std::size_t cap) {
+                         std::size_t full_len, std::uint8_t* out, std::size_t cap,
+                         const SigningContext* signing) {
   const MessageInfo* info = find_message_info(msgid);
   if (info == nullptr || full_len > kMaxPayloadLen) return 0;
+  if (signing != nullptr && signing->key == nullptr) return 0;
   std::size_t len = full_len;
   while (len > 1 && payload[len - 1] == 0) --len;  // the C library keeps at least one byte
   const std::size_t n = kHeaderLen + len + kChecksumLen;
-  if (cap < n) return 0;
+  if (cap < n + (signing != nullptr ? kSignatureLen : 0u)) return 0;
   out[0] = kStx;
   out[1] = static_cast<std::uint8_t>(len);
-  out[2] = 0;
+  out[2] = signing != nullptr ? kIncompatSigned : 0u;
   out[3] = header.compat_flags;
   out[4] = header.seq;
   out[5] = header.sysid;
@@ -48,7 +50,9 @@ std::size_t encode_frame(const FrameHeader& header, std::uint32_t msgid, const s
   std::uint16_t crc = crc16_mcrf4xx(out + 1, kHeaderLen - 1 + len);
   crc = crc16_mcrf4xx_step(crc, info->crc_extra);
   put_u16_le(out + kHeaderLen + len, crc);
-  return n;
+  if (signing == nullptr) return n;
+  mavlink_sign(*signing->key, out, n, signing->link_id, signing->timestamp, out + n);
+  return n + kSignatureLen;
 }
 
 void Parser::compact() {

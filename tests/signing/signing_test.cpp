@@ -6,6 +6,7 @@
 
 #include "../drivers/mini_json.hpp"
 #include "alloc_guard.hpp"
+#include "cella/drivers/mavlink.hpp"
 #include "cella/drivers/mavlink_signing.hpp"
 #include "cella/drivers/sha256.hpp"
 
@@ -140,6 +141,59 @@ TEST(MavlinkSigning, ReplaysAndStaleStreamsAreRejected) {
   EXPECT_EQ(v.counters().replayed, 2u);
   EXPECT_EQ(v.counters().too_old, 1u);
   EXPECT_EQ(v.counters().table_full, 1u);
+}
+
+}  // namespace
+
+namespace {
+
+using namespace cella::drivers;
+
+// A frame our encoder signs is accepted by our parser (CRC over the signed flag) and its wire
+// bytes verify; the same frame under another key does not.
+TEST(MavlinkSigning, EncoderSignsFramesTheParserAndVerifierAccept) {
+  MavlinkSigningKey key;
+  for (std::uint8_t i = 0; i < 32; ++i) key.bytes[i] = static_cast<std::uint8_t>(0xA0u + i);
+  mavlink::SigningContext ctx{&key, 2, 123456789};
+  const std::uint8_t payload[9] = {0, 0, 0, 0, 18, 8, 0, 4, 3};  // HEARTBEAT, companion
+  std::uint8_t out[mavlink::kMaxFrameLen];
+  mavlink::FrameHeader h;
+  std::size_t n = 0;
+  {
+    cella::test::AllocationGuard guard("signed encode");
+    n = mavlink::encode_frame(h, 0, payload, sizeof payload, out, sizeof out, &ctx);
+  }
+  ASSERT_EQ(n, 10u + 9u + 2u + 13u);
+  EXPECT_EQ(out[2] & mavlink::kIncompatSigned, mavlink::kIncompatSigned);
+
+  mavlink::Parser parser;
+  int frames = 0;
+  std::uint8_t wire[mavlink::kMaxFrameLen];
+  std::size_t wire_len = 0;
+  parser.push(out, n, [&](const mavlink::Frame& f, mavlink::ParseResult r) {
+    ASSERT_EQ(r, mavlink::ParseResult::Frame);
+    EXPECT_TRUE(f.is_signed());
+    wire_len = f.to_wire(wire, sizeof wire);
+    ++frames;
+  });
+  ASSERT_EQ(frames, 1);
+  EXPECT_EQ(parser.counters().crc_errors, 0u);
+  EXPECT_EQ(parser.counters().signed_frames, 1u);
+
+  MavlinkSignatureVerifier<2> ok(key);
+  EXPECT_EQ(ok.verify(wire, wire_len), SignatureCheck::Ok);
+  MavlinkSigningKey other = key;
+  other.bytes[31] ^= 1;
+  MavlinkSignatureVerifier<2> bad(other);
+  EXPECT_EQ(bad.verify(wire, wire_len), SignatureCheck::BadSignature);
+
+  // The unsigned encoding of the same message is 13 bytes shorter and has the flag clear.
+  const std::size_t plain = mavlink::encode_frame(h, 0, payload, sizeof payload, out, sizeof out);
+  EXPECT_EQ(plain, n - 13u);
+  EXPECT_EQ(out[2], 0u);
+  mavlink::SigningContext no_key{nullptr, 0, 0};
+  EXPECT_EQ(mavlink::encode_frame(h, 0, payload, sizeof payload, out, sizeof out, &no_key), 0u);
+  EXPECT_EQ(mavlink::encode_frame(h, 0, payload, sizeof payload, out, n - 1, &ctx), 0u);
 }
 
 }  // namespace

@@ -7,6 +7,8 @@
 #include <cstddef>
 #include <cstdint>
 
+#include "cella/drivers/mavlink_signing.hpp"
+
 namespace cella::drivers::mavlink {
 
 constexpr std::uint8_t kStx = 0xFD;
@@ -60,12 +62,22 @@ struct Frame {
   std::size_t to_wire(std::uint8_t* out, std::size_t cap) const;
 };
 
-/// Encodes one unsigned frame: strips trailing zero payload bytes (never the first one, as the
-/// C library does), computes the CRC with the message's CRC_EXTRA. Returns the frame length,
-/// or 0 when msgid is unknown, full_len exceeds kMaxPayloadLen or cap is too small.
-/// O(full_len), touches only `out`.
+/// How to sign an outgoing frame (mavlink_signing.hpp). The caller keeps `timestamp` rising:
+/// a receiver drops any frame not newer than the last one of the same stream.
+struct SigningContext {
+  const MavlinkSigningKey* key = nullptr;
+  std::uint8_t link_id = 0;
+  std::uint64_t timestamp = 0;  ///< 10 us units since 2015-01-01 00:00 UTC, 48 bits
+};
+
+/// Encodes one frame: strips trailing zero payload bytes (never the first one, as the C
+/// library does), computes the CRC with the message's CRC_EXTRA. With `signing`, sets the
+/// signed incompat flag (which the CRC covers) and appends the 13-byte signature. Returns the
+/// frame length, or 0 when msgid is unknown, full_len exceeds kMaxPayloadLen, cap is too small
+/// or signing has no key. O(full_len) (+ one SHA-256 when signed), touches only `out`.
 std::size_t encode_frame(const FrameHeader& header, std::uint32_t msgid, const std::uint8_t* payload,
-                         std::size_t full_len, std::uint8_t* out, std::size_t cap);
+                         std::size_t full_len, std::uint8_t* out, std::size_t cap,
+                         const SigningContext* signing = nullptr);
 
 /// Parser counters. Every byte fed ends in exactly one of frame_bytes, skipped_bytes,
 /// discarded_bytes, or is still buffered: bytes_in == the three + buffered().
