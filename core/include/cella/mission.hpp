@@ -119,6 +119,28 @@ struct Transition {
   std::uint64_t at_us = 0;
 };
 
+/// The time between two control periods, for the setpoint shapers: 0 on the first call and
+/// when time stands still or runs backwards, at most max_dt_us. O(1).
+class PeriodTimer {
+ public:
+  void reset() { have_time_ = false; }
+  /// Seconds since the previous call (clamped as above); remembers now_us.
+  float tick(std::uint64_t now_us, std::uint64_t max_dt_us) {
+    float dt = 0.0f;
+    if (have_time_ && now_us > last_now_) {
+      const std::uint64_t d = now_us - last_now_ < max_dt_us ? now_us - last_now_ : max_dt_us;
+      dt = static_cast<float>(d) * 1e-6f;
+    }
+    last_now_ = now_us;
+    have_time_ = true;
+    return dt;
+  }
+
+ private:
+  bool have_time_ = false;
+  std::uint64_t last_now_ = 0;
+};
+
 /// Limits of the pose watchdog.
 struct PoseWatchConfig {
   std::uint64_t pose_timeout_us = 200000;     ///< older estimates are stale

@@ -107,7 +107,7 @@ class UavNavigator {
     machine_ = MissionMachine{};
     watch_.reset();
     have_good_ = false;
-    have_time_ = false;
+    period_.reset();
     return true;
   }
 
@@ -157,13 +157,7 @@ class UavNavigator {
   Step update(const PoseEstimate& pose, const Map& map, std::uint64_t now_us) {
     Step out;
     const std::uint32_t transitions_before = machine_.transitions();
-    float dt = 0.0f;
-    if (have_time_ && now_us > last_now_) {
-      const std::uint64_t d = now_us - last_now_ < cfg_.max_dt_us ? now_us - last_now_ : cfg_.max_dt_us;
-      dt = static_cast<float>(d) * 1e-6f;
-    }
-    last_now_ = now_us;
-    have_time_ = true;
+    const float dt = period_.tick(now_us, cfg_.max_dt_us);
 
     const TransitionReason why = watch_.check(pose, now_us, cfg_.pose);
     if (why == TransitionReason::None) {
@@ -358,8 +352,7 @@ class UavNavigator {
   PoseEstimate good_{};
   bool have_good_ = false;
   bool have_goal_ = false;
-  bool have_time_ = false;
-  std::uint64_t last_now_ = 0;
+  PeriodTimer period_;
   Vec3 goal_ = Vec3::Zero();
   Vec3 takeoff_point_ = Vec3::Zero();
   Vec3 hold_position_ = Vec3::Zero();
@@ -411,7 +404,7 @@ class CarNavigator {
     machine_ = MissionMachine{};
     watch_.reset();
     have_good_ = false;
-    have_time_ = false;
+    period_.reset();
     sp_ = CarSetpoint{};
     return true;
   }
@@ -447,13 +440,7 @@ class CarNavigator {
   Step update(const PoseEstimate& pose, const Map& map, std::uint64_t now_us) {
     Step out;
     const std::uint32_t transitions_before = machine_.transitions();
-    float dt = 0.0f;
-    if (have_time_ && now_us > last_now_) {
-      const std::uint64_t d = now_us - last_now_ < cfg_.max_dt_us ? now_us - last_now_ : cfg_.max_dt_us;
-      dt = static_cast<float>(d) * 1e-6f;
-    }
-    last_now_ = now_us;
-    have_time_ = true;
+    const float dt = period_.tick(now_us, cfg_.max_dt_us);
     const TransitionReason why = watch_.check(pose, now_us, cfg_.pose);
     if (why == TransitionReason::None) {
       good_ = pose;
@@ -557,8 +544,7 @@ class CarNavigator {
   PoseWatch watch_{};
   PoseEstimate good_{};
   bool have_good_ = false;
-  bool have_time_ = false;
-  std::uint64_t last_now_ = 0;
+  PeriodTimer period_;
   Vec3 goal_ = Vec3::Zero();
   CarSetpoint sp_{};
 };
