@@ -119,6 +119,12 @@ struct Transition {
   std::uint64_t at_us = 0;
 };
 
+/// True for the reasons a pose estimate puts the mission in Hold (not finite, stale, jump). O(1).
+[[nodiscard]] constexpr bool is_pose_reason(TransitionReason r) {
+  return r == TransitionReason::PoseNotFinite || r == TransitionReason::PoseStale ||
+         r == TransitionReason::PoseJump;
+}
+
 /// The time between two control periods, for the setpoint shapers: 0 on the first call and
 /// when time stands still or runs backwards, at most max_dt_us. O(1).
 class PeriodTimer {

@@ -52,6 +52,16 @@ struct GoalLimits {
   float max_z = 1.0e4f;
 };
 
+/// Fills a navigator step's state, transitioned flag and reason after an update: the reason
+/// of this update's transition, or in Hold why it holds. O(1).
+template <class Step>
+void report_state(const MissionMachine& machine, std::uint32_t transitions_before, Step& out) {
+  out.state = machine.state();
+  out.transitioned = machine.transitions() != transitions_before;
+  if (out.transitioned) out.reason = machine.last_transition().reason;
+  if (out.state == MissionState::Hold) out.reason = machine.hold_reason();
+}
+
 // ----------------------------------------------------------------------------------------
 // UAV
 
@@ -190,10 +200,7 @@ class UavNavigator {
       run(s, pose, map, now_us, dt, out);
     }
 
-    out.state = machine_.state();
-    out.transitioned = machine_.transitions() != transitions_before;
-    if (out.transitioned) out.reason = machine_.last_transition().reason;
-    if (out.state == MissionState::Hold) out.reason = machine_.hold_reason();
+    report_state(machine_, transitions_before, out);
     sanitize();
     out.setpoint = sp_;
     return out;
@@ -209,11 +216,6 @@ class UavNavigator {
   [[nodiscard]] const Vec3& goal() const { return goal_; }
 
  private:
-  static bool is_pose_reason(TransitionReason r) {
-    return r == TransitionReason::PoseNotFinite || r == TransitionReason::PoseStale ||
-           r == TransitionReason::PoseJump;
-  }
-
   template <class Map>
   void run(MissionState s, const PoseEstimate& pose, const Map& map, std::uint64_t now_us, float dt,
            Step& out) {
@@ -473,10 +475,7 @@ class CarNavigator {
         drive(plan.path[0], pose, dt);
       }
     }
-    out.state = machine_.state();
-    out.transitioned = machine_.transitions() != transitions_before;
-    if (out.transitioned) out.reason = machine_.last_transition().reason;
-    if (out.state == MissionState::Hold) out.reason = machine_.hold_reason();
+    report_state(machine_, transitions_before, out);
     if (!std::isfinite(sp_.speed)) sp_.speed = 0.0f;
     if (!std::isfinite(sp_.steer)) sp_.steer = 0.0f;
     out.setpoint = sp_;
@@ -492,11 +491,6 @@ class CarNavigator {
   [[nodiscard]] const Vec3& goal() const { return goal_; }
 
  private:
-  static bool is_pose_reason(TransitionReason r) {
-    return r == TransitionReason::PoseNotFinite || r == TransitionReason::PoseStale ||
-           r == TransitionReason::PoseJump;
-  }
-
   // Steering toward the first primitive's angle (rate-limited); speed toward d * max_speed,
   // capped by the braking distance to the goal (acceleration-limited). Changing direction
   // passes through zero speed first.
