@@ -84,6 +84,8 @@ int main(int argc, char** argv) {
       planners = split(value());
     else if (a == "--per-map")
       per_map = std::size_t(std::atol(value().c_str()));
+    else if (a == "--hybrid-budget")
+      set_hybrid_budget(std::size_t(std::atol(value().c_str())));
     else if (a == "--sensor-radius")
       options.sensor_radius = std::atof(value().c_str());
     else if (a == "--oracle")
@@ -221,6 +223,7 @@ int main(int argc, char** argv) {
         runs[k].insert(runs[k].end(), file_runs[k].begin(), file_runs[k].end());
     }
     for (std::size_t k = 0; k < planners.size(); ++k) {
+      if (runs[k].empty()) continue;  // the planner does not run on this suite (hybrid_astar: 2-D only)
       const OnlineSummary sum = summarize(s->name, planners[k], runs[k]);
       online_json += (online_json.size() > 1 ? ", " : "") + summary_json(sum, options.sensor_radius);
       md << "| " << s->name << " | " << planners[k] << " | " << sum.problems << " | "

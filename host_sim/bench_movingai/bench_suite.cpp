@@ -1,5 +1,7 @@
 #include "bench_suite.hpp"
 
+#include "cella/baselines/hybrid_astar_planner.hpp"
+
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -68,10 +70,28 @@ void ProgressBar::finish() {
 }
 
 std::vector<std::string> known_planners() {
-  return {"cell_astar", "dstar_lite", "astar_replan"};
+  return {"cell_astar", "dstar_lite", "astar_replan", "hybrid_astar"};
+}
+
+namespace {
+std::size_t hybrid_expansions = 64;
+}
+
+void set_hybrid_budget(std::size_t expansions) {
+  hybrid_expansions = expansions;
+}
+
+std::size_t hybrid_budget() {
+  return hybrid_expansions;
 }
 
 PlannerFactory planner_factory(const std::string& name) {
+  if (name == "hybrid_astar") {
+    return [](const KnownGrid& known) -> std::unique_ptr<OnlinePlanner> {
+      if (known.truth().three_d()) return nullptr;  // a car planner
+      return std::make_unique<HybridAStarPlanner>(known, hybrid_expansions);
+    };
+  }
   if (name == "dstar_lite" || name == "astar_replan" || name == "cell_astar") {
     return [name](const KnownGrid& known) { return make_grid_planner(name, known); };
   }
@@ -102,8 +122,22 @@ bool run_suite_file(const std::string& map_path, const std::string& scen_path, s
       return false;
     }
     auto planner = make(known);
+    if (!planner) {  // not for this kind of map (hybrid_astar on 3-D): no runs
+      done += chosen.size();
+      continue;
+    }
     for (const Problem& p : chosen) {
       runs[k].push_back(run_online(*planner, known, oracle, p.start, p.goal, options));
+      const OnlineRun& r = runs[k].back();
+      if (options.print_failures && r.failure != FailureKind::None) {
+        std::fprintf(
+            stderr,
+            "\nfailed: %s %s line %zu (%d,%d,%d)->(%d,%d,%d) %s: optimal %.1f (%zu moves), %zu steps, "
+            "%zu held, %zu cells, late %zu moves over %zu cells, closest %.1f\n",
+            planners[k].c_str(), basename_of(scen_path).c_str(), p.line, p.start.x, p.start.y, p.start.z,
+            p.goal.x, p.goal.y, p.goal.z, failure_name(r.failure), r.optimal, r.optimal_moves, r.steps,
+            r.holds, r.distinct_cells, r.late_moves, r.late_distinct, r.closest_to_goal);
+      }
       ++done;
       if (bar) bar->update(done, basename_of(map_path) + " " + planners[k]);
     }
@@ -140,7 +174,8 @@ std::string summary_json(const OnlineSummary& s, double sensor_radius) {
     << ", \"nodes_per_step\": " << json_number(s.nodes_per_step) << ", \"memory_bytes\": " << s.memory_bytes
     << ", \"revisits_mean\": " << json_number(s.revisits_mean) << ", \"collisions\": " << s.collisions
     << ", \"false_no_path\": " << s.false_no_path << ", \"out_of_steps\": " << s.out_of_steps
-    << ", \"holds\": " << s.holds << ", \"legit_failures\": " << s.legit_failures
+    << ", \"holds\": " << s.holds << ", \"stalls\": " << s.stalls << ", \"oscillations\": " << s.oscillations
+    << ", \"timeouts\": " << s.timeouts << ", \"legit_failures\": " << s.legit_failures
     << ", \"steps\": " << s.steps << ", \"sensor_radius\": " << json_number(sensor_radius) << "}";
   return o.str();
 }

@@ -47,6 +47,10 @@ class ProgressBar {
 using PlannerFactory = std::function<std::unique_ptr<baselines::OnlinePlanner>(const baselines::KnownGrid&)>;
 PlannerFactory planner_factory(const std::string& name);
 std::vector<std::string> known_planners();
+/// Node expansions per step of hybrid_astar, on grids and in the simulator's car table (default
+/// 64). Not thread safe; set before runs.
+void set_hybrid_budget(std::size_t expansions);
+std::size_t hybrid_budget();
 
 /// Runs every planner on the selected problems of one map + scenario file, pooling the runs
 /// into `runs[planner]`. False (with `error`) when a file cannot be read.

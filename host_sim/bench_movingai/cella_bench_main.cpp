@@ -18,10 +18,11 @@ using namespace cella::bench;
 namespace {
 
 int usage() {
-  std::fprintf(stderr,
-               "usage: cella-bench movingai --map FILE --scen FILE [--planner NAME|all] [--sensor-radius R]\n"
-               "                            [--problems K] [--oracle] [--json OUT]\n"
-               "planners:");
+  std::fprintf(
+      stderr,
+      "usage: cella-bench movingai --map FILE --scen FILE [--planner NAME|all] [--sensor-radius R]\n"
+      "                            [--problems K] [--oracle] [--failures] [--hybrid-budget N] [--json OUT]\n"
+      "planners:");
   for (const auto& p : known_planners()) std::fprintf(stderr, " %s", p.c_str());
   std::fprintf(stderr, "\n--problems K: K problems evenly spread over the file (default: all)\n");
   return 2;
@@ -50,6 +51,8 @@ int main(int argc, char** argv) {
       scen = value();
     else if (a == "--planner")
       planner = value();
+    else if (a == "--hybrid-budget")
+      set_hybrid_budget(std::size_t(std::atol(value().c_str())));
     else if (a == "--sensor-radius")
       options.sensor_radius = std::atof(value().c_str());
     else if (a == "--problems")
@@ -58,6 +61,8 @@ int main(int argc, char** argv) {
       json = value();
     else if (a == "--oracle")
       oracle = true;
+    else if (a == "--failures")
+      options.print_failures = true;
     else
       return usage();
   }
@@ -96,13 +101,20 @@ int main(int argc, char** argv) {
               "walked/opt", "step p50us", "step p99us", "memory B", "revisits");
   std::printf("%16s %-13s (failures: collided / said no path / out of steps; steps held)\n", "", "");
   for (std::size_t k = 0; k < planners.size(); ++k) {
+    if (runs[k].empty()) {
+      std::printf("%-16s %-13s skipped (2-D only)\n", suite.c_str(), planners[k].c_str());
+      continue;
+    }
     const OnlineSummary s = summarize(suite, planners[k], runs[k]);
     std::printf("%-16s %-13s %8zu %8.1f%% %10.3f %10.1f %10.1f %12zu %9.2f\n", suite.c_str(),
                 planners[k].c_str(), s.problems, 100.0 * s.success_rate, s.length_ratio_mean, s.step_us_p50,
                 s.step_us_p99, s.memory_bytes, s.revisits_mean);
-    std::printf("%16s %-13s failures %zu / %zu / %zu; held %zu of %zu steps\n", "", "", s.collisions,
-                s.false_no_path, s.out_of_steps, s.holds, s.steps);
-    out += (k ? ", " : "") + summary_json(s, options.sensor_radius);
+    std::printf(
+        "%16s %-13s failures %zu / %zu / %zu (stall %zu, oscillation %zu, timeout %zu); held %zu of %zu "
+        "steps\n",
+        "", "", s.collisions, s.false_no_path, s.out_of_steps, s.stalls, s.oscillations, s.timeouts, s.holds,
+        s.steps);
+    out += (out.back() == '[' ? "" : ", ") + summary_json(s, options.sensor_radius);
   }
   out += "]";
   if (oracle) {

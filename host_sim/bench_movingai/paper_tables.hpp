@@ -2,6 +2,7 @@
 // paper's maps are not published, printed beside the paper's figures. Host only.
 #pragma once
 
+#include <cstddef>
 #include <string>
 #include <vector>
 

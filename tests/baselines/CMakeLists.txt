@@ -5,7 +5,7 @@
 if(TARGET cella_baselines)
   foreach(t IN ITEMS baselines_test baselines_oracle_test)
     if(t STREQUAL baselines_test)
-      add_executable(${t} baselines_test.cpp online_test.cpp)
+      add_executable(${t} baselines_test.cpp online_test.cpp hybrid_test.cpp)
       set(labels baselines)
     else()
       add_executable(${t} oracle_test.cpp)

@@ -8,6 +8,7 @@
 #include <unordered_set>
 
 #include "cella/baselines/cell_astar_planner.hpp"
+#include "cella/baselines/hybrid_astar_planner.hpp"
 
 namespace cella::baselines {
 
@@ -92,7 +93,12 @@ OnlineRun run_online(OnlinePlanner& planner, KnownGrid& known, GridAStar& oracle
   visited.insert(truth.index(start));
   Cell cur = start;
   const auto& ms = moves(truth.three_d());
+  // Second-half bookkeeping for classify_failure (the budget is known up front).
+  const std::size_t late_from = budget / 2;
+  std::unordered_set<CellIndex> late;
+  run.closest_to_goal = octile(start, goal);
   while (cur != goal && run.steps < budget) {
+    const bool is_late = run.steps >= late_from;
     const auto t0 = std::chrono::steady_clock::now();
     const StepOutcome s = planner.step(known, cur, newly_blocked);
     const auto t1 = std::chrono::steady_clock::now();
@@ -102,6 +108,7 @@ OnlineRun run_online(OnlinePlanner& planner, KnownGrid& known, GridAStar& oracle
     ++run.steps;
     if (!s.has_move && s.hold) {
       ++run.holds;
+      if (is_late) ++run.late_holds;
       newly_blocked.clear();
       continue;
     }
@@ -123,11 +130,49 @@ OnlineRun run_online(OnlinePlanner& planner, KnownGrid& known, GridAStar& oracle
     run.walked += mv->cost;
     cur = s.next;
     if (!visited.insert(truth.index(cur)).second) ++run.revisits;
+    if (is_late) {
+      ++run.late_moves;
+      late.insert(truth.index(cur));
+    }
+    run.closest_to_goal = std::min(run.closest_to_goal, octile(cur, goal));
     newly_blocked.clear();
     known.reveal(cur, options.sensor_radius, &newly_blocked);
   }
   run.success = cur == goal;
+  run.distinct_cells = visited.size();
+  run.late_distinct = late.size();
+  run.failure = classify_failure(run);
   return run;
+}
+
+const char* failure_name(FailureKind k) {
+  switch (k) {
+    case FailureKind::None:
+      return "none";
+    case FailureKind::Collision:
+      return "collision";
+    case FailureKind::FalseNoPath:
+      return "false_no_path";
+    case FailureKind::Stall:
+      return "stall";
+    case FailureKind::Oscillation:
+      return "oscillation";
+    case FailureKind::Timeout:
+      return "timeout";
+    case FailureKind::LegitNoPath:
+      return "legit_no_path";
+  }
+  return "?";
+}
+
+FailureKind classify_failure(const OnlineRun& r) {
+  if (r.success) return FailureKind::None;
+  if (r.collided) return FailureKind::Collision;
+  if (!r.reachable) return r.no_path_claimed ? FailureKind::LegitNoPath : FailureKind::Timeout;
+  if (r.no_path_claimed) return FailureKind::FalseNoPath;
+  if (r.late_holds > r.late_moves) return FailureKind::Stall;
+  if (5 * r.late_distinct < r.late_moves) return FailureKind::Oscillation;
+  return FailureKind::Timeout;
 }
 
 namespace {
@@ -161,6 +206,9 @@ OnlineSummary summarize(const std::string& suite, const std::string& planner,
     ++s.reachable;
     s.holds += r.holds;
     if (!r.success && !r.collided) ++(r.no_path_claimed ? s.false_no_path : s.out_of_steps);
+    if (r.failure == FailureKind::Stall) ++s.stalls;
+    if (r.failure == FailureKind::Oscillation) ++s.oscillations;
+    if (r.failure == FailureKind::Timeout) ++s.timeouts;
     if (r.success) {
       ++s.successes;
       ratios.push_back(r.optimal > 0.0 ? r.walked / r.optimal : 1.0);
@@ -185,6 +233,7 @@ std::unique_ptr<OnlinePlanner> make_grid_planner(const std::string& name, const 
   if (name == "dstar_lite") return std::make_unique<DStarLitePlanner>(known);
   if (name == "astar_replan") return std::make_unique<AStarReplanPlanner>(known);
   if (name == "cell_astar") return std::make_unique<CellAStarPlanner>(known);
+  if (name == "hybrid_astar" && !known.truth().three_d()) return std::make_unique<HybridAStarPlanner>(known);
   return nullptr;
 }
 

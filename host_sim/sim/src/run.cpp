@@ -131,7 +131,7 @@ struct Loop {
 
   Loop(const Scenario& sc, std::uint64_t seed, const RunOptions& o)
       : s(sc), opt(o), rng(seed), estimate(sc.estimate) {
-    planner = make_planner(s);
+    planner = o.planner ? o.planner(s) : make_planner(s);
     radius = s.vehicle == VehicleKind::Uav ? s.uav.radius : s.car.radius;
     if (s.vehicle == VehicleKind::Uav) {
       uav = std::make_unique<UavModel>(s.uav, s.start, s.start_yaw);

@@ -76,7 +76,15 @@ class AStarReplanPlanner final : public OnlinePlanner {
 struct OnlineOptions {
   double sensor_radius = 5.0;  // cells
   double step_budget_factor = 10.0;
+  bool print_failures = false;  // run_suite_file: one stderr line per failed run
 };
+
+/// Why a run failed (classify_failure). The out-of-steps ones are told apart by what the
+/// vehicle did in the second half of its step budget: Stall, it mostly held (no move);
+/// Oscillation, it kept moving over a few cells (distinct cells < 1/5 of its moves there);
+/// Timeout, it kept reaching new cells but not the goal in 10x the optimal moves.
+enum class FailureKind { None, Collision, FalseNoPath, Stall, Oscillation, Timeout, LegitNoPath };
+const char* failure_name(FailureKind k);
 
 struct OnlineRun {
   bool reachable = true;  // the oracle found a path
@@ -88,6 +96,12 @@ struct OnlineRun {
   std::size_t optimal_moves = 0;
   double walked = 0.0, optimal = 0.0;
   std::size_t revisits = 0;
+  std::size_t distinct_cells = 0;  // cells ever occupied
+  std::size_t late_moves = 0;      // moves in the second half of the steps
+  std::size_t late_holds = 0;      // holds in the second half
+  std::size_t late_distinct = 0;   // distinct cells occupied in the second half
+  double closest_to_goal = 0.0;    // least octile distance to the goal reached, cells
+  FailureKind failure = FailureKind::None;
   std::size_t nodes = 0;
   std::size_t peak_bytes = 0;
   std::vector<double> step_us;
@@ -97,13 +111,17 @@ struct OnlineRun {
 OnlineRun run_online(OnlinePlanner& planner, KnownGrid& known, GridAStar& oracle, const Cell& start,
                      const Cell& goal, const OnlineOptions& options);
 
+/// The FailureKind of a finished run (see FailureKind). O(1).
+FailureKind classify_failure(const OnlineRun& r);
+
 /// Aggregate of one suite and planner: the `online` objects of results.json.
 struct OnlineSummary {
   std::string suite, planner;
   std::size_t problems = 0, reachable = 0, successes = 0, legit_failures = 0, collisions = 0;
-  std::size_t false_no_path = 0;  // reachable, but the planner said no path
-  std::size_t out_of_steps = 0;   // reachable, budget used up
-  std::size_t holds = 0;          // steps without a move
+  std::size_t false_no_path = 0;                           // reachable, but the planner said no path
+  std::size_t out_of_steps = 0;                            // reachable, budget used up
+  std::size_t holds = 0;                                   // steps without a move
+  std::size_t stalls = 0, oscillations = 0, timeouts = 0;  // out_of_steps by FailureKind
   double success_rate = 0.0, length_ratio_mean = 0.0, length_ratio_median = 0.0;
   double step_us_p50 = 0.0, step_us_p99 = 0.0, step_us_max = 0.0;
   double nodes_per_step = 0.0, revisits_mean = 0.0;
@@ -115,7 +133,8 @@ struct OnlineSummary {
 OnlineSummary summarize(const std::string& suite, const std::string& planner,
                         const std::vector<OnlineRun>& runs);
 
-/// Makes a baseline planner by name (dstar_lite, astar_replan), or nullptr.
+/// Makes a planner by name (cell_astar, dstar_lite, astar_replan, hybrid_astar), or nullptr
+/// (also for hybrid_astar on a 3-D grid: it is a car planner).
 std::unique_ptr<OnlinePlanner> make_grid_planner(const std::string& name, const KnownGrid& known);
 
 }  // namespace cella::baselines

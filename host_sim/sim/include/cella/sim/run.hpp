@@ -4,9 +4,12 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
+#include <memory>
 #include <string>
 #include <vector>
 
+#include "cella/sim/local_planner.hpp"
 #include "cella/sim/scenario.hpp"
 
 namespace cella::sim {
@@ -44,6 +47,8 @@ struct RunResult {
 struct RunOptions {
   std::string capture_dir;  ///< where link captures go ("" = none)
   double clearance_cap = 2.0;
+  /// Replaces make_planner(scenario) when set (the benchmarks' baselines, e.g. hybrid A*).
+  std::function<std::unique_ptr<LocalPlanner>(const Scenario&)> planner;
 };
 
 /// Runs the scenario to arrival, give-up or its time limit. Throws std::runtime_error when the
