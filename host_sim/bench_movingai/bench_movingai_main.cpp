@@ -5,9 +5,13 @@
 //   paper_tables  the paper's three tables re-run on our own worlds, beside the paper's figures
 // and regenerates the marked block of BENCHMARKS.md. Options (a subset for quick runs):
 //   --suites random,street,dao,rooms,mazes,warframe3d   --planners dstar_lite,astar_replan
-//   --per-map K (default 10)   --sensor-radius R (default 5)   --oracle full|2d|none (default full)
-//   --oracle-stride-3d N (default 20: 500 per 3-D file; 1 = all 50,000, hours on A1)   --markdown FILE|none
+//   --per-map K (default 5)   --sensor-radius R (default 5)   --oracle full|2d|none (default full)
+//   --oracle-stride-2d N (default 10: every 10th 2-D problem)   --oracle-stride-3d N (default 500: 20
+//   per 3-D file; 1 = all 50,000, hours on A1)   --hybrid-budget N (default 64)   --markdown FILE|none
 //   (default: the repo's BENCHMARKS.md)
+//   --full (or CELLA_BENCH_FULL=1 in the environment, as `CELLA_BENCH_FULL=1 make bench`): every 2-D
+//   problem in the oracle (44,542, about 40 min), 3-D stride 20, 10 problems per map online.
+//   Later options override --full's values.
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
@@ -64,7 +68,10 @@ int main(int argc, char** argv) {
   std::string json, markdown = CELLA_SOURCE_DIR "/BENCHMARKS.md", oracle_mode = "full";
   std::string shared = CELLA_SHARED_DIR;
   std::vector<std::string> suites, planners = known_planners();
-  std::size_t per_map = 10, stride3d = 20;
+  std::size_t per_map = 5, stride2d = 10, stride3d = 500;
+  const char* full_env = std::getenv("CELLA_BENCH_FULL");
+  auto set_full = [&] { per_map = 10, stride2d = 1, stride3d = 20; };
+  if (full_env && std::string(full_env) == "1") set_full();
   OnlineOptions options;
   for (const auto& s : default_suites()) suites.push_back(s.name);
   for (int i = 1; i < argc; ++i) {
@@ -90,6 +97,10 @@ int main(int argc, char** argv) {
       options.sensor_radius = std::atof(value().c_str());
     else if (a == "--oracle")
       oracle_mode = value();
+    else if (a == "--full")
+      set_full();
+    else if (a == "--oracle-stride-2d")
+      stride2d = std::size_t(std::atol(value().c_str()));
     else if (a == "--oracle-stride-3d")
       stride3d = std::size_t(std::atol(value().c_str()));
     else if (a == "--markdown")
@@ -126,7 +137,7 @@ int main(int argc, char** argv) {
         return 1;
       }
       const bool is3d = f.size() > 7 && f.compare(f.size() - 7, 7, ".3dscen") == 0;
-      const std::size_t st = is3d ? std::max<std::size_t>(stride3d, 1) : 1;
+      const std::size_t st = std::max<std::size_t>(is3d ? stride3d : stride2d, 1);
       total += (ps.size() + st - 1) / st;
     }
     ProgressBar bar("astar_oracle", total);
@@ -140,7 +151,7 @@ int main(int argc, char** argv) {
       const bool is3d = f.size() > 7 && f.compare(f.size() - 7, 7, ".3dscen") == 0;
       OracleFileResult r;
       const std::size_t base = done;
-      if (!check_oracle_file(f, is3d ? stride3d : 1, r, error,
+      if (!check_oracle_file(f, std::max<std::size_t>(is3d ? stride3d : stride2d, 1), r, error,
                              [&](std::size_t d, std::size_t) { bar.update(base + d, basename_of(f)); })) {
         std::fprintf(stderr, "\nbench_movingai: %s\n", error.c_str());
         return 1;
@@ -164,9 +175,11 @@ int main(int argc, char** argv) {
         ", \"unreachable\": " + std::to_string(unreachable) +
         ", \"unreachable_confirmed\": " + std::to_string(confirmed) +
         ", \"problems_2d\": " + std::to_string(p2) + ", \"problems_3d\": " + std::to_string(p3) +
-        ", \"stride_3d\": " + std::to_string(stride3d) + ", \"files\": " + std::to_string(files.size()) +
-        ", \"max_rel_error\": " + json_number(max_err) + ", \"seconds\": " + json_number(seconds) + "}";
-    md << "\nTotal: " << problems << " problems (" << p2 << " 2-D, " << p3 << " 3-D, 3-D stride " << stride3d
+        ", \"stride_2d\": " + std::to_string(stride2d) + ", \"stride_3d\": " + std::to_string(stride3d) +
+        ", \"files\": " + std::to_string(files.size()) + ", \"max_rel_error\": " + json_number(max_err) +
+        ", \"seconds\": " + json_number(seconds) + "}";
+    md << "\nTotal: " << problems << " problems (" << p2 << " 2-D, " << p3 << " 3-D; every " << stride2d
+       << ". 2-D and every " << stride3d << ". 3-D record"
        << "), " << mismatches << " mismatches, " << unreachable << " unreachable records (" << confirmed
        << " confirmed without a path by A*), " << fmt("%.0f", seconds) << " s.\n\n";
   }
@@ -206,7 +219,8 @@ int main(int argc, char** argv) {
   md << "### Online navigation (sensor radius " << options.sensor_radius << " cells, " << per_map
      << " problems per map)\n\n"
         "| suite | planner | problems | success | walked/optimal mean (median) | step p50 us | step p99 us | "
-        "nodes/step | peak memory B | revisits/problem |\n|---|---|---|---|---|---|---|---|---|---|\n";
+        "nodes/step | peak memory B | revisits/problem | failures: stall / oscillation / timeout / other |\n"
+        "|---|---|---|---|---|---|---|---|---|---|---|\n";
   for (const SuiteSpec* s : chosen) {
     std::vector<std::vector<OnlineRun>> runs(planners.size());
     for (const auto& f : s->scenarios) {
@@ -230,7 +244,9 @@ int main(int argc, char** argv) {
          << fmt("%.1f%%", 100.0 * sum.success_rate) << " | " << fmt("%.3f", sum.length_ratio_mean) << " ("
          << fmt("%.3f", sum.length_ratio_median) << ") | " << fmt("%.1f", sum.step_us_p50) << " | "
          << fmt("%.1f", sum.step_us_p99) << " | " << fmt("%.1f", sum.nodes_per_step) << " | "
-         << sum.memory_bytes << " | " << fmt("%.2f", sum.revisits_mean) << " |\n";
+         << sum.memory_bytes << " | " << fmt("%.2f", sum.revisits_mean) << " | " << sum.stalls << " / "
+         << sum.oscillations << " / " << sum.timeouts << " / "
+         << (sum.reachable - sum.successes - sum.stalls - sum.oscillations - sum.timeouts) << " |\n";
     }
   }
   bar.finish();
