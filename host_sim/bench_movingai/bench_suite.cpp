@@ -30,8 +30,8 @@ const std::vector<SuiteSpec>& default_suites() {
        {"movingai-2d/mapf/maze-32-32-2-even-10.scen", "movingai-2d/mapf/maze-128-128-2-even-1.scen",
         "movingai-2d/grid/maze512-32-9.map.scen"}},
       {"warframe3d",
-       {"movingai-3d/Simple.3dmap.3dscen", "movingai-3d/Complex.3dmap.3dscen",
-        "movingai-3d/DA1.3dmap.3dscen"}},
+       {"movingai-3d/Simple.3dmap.3dscen", "movingai-3d/Complex.3dmap.3dscen", "movingai-3d/DA1.3dmap.3dscen",
+        "movingai-3d/BC1.3dmap.3dscen", "movingai-3d/A1.3dmap.3dscen"}},
   };
   return suites;
 }
