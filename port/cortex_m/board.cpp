@@ -1,12 +1,23 @@
 #include "board.hpp"
 
+#include "cella/port/cortex_m/cmsdk_uart.hpp"
+#include "cella/port/cortex_m/systick_clock.hpp"
+
 namespace {
 
-constexpr std::uintptr_t kUart0 = 0x40004000u;
+using cella::port::cortex_m::CmsdkUart;
+using cella::port::cortex_m::SysTickClock;
+
 constexpr std::uintptr_t kScb = 0xE000ED00u;
 
 volatile std::uint32_t& reg(std::uintptr_t addr) {
   return *reinterpret_cast<volatile std::uint32_t*>(addr);
+}
+
+CmsdkUart g_console;  // constant-initialised: usable by a fault before any constructor ran
+
+void start_console() {
+  (void)g_console.start(SysTickClock::kMps2CoreHz, SysTickClock::kMps2CoreHz / 16u);  // BAUDDIV 16
 }
 
 // Semihosting call: operation in r0, argument in r1; QEMU traps `bkpt 0xab`.
@@ -21,17 +32,19 @@ std::uint32_t semihost(std::uint32_t op, const void* arg) {
 
 namespace cella::board {
 
+void console_init(std::uintptr_t base) {
+  g_console = CmsdkUart(base);
+  start_console();
+}
+
 void uart_init() {
-  reg(kUart0 + 0x10u) = 16u;  // BAUDDIV
-  reg(kUart0 + 0x08u) = 1u;   // CTRL: TX enable
+  console_init(CmsdkUart::kUart0);
 }
 
 void uart_write(const char* data, std::size_t n) {
-  for (std::size_t i = 0; i < n; ++i) {
-    while ((reg(kUart0 + 0x04u) & 1u) != 0u) {
-    }
-    reg(kUart0) = static_cast<unsigned char>(data[i]);
-  }
+  const auto* bytes = reinterpret_cast<const std::uint8_t*>(data);
+  std::size_t done = 0;
+  while (done < n) done += g_console.write(bytes + done, n - done).bytes;  // the UART holds one byte
 }
 
 void uart_write(const char* text) {
@@ -78,7 +91,7 @@ extern "C" void cella_board_exit(int status) {
 extern "C" void cella_board_fault(std::uint32_t* stacked, std::uint32_t exc_return, int kind) {
   using namespace cella::board;
   static const char* const kNames[] = {"HardFault", "MemManage", "BusFault", "UsageFault", "unexpected IRQ"};
-  uart_init();
+  start_console();
   uart_write("\r\nFAULT ");
   uart_write(kNames[kind >= 0 && kind <= 4 ? kind : 4]);
   uart_write(" CFSR=");

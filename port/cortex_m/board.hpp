@@ -1,5 +1,7 @@
-// Board support for the QEMU MPS2 Cortex-M boards: CMSDK UART0 output, semihosting exit.
-// Every call is O(bytes written) busy-waiting on the UART; nothing allocates.
+// Board support for the QEMU MPS2 Cortex-M boards: a text console on a CMSDK UART (UART0
+// unless console_init() picks another; the UART itself is port/cortex_m's CmsdkUart),
+// semihosting exit, fault reports. Every write is O(bytes written) busy-waiting on the UART;
+// nothing allocates.
 #pragma once
 
 #include <cstddef>
@@ -7,9 +9,12 @@
 
 namespace cella::board {
 
-/// Enables UART0 (BAUDDIV 16, TX on). QEMU drops characters while TX is disabled. O(1).
+/// Makes the CMSDK UART at `base` the console and enables it (BAUDDIV 16, TX and RX on; QEMU
+/// drops characters while TX is disabled). Fault reports go to the console too. O(1).
+void console_init(std::uintptr_t base);
+/// console_init(UART0). O(1).
 void uart_init();
-/// Writes n bytes to UART0, waiting while its TX buffer is full. O(n).
+/// Writes n bytes to the console, waiting while its TX buffer is full. O(n).
 void uart_write(const char* data, std::size_t n);
 /// Writes a NUL-terminated string. O(length).
 void uart_write(const char* text);

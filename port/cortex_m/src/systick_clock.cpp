@@ -73,13 +73,17 @@ bool SysTickClock::start(std::uint32_t core_hz, SysTickWait wait) {
   return true;
 }
 
-Micros SysTickClock::now_us() {
+std::uint64_t SysTickClock::now_counts() {
   const std::uint32_t primask = mask_interrupts();
   bool wrapped = false;
   std::uint32_t left = 0u;
   const std::uint64_t counts = counts_masked(&wrapped, &left);
   restore_interrupts(primask);
-  return counts / g_counts_per_us;
+  return counts;
+}
+
+Micros SysTickClock::now_us() {
+  return now_counts() / g_counts_per_us;
 }
 
 void SysTickClock::sleep_until_us(Micros deadline_us) {

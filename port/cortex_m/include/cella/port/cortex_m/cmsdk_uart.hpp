@@ -12,7 +12,9 @@ class CmsdkUart final : public SerialStream {
  public:
   static constexpr std::uintptr_t kUart0 = 0x40004000u;
 
-  explicit CmsdkUart(std::uintptr_t base = kUart0) : base_(base) {}
+  static constexpr std::uintptr_t kUart1 = 0x40005000u;
+
+  explicit constexpr CmsdkUart(std::uintptr_t base = kUart0) : base_(base) {}
 
   /// Sets BAUDDIV = core_hz / baud (the CMSDK minimum is 16) and enables TX and RX. False,
   /// changing nothing, if the divider would be below 16. O(1).

@@ -32,6 +32,10 @@ class SysTickClock final : public Clock {
   bool start(std::uint32_t core_hz = kMps2CoreHz, SysTickWait wait = SysTickWait::Wfi);
   /// Microseconds since start(). O(1): a few register reads with interrupts masked.
   Micros now_us() override;
+  /// Core-clock counts since start() (now_us() is this / core MHz): the resolution for
+  /// measuring code. Under QEMU -icount shift=0 (1 instruction per ns) one count of the
+  /// MPS2's 25 MHz clock is 40 instructions. O(1), as now_us().
+  [[nodiscard]] static std::uint64_t now_counts();
   /// Waits (see SysTickWait) until now_us() >= deadline_us; returns at once if it has passed.
   /// Call it with interrupts enabled. With Spin it wakes within a few microseconds.
   void sleep_until_us(Micros deadline_us) override;
