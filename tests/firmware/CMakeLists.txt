@@ -44,7 +44,14 @@ endif()
 add_test(NAME firmware_scenario_${_name}
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/run-scenario ${_check} ${_out}
     ${CMAKE_CROSSCOMPILING_EMULATOR} $<TARGET_FILE:firmware_scenario>)
-set_tests_properties(firmware_scenario_${_name} PROPERTIES LABELS "firmware" TIMEOUT 300)
+set_tests_properties(firmware_scenario_${_name} PROPERTIES LABELS "firmware" TIMEOUT 300
+  FIXTURES_SETUP firmware_stream_${_name})
+# The judge can fail: doctored copies of that run (a flipped byte, a cut frame, a missing
+# ending, a wrong printed hash) must each be rejected.
+add_test(NAME firmware_check_rejects_doctored_runs_${_name}
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/check-rejects ${_check} ${_out})
+set_tests_properties(firmware_check_rejects_doctored_runs_${_name} PROPERTIES LABELS "firmware"
+  FIXTURES_REQUIRED firmware_stream_${_name})
 
 # Unit tests of the scenario's parts (world, range fan, setpoint encoding).
 cella_add_gtest(firmware_scenario_test SOURCES scenario_test.cpp LIBS cella_firmware_scenario LABELS firmware)
