@@ -24,6 +24,10 @@ TEST(NodeConfig, TheShippedExampleLoads) {
   EXPECT_EQ(c->vehicle, VehicleType::Uav);
   EXPECT_DOUBLE_EQ(c->goal_x, 7.0);
   EXPECT_DOUBLE_EQ(c->goal_z, 2.5);
+  EXPECT_EQ(c->fifo_priority, 50);
+  EXPECT_DOUBLE_EQ(c->map_resolution_m, 0.1);
+  EXPECT_DOUBLE_EQ(c->map_max_range_m, 8.0);
+  EXPECT_EQ(c->cell_size, 7);
   EXPECT_EQ(c->points_bind, "127.0.0.1");
   ASSERT_EQ(c->points_allow_from.size(), 1u);
 }
@@ -62,6 +66,14 @@ TEST(NodeConfig, ErrorsNameFileLineAndKey) {
   expect_error("x = 1\n", "t.conf:1: key outside any [section]");
   expect_error("[goal\n", "t.conf:1: malformed section header");
   expect_error("[goal]\njunk\n", "t.conf:2: expected 'key = value'");
+  expect_error("[can]\ninterface = can0\n[vehicle]\ntype = car\n[goal]\nx = 1\ny = 2\nz = 3\n",
+               "[mavlink] device: required for the vehicle's pose (type car)");
+  expect_error(std::string(kMinimal) + "[map]\nresolution = 2\n",
+               "t.conf:8: [map] resolution: 2 is out of range");
+  expect_error(std::string(kMinimal) + "[node]\nfifo_priority = 100\n",
+               "[node] fifo_priority: 100 is out of range");
+  expect_error(std::string(kMinimal) + "[planner]\ncell_size = 1\n",
+               "[planner] cell_size: 1 is out of range");
   expect_error(std::string(kMinimal) + "[mavlink]\nsigning_key = 1234\n",
                "signing_key: must be 64 hex digits");
 }

@@ -183,7 +183,9 @@ std::optional<NodeConfig> load_node_config(IniFile& ini, ConfigError& error) {
   Reader r(ini, error);
   std::string allow;
   const bool ok =
-      r.number("node", "rate_hz", 1.0, 400.0, c.rate_hz) && r.text("mavlink", "device", c.mavlink_device) &&
+      r.number("node", "rate_hz", 1.0, 400.0, c.rate_hz) &&
+      r.integer("node", "fifo_priority", 0, 99, c.fifo_priority) &&
+      r.text("mavlink", "device", c.mavlink_device) &&
       r.integer("mavlink", "baud", 1200, 4000000, c.mavlink_baud) &&
       r.integer("mavlink", "system_id", 1, 255, c.system_id) &&
       r.integer("mavlink", "component_id", 1, 255, c.component_id) &&
@@ -209,13 +211,15 @@ std::optional<NodeConfig> load_node_config(IniFile& ini, ConfigError& error) {
       r.number("vehicle", "max_yaw_rate", 0.05, 10.0, c.max_yaw_rate_rps) &&
       r.number("vehicle", "wheelbase", 0.05, 5.0, c.wheelbase_m) &&
       r.number("vehicle", "max_steer", 0.01, 1.2, c.max_steer_rad) &&
+      r.number("map", "resolution", 0.05, 0.5, c.map_resolution_m) &&
+      r.number("map", "max_range", 0.5, 50.0, c.map_max_range_m) &&
       r.number("planner", "w1", 0.0, 100.0, c.w1) && r.number("planner", "w2", 0.0, 100.0, c.w2) &&
       r.number("planner", "big_step", 0.05, 10.0, c.big_step_m) &&
       r.number("planner", "grid", 0.05, 5.0, c.grid_m) &&
       r.number("planner", "avoid_range", 0.1, 50.0, c.avoid_range_m) &&
       r.number("planner", "goal_tolerance", 0.01, 10.0, c.goal_tolerance_m) &&
-      r.number("goal", "x", -1e5, 1e5, c.goal_x) && r.number("goal", "y", -1e5, 1e5, c.goal_y) &&
-      r.number("goal", "z", -1e4, 1e4, c.goal_z);
+      r.integer("planner", "cell_size", 2, 15, c.cell_size) && r.number("goal", "x", -1e5, 1e5, c.goal_x) &&
+      r.number("goal", "y", -1e5, 1e5, c.goal_y) && r.number("goal", "z", -1e4, 1e4, c.goal_z);
   if (!ok) return std::nullopt;
 
   if (ini.find("goal", "x") == nullptr || ini.find("goal", "y") == nullptr ||
@@ -226,6 +230,12 @@ std::optional<NodeConfig> load_node_config(IniFile& ini, ConfigError& error) {
   c.goal_set = true;
   if (c.mavlink_device.empty() && c.can_interface.empty()) {
     error.message = ini.name() + ": nothing to drive: set [mavlink] device or [can] interface";
+    return std::nullopt;
+  }
+  if (c.mavlink_device.empty()) {
+    // The pose comes from the autopilot (LOCAL_POSITION_NED / ODOMETRY), for the car too.
+    error.message = ini.name() + ": [mavlink] device: required for the vehicle's pose (type " +
+                    (c.vehicle == VehicleType::Uav ? "uav" : "car") + ")";
     return std::nullopt;
   }
   if (!c.signing_key_hex.empty() && !is_hex_key(c.signing_key_hex)) {

@@ -46,7 +46,8 @@ enum class CarActuation : std::uint8_t { VescAndDroneCanServo, DroneCanBoth };
 
 struct NodeConfig {
   // [node]
-  double rate_hz = 50.0;  ///< planner / setpoint rate
+  double rate_hz = 50.0;   ///< planner / setpoint rate
+  int fifo_priority = 50;  ///< SCHED_FIFO priority to ask for; 0: never ask (plain priority)
   // [mavlink]
   std::string mavlink_device;  ///< serial device to the flight controller; empty: none
   std::uint32_t mavlink_baud = 921600;
@@ -72,6 +73,9 @@ struct NodeConfig {
   double max_yaw_rate_rps = 1.0;
   double wheelbase_m = 0.33;
   double max_steer_rad = 0.45;
+  // [map]
+  double map_resolution_m = 0.1;  ///< voxel edge; the window is 256 x 256 x 64 voxels
+  double map_max_range_m = 8.0;   ///< longer rays clear free space up to this and mark nothing
   // [planner]
   double w1 = 1.0;
   double w2 = 0.5;
@@ -79,6 +83,7 @@ struct NodeConfig {
   double grid_m = 0.3;
   double avoid_range_m = 3.0;
   double goal_tolerance_m = 0.3;
+  int cell_size = 7;  ///< avoidance layers (2..15)
   // [goal] ENU, metres
   double goal_x = 0.0, goal_y = 0.0, goal_z = 0.0;
   bool goal_set = false;

@@ -13,7 +13,11 @@ std::string raise_priority(int fifo_priority) {
   std::string text;
   sched_param p{};
   p.sched_priority = fifo_priority;
-  if (sched_setscheduler(0, SCHED_FIFO, &p) == 0) {
+  if (fifo_priority <= 0) {
+    text = setpriority(PRIO_PROCESS, 0, -10) == 0
+               ? "scheduling: SCHED_FIFO not asked for, running at nice -10"
+               : "scheduling: SCHED_FIFO not asked for, plain priority";
+  } else if (sched_setscheduler(0, SCHED_FIFO, &p) == 0) {
     text = "scheduling: SCHED_FIFO priority " + std::to_string(fifo_priority);
   } else {
     const std::string why = std::strerror(errno);

@@ -6,7 +6,7 @@
 
 namespace cella::node {
 
-/// Tries SCHED_FIFO at `fifo_priority` (1..99), then nice -10, for the calling thread and
+/// Tries SCHED_FIFO at `fifo_priority` (1..99; 0 skips it), then nice -10, for the calling thread and
 /// locks memory (mlockall) when permitted. Returns a one-line description for the log.
 std::string raise_priority(int fifo_priority);
 

@@ -1,0 +1,71 @@
+// cella_node: the TX2 daemon. Reads the configuration, opens the devices, runs the schedule
+// in real time until SIGINT / SIGTERM, then sends neutral setpoints and exits 0. The
+// composition lives in node_loop.hpp; this file is the command line and the signals only.
+#include <csignal>
+#include <cstdio>
+#include <cstring>
+#include <string>
+
+#include "node_config.hpp"
+#include "node_loop.hpp"
+#include "realtime.hpp"
+
+namespace {
+
+volatile std::sig_atomic_t g_stop = 0;
+
+void on_signal(int) {
+  g_stop = 1;
+}
+
+const char* const kUsage =
+    "usage: cella_node CONFIG_FILE\n"
+    "       cella_node --help\n"
+    "Runs the Cell A* local planner against a flight controller (MAVLink on a serial port)\n"
+    "and/or a car's ESC and steering servo (SocketCAN), with depth points from UDP (CPF1).\n"
+    "Every configuration key is documented in port/linux/node/example.conf.\n"
+    "Exit status: 0 stopped by SIGINT/SIGTERM (neutral setpoints sent), 1 start-up failure,\n"
+    "2 bad command line or configuration (the message names the key), 3 a device or socket\n"
+    "could not be opened.\n";
+
+int code(cella::node::ExitCode c) {
+  return static_cast<int>(c);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  using cella::node::ExitCode;
+  if (argc == 2 && (std::strcmp(argv[1], "--help") == 0 || std::strcmp(argv[1], "-h") == 0)) {
+    std::fputs(kUsage, stdout);
+    return code(ExitCode::Ok);
+  }
+  if (argc != 2 || argv[1][0] == '-') {
+    std::fputs(kUsage, stderr);
+    return code(ExitCode::BadConfig);
+  }
+  cella::node::ConfigError cerr;
+  const auto config = cella::node::load_node_config(argv[1], cerr);
+  if (!config) {
+    std::fprintf(stderr, "cella_node: %s\n", cerr.message.c_str());
+    return code(ExitCode::BadConfig);
+  }
+  // Handlers before the devices open, so a signal during start-up still stops cleanly.
+  struct sigaction sa {};
+  sa.sa_handler = on_signal;
+  sigemptyset(&sa.sa_mask);
+  sigaction(SIGINT, &sa, nullptr);
+  sigaction(SIGTERM, &sa, nullptr);
+  std::signal(SIGPIPE, SIG_IGN);
+
+  cella::node::OpenError oerr;
+  auto loop = cella::node::NodeLoop::open(*config, oerr);
+  if (!loop) {
+    std::fprintf(stderr, "cella_node: %s: %s\n", argv[1], oerr.message.c_str());
+    return code(oerr.code);
+  }
+  cella::node::log_line("%s", cella::node::raise_priority(config->fifo_priority).c_str());
+  loop->run(g_stop);
+  loop->shutdown();
+  return code(ExitCode::Ok);
+}

@@ -1,0 +1,423 @@
+#include "node_loop.hpp"
+
+#include <unistd.h>
+
+#include <cerrno>
+#include <cmath>
+#include <cstdarg>
+#include <cstdio>
+#include <cstring>
+
+#include "obstacle_distance.hpp"
+
+namespace cella::node {
+namespace {
+
+using drivers::LinkState;
+
+const char* serial_error_text(port::linux_port::SerialOpenError e) {
+  using E = port::linux_port::SerialOpenError;
+  switch (e) {
+    case E::None:
+      return "ok";
+    case E::UnsupportedBaud:
+      return "unsupported baud rate";
+    case E::OpenFailed:
+      return "cannot open";
+    case E::NotATerminal:
+      return "not a serial device (tty)";
+    case E::ConfigFailed:
+      return "cannot set raw 8N1";
+  }
+  return "?";
+}
+
+const char* can_error_text(port::linux_port::CanOpenError e) {
+  using E = port::linux_port::CanOpenError;
+  switch (e) {
+    case E::None:
+      return "ok";
+    case E::BadName:
+      return "bad interface name";
+    case E::TooManyFilters:
+      return "too many filters";
+    case E::SocketFailed:
+      return "no SocketCAN in this kernel (can, can-raw modules)";
+    case E::NoSuchDevice:
+      return "no such interface";
+    case E::SetupFailed:
+      return "socket setup failed";
+  }
+  return "?";
+}
+
+float yaw_of(const drivers::Quat& q) {
+  return std::atan2(2.0f * (q.w * q.z + q.x * q.y), 1.0f - 2.0f * (q.y * q.y + q.z * q.z));
+}
+
+// The keys both navigators take the same way.
+template <class NavConfig>
+void set_shared_limits(const NodeConfig& c, NavConfig& nc) {
+  nc.search.vehicle_radius = static_cast<float>(c.radius_m);
+  nc.search.avoidance_range = static_cast<float>(c.avoid_range_m);
+  nc.search.goal_tolerance = static_cast<float>(c.goal_tolerance_m);
+  nc.search.w1 = static_cast<float>(c.w1);
+  nc.search.w2 = static_cast<float>(c.w2);
+  // A forward camera never sees the space beside and under the vehicle (see the simulator).
+  nc.search.commit_unknown = true;
+  nc.max_speed = static_cast<float>(c.max_speed_mps);
+  nc.max_accel = static_cast<float>(c.max_accel_mps2);
+}
+
+float clamp_unit(float v) {
+  return v > 1.0f ? 1.0f : (v < -1.0f ? -1.0f : v);
+}
+
+}  // namespace
+
+void log_line(const char* format, ...) {
+  char buf[320];
+  const int prefix = std::snprintf(buf, sizeof buf, "cella_node: ");
+  va_list args;
+  va_start(args, format);
+  const int n = std::vsnprintf(buf + prefix, sizeof buf - static_cast<std::size_t>(prefix) - 1, format, args);
+  va_end(args);
+  std::size_t len = static_cast<std::size_t>(prefix) + (n < 0 ? 0u : static_cast<std::size_t>(n));
+  if (len > sizeof buf - 2) len = sizeof buf - 2;
+  buf[len++] = '\n';
+  (void)!::write(STDERR_FILENO, buf, len);
+}
+
+std::unique_ptr<NodeLoop> NodeLoop::open(const NodeConfig& c, OpenError& error) {
+  auto fail = [&](ExitCode code, const std::string& message) {
+    error.code = code;
+    error.message = message;
+    return std::unique_ptr<NodeLoop>();
+  };
+  const bool uav = c.vehicle == VehicleType::Uav;
+  if (uav && !c.can_interface.empty())
+    return fail(ExitCode::BadConfig, "[can] interface: only a car (type = car) is driven over CAN");
+  if (!c.signing_key_hex.empty())
+    return fail(ExitCode::BadConfig,
+                "[mavlink] signing_key: OffboardLink does not sign frames yet; leave it out");
+
+  std::unique_ptr<NodeLoop> n(new NodeLoop());
+  n->config_ = c;
+
+  // Map first (it cannot fail on a validated config, but say so if it does).
+  MapParams mp;
+  mp.max_range = static_cast<float>(c.map_max_range_m);
+  if (n->map_.configure(static_cast<float>(c.map_resolution_m), mp, Vec3::Zero()) != MapError::None)
+    return fail(ExitCode::BadConfig, "[map] resolution / max_range: refused by the map");
+
+  // Navigator.
+  bool configured = false;
+  if (uav) {
+    UavNavigatorConfig nc;
+    set_shared_limits(c, nc);
+    nc.search.grid = static_cast<float>(c.grid_m);
+    nc.search.big_step = static_cast<float>(c.big_step_m);
+    nc.search.cell_size = static_cast<std::uint8_t>(c.cell_size);
+    nc.max_yaw_rate = static_cast<float>(c.max_yaw_rate_rps);
+    configured = n->uav_.configure(nc);
+  } else {
+    CarNavigatorConfig nc;
+    set_shared_limits(c, nc);
+    nc.search.wheelbase = static_cast<float>(c.wheelbase_m);
+    nc.search.max_steer = static_cast<float>(c.max_steer_rad);
+    nc.search.step_length = static_cast<float>(c.grid_m);
+    nc.search.fast_length = static_cast<float>(c.big_step_m);
+    nc.search.layers = static_cast<std::uint8_t>(c.cell_size < 8 ? c.cell_size : 8);
+    configured = n->car_.configure(nc);
+  }
+  if (!configured) return fail(ExitCode::BadConfig, "[vehicle] limits: refused by the navigator");
+
+  // Serial link to the autopilot (the pose comes from it for both vehicles).
+  const auto se = n->serial_.open(c.mavlink_device.c_str(), c.mavlink_baud);
+  if (se != port::linux_port::SerialOpenError::None) {
+    const int err = errno;
+    return fail(ExitCode::DeviceError, "[mavlink] device: " + c.mavlink_device + ": " +
+                                           serial_error_text(se) +
+                                           (se == port::linux_port::SerialOpenError::OpenFailed
+                                                ? std::string(" (") + std::strerror(err) + ")"
+                                                : std::string()));
+  }
+  n->obstacle_tap_ = std::make_unique<ObstacleTap>(*n);
+  n->tapped_serial_ = std::make_unique<port::SerialTap>(n->serial_, n->clock_, *n->obstacle_tap_);
+  drivers::OffboardConfig oc;
+  oc.profile = c.autopilot == AutopilotProfile::Px4 ? drivers::AutopilotProfile::Px4
+               : uav                                ? drivers::AutopilotProfile::ArduCopter
+                                                    : drivers::AutopilotProfile::ArduRover;
+  oc.sysid = c.system_id;
+  oc.compid = c.component_id;
+  n->link_ = std::make_unique<drivers::OffboardLink>(*n->tapped_serial_, n->clock_, oc);
+
+  // CAN actuation (car only).
+  if (!c.can_interface.empty()) {
+    const auto ce = n->can_.open(c.can_interface.c_str());
+    if (ce != port::linux_port::CanOpenError::None)
+      return fail(ExitCode::DeviceError, "[can] interface: " + c.can_interface + ": " + can_error_text(ce));
+    drivers::CarActuationConfig ac;
+    ac.drive = c.actuation == CarActuation::VescAndDroneCanServo ? drivers::DriveBackend::Vesc
+                                                                 : drivers::DriveBackend::DroneCanEsc;
+    ac.vesc_controller_id = c.vesc_id;
+    ac.steering_actuator_id = c.servo_actuator_id;
+    ac.node_id = c.dronecan_node_id;
+    if (drivers::validate(ac) != drivers::ActuationError::None)
+      return fail(ExitCode::BadConfig,
+                  "[can] vesc_id / servo_actuator_id / node_id: refused by the actuation driver");
+    n->actuation_ = std::make_unique<drivers::CarActuation>(n->can_, n->clock_, ac);
+  }
+
+  // The UDP point feed.
+  UdpPointSourceConfig pc;
+  pc.bind_address = c.points_bind;
+  pc.port = c.points_port;
+  pc.allow_from = c.points_allow_from;
+  std::string perr;
+  n->points_ = UdpPointSource::open(pc, perr);
+  if (!n->points_) return fail(ExitCode::DeviceError, "[points] " + perr.substr(perr.find(' ') + 1));
+
+  // The schedule: ticks of at most 10 ms that divide the plan period exactly.
+  const auto plan_period = static_cast<std::uint32_t>(std::lround(1e6 / c.rate_hz));
+  const std::uint32_t per_plan = (plan_period + 9999u) / 10000u;
+  const std::uint32_t tick = plan_period / per_plan;
+  const std::uint32_t status_ticks = (5000000u + tick / 2u) / tick;
+  n->tasks_[0] = SchedulerTask{"link", tick, tick / 10u + 1u, &NodeLoop::link_task, n.get()};
+  n->tasks_[1] = SchedulerTask{"points", tick, tick * 4u / 10u, &NodeLoop::points_task, n.get()};
+  n->tasks_[2] = SchedulerTask{"plan", tick * per_plan, tick * 4u / 10u, &NodeLoop::plan_task, n.get()};
+  n->tasks_[3] = SchedulerTask{"status", tick * status_ticks, tick / 10u, &NodeLoop::status_task, n.get()};
+  if (n->scheduler_.configure(n->tasks_, kTasks, tick) != SchedulerError::None)
+    return fail(ExitCode::BadConfig, "[node] rate_hz: no schedule fits it");
+
+  if (uav) n->link_->engage();  // PX4 / ArduCopter: ask for OFFBOARD / GUIDED and arm
+  log_line("vehicle %s, MAVLink on %s at %u baud%s%s, points on udp %s:%u, plan at %.1f Hz (tick %u us)",
+           uav ? "uav" : "car", c.mavlink_device.c_str(), static_cast<unsigned>(c.mavlink_baud),
+           c.can_interface.empty() ? "" : ", CAN on ", c.can_interface.c_str(), c.points_bind.c_str(),
+           static_cast<unsigned>(n->points_->port()), 1e6 / (tick * per_plan), static_cast<unsigned>(tick));
+  return n;
+}
+
+NodeLoop::~NodeLoop() = default;
+
+void NodeLoop::run(const volatile std::sig_atomic_t& stop) {
+  while (stop == 0) scheduler_.run_until_us(clock_, clock_.now_us() + 50000u);
+}
+
+void NodeLoop::run_for_us(std::uint64_t duration_us) {
+  scheduler_.run_until_us(clock_, clock_.now_us() + duration_us);
+}
+
+void NodeLoop::link_task(void* self) {
+  static_cast<NodeLoop*>(self)->poll_links();
+}
+void NodeLoop::points_task(void* self) {
+  static_cast<NodeLoop*>(self)->integrate_points();
+}
+void NodeLoop::plan_task(void* self) {
+  static_cast<NodeLoop*>(self)->plan();
+}
+void NodeLoop::status_task(void* self) {
+  static_cast<NodeLoop*>(self)->status();
+}
+
+void NodeLoop::poll_links() {
+  link_->poll();
+  if (actuation_) actuation_->poll();
+  if (link_->state() != last_link_state_) {
+    log_line("link %s -> %s", drivers::to_string(last_link_state_), drivers::to_string(link_->state()));
+    last_link_state_ = link_->state();
+  }
+}
+
+bool NodeLoop::pose(PoseEstimate& out) const {
+  const drivers::VehiclePose& p = link_->pose();
+  if (!p.valid) return false;
+  out.stamp_us = p.received_us;
+  out.position = p.position;
+  out.yaw = last_yaw_;
+  return true;
+}
+
+void NodeLoop::ObstacleTap::on_bytes(port::Micros, port::Direction dir, const std::uint8_t* data,
+                                     std::size_t n) {
+  if (dir != port::Direction::Rx) return;
+  parser_.push(data, n, [&](const drivers::mavlink::Frame& f, drivers::mavlink::ParseResult r) {
+    drivers::mavlink::ObstacleDistance m;
+    if (r == drivers::mavlink::ParseResult::Frame && f.sysid == loop_.link_->autopilot_sysid() &&
+        drivers::mavlink::decode_message(f, m)) {
+      loop_.on_obstacle_distance(m);
+    }
+  });
+}
+
+void NodeLoop::on_obstacle_distance(const drivers::mavlink::ObstacleDistance& m) {
+  PoseEstimate p;
+  if (!pose(p)) {
+    ++counters_.obstacle_rejected;
+    return;
+  }
+  if (obstacle_pending_) ++counters_.obstacle_overwritten;
+  if (obstacle_distance_points(m, p.position, last_yaw_, have_yaw_, obstacle_points_, obstacle_count_) !=
+      ObstacleDistanceError::None) {
+    ++counters_.obstacle_rejected;
+    obstacle_pending_ = false;
+    return;
+  }
+  obstacle_pending_ = true;
+}
+
+void NodeLoop::integrate_points() {
+  PoseEstimate p;
+  const bool have_pose = pose(p);
+  const bool car = config_.vehicle == VehicleType::Car;
+  auto insert = [&](Vec3 origin, Vec3* pts, std::size_t count) {
+    if (car) {  // the car's map is the plane at its own height
+      const float z = have_pose ? p.position.z() : origin.z();
+      origin.z() = z;
+      for (std::size_t i = 0; i < count; ++i) pts[i].z() = z;
+    }
+    (void)map_.recentre(have_pose ? p.position : origin);
+    if (map_.insert(origin, pts, count).has_value()) {
+      return true;
+    }
+    ++counters_.map_errors;
+    return false;
+  };
+  for (std::size_t k = 0; k < kDatagramsPerTick; ++k) {
+    drivers::PointBatchHeader h;
+    const UdpPointSource::Poll r = points_->poll(h, batch_, drivers::PointFeed::kMaxPoints);
+    if (r == UdpPointSource::Poll::Nothing) break;
+    if (r == UdpPointSource::Poll::Dropped) continue;
+    if (insert(h.origin, batch_, h.count)) {
+      ++counters_.point_batches;
+      counters_.points += h.count;
+    }
+  }
+  if (obstacle_pending_ && have_pose) {
+    obstacle_pending_ = false;
+    if (obstacle_count_ == 0 || insert(p.position, obstacle_points_, obstacle_count_))
+      ++counters_.obstacle_messages;
+  }
+}
+
+void NodeLoop::plan() {
+  const port::Micros now = clock_.now_us();
+  const drivers::VehiclePose& vp = link_->pose();
+  if (vp.has_attitude) {
+    last_yaw_ = yaw_of(vp.attitude);
+    have_yaw_ = true;
+  } else if (config_.vehicle == VehicleType::Car && vp.velocity.head<2>().norm() > 0.3f) {
+    last_yaw_ = std::atan2(vp.velocity.y(), vp.velocity.x());  // no attitude: the car's track
+    have_yaw_ = true;
+  }
+  PoseEstimate p;
+  if (!pose(p)) return;  // nothing to plan from until the autopilot reports a pose
+  ++counters_.plan_steps;
+  const Vec3 goal(static_cast<float>(config_.goal_x), static_cast<float>(config_.goal_y),
+                  static_cast<float>(config_.goal_z));
+  // The UAV's mission starts once the autopilot follows us (OFFBOARD / GUIDED and armed).
+  const bool may_start = config_.vehicle == VehicleType::Car || link_->state() == LinkState::Active;
+  MissionState state = MissionState::Idle;
+  TransitionReason reason = TransitionReason::None;
+  bool transitioned = false;
+  auto try_goal = [&](auto& nav) {
+    if (goal_accepted_ || !may_start) return false;
+    const GoalError e = nav.set_goal(goal, map_, now);
+    if (e == GoalError::None) {
+      goal_accepted_ = true;
+      log_line("goal (%.2f, %.2f, %.2f) accepted", static_cast<double>(goal.x()),
+               static_cast<double>(goal.y()), static_cast<double>(goal.z()));
+      return true;
+    }
+    if (counters_.goal_refusals++ == 0) log_line("goal refused: %s (retrying every period)", to_string(e));
+    return false;
+  };
+  if (config_.vehicle == VehicleType::Uav) {
+    auto step = uav_.update(p, map_, now);
+    if (try_goal(uav_)) step = uav_.update(p, map_, now);
+    drivers::SetpointEnu sp;
+    sp.kind = drivers::SetpointEnu::Kind::PositionYaw;
+    sp.value = step.setpoint.position;
+    sp.yaw = step.setpoint.yaw;
+    if (link_->set_setpoint(sp) != drivers::SetpointError::None) ++counters_.setpoints_refused;
+    state = step.state, reason = uav_.last_transition().reason, transitioned = step.transitioned;
+  } else {
+    auto step = car_.update(p, map_, now);
+    if (try_goal(car_)) step = car_.update(p, map_, now);
+    const float speed = step.setpoint.speed, steer = step.setpoint.steer;
+    if (actuation_) {
+      if (actuation_->command(clamp_unit(speed / static_cast<float>(config_.max_speed_mps)),
+                              clamp_unit(steer / static_cast<float>(config_.max_steer_rad))) !=
+          drivers::ActuationError::None)
+        ++counters_.setpoints_refused;
+    } else {  // ArduRover GUIDED: velocity along the heading the steering turns to
+      drivers::SetpointEnu sp;
+      sp.kind = drivers::SetpointEnu::Kind::VelocityYawRate;
+      sp.value = Vec3(speed * std::cos(last_yaw_ + steer), speed * std::sin(last_yaw_ + steer), 0.0f);
+      sp.use_yaw = false;
+      if (link_->set_setpoint(sp) != drivers::SetpointError::None) ++counters_.setpoints_refused;
+    }
+    state = step.state, reason = car_.last_transition().reason, transitioned = step.transitioned;
+  }
+  if (transitioned || state != last_state_) {
+    log_line("mission %s -> %s (%s) at (%.2f, %.2f, %.2f)", to_string(last_state_), to_string(state),
+             to_string(reason), static_cast<double>(p.position.x()), static_cast<double>(p.position.y()),
+             static_cast<double>(p.position.z()));
+    last_state_ = state;
+  }
+}
+
+MissionState NodeLoop::mission_state() const {
+  return config_.vehicle == VehicleType::Uav ? uav_.state() : car_.state();
+}
+
+void NodeLoop::status() {
+  const UdpPointCounters& u = points_->counters();
+  const SchedulerStats& s = scheduler_.stats();
+  const drivers::VehiclePose& vp = link_->pose();
+  log_line(
+      "status: link %s, mission %s, pose (%.2f, %.2f, %.2f)%s; map batches %llu points %llu errors %llu; "
+      "udp accepted %llu foreign %llu oversized %llu malformed %llu; obstacle_distance %llu; load %u "
+      "permille",
+      drivers::to_string(link_->state()), to_string(mission_state()), static_cast<double>(vp.position.x()),
+      static_cast<double>(vp.position.y()), static_cast<double>(vp.position.z()),
+      vp.valid ? "" : " (none yet)", static_cast<unsigned long long>(counters_.point_batches),
+      static_cast<unsigned long long>(counters_.points),
+      static_cast<unsigned long long>(counters_.map_errors), static_cast<unsigned long long>(u.accepted),
+      static_cast<unsigned long long>(u.disallowed_source), static_cast<unsigned long long>(u.oversized),
+      static_cast<unsigned long long>(u.malformed),
+      static_cast<unsigned long long>(counters_.obstacle_messages), static_cast<unsigned>(s.load_permille));
+}
+
+void NodeLoop::shutdown() {
+  PoseEstimate p;
+  const bool have_pose = pose(p);
+  drivers::SetpointEnu hold;
+  if (config_.vehicle == VehicleType::Uav) {
+    hold.kind = drivers::SetpointEnu::Kind::PositionYaw;  // hover where it is now
+    hold.value = have_pose ? p.position : uav_.setpoint().position;
+    hold.use_yaw = false;
+    log_line("stopping: holding position at (%.2f, %.2f, %.2f)", static_cast<double>(hold.value.x()),
+             static_cast<double>(hold.value.y()), static_cast<double>(hold.value.z()));
+  } else {
+    hold.kind = drivers::SetpointEnu::Kind::VelocityYawRate;  // zero velocity (ArduRover)
+    hold.use_yaw = false;
+    log_line("stopping: zero throttle, steering centred");
+  }
+  // Long enough for several setpoint periods (20 Hz MAVLink, 50 Hz CAN) to reach the vehicle.
+  const port::Micros end = clock_.now_us() + 300000u;
+  while (clock_.now_us() < end) {
+    if (config_.vehicle == VehicleType::Uav || !actuation_) (void)link_->set_setpoint(hold);
+    if (actuation_) (void)actuation_->command(0.0f, 0.0f);
+    link_->poll();
+    if (actuation_) actuation_->poll();
+    clock_.sleep_until_us(clock_.now_us() + 5000u);
+  }
+  status();
+  log_line("stopped: %llu setpoints sent, %llu plan steps",
+           static_cast<unsigned long long>(link_->counters().setpoints_sent),
+           static_cast<unsigned long long>(counters_.plan_steps));
+}
+
+}  // namespace cella::node

@@ -1,0 +1,243 @@
+// cella_node's composition (NodeLoop) in-process, on a real pty pair and real UDP sockets:
+//   - the scheduled loop does not allocate while it takes OFFBOARD, maps and flies (the
+//     vehicle side runs in a forked child, so its allocations are not counted here);
+//   - the UDP point feed's rules, seen at the map: datagrams from a source not allowed, or
+//     malformed, oversized or non-finite, are counted and leave every voxel untouched;
+//   - OBSTACLE_DISTANCE from the autopilot reaches the map.
+#include <arpa/inet.h>
+#include <fcntl.h>
+#include <gtest/gtest.h>
+#include <pty.h>
+#include <signal.h>
+#include <sys/socket.h>
+#include <sys/wait.h>
+#include <termios.h>
+#include <unistd.h>
+
+#include <cstring>
+#include <vector>
+
+#include "alloc_guard.hpp"
+#include "cella/drivers/mavlink_messages.hpp"
+#include "cella/drivers/point_feed.hpp"
+#include "cella/port/linux/posix_clock.hpp"
+#include "flight_peer.hpp"
+#include "node_loop.hpp"
+
+namespace {
+
+using namespace cella;
+using namespace cella::node;
+
+struct Pty {
+  Pty() {
+    EXPECT_EQ(openpty(&master, &slave, name, nullptr, nullptr), 0);
+    termios raw{};
+    tcgetattr(slave, &raw);
+    cfmakeraw(&raw);
+    tcsetattr(slave, TCSANOW, &raw);
+    fcntl(master, F_SETFL, fcntl(master, F_GETFL) | O_NONBLOCK);
+  }
+  ~Pty() {
+    ::close(master);
+    ::close(slave);
+  }
+  int master = -1, slave = -1;
+  char name[128] = {};
+};
+
+NodeConfig config_for(const Pty& pty) {
+  NodeConfig c;
+  c.mavlink_device = pty.name;
+  c.points_port = 0;  // any free port (NodeLoop::point_port() says which)
+  c.goal_x = 9, c.goal_y = 0, c.goal_z = 2.5, c.goal_set = true;
+  c.radius_m = 0.45;
+  c.max_speed_mps = 1.5;
+  c.max_accel_mps2 = 1.0;
+  c.map_max_range_m = 6.0;
+  return c;
+}
+
+std::unique_ptr<NodeLoop> open_loop(const NodeConfig& c) {
+  OpenError e;
+  auto loop = NodeLoop::open(c, e);
+  EXPECT_TRUE(loop) << e.message;
+  return loop;
+}
+
+std::size_t known_voxels(const Tx2VoxelRing& map) {
+  std::size_t n = 0;
+  const VoxelKey o = map.window_origin();
+  for (std::int32_t z = 0; z < static_cast<std::int32_t>(Tx2VoxelRing::size_z()); ++z)
+    for (std::int32_t y = 0; y < static_cast<std::int32_t>(Tx2VoxelRing::size_y()); ++y)
+      for (std::int32_t x = 0; x < static_cast<std::int32_t>(Tx2VoxelRing::size_x()); ++x)
+        if (map.at_key(VoxelKey{o.x + x, o.y + y, o.z + z}) != Occupancy::Unknown) ++n;
+  return n;
+}
+
+std::vector<std::uint8_t> datagram(const std::vector<Vec3>& pts, const Vec3& origin) {
+  drivers::PointBatchHeader h;
+  h.origin = origin;
+  std::vector<std::uint8_t> out(drivers::PointFeed::kMaxDatagramBytes);
+  out.resize(drivers::encode_point_feed(h, pts.data(), pts.size(), out.data(), out.size()));
+  return out;
+}
+
+bool send_from(const char* source, std::uint16_t port, const std::vector<std::uint8_t>& bytes) {
+  const int fd = ::socket(AF_INET, SOCK_DGRAM, 0);
+  sockaddr_in src{}, dst{};
+  src.sin_family = dst.sin_family = AF_INET;
+  inet_pton(AF_INET, source, &src.sin_addr);
+  inet_pton(AF_INET, "127.0.0.1", &dst.sin_addr);
+  dst.sin_port = htons(port);
+  const bool ok = ::bind(fd, reinterpret_cast<sockaddr*>(&src), sizeof src) == 0 &&
+                  ::sendto(fd, bytes.data(), bytes.size(), 0, reinterpret_cast<sockaddr*>(&dst),
+                           sizeof dst) == static_cast<ssize_t>(bytes.size());
+  ::close(fd);
+  return ok;
+}
+
+TEST(NodeLoop, FliesWithoutAllocatingAfterStartUp) {
+  Pty pty;
+  auto loop = open_loop(config_for(pty));
+  ASSERT_TRUE(loop);
+  const pid_t child = fork();
+  if (child == 0) {  // the vehicle: simulated PX4 + multicopter + depth camera, 14 s
+    const sim::Scenario s = sim::load_scenario(CELLA_NODE_SCENARIO);
+    port::linux_port::PosixClock clock;
+    test::FlightPeer peer(s, pty.master, loop->point_port());
+    const port::Micros end = clock.now_us() + 14000000u;
+    for (port::Micros t = clock.now_us(); t < end; t += 5000u) {
+      clock.sleep_until_us(t);
+      peer.step(clock.now_us(), 0.005);
+    }
+    _exit(0);
+  }
+  ASSERT_GT(child, 0);
+  {
+    test::AllocationGuard guard("NodeLoop::run_for_us (handshake, mapping, planning)");
+    loop->run_for_us(12000000u);
+  }
+  kill(child, SIGKILL);
+  waitpid(child, nullptr, 0);
+  ASSERT_NE(loop->link(), nullptr);
+  EXPECT_EQ(loop->link()->state(), drivers::LinkState::Active);
+  EXPECT_TRUE(loop->mission_state() == MissionState::Navigate ||
+              loop->mission_state() == MissionState::Arrived);
+  EXPECT_GT(loop->counters().point_batches, 50u);  // 10 Hz camera for ~10 s
+  EXPECT_EQ(loop->counters().map_errors, 0u);
+  EXPECT_GT(loop->counters().plan_steps, 100u);
+  EXPECT_GT(loop->link()->pose().position.x(), 1.0f);  // it moved toward the goal
+  EXPECT_GT(known_voxels(loop->map()), 1000u);
+  EXPECT_GT(loop->scheduler().task_stats(2).runs, 100u);
+}
+
+TEST(NodeLoop, DroppedDatagramsLeaveTheMapUntouched) {
+  Pty pty;
+  NodeConfig c = config_for(pty);  // bind 127.0.0.1, allow_from 127.0.0.1: the defaults
+  auto loop = open_loop(c);
+  ASSERT_TRUE(loop);
+  const std::uint16_t port = loop->point_port();
+  const Vec3 origin(0.0f, 0.0f, 1.0f);
+  const std::vector<Vec3> pts = {Vec3(2.0f, 0.0f, 1.0f), Vec3(2.0f, 0.5f, 1.0f)};
+  const auto good = datagram(pts, origin);
+  ASSERT_FALSE(good.empty());
+
+  ASSERT_TRUE(send_from("127.0.0.2", port, good));  // well-formed, but not an allowed source
+  auto bad_magic = good;
+  bad_magic[0] = 'X';
+  ASSERT_TRUE(send_from("127.0.0.1", port, bad_magic));
+  auto short_one = good;
+  short_one.pop_back();  // 32 + 12n + 11 bytes: length mismatch
+  ASSERT_TRUE(send_from("127.0.0.1", port, short_one));
+  auto nan_point = good;
+  const float nan = std::nanf("");
+  std::memcpy(&nan_point[32], &nan, 4);  // the first point's x
+  ASSERT_TRUE(send_from("127.0.0.1", port, nan_point));
+  ASSERT_TRUE(
+      send_from("127.0.0.1", port, std::vector<std::uint8_t>(drivers::PointFeed::kMaxDatagramBytes + 12, 0)));
+  {
+    test::AllocationGuard guard("NodeLoop points task");
+    loop->run_for_us(200000u);
+  }
+  const UdpPointCounters& u = loop->point_counters();
+  EXPECT_EQ(u.disallowed_source, 1u);
+  EXPECT_EQ(u.malformed, 3u);
+  EXPECT_EQ(u.oversized, 1u);
+  EXPECT_EQ(u.accepted, 0u);
+  EXPECT_EQ(loop->counters().point_batches, 0u);
+  EXPECT_EQ(known_voxels(loop->map()), 0u) << "a dropped datagram touched the map";
+
+  ASSERT_TRUE(send_from("127.0.0.1", port, good));
+  loop->run_for_us(100000u);
+  EXPECT_EQ(loop->point_counters().accepted, 1u);
+  EXPECT_EQ(loop->counters().point_batches, 1u);
+  EXPECT_EQ(loop->map().at(pts[0]), Occupancy::Occupied);
+  EXPECT_EQ(loop->map().at(Vec3(1.0f, 0.0f, 1.0f)), Occupancy::Free);  // on the ray
+}
+
+TEST(NodeLoop, OtherSourcesOnlyWhenConfigured) {
+  Pty pty;
+  NodeConfig c = config_for(pty);
+  c.points_bind = "0.0.0.0";
+  c.points_allow_from = {"127.0.0.2"};
+  auto loop = open_loop(c);
+  ASSERT_TRUE(loop);
+  const auto good = datagram({Vec3(2.0f, 0.0f, 1.0f)}, Vec3(0.0f, 0.0f, 1.0f));
+  ASSERT_TRUE(send_from("127.0.0.1", loop->point_port(), good));  // loopback itself is now foreign
+  ASSERT_TRUE(send_from("127.0.0.2", loop->point_port(), good));
+  loop->run_for_us(200000u);
+  EXPECT_EQ(loop->point_counters().disallowed_source, 1u);
+  EXPECT_EQ(loop->point_counters().accepted, 1u);
+  EXPECT_EQ(loop->map().at(Vec3(2.0f, 0.0f, 1.0f)), Occupancy::Occupied);
+}
+
+TEST(NodeLoop, ObstacleDistanceFromTheAutopilotReachesTheMap) {
+  Pty pty;
+  auto loop = open_loop(config_for(pty));
+  ASSERT_TRUE(loop);
+  // The autopilot's side, framed with the project's encoder: a PX4 heartbeat, a pose 2.5 m
+  // up (NED z = -2.5), and an obstacle 3 m to the north-east (sector 9 of 5 degrees) in
+  // MAV_FRAME_LOCAL_NED.
+  std::vector<std::uint8_t> wire;
+  std::uint8_t seq = 0;
+  auto put = [&](const auto& m) {
+    drivers::mavlink::FrameHeader h;
+    h.sysid = 1;
+    h.compid = 1;
+    h.seq = seq++;
+    std::uint8_t buf[drivers::mavlink::kMaxFrameLen];
+    const std::size_t n = drivers::mavlink::encode_message(h, m, buf, sizeof buf);
+    wire.insert(wire.end(), buf, buf + n);
+  };
+  drivers::mavlink::Heartbeat hb;
+  hb.type = 2;        // MAV_TYPE_QUADROTOR
+  hb.autopilot = 12;  // MAV_AUTOPILOT_PX4
+  drivers::mavlink::LocalPositionNed lp;
+  lp.z = -2.5f;
+  drivers::mavlink::ObstacleDistance od;
+  for (auto& d : od.distances) d = 0xFFFFu;
+  od.distances[9] = 300;
+  od.min_distance = 20;
+  od.max_distance = 1000;
+  od.increment = 5;
+  od.frame = 1;
+  port::linux_port::PosixClock clock;
+  for (int round = 0; round < 20; ++round) {  // 1 s: heartbeat and pose kept fresh
+    wire.clear();
+    put(hb);
+    put(lp);
+    if (round >= 5) put(od);
+    ASSERT_EQ(::write(pty.master, wire.data(), wire.size()), static_cast<ssize_t>(wire.size()));
+    loop->run_for_us(50000u);
+  }
+  EXPECT_GT(loop->counters().obstacle_messages, 5u);
+  EXPECT_EQ(loop->counters().obstacle_rejected, 0u);
+  const float d = 3.0f * 0.70710678f;
+  EXPECT_EQ(loop->map().at(Vec3(d, d, 2.5f)), Occupancy::Occupied);
+  EXPECT_EQ(loop->map().at(Vec3(d / 2, d / 2, 2.5f)), Occupancy::Free);  // on the ray
+  EXPECT_EQ(loop->map().at(Vec3(-d, d, 2.5f)), Occupancy::Unknown);      // no sector there
+  (void)clock;
+}
+
+}  // namespace
