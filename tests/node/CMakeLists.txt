@@ -33,9 +33,11 @@ if(NOT CELLA_PLATFORM STREQUAL "cortex_m")
 
     # In-process: the composition's loop under the allocation guard, and the UDP feed's
     # security rules seen at the map (the forked child is the vehicle side).
-    cella_add_gtest(node_loop_test SOURCES node_loop_test.cpp flight_peer.cpp LIBS cella_node_io cella_sim LABELS node)
+    cella_add_gtest(node_loop_test SOURCES node_loop_test.cpp flight_peer.cpp LIBS cella_node_io cella_sim cella_port_sim
+                    LABELS node)
     cella_sim_sources(node_loop_test.cpp)
-    target_compile_definitions(node_loop_test PRIVATE CELLA_NODE_SCENARIO="${CMAKE_CURRENT_SOURCE_DIR}/pillar.yaml")
+    target_compile_definitions(node_loop_test PRIVATE CELLA_NODE_SCENARIO="${CMAKE_CURRENT_SOURCE_DIR}/pillar.yaml"
+                                                     CELLA_NODE_CAR_SCENARIO="${CMAKE_CURRENT_SOURCE_DIR}/car_box.yaml")
   elseif(CMAKE_CROSSCOMPILING)
     # tx2 preset: the static aarch64 cella_node under qemu-aarch64 against the host preset's
     # peer (tests/run-suites builds and runs host before tx2). The pty pair and the UDP socket

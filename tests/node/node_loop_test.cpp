@@ -3,7 +3,11 @@
 //     vehicle side runs in a forked child, so its allocations are not counted here);
 //   - the UDP point feed's rules, seen at the map: datagrams from a source not allowed, or
 //     malformed, oversized or non-finite, are counted and leave every voxel untouched;
-//   - OBSTACLE_DISTANCE from the autopilot reaches the map.
+//   - OBSTACLE_DISTANCE from the autopilot reaches the map;
+//   - the car: pose from MAVLink ODOMETRY on the pty, scanner points over UDP, throttle and
+//     steering over CAN (a simulated bus: this host kernel has no SocketCAN) to host_sim's
+//     VESC + DroneCAN servo; it reaches the goal and the stop leaves zero throttle, centred
+//     steering.
 #include <arpa/inet.h>
 #include <fcntl.h>
 #include <gtest/gtest.h>
@@ -21,6 +25,8 @@
 #include "cella/drivers/mavlink_messages.hpp"
 #include "cella/drivers/point_feed.hpp"
 #include "cella/port/linux/posix_clock.hpp"
+#include "cella/port/sim/sim_can_bus.hpp"
+#include "cella/sim/sim_car_can.hpp"
 #include "flight_peer.hpp"
 #include "node_loop.hpp"
 
@@ -96,6 +102,22 @@ bool send_from(const char* source, std::uint16_t port, const std::vector<std::ui
   ::close(fd);
   return ok;
 }
+
+// Frames from the autopilot's side (system 1, component 1), with the project's encoder.
+struct AutopilotFrames {
+  std::vector<std::uint8_t>& wire;
+  std::uint8_t seq = 0;
+  template <class M>
+  void operator()(const M& m) {
+    drivers::mavlink::FrameHeader h;
+    h.sysid = 1;
+    h.compid = 1;
+    h.seq = seq++;
+    std::uint8_t buf[drivers::mavlink::kMaxFrameLen];
+    const std::size_t n = drivers::mavlink::encode_message(h, m, buf, sizeof buf);
+    wire.insert(wire.end(), buf, buf + n);
+  }
+};
 
 TEST(NodeLoop, FliesWithoutAllocatingAfterStartUp) {
   Pty pty;
@@ -200,16 +222,7 @@ TEST(NodeLoop, ObstacleDistanceFromTheAutopilotReachesTheMap) {
   // up (NED z = -2.5), and an obstacle 3 m to the north-east (sector 9 of 5 degrees) in
   // MAV_FRAME_LOCAL_NED.
   std::vector<std::uint8_t> wire;
-  std::uint8_t seq = 0;
-  auto put = [&](const auto& m) {
-    drivers::mavlink::FrameHeader h;
-    h.sysid = 1;
-    h.compid = 1;
-    h.seq = seq++;
-    std::uint8_t buf[drivers::mavlink::kMaxFrameLen];
-    const std::size_t n = drivers::mavlink::encode_message(h, m, buf, sizeof buf);
-    wire.insert(wire.end(), buf, buf + n);
-  };
+  AutopilotFrames put{wire};
   drivers::mavlink::Heartbeat hb;
   hb.type = 2;        // MAV_TYPE_QUADROTOR
   hb.autopilot = 12;  // MAV_AUTOPILOT_PX4
@@ -238,6 +251,104 @@ TEST(NodeLoop, ObstacleDistanceFromTheAutopilotReachesTheMap) {
   EXPECT_EQ(loop->map().at(Vec3(d / 2, d / 2, 2.5f)), Occupancy::Free);  // on the ray
   EXPECT_EQ(loop->map().at(Vec3(-d, d, 2.5f)), Occupancy::Unknown);      // no sector there
   (void)clock;
+}
+
+TEST(NodeLoop, DrivesTheCarOverCanAndStopsNeutral) {
+  const sim::Scenario s = sim::load_scenario(CELLA_NODE_CAR_SCENARIO);
+  Pty pty;
+  NodeConfig c = config_for(pty);
+  c.vehicle = VehicleType::Car;
+  c.autopilot = AutopilotProfile::ArduPilot;
+  c.radius_m = s.car.radius + s.planner.safety_margin;
+  c.max_speed_mps = s.car.max_speed;
+  c.max_accel_mps2 = s.car.max_accel;
+  c.wheelbase_m = s.car.wheelbase;
+  c.max_steer_rad = s.car.max_steer_deg * M_PI / 180.0;
+  c.grid_m = s.planner.grid;
+  c.big_step_m = s.planner.big_step;
+  c.cell_size = s.planner.cell_size;
+  c.avoid_range_m = s.planner.avoidance_range;
+  c.goal_tolerance_m = s.goal_tolerance;
+  c.map_max_range_m = s.scanner.range;
+  c.goal_x = s.goal.x(), c.goal_y = s.goal.y(), c.goal_z = s.scanner.mount_height;
+
+  port::linux_port::PosixClock clock;
+  port::sim::SimCanBus<2, 64> bus(clock);
+  OpenError e;
+  auto loop = NodeLoop::open(c, e, &bus.node(0));
+  ASSERT_TRUE(loop) << e.message;
+  ASSERT_NE(loop->actuation(), nullptr);
+  sim::SimCarCan actuators(bus.node(1), s.car, 20000.0, 0.3);  // the node drives VESC duty, 0.3 = full
+  sim::CarModel car(s.car, s.start, s.start_yaw);
+  sim::RangeScanner scanner(s.scanner);
+  sim::Rng rng(s.seed);
+  sim::PointBatch batch;
+  test::FdStream udp_less(pty.master);
+  std::vector<std::uint8_t> wire;
+  AutopilotFrames put{wire};
+  drivers::mavlink::Heartbeat hb;
+  hb.type = 10;      // MAV_TYPE_GROUND_ROVER
+  hb.autopilot = 3;  // MAV_AUTOPILOT_ARDUPILOTMEGA
+  const double mount = s.scanner.mount_height;
+  double min_clearance = 1e9, t = 0, next_scan = 0, next_hb = 0;
+  port::Micros last = clock.now_us();
+  bool arrived = false;
+  while (t < 40.0 && !arrived) {
+    loop->run_for_us(10000u);
+    const port::Micros now = clock.now_us();
+    const double dt = static_cast<double>(now - last) * 1e-6;
+    last = now;
+    t += dt;
+    actuators.poll(now);
+    car.step(actuators.command(), dt);
+    // The autopilot's pose: ODOMETRY, NED position, FRD-to-NED attitude, body velocity.
+    wire.clear();
+    if (t >= next_hb) {
+      put(hb);
+      next_hb = t + 1.0;
+    }
+    drivers::mavlink::Odometry od;
+    const sim::Vec3d p = car.position();
+    od.x = static_cast<float>(p.y()), od.y = static_cast<float>(p.x()), od.z = static_cast<float>(-mount);
+    const double yaw_ned = M_PI / 2 - car.yaw();
+    od.q[0] = static_cast<float>(std::cos(yaw_ned / 2)), od.q[3] = static_cast<float>(std::sin(yaw_ned / 2));
+    od.vx = static_cast<float>(car.speed());
+    od.frame_id = 1;         // MAV_FRAME_LOCAL_NED
+    od.child_frame_id = 12;  // MAV_FRAME_BODY_FRD
+    put(od);
+    ASSERT_EQ(::write(pty.master, wire.data(), wire.size()), static_cast<ssize_t>(wire.size()));
+    std::uint8_t sink[4096];
+    while (udp_less.read(sink, sizeof sink).bytes > 0) {
+    }
+    if (t >= next_scan) {  // 10 Hz scans to the node's UDP port
+      next_scan = t + 1.0 / s.scanner.rate_hz;
+      const sim::SensorPose pose{p, car.yaw()};
+      scanner.capture(s.world, pose, pose, rng, batch);
+      std::vector<Vec3> pts;
+      for (std::size_t i = 0; i < batch.end.size(); ++i)
+        pts.push_back((batch.hit[i] ? batch.end[i] : batch.origin + (batch.end[i] - batch.origin) * 1.05)
+                          .cast<float>());
+      ASSERT_TRUE(send_from("127.0.0.1", loop->point_port(), datagram(pts, batch.origin.cast<float>())));
+    }
+    sim::Vec3d body = p;
+    body.z() = mount;
+    min_clearance = std::min(min_clearance, s.world.clearance(body, 2.0, false) - s.car.radius);
+    arrived = loop->mission_state() == MissionState::Arrived;
+  }
+  EXPECT_TRUE(arrived) << "after " << t << " s at (" << car.position().x() << ", " << car.position().y()
+                       << ")";
+  EXPECT_LT((car.position().head<2>() - s.goal.head<2>()).norm(), s.goal_tolerance + 0.3);
+  EXPECT_GT(min_clearance, 0.0);
+  EXPECT_GT(loop->counters().point_batches, 30u);
+  EXPECT_GT(loop->actuation()->counters().drive_frames, 100u);
+  EXPECT_GT(actuators.counters().vesc_commands, 100u);
+  EXPECT_GT(actuators.counters().servo_commands, 100u);
+  // The stop: zero throttle and centred steering reach the VESC and the servo.
+  loop->shutdown();
+  actuators.poll(clock.now_us());
+  EXPECT_EQ(actuators.command().speed, 0.0);
+  EXPECT_EQ(actuators.command().steer, 0.0);
+  EXPECT_EQ(actuators.counters().timeouts, 0u);
 }
 
 }  // namespace

@@ -88,7 +88,7 @@ void log_line(const char* format, ...) {
   (void)!::write(STDERR_FILENO, buf, len);
 }
 
-std::unique_ptr<NodeLoop> NodeLoop::open(const NodeConfig& c, OpenError& error) {
+std::unique_ptr<NodeLoop> NodeLoop::open(const NodeConfig& c, OpenError& error, port::CanBus* can) {
   auto fail = [&](ExitCode code, const std::string& message) {
     error.code = code;
     error.message = message;
@@ -153,10 +153,13 @@ std::unique_ptr<NodeLoop> NodeLoop::open(const NodeConfig& c, OpenError& error) 
   n->link_ = std::make_unique<drivers::OffboardLink>(*n->tapped_serial_, n->clock_, oc);
 
   // CAN actuation (car only).
-  if (!c.can_interface.empty()) {
-    const auto ce = n->can_.open(c.can_interface.c_str());
-    if (ce != port::linux_port::CanOpenError::None)
-      return fail(ExitCode::DeviceError, "[can] interface: " + c.can_interface + ": " + can_error_text(ce));
+  if (!c.can_interface.empty() || can != nullptr) {
+    if (can == nullptr) {
+      const auto ce = n->can_.open(c.can_interface.c_str());
+      if (ce != port::linux_port::CanOpenError::None)
+        return fail(ExitCode::DeviceError, "[can] interface: " + c.can_interface + ": " + can_error_text(ce));
+      can = &n->can_;
+    }
     drivers::CarActuationConfig ac;
     ac.drive = c.actuation == CarActuation::VescAndDroneCanServo ? drivers::DriveBackend::Vesc
                                                                  : drivers::DriveBackend::DroneCanEsc;
@@ -166,7 +169,7 @@ std::unique_ptr<NodeLoop> NodeLoop::open(const NodeConfig& c, OpenError& error) 
     if (drivers::validate(ac) != drivers::ActuationError::None)
       return fail(ExitCode::BadConfig,
                   "[can] vesc_id / servo_actuator_id / node_id: refused by the actuation driver");
-    n->actuation_ = std::make_unique<drivers::CarActuation>(n->can_, n->clock_, ac);
+    n->actuation_ = std::make_unique<drivers::CarActuation>(*can, n->clock_, ac);
   }
 
   // The UDP point feed.

@@ -66,8 +66,10 @@ class NodeLoop {
 
   /// Opens the serial device, the CAN interface and the UDP socket the configuration names,
   /// configures map, navigator and scheduler and asks the autopilot for offboard control (UAV).
-  /// nullptr with `error` (naming the key) on failure. Allocates; a few system calls.
-  static std::unique_ptr<NodeLoop> open(const NodeConfig& config, OpenError& error);
+  /// nullptr with `error` (naming the key) on failure. `can`: a bus to drive instead of
+  /// opening [can] interface (tests). Allocates; a few system calls.
+  static std::unique_ptr<NodeLoop> open(const NodeConfig& config, OpenError& error,
+                                        port::CanBus* can = nullptr);
   ~NodeLoop();
   NodeLoop(const NodeLoop&) = delete;
   NodeLoop& operator=(const NodeLoop&) = delete;
@@ -87,6 +89,7 @@ class NodeLoop {
   [[nodiscard]] const Tx2VoxelRing& map() const { return map_; }
   [[nodiscard]] MissionState mission_state() const;
   [[nodiscard]] const drivers::OffboardLink* link() const { return link_.get(); }
+  [[nodiscard]] const drivers::CarActuation* actuation() const { return actuation_.get(); }
   [[nodiscard]] const Scheduler<kTasks>& scheduler() const { return scheduler_; }
   [[nodiscard]] std::uint32_t tick_us() const { return scheduler_.tick_us(); }
 
