@@ -4,7 +4,9 @@
 //   - the node takes OFFBOARD and arms, and flies the vehicle to the goal without contact;
 //   - after SIGTERM / SIGINT (at the goal, or mid-flight) every setpoint it sends is a
 //     position-only hold at the vehicle's current position, and it exits with status 0;
-//   - its log says which scheduling policy it got and that the mission arrived.
+//   - its log says which scheduling policy it got and that the mission arrived;
+//   - a datagram from a source not allowed (a wall across the route), a malformed and an
+//     oversized one are dropped and counted (and the flight goes on as if they never came).
 // Exit 0 when every check passes; the node's log is printed either way.
 //
 // node_flight_peer --node PATH [--emulator EXE [--emulator-arg ARG]...] --scenario YAML
@@ -28,6 +30,7 @@
 #include <string>
 #include <vector>
 
+#include "cella/drivers/point_feed.hpp"
 #include "cella/port/linux/posix_clock.hpp"
 #include "flight_peer.hpp"
 
@@ -159,7 +162,7 @@ int main(int argc, char** argv) {
   const double dt = 1.0 / s.physics_hz;
   cella::port::Micros next = clock.now_us();
   int status = 0;
-  bool exited = false, signalled = false, arrived = false;
+  bool exited = false, signalled = false, arrived = false, injected = false;
   double signal_t = 0, arrived_since = -1, offboard_t = -1;
   Vec3d signal_pos = Vec3d::Zero();
   std::size_t setpoints_before_signal = 0;
@@ -170,7 +173,23 @@ int main(int argc, char** argv) {
     peer.step(clock.now_us(), dt);
     if (!exited && waitpid(pid, &status, WNOHANG) == pid) exited = true;
     if (exited) break;
-    if (offboard_t < 0 && peer.offboard()) offboard_t = elapsed();
+    if (offboard_t < 0 && peer.offboard()) {
+      offboard_t = elapsed();
+      // Three datagrams the node must drop and count: a well-formed batch (a wall of points
+      // across the route) from a source that is not allowed, a bad magic, an oversized one.
+      std::vector<cella::Vec3> wall;
+      for (int i = 0; i < 40; ++i) wall.emplace_back(2.0f, -2.0f + 0.1f * static_cast<float>(i), 2.5f);
+      cella::drivers::PointBatchHeader h;
+      h.origin = cella::Vec3(0.0f, 0.0f, 2.5f);
+      std::vector<std::uint8_t> d(cella::drivers::PointFeed::kMaxDatagramBytes);
+      d.resize(cella::drivers::encode_point_feed(h, wall.data(), wall.size(), d.data(), d.size()));
+      injected = peer.send_raw(d, "127.0.0.2");
+      d[0] = 'X';
+      injected = peer.send_raw(d) && injected;
+      injected =
+          peer.send_raw(std::vector<std::uint8_t>(cella::drivers::PointFeed::kMaxDatagramBytes + 12, 0)) &&
+          injected;
+    }
     const double to_goal = (peer.position() - s.goal).norm();
     if (to_goal <= s.goal_tolerance + 0.1) {
       if (arrived_since < 0) arrived_since = elapsed();
@@ -238,6 +257,11 @@ int main(int argc, char** argv) {
   if (a.stop_when == "arrived")
     check(text.find("-> Arrived (GoalReached)") != std::string::npos, "the log reports the mission arrived");
   check(text.find("stopping: holding position") != std::string::npos, "the log reports the neutral stop");
+  check(injected, "sent the foreign, malformed and oversized datagrams");
+  const std::size_t last_status = text.rfind("status: ");
+  check(last_status != std::string::npos &&
+            text.find("foreign 1 oversized 1 malformed 1", last_status) != std::string::npos,
+        "the node dropped and counted them (last status line: foreign 1 oversized 1 malformed 1)");
   ::close(master);
   ::close(slave);
   std::printf("%s: %d check(s) failed\n", failures == 0 ? "OK" : "FAILED", failures);

@@ -140,6 +140,10 @@ TEST(NodeLoop, FliesWithoutAllocatingAfterStartUp) {
     test::AllocationGuard guard("NodeLoop::run_for_us (handshake, mapping, planning)");
     loop->run_for_us(12000000u);
   }
+  {
+    test::AllocationGuard guard("NodeLoop::shutdown (neutral setpoints)");
+    loop->shutdown();
+  }
   kill(child, SIGKILL);
   waitpid(child, nullptr, 0);
   ASSERT_NE(loop->link(), nullptr);
