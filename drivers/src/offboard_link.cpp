@@ -49,7 +49,34 @@ const char* to_string(LinkState s) {
 }
 
 OffboardLink::OffboardLink(port::SerialStream& serial, port::Clock& clock, const OffboardConfig& config)
-    : serial_(serial), clock_(clock), config_(config) {}
+    : serial_(serial),
+      clock_(clock),
+      config_(config),
+      signed_link_(config.signing_key != nullptr),
+      signing_key_(config.signing_key != nullptr ? *config.signing_key : MavlinkSigningKey{}),
+      verifier_(signing_key_) {
+  config_.signing_key = nullptr;  // signing_key_ holds the copy
+}
+
+bool OffboardLink::accept(const mavlink::Frame& f) {
+  if (!signed_link_) return true;
+  std::uint8_t wire[mavlink::kMaxFrameLen];
+  const std::size_t n = f.to_wire(wire, sizeof wire);
+  return verifier_.verify(wire, n) == SignatureCheck::Ok;
+}
+
+mavlink::SigningContext OffboardLink::next_signing() {
+  mavlink::SigningContext c;
+  if (!signed_link_) return c;
+  std::uint64_t ts = config_.signing_epoch_units + clock_.now_us() / 10u;
+  if (ts <= sign_ts_) ts = sign_ts_ + 1u;
+  if (ts <= verifier_.local_timestamp()) ts = verifier_.local_timestamp() + 1u;
+  sign_ts_ = ts & MavlinkSignature::kTimestampMask;
+  c.key = &signing_key_;
+  c.link_id = config_.signing_link_id;
+  c.timestamp = sign_ts_;
+  return c;
+}
 
 void OffboardLink::engage() {
   engage_requested_ = true;
@@ -97,7 +124,7 @@ void OffboardLink::poll() {
   const port::SerialIo io = serial_.read(in, sizeof in);
   if (io.status != port::SerialStatus::Ok) ++counters_.serial_errors;
   parser_.push(in, io.bytes, [&](const mavlink::Frame& f, mavlink::ParseResult r) {
-    if (r == mavlink::ParseResult::Frame) handle(f, now);
+    if (r == mavlink::ParseResult::Frame && accept(f)) handle(f, now);
   });
   run_state(now);
   emit(now);

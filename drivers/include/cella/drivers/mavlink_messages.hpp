@@ -158,13 +158,14 @@ struct Odometry {
   static Odometry unpack(const std::uint8_t* p);
 };
 
-/// Encodes message `m` into one frame in `out`. Returns the frame length, 0 if cap is too
-/// small. O(M::kMaxLen).
+/// Encodes message `m` into one frame in `out`, signed when `signing` is given (encode_frame).
+/// Returns the frame length, 0 if cap is too small. O(M::kMaxLen) (+ one SHA-256 when signed).
 template <class M>
-std::size_t encode_message(const FrameHeader& header, const M& m, std::uint8_t* out, std::size_t cap) {
+std::size_t encode_message(const FrameHeader& header, const M& m, std::uint8_t* out, std::size_t cap,
+                           const SigningContext* signing = nullptr) {
   std::uint8_t payload[M::kMaxLen] = {};
   m.pack(payload);
-  return encode_frame(header, M::kId, payload, M::kMaxLen, out, cap);
+  return encode_frame(header, M::kId, payload, M::kMaxLen, out, cap, signing);
 }
 
 /// Decodes `frame` as M when it carries M's id; false otherwise (nothing written). O(M::kMaxLen).

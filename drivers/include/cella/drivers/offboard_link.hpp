@@ -12,6 +12,11 @@
 // A mode or arm request counts as done only when the autopilot's HEARTBEAT shows it; the
 // COMMAND_ACK alone never advances the state. Nothing re-engages by itself after a link loss
 // or a pilot take-over: the caller calls engage() again.
+//
+// With a signing key configured (MAVLink 2 message signing, mavlink_signing.hpp) every frame
+// sent is signed and every frame received must verify before it is looked at: unsigned, badly
+// signed and replayed frames (HEARTBEAT mode changes, COMMAND_ACKs, poses) are dropped and
+// counted in signing_counters(), so a spoofed frame cannot change the link's state.
 #pragma once
 
 #include <cstddef>
@@ -19,6 +24,7 @@
 
 #include "cella/drivers/mavlink.hpp"
 #include "cella/drivers/mavlink_messages.hpp"
+#include "cella/drivers/mavlink_signing.hpp"
 #include "cella/drivers/ned_enu.hpp"
 #include "cella/drivers/tx_queue.hpp"
 #include "cella/geometry.hpp"
@@ -47,6 +53,12 @@ struct OffboardConfig {
   port::Micros link_timeout_us = 3000000;
   port::Micros setpoint_timeout_us = 500000;  ///< an older caller setpoint is not streamed
   bool arm = true;
+  /// MAVLink 2 signing: null = unsigned link. The key is copied at construction.
+  const MavlinkSigningKey* signing_key = nullptr;
+  std::uint8_t signing_link_id = 0;
+  /// Signature time (10 us units since 2015-01-01 UTC) at clock time 0, e.g. from an RTC or
+  /// GPS; outgoing stamps are max(this + now/10, last + 1, newest accepted + 1).
+  std::uint64_t signing_epoch_units = 0;
 };
 
 enum class LinkState : std::uint8_t {
@@ -132,7 +144,8 @@ class OffboardLink {
     h.compid = config_.compid;
     h.seq = seq_;
     std::uint8_t buf[mavlink::kMaxFrameLen];
-    const std::size_t n = mavlink::encode_message(h, m, buf, sizeof buf);
+    const mavlink::SigningContext signing = next_signing();
+    const std::size_t n = mavlink::encode_message(h, m, buf, sizeof buf, signing.key ? &signing : nullptr);
     if (n == 0 || !tx_.push(buf, n)) {
       ++counters_.tx_overflow;
       return false;
@@ -146,8 +159,15 @@ class OffboardLink {
   [[nodiscard]] const mavlink::ParserCounters& parser_counters() const { return parser_.counters(); }
   [[nodiscard]] const VehiclePose& pose() const { return pose_; }
   [[nodiscard]] std::uint8_t autopilot_sysid() const { return target_sysid_; }
+  /// Inbound signature checks (all zero on an unsigned link).
+  [[nodiscard]] const SigningCounters& signing_counters() const { return verifier_.counters(); }
 
  private:
+  static constexpr std::size_t kSigningStreams = 4;
+  /// True when `f` may be handled: always on an unsigned link, else only if it verifies. O(frame).
+  bool accept(const mavlink::Frame& f);
+  /// The signing context for the next outgoing frame (key null on an unsigned link). O(1).
+  mavlink::SigningContext next_signing();
   void handle(const mavlink::Frame& f, port::Micros now);
   void run_state(port::Micros now);
   void emit(port::Micros now);
@@ -193,6 +213,11 @@ class OffboardLink {
 
   VehiclePose pose_;
   OffboardCounters counters_;
+
+  bool signed_link_ = false;
+  MavlinkSigningKey signing_key_;  ///< our copy: the caller's key may go away
+  MavlinkSignatureVerifier<kSigningStreams> verifier_;
+  std::uint64_t sign_ts_ = 0;  ///< the last timestamp we signed with
 };
 
 }  // namespace cella::drivers
