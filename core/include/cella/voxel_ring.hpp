@@ -380,7 +380,8 @@ class VoxelRing {
         e = Vec3(ox + dx * s, oy + dy * s, oz + dz * s);
       }
       VoxelKey ke;
-      if (!voxel_key(e, inv_resolution_, ke)) {  // unreachable for in-window origins; be safe
+      if (!voxel_key(e, inv_resolution_, ke)) {  // a far end at a tiny resolution overflows the key
+        if (!hit) --st.beyond_range;             // counted once, as rejected (found by fuzz_voxel_ring)
         ++st.rejected;
         continue;
       }

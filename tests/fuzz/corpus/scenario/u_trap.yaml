@@ -1,0 +1,22 @@
+# A U-shaped trap: the open side faces the start, the goal lies behind its closed end, and the
+# walls are 12 m tall. The vehicle has to notice the
+# dead end and leave it (Cell A*'s dead-end escape), then go around.
+name: u_trap
+vehicle: uav
+seed: 3
+start: [0, 0, 2.5]
+goal: [11, 0, 2.5]
+goal_tolerance: 0.3
+time_limit: 300
+world:
+  ground: 0
+  primitives:
+    - wall: {from: [4, 2.2], to: [7, 2.2], thickness: 0.4, z: [0, 12]}
+    - wall: {from: [4, -2.2], to: [7, -2.2], thickness: 0.4, z: [0, 12]}
+    - wall: {from: [7, -2.2], to: [7, 2.2], thickness: 0.4, z: [0, 12]}
+sensor: {type: depth_camera, fov_deg: [87, 58], resolution: [24, 18], range: 5, rate_hz: 10,
+         noise_std: 0.005, dropout: 0.01}
+estimate: {noise_std: 0.01, drift_std: 0.005}
+planner: {kind: cell_astar, rate_hz: 10, grid: 0.25, big_step: 1.0, cell_size: 7, avoidance_range: 3.0}
+uav: {radius: 0.35, max_speed_xy: 1.0, link: direct}
+# Not arriving yet (either link): the vehicle ends boxed in a corner of the cup (Hold/NoPath).

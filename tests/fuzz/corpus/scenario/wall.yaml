@@ -1,0 +1,22 @@
+# The paper's wall test (section 6 of docs/cell-astar.md): hover at (0, 0, 2.5), reach
+# (7, 0, 2.5) behind a wall the drone only learns about from its depth camera.
+# Paper (Gazebo + PX4): 22.2 s mission, 13000 nodes.
+name: wall
+vehicle: uav
+seed: 1
+start: [0, 0, 2.5]
+goal: [7, 0, 2.5]
+goal_tolerance: 0.3
+time_limit: 120
+world:
+  ground: 0
+  primitives:
+    - wall: {from: [3.5, -2.5], to: [3.5, 2.5], thickness: 0.3, z: [0, 4]}
+sensor: {type: depth_camera, fov_deg: [87, 58], resolution: [24, 18], range: 5, rate_hz: 10,
+         noise_std: 0.005, dropout: 0.01}
+estimate: {noise_std: 0.01, drift_std: 0.01}
+planner: {kind: cell_astar, rate_hz: 10, grid: 0.25, big_step: 1.0, cell_size: 7, avoidance_range: 3.0}
+uav: {radius: 0.35, max_speed_xy: 1.0, link: direct}
+# link: direct. Through the MAVLink path (OffboardLink streams position-only setpoints, so the
+# flight controller gets no velocity feed-forward and trails the setpoint) this flight ends in
+# Hold/NoPath next to an obstacle; long_distance flies through it.

@@ -1,0 +1,1 @@
+cella_add_fuzzer(navigator LIBS cella_core)

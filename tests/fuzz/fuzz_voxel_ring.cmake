@@ -1,0 +1,1 @@
+cella_add_fuzzer(voxel_ring LIBS cella_core)
