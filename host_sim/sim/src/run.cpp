@@ -17,6 +17,7 @@
 #include "cella/port/sim/sim_serial_link.hpp"
 #include "cella/port/sim/virtual_clock.hpp"
 #include "cella/scheduler.hpp"
+#include "cella/sim/fault_hooks.hpp"
 #include "cella/sim/local_planner.hpp"
 #include "cella/sim/sensors.hpp"
 #include "cella/sim/sim_car_can.hpp"
@@ -170,6 +171,7 @@ struct Loop {
       scanner->capture(s.world, truth_pose, believed, rng, batch);
     }
     batch.time_s = now_s();
+    if (opt.faults) opt.faults->on_batch(batch);
     ++r.sensor_batches;
     r.rays += batch.end.size();
     planner->insert(batch);
@@ -182,6 +184,7 @@ struct Loop {
       return;  // the mission starts once the flight controller is in OFFBOARD and armed
     }
     PlanRequest req{est, yaw(), now_s()};
+    if (opt.faults) opt.faults->on_plan_request(req);
     const auto t0 = std::chrono::steady_clock::now();
     last = planner->plan(req);
     const auto t1 = std::chrono::steady_clock::now();
@@ -263,6 +266,10 @@ struct Loop {
     touching = now_touching;
   }
 
+  [[nodiscard]] FaultTargets fault_targets() {
+    return {mavlink ? &mavlink->link : nullptr, can ? &can->bus : nullptr};
+  }
+
   void log_sample() {
     TrajectorySample t;
     t.t = now_s();
@@ -314,6 +321,7 @@ RunResult run_scenario(const Scenario& s, std::uint64_t seed, const RunOptions& 
   port::Micros t = 0;
   while (!loop.done && t < end_us) {
     // The firmware's tick at time t, then the world moves on to t + tick.
+    if (opt.faults) opt.faults->on_tick(static_cast<double>(t) * 1e-6, loop.fault_targets());
     scheduler.run_until_us(loop.clock, t + tick_us);
     if (loop.done) break;
     loop.physics(dt);

@@ -11,6 +11,8 @@
 
 namespace cella::sim {
 
+class FaultHooks;  // fault_hooks.hpp
+
 struct TrajectorySample {
   double t = 0.0;
   Vec3d truth = Vec3d::Zero(), estimate = Vec3d::Zero(), setpoint = Vec3d::Zero();
@@ -44,6 +46,7 @@ struct RunResult {
 struct RunOptions {
   std::string capture_dir;  ///< where link captures go ("" = none)
   double clearance_cap = 2.0;
+  FaultHooks* faults = nullptr;  ///< fault injection (host_sim/faults); null: none
 };
 
 /// Runs the scenario to arrival, give-up or its time limit. Throws std::runtime_error when the

@@ -1,0 +1,92 @@
+// bench_monte_carlo: N seeded random worlds for the UAV and N for the car (monte_carlo.hpp).
+//   bench_monte_carlo --json OUT [--worlds N] [--first-seed S] [--out-dir DIR]
+// Writes {"monte_carlo": {"uav": {worlds, success_rate, collisions, arrived, no_path_exists,
+// planner_failed, collision_seeds, no_path_seeds, planner_failed_seeds, replay}, "car": {...}}}
+// and every failed world's scenario as DIR/<vehicle>_<seed>.yaml, so that
+//   cella-sim run DIR/uav_17.yaml --seed 17
+// replays it exactly (the same world and the same run seed).
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <string>
+#include <vector>
+
+#include "cella/monte_carlo/monte_carlo.hpp"
+
+namespace mc = cella::monte_carlo;
+
+namespace {
+
+std::string list(const std::vector<std::uint64_t>& v) {
+  std::string s = "[";
+  for (std::size_t i = 0; i < v.size(); ++i) s += (i ? ", " : "") + std::to_string(v[i]);
+  return s + "]";
+}
+
+std::string run_vehicle(mc::Vehicle v, int worlds, std::uint64_t first, const std::string& dir) {
+  const char* name = v == mc::Vehicle::Uav ? "uav" : "car";
+  int ok = 0, collisions = 0;
+  std::vector<std::uint64_t> collided, no_path, failed;
+  double time_sum = 0, ratio_sum = 0;
+  for (int i = 0; i < worlds; ++i) {
+    const std::uint64_t seed = first + static_cast<std::uint64_t>(i);
+    const mc::WorldRun w = mc::run_world(v, seed);
+    collisions += w.collisions;
+    if (w.collisions > 0) collided.push_back(seed);
+    if (w.success) {
+      ++ok;
+      time_sum += w.mission_time_s;
+      ratio_sum += w.path_length_m / w.straight_line_m;
+    } else {
+      (w.failure == "no_path_exists" ? no_path : failed).push_back(seed);
+      std::ofstream(dir + "/" + name + "_" + std::to_string(seed) + ".yaml") << mc::world_yaml(v, seed);
+    }
+    std::printf("%s %4llu %-8s collisions %d oracle %s %s\n", name, static_cast<unsigned long long>(seed),
+                w.outcome.c_str(), w.collisions, w.oracle_path ? "path" : "none", w.failure.c_str());
+    std::fflush(stdout);
+  }
+  char buf[512];
+  std::snprintf(buf, sizeof buf,
+                "\"%s\": {\"worlds\": %d, \"success_rate\": %.4f, \"collisions\": %d, \"arrived\": %d, "
+                "\"no_path_exists\": %zu, \"planner_failed\": %zu, \"mean_mission_time_s\": %.2f, "
+                "\"mean_path_ratio\": %.3f, ",
+                name, worlds, worlds ? static_cast<double>(ok) / worlds : 0.0, collisions, ok, no_path.size(),
+                failed.size(), ok ? time_sum / ok : 0.0, ok ? ratio_sum / ok : 0.0);
+  return std::string(buf) + "\"collision_seeds\": " + list(collided) +
+         ", \"no_path_seeds\": " + list(no_path) + ", \"planner_failed_seeds\": " + list(failed) +
+         ", \"replay\": \"cella-sim run " + dir + "/" + name + "_<seed>.yaml --seed <seed>\"}";
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  std::string json_path, dir = "out/bench/monte_carlo";
+  int worlds = 500;
+  std::uint64_t first = 1;
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    if (a == "--json" && i + 1 < argc) {
+      json_path = argv[++i];
+    } else if (a == "--worlds" && i + 1 < argc) {
+      worlds = std::atoi(argv[++i]);
+    } else if (a == "--first-seed" && i + 1 < argc) {
+      first = std::strtoull(argv[++i], nullptr, 10);
+    } else if (a == "--out-dir" && i + 1 < argc) {
+      dir = argv[++i];
+    } else {
+      json_path.clear();
+      break;
+    }
+  }
+  if (json_path.empty() || worlds < 1) {
+    std::cerr << "usage: bench_monte_carlo --json OUT [--worlds N] [--first-seed S] [--out-dir DIR]\n";
+    return 2;
+  }
+  std::filesystem::create_directories(dir);
+  const std::string uav = run_vehicle(mc::Vehicle::Uav, worlds, first, dir);
+  const std::string car = run_vehicle(mc::Vehicle::Car, worlds, first, dir);
+  std::ofstream(json_path) << "{\"monte_carlo\": {" << uav << ",\n  " << car << "}}\n";
+  return 0;
+}

@@ -1,0 +1,37 @@
+// Monte Carlo over seeded random worlds: for each seed a world of random boxes and cylinders
+// between a start and a goal, flown (UAV) or driven (car) by the firmware's planning stack in
+// the closed-loop simulator, and every failure classified with an oracle: grid A* (host_sim/
+// baselines) on the fully known world, obstacles inflated by the vehicle radius. No path there:
+// "no_path_exists"; a path there: "planner_failed". Host only.
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace cella::monte_carlo {
+
+enum class Vehicle { Uav, Car };
+
+/// The scenario YAML of world `seed` (the same text every time; cella-sim can run it).
+std::string world_yaml(Vehicle v, std::uint64_t seed);
+
+struct WorldRun {
+  std::uint64_t seed = 0;
+  std::string outcome;  ///< arrived, timeout, gave_up
+  bool success = false;
+  int collisions = 0;
+  bool oracle_path = false;  ///< grid A* finds a path on the known, inflated world
+  std::string failure;       ///< "", "no_path_exists" or "planner_failed"
+  double mission_time_s = 0.0, path_length_m = 0.0, straight_line_m = 0.0;
+};
+
+/// Runs world `seed` and classifies it. O(one simulated run + one grid A*).
+WorldRun run_world(Vehicle v, std::uint64_t seed);
+
+/// True when grid A* at `cell` m finds a path from start to goal of `scenario_yaml` with every
+/// obstacle inflated by the vehicle radius (2-D at the start's height: the obstacles are
+/// taller than the UAV can climb to). O(cells * obstacles + A*).
+bool oracle_path_exists(const std::string& scenario_yaml, double cell = 0.1);
+
+}  // namespace cella::monte_carlo
