@@ -14,6 +14,8 @@
 
 namespace cella::sim {
 
+class FaultHooks;  // fault_hooks.hpp
+
 struct TrajectorySample {
   double t = 0.0;
   Vec3d truth = Vec3d::Zero(), estimate = Vec3d::Zero(), setpoint = Vec3d::Zero();
@@ -49,6 +51,7 @@ struct RunOptions {
   double clearance_cap = 2.0;
   /// Replaces make_planner(scenario) when set (the benchmarks' baselines, e.g. hybrid A*).
   std::function<std::unique_ptr<LocalPlanner>(const Scenario&)> planner;
+  FaultHooks* faults = nullptr;  ///< fault injection (host_sim/faults); null: none
 };
 
 /// Runs the scenario to arrival, give-up or its time limit. Throws std::runtime_error when the
