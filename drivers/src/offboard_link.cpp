@@ -65,7 +65,8 @@ void OffboardLink::disengage() {
 }
 
 SetpointError OffboardLink::set_setpoint(const SetpointEnu& sp) {
-  if (!all_finite(sp.value) || !std::isfinite(sp.yaw) || !std::isfinite(sp.yaw_rate)) {
+  if (!all_finite(sp.value) || !std::isfinite(sp.yaw) || !std::isfinite(sp.yaw_rate) ||
+      (sp.has_velocity_ff && !all_finite(sp.velocity_ff))) {
     ++counters_.setpoints_rejected;
     return SetpointError::NotFinite;
   }
@@ -313,7 +314,13 @@ bool OffboardLink::stream_setpoint(port::Micros now) {
   std::uint16_t mask = kIgnoreAccel;
   if (sp.kind == SetpointEnu::Kind::PositionYaw) {
     m.x = ned.x(), m.y = ned.y(), m.z = ned.z();
-    mask = static_cast<std::uint16_t>(mask | kIgnoreVelocity | kIgnoreYawRate);
+    if (sp.has_velocity_ff) {
+      const Vec3 v = enu_to_ned(sp.velocity_ff);
+      m.vx = v.x(), m.vy = v.y(), m.vz = v.z();
+      mask = static_cast<std::uint16_t>(mask | kIgnoreYawRate);
+    } else {
+      mask = static_cast<std::uint16_t>(mask | kIgnoreVelocity | kIgnoreYawRate);
+    }
     if (sp.use_yaw) {
       m.yaw = yaw_enu_to_ned(sp.yaw);
     } else {

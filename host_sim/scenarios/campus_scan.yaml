@@ -14,7 +14,4 @@ sensor: {type: depth_camera, fov_deg: [87, 58], resolution: [24, 18], range: 5, 
          noise_std: 0.005, dropout: 0.01}
 estimate: {noise_std: 0.01, drift_std: 0.01}
 planner: {kind: cell_astar, rate_hz: 10, grid: 0.25, big_step: 1.0, cell_size: 7, avoidance_range: 3.0}
-uav: {radius: 0.35, max_speed_xy: 1.0, link: direct}
-# link: direct. Through the MAVLink path (OffboardLink streams position-only setpoints, so the
-# flight controller gets no velocity feed-forward and trails the setpoint) this flight ends in
-# Hold/NoPath next to an obstacle; long_distance flies through it.
+uav: {radius: 0.35, max_speed_xy: 1.0}

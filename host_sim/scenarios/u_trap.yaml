@@ -18,5 +18,6 @@ sensor: {type: depth_camera, fov_deg: [87, 58], resolution: [24, 18], range: 5, 
          noise_std: 0.005, dropout: 0.01}
 estimate: {noise_std: 0.01, drift_std: 0.005}
 planner: {kind: cell_astar, rate_hz: 10, grid: 0.25, big_step: 1.0, cell_size: 7, avoidance_range: 3.0}
-uav: {radius: 0.35, max_speed_xy: 1.0, link: direct}
-# Not arriving yet (either link): the vehicle ends boxed in a corner of the cup (Hold/NoPath).
+uav: {radius: 0.35, max_speed_xy: 1.0}
+# Arrives: the escape explores frontier by frontier (turning to look at each) until a node closer
+# to the goal than the dead end is reachable, out through the mouth and round the outside.

@@ -266,6 +266,39 @@ TEST(NedEnu, YawAndAttitudeConventions) {
   EXPECT_NEAR(left.x(), -1.0f, 1e-6f);
 }
 
+TEST(OffboardLink, PositionWithVelocityFeedForwardInNed) {
+  OffboardConfig cfg;
+  Rig rig(cfg);
+  rig.link->engage();
+  SetpointEnu sp;
+  sp.kind = SetpointEnu::Kind::PositionYaw;
+  sp.value = Vec3(1.0f, 2.0f, 3.0f);
+  sp.yaw = 0.0f;
+  sp.has_velocity_ff = true;
+  sp.velocity_ff = Vec3(0.5f, -0.25f, 0.125f);  // east, south, up
+  SetpointEnu bad = sp;
+  bad.velocity_ff.x() = std::numeric_limits<float>::infinity();
+  rig.run_until(3000000);
+  for (int i = 0; i < 100; ++i) {
+    {
+      cella::test::AllocationGuard guard("set_setpoint");
+      ASSERT_EQ(rig.link->set_setpoint(sp), SetpointError::None);
+      EXPECT_EQ(rig.link->set_setpoint(bad), SetpointError::NotFinite);
+    }
+    rig.run_until(rig.clock.now + 10000);
+  }
+  const auto& last = rig.ap->last_sp;
+  EXPECT_FLOAT_EQ(last.x, 2.0f);
+  EXPECT_FLOAT_EQ(last.y, 1.0f);
+  EXPECT_FLOAT_EQ(last.z, -3.0f);
+  EXPECT_FLOAT_EQ(last.vx, -0.25f);   // north
+  EXPECT_FLOAT_EQ(last.vy, 0.5f);     // east
+  EXPECT_FLOAT_EQ(last.vz, -0.125f);  // down
+  // MAVLink POSITION_TARGET_TYPEMASK: position (bits 0-2) and velocity (3-5) used, accel
+  // (6-8) and yaw rate (11) ignored, yaw (10) used.
+  EXPECT_EQ(last.type_mask, 0x09C0);
+}
+
 TEST(OffboardLink, NonFiniteSetpointsAreRefusedAndTheOldOneKept) {
   OffboardConfig cfg;
   Rig rig(cfg);

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <sys/wait.h>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -60,10 +61,53 @@ TEST_P(ShippedScenario, ArrivesWithZeroCollisions) {
 
 INSTANTIATE_TEST_SUITE_P(Paper, ShippedScenario,
                          ::testing::Values("wall", "long_distance", "car_goal_6_60", "car_goal_15_50",
-                                           "car_goal_30_43", "campus_scan"));
-// Shipped but not yet passing: in the U-trap the vehicle ends boxed in a corner of the cup
-// (Hold/NoPath, no escape). Kept visible as a disabled test until the planner copes.
-INSTANTIATE_TEST_SUITE_P(DISABLED_NotYetPassing, ShippedScenario, ::testing::Values("u_trap"));
+                                           "car_goal_30_43", "campus_scan", "u_trap"));
+
+TEST(ClosedLoop, ShippedScenariosUseTheKnownFreePolicy) {
+  // The documented unknown-space policy is the default: no shipped scenario opts out of it.
+  for (const char* name : {"wall", "long_distance", "car_goal_6_60", "car_goal_15_50", "car_goal_30_43",
+                           "campus_scan", "u_trap"}) {
+    EXPECT_FALSE(load_scenario(scenario_path(name)).planner.unknown_is_free) << name;
+  }
+}
+
+TEST(ClosedLoop, UTrapDeadEndIsDetectedAndLeftThroughTheMouth) {
+  // The cup spans x 4..7.2, |y| <= 2.4 (walls 12 m tall); the goal (11, 0) lies behind its
+  // closed end. Measured: when the vehicle enters the cup, when the escape starts (stall
+  // detection), when it is out of the cup again (back through the mouth, x < 4) and arrival.
+  const auto s = load_scenario(scenario_path("u_trap"));
+  const auto r = run_scenario(s, s.seed, RunOptions{});
+  ASSERT_EQ(r.outcome, "arrived");
+  double t_enter = -1, t_escape = -1, t_out = -1;
+  for (const auto& sample : r.trajectory) {
+    if (t_enter < 0 && sample.truth.x() > 4.0 && std::abs(sample.truth.y()) < 2.0) t_enter = sample.t;
+    if (t_escape < 0 && sample.state.find("escape") != std::string::npos) t_escape = sample.t;
+    if (t_escape >= 0 && t_out < 0 && (sample.truth.x() < 4.0 || std::abs(sample.truth.y()) > 2.4)) {
+      t_out = sample.t;
+    }
+  }
+  ASSERT_GE(t_enter, 0.0) << "the vehicle never went into the cup";
+  ASSERT_GE(t_escape, t_enter) << "no dead-end escape";
+  ASSERT_GE(t_out, t_escape) << "never left the cup";
+  const double detect_steps = (t_escape - t_enter) * s.planner.rate_hz;
+  const double leave_steps = (t_out - t_escape) * s.planner.rate_hz;
+  std::printf(
+      "u_trap: entered the cup at %.1f s, escape after %.0f steps, out of the cup %.0f steps later, "
+      "arrived at %.1f s\n",
+      t_enter, detect_steps, leave_steps, r.mission_time_s);
+  // Detection is the stall watch (stall_steps without progress) plus the approach to the end wall.
+  EXPECT_GE(detect_steps, s.planner.stall_steps);
+  EXPECT_LE(detect_steps, s.planner.stall_steps + 200);
+  EXPECT_LE(leave_steps, 1200);
+  EXPECT_EQ(r.collisions, 0);
+  EXPECT_GT(r.min_clearance_m, 0.0);
+  // The same seed flies the same escape.
+  const auto again = run_scenario(s, s.seed, RunOptions{});
+  EXPECT_EQ(summary_json(r, false), summary_json(again, false));
+  ASSERT_EQ(r.trajectory.size(), again.trajectory.size());
+  for (std::size_t i = 0; i < r.trajectory.size(); ++i)
+    ASSERT_EQ(r.trajectory[i].truth, again.trajectory[i].truth) << i;
+}
 
 TEST(ClosedLoop, SameSeedSameSummaryAndTrajectoryOtherSeedDiffers) {
   const auto s = load_scenario(scenario_path("wall"));

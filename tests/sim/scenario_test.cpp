@@ -142,5 +142,5 @@ TEST(Scenario, TheReadmeExampleIsAValidScenario) {
   EXPECT_TRUE(s.world.octree != nullptr);
   EXPECT_EQ(s.world.boxes.size(), 2u);
   EXPECT_EQ(s.camera.width, 24);
-  EXPECT_TRUE(s.planner.unknown_is_free);
+  EXPECT_FALSE(s.planner.unknown_is_free);  // the documented default: only known-free space is committed
 }

@@ -343,4 +343,66 @@ class CarSearch {
   bool last_known_ = true;
 };
 
+/// The map queries of map_query.hpp restricted to one horizontal slice of a 3-D map: the plane
+/// a 2-D range scanner sees, at the queried points' z. A car's swept sphere would reach voxel
+/// layers above and below the scan plane that no scanner observes (Unknown), so a planar
+/// vehicle plans on the slice: along/around test the slice voxels whose square comes within
+/// radius of the segment in x-y (conservatively: centre distance <= radius + half a voxel
+/// diagonal). Holds a reference to the map. Cost of along: O(voxels of the x-y bounding box
+/// of the segment dilated by radius) calls of map.at(), stopping at the first Occupied; boxes
+/// wider than kMaxSpan voxels answer Unknown. Never allocates.
+template <class Map>
+class PlanarSlice {
+ public:
+  static constexpr std::int32_t kMaxSpan = 256;
+
+  explicit PlanarSlice(const Map& map) : map_(map) {}
+  [[nodiscard]] Occupancy at(const Vec3& p) const { return map_.at(p); }
+  [[nodiscard]] float resolution() const { return map_.resolution(); }
+  [[nodiscard]] bool in_window(const Vec3& p) const { return map_.in_window(p); }
+  [[nodiscard]] Occupancy around(const Vec3& p, float radius) const { return along(p, p, radius); }
+  [[nodiscard]] Occupancy along(const Vec3& a, const Vec3& b, float radius) const {
+    const float res = map_.resolution();
+    if (!(radius >= 0.0f) || !(radius < 1.0e4f) || !all_finite(a) || !all_finite(b) || !(res > 0.0f)) {
+      return Occupancy::Unknown;
+    }
+    const float inv = 1.0f / res;
+    const float lo_x = (a.x() < b.x() ? a.x() : b.x()) - radius,
+                hi_x = (a.x() < b.x() ? b.x() : a.x()) + radius;
+    const float lo_y = (a.y() < b.y() ? a.y() : b.y()) - radius,
+                hi_y = (a.y() < b.y() ? b.y() : a.y()) + radius;
+    if (!(hi_x - lo_x < static_cast<float>(kMaxSpan) * res) ||
+        !(hi_y - lo_y < static_cast<float>(kMaxSpan) * res) ||
+        !(lo_x * inv > -1.0e6f && hi_x * inv < 1.0e6f && lo_y * inv > -1.0e6f && hi_y * inv < 1.0e6f)) {
+      return Occupancy::Unknown;
+    }
+    const std::int32_t x0 = floor_i(lo_x * inv), x1 = floor_i(hi_x * inv);
+    const std::int32_t y0 = floor_i(lo_y * inv), y1 = floor_i(hi_y * inv);
+    const float reach = radius + 0.7072f * res;
+    const float reach2 = reach * reach;
+    const float dx = b.x() - a.x(), dy = b.y() - a.y();
+    const float dd = dx * dx + dy * dy;
+    Occupancy w = Occupancy::Free;
+    for (std::int32_t iy = y0; iy <= y1; ++iy) {
+      for (std::int32_t ix = x0; ix <= x1; ++ix) {
+        const float cx = (static_cast<float>(ix) + 0.5f) * res, cy = (static_cast<float>(iy) + 0.5f) * res;
+        float t = dd > 0.0f ? ((cx - a.x()) * dx + (cy - a.y()) * dy) / dd : 0.0f;
+        t = t < 0.0f ? 0.0f : (t > 1.0f ? 1.0f : t);
+        const float ex = a.x() + t * dx - cx, ey = a.y() + t * dy - cy;
+        if (ex * ex + ey * ey > reach2) continue;
+        w = worst(w, map_.at(Vec3(cx, cy, a.z())));
+        if (w == Occupancy::Occupied) return w;
+      }
+    }
+    return w;
+  }
+
+ private:
+  static std::int32_t floor_i(float v) {
+    const auto i = static_cast<std::int32_t>(v);
+    return static_cast<float>(i) > v ? i - 1 : i;
+  }
+  const Map& map_;
+};
+
 }  // namespace cella

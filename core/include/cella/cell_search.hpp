@@ -20,7 +20,13 @@
 // side of the line (the side of the first pick that left it), so the vehicle keeps going
 // round the same side instead of hesitating left/right.
 //
-// Unknown space: a committed node or segment must be known Free (map answers Free). Only the
+// Recovery: when the vehicle is already inside the inflated obstacles (tracking overshoot,
+// estimate drift), segments leaving it are checked with the largest of 3/4, 1/2, 1/4 or 0 of
+// vehicle_radius that its own spot clears, and their end nodes with the full radius
+// (CellPlan::recovering), so the vehicle backs out instead of holding there for ever.
+//
+// Unknown space: a committed node or segment must be clear of Occupied within vehicle_radius
+// and known Free within known_radius (the body itself; default: all of vehicle_radius). Only the
 // outermost, never-committed pick may touch Unknown, as a look-ahead into unseen space. With
 // `commit_unknown` (known maps, e.g. baselines on a complete grid) Unknown counts as Free.
 //
@@ -30,9 +36,12 @@
 // up and down, at most EscapeNodes nodes, EscapeStepExpansions expansions per step so a step
 // stays bounded; the vehicle holds while it runs). Its target is the first expanded node that
 // makes real progress (H < best H - progress_min); failing that (search space exhausted), the
-// frontier node (next to Unknown or the window's edge) of least H + escape_path_weight * g. The vehicle
-// follows that path, then Cell A* takes over again with the start-goal line re-anchored at the escape target
-// (so L no longer pulls back into the trap).
+// frontier node (next to Unknown or the window's edge) of least H + escape_path_weight * g, skipping
+// the last 16 frontier targets already reached. The vehicle follows that path; at a frontier
+// target it searches again from there (the navigator turns to look while a search runs, so the
+// unknown there becomes known), keeping the best H of the dead end: the escape explores until a
+// node that makes real progress is reachable. Then Cell A* takes over again with the start-goal
+// line re-anchored at that node (so L no longer pulls back into the trap).
 //
 // Memory: everything lives in the object (sizeof grows with EscapeNodes: about 16 bytes per
 // escape node). No heap, no exceptions, no libm transcendentals.
@@ -77,6 +86,11 @@ struct CellSearchConfig {
   std::uint8_t clear_steps_to_restore = 5;  ///< hysteresis of the sign flip, in steps
   bool planar = false;                      ///< 2-D: 8 neighbours, z stays at the start's z
   bool commit_unknown = false;              ///< treat Unknown as Free (only for fully known maps)
+  /// Radius of the capsule that must be known Free for a committed segment (the body's swept
+  /// volume); the shell out to vehicle_radius (the safety margin) only has to be clear of
+  /// Occupied, and may reach into Unknown. 0 means vehicle_radius (the whole inflated capsule
+  /// must be known free). At most vehicle_radius.
+  float known_radius = 0.0f;
   // Dead-end escape.
   bool escape_enabled = true;
   std::uint16_t stall_steps = 60;    ///< steps without progress before the escape starts
@@ -94,6 +108,9 @@ struct CellPlan {
   std::int8_t sign = 1;               ///< s used in J this step (+1 or -1)
   std::uint16_t nodes_evaluated = 0;  ///< lattice nodes whose J or validity was computed
   std::uint16_t map_queries = 0;      ///< swept queries into the map (along)
+  /// The vehicle was inside the inflated obstacles (overshoot, estimate drift): the segments
+  /// leaving it were checked with a shrunken radius, their end nodes with the full one.
+  bool recovering = false;
   /// Committed nodes, in order, the first one step from the vehicle (the vehicle's own
   /// position is not included). Empty for Arrived, NoPath and a running escape search.
   StaticVector<Vec3, MaxCellSize> path;
@@ -130,10 +147,12 @@ class CellSearch {
         !(config.avoidance_range >= 0.0f) || !(config.goal_tolerance > 0.0f) ||
         config.cell_size > MaxCellSize || (config.cell_size != 0 && config.cell_size < 2) ||
         !(config.escape_grid >= 0.0f) || !(config.w1 >= 0.0f) || !(config.w2 >= 0.0f) ||
-        !(config.escape_path_weight >= 0.0f)) {
+        !(config.escape_path_weight >= 0.0f) || !(config.known_radius >= 0.0f) ||
+        config.known_radius > config.vehicle_radius) {
       return PlanError::BadConfig;
     }
     cfg_ = config;
+    known_radius_ = cfg_.known_radius > 0.0f ? cfg_.known_radius : cfg_.vehicle_radius;
     if (cfg_.cell_size == 0) cfg_.cell_size = static_cast<std::uint8_t>(MaxCellSize);
     if (cfg_.escape_grid == 0.0f) cfg_.escape_grid = cfg_.grid;
     start_ = start;
@@ -144,6 +163,8 @@ class CellSearch {
     stall_count_ = 0;
     escape_ = EscapeState::Off;
     escapes_started_ = 0;
+    escape_legs_ = 0;
+    visited_count_ = 0;
     return PlanError::None;
   }
 
@@ -166,6 +187,24 @@ class CellSearch {
     if (h <= cfg_.goal_tolerance) {
       plan.mode = PlanMode::Arrived;
       return plan;
+    }
+    // Inside the inflated obstacles already (tracking overshoot, a jump of the estimate)? Then
+    // segments leaving the vehicle are checked with the largest radius the vehicle's own spot
+    // still clears, and their end nodes with the full radius, so it can back out.
+    from_ = p;
+    from_radius_ = cfg_.vehicle_radius;
+    count_query(plan);
+    if (map.around(p, cfg_.vehicle_radius) == Occupancy::Occupied) {
+      plan.recovering = true;
+      from_radius_ = 0.0f;
+      for (int k = 3; k >= 1; --k) {
+        const float r = cfg_.vehicle_radius * 0.25f * static_cast<float>(k);
+        count_query(plan);
+        if (map.around(p, r) != Occupancy::Occupied) {
+          from_radius_ = r;
+          break;
+        }
+      }
     }
     // Progress watch for dead ends.
     if (h < best_h_ - cfg_.progress_min) {
@@ -207,8 +246,11 @@ class CellSearch {
   /// Unit vector from the line toward the side kept while s = -1; zero when none is chosen.
   [[nodiscard]] const Vec3& side() const { return cost_.side(); }
   [[nodiscard]] bool escaping() const { return escape_ != EscapeState::Off; }
-  /// Escape searches started since reset().
+  /// Escapes started since reset() (one per detected dead end).
   [[nodiscard]] std::uint32_t escapes_started() const { return escapes_started_; }
+  /// Escape searches run since reset(): an escape searches again from every frontier it
+  /// reaches until a node that makes progress is reachable.
+  [[nodiscard]] std::uint32_t escape_legs() const { return escape_legs_; }
   /// J of `p` with the current sign and side (for tests and tools). O(1).
   [[nodiscard]] float cost(const Vec3& p) const { return cost_(p); }
 
@@ -250,11 +292,31 @@ class CellSearch {
     return Vec3(static_cast<float>(o.x), static_cast<float>(o.y), static_cast<float>(o.z));
   }
 
+  static void count_query(Plan& plan) {
+    if (plan.map_queries < 0xFFFFu) ++plan.map_queries;
+  }
+
+  // The swept query of a segment under the unknown-space policy: Occupied when the inflated
+  // capsule (vehicle_radius) touches an obstacle; else Free when the body's capsule
+  // (known_radius) is known free, Unknown otherwise. A segment leaving the vehicle while it
+  // recovers uses from_radius_ for both and needs its end node clear at full radius.
   template <class Map>
   Occupancy query_along(const Map& map, const Vec3& a, const Vec3& b, Plan& plan) const {
-    if (plan.map_queries < 0xFFFFu) ++plan.map_queries;
-    const Occupancy o = map.along(a, b, cfg_.vehicle_radius);
-    return (cfg_.commit_unknown && o == Occupancy::Unknown) ? Occupancy::Free : o;
+    count_query(plan);
+    const bool recover = from_radius_ < cfg_.vehicle_radius && a == from_;
+    const float r = recover ? from_radius_ : cfg_.vehicle_radius;
+    Occupancy o = map.along(a, b, r);
+    if (recover && o != Occupancy::Occupied) {
+      count_query(plan);
+      o = worst(o, map.around(b, cfg_.vehicle_radius));
+    }
+    if (o != Occupancy::Unknown) return o;
+    if (cfg_.commit_unknown) return Occupancy::Free;
+    const float rk = known_radius_ < r ? known_radius_ : r;
+    if (rk >= r) return o;
+    count_query(plan);
+    const Occupancy k = map.along(a, b, rk);
+    return k == Occupancy::Occupied ? Occupancy::Unknown : k;
   }
 
   static void bump(std::uint16_t& counter, std::size_t n) {
@@ -367,8 +429,13 @@ class CellSearch {
   // --- Dead-end escape ---
 
   void begin_escape(const Vec3& p) {
+    if (escape_ == EscapeState::Off) {
+      ++escapes_started_;
+      visited_count_ = 0;
+      visited_next_ = 0;
+    }
     escape_ = EscapeState::Searching;
-    ++escapes_started_;
+    ++escape_legs_;
     escape_origin_ = p;
     for (std::size_t i = 0; i < kHashSize; ++i) hash_[i] = 0;
     escape_nodes_[0] = EscapeNode{0, 0, 0, 0, 0.0f, (p - goal_).norm()};
@@ -378,6 +445,7 @@ class CellSearch {
     heap_push(0);
     escape_best_ = -1;
     escape_best_score_ = 0.0f;
+    escape_progress_ = false;
     path_len_ = 0;
     path_cursor_ = 0;
   }
@@ -416,10 +484,26 @@ class CellSearch {
            Vec3(static_cast<float>(e.x), static_cast<float>(e.y), static_cast<float>(e.z)) * cfg_.escape_grid;
   }
 
+  // Frontier targets already reached in this escape (bounded: the oldest is overwritten), so
+  // a frontier that stays a frontier after the vehicle looked from it is not chosen again.
+  void remember_frontier(const Vec3& target) {
+    visited_[visited_next_] = target;
+    visited_next_ = (visited_next_ + 1) % kVisitedFrontiers;
+    if (visited_count_ < kVisitedFrontiers) ++visited_count_;
+  }
+  [[nodiscard]] bool near_visited(const Vec3& pos) const {
+    const float r = 2.0f * cfg_.escape_grid;
+    for (std::size_t i = 0; i < visited_count_; ++i) {
+      if ((visited_[i] - pos).squaredNorm() < r * r) return true;
+    }
+    return false;
+  }
+
   void consider_target(std::size_t index, bool frontier) {
     const Vec3 pos = escape_pos(escape_nodes_[index]);
     const float h = (pos - goal_).norm();
     if (!frontier && !(h < best_h_ - cfg_.progress_min)) return;
+    if (frontier && near_visited(pos)) return;
     const float score = h + cfg_.escape_path_weight * escape_nodes_[index].g;
     if (escape_best_ < 0 || score < escape_best_score_) {
       escape_best_ = static_cast<int>(index);
@@ -471,6 +555,7 @@ class CellSearch {
         const Vec3 upos = escape_pos(cur);
         if (u != 0 && (upos - goal_).norm() < best_h_ - cfg_.progress_min) {
           escape_best_ = static_cast<int>(u);  // real progress: go there
+          escape_progress_ = true;
           done = true;
           break;
         }
@@ -525,12 +610,19 @@ class CellSearch {
     const float reach = cfg_.escape_grid * 0.6f;
     while (path_cursor_ > 0 && (escape_pos(escape_nodes_[path_[path_cursor_ - 1]]) - p).norm() < reach)
       --path_cursor_;
-    if (path_cursor_ == 0) {  // target reached: hand back to Cell A*
+    if (path_cursor_ == 0) {
       const Vec3 target = escape_pos(escape_nodes_[static_cast<std::size_t>(escape_best_)]);
-      escape_ = EscapeState::Off;
+      if (!escape_progress_) {  // a frontier reached: look again from here, same best H
+        remember_frontier(target);
+        begin_escape(p);
+        plan.mode = PlanMode::Escape;
+        return;
+      }
+      escape_ = EscapeState::Off;  // real progress: hand back to Cell A*
       cost_.reanchor(target);
       best_h_ = (p - goal_).norm();
       stall_count_ = 0;
+      visited_count_ = 0;
       return;
     }
     std::size_t first = path_cursor_;  // 1-based position of the first waypoint to commit
@@ -545,8 +637,8 @@ class CellSearch {
     if (first == path_cursor_) {
       bump(plan.nodes_evaluated, 1);
       if (query_along(map, p, escape_pos(escape_nodes_[path_[first - 1]]), plan) != Occupancy::Free) {
-        escape_ = EscapeState::Off;  // the path got blocked: back to Cell A*, the watch restarts
-        stall_count_ = 0;
+        begin_escape(p);  // the path got blocked (newly seen obstacle): search again from here
+        plan.mode = PlanMode::Escape;
         return;
       }
     }
@@ -558,6 +650,9 @@ class CellSearch {
   }
 
   CellSearchConfig cfg_{};
+  Vec3 from_ = Vec3::Zero();  // this step's position and the radius its segments are checked with
+  float from_radius_ = 0.0f;
+  float known_radius_ = 0.0f;
   Vec3 start_ = Vec3::Zero();
   Vec3 goal_ = Vec3::Zero();
   CellCost cost_{};
@@ -575,6 +670,12 @@ class CellSearch {
   std::size_t escape_count_ = 0;
   int escape_best_ = -1;
   float escape_best_score_ = 0.0f;
+  bool escape_progress_ = false;  // the target makes real progress (else it is a frontier)
+  std::uint32_t escape_legs_ = 0;
+  static constexpr std::size_t kVisitedFrontiers = 16;
+  Vec3 visited_[kVisitedFrontiers]{};
+  std::size_t visited_count_ = 0;
+  std::size_t visited_next_ = 0;
   std::size_t path_len_ = 0;
   std::size_t path_cursor_ = 0;
 };

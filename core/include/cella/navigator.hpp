@@ -77,7 +77,15 @@ struct UavNavigatorConfig {
   float position_gain = 2.0f;  ///< 1/s: desired velocity = gain * (carrot - setpoint)
   float lookahead = 0.0f;      ///< m along the committed path to the carrot; 0 means big_step
   float max_lead = 0.8f;       ///< m the position setpoint may run ahead of the pose
+  /// Share of max_accel assumed for stopping: the setpoint speed is capped so that braking at
+  /// stop_accel_fraction * max_accel ends within the committed path (the vehicle lags its
+  /// setpoint, so it brakes later than the setpoint does). In (0, 1].
+  float stop_accel_fraction = 0.5f;
   float yaw_min_speed = 0.2f;  ///< m/s below which the yaw is held
+  /// rad/s: while it stops without a committed path (NoPath, escape search running) the UAV
+  /// turns on the spot at this rate, so a forward-looking camera maps the space beside and
+  /// behind it (committed segments must be known free). 0 holds the yaw; at most max_yaw_rate.
+  float look_around_yaw_rate = 0.8f;
   std::uint64_t max_dt_us = 100000;
 };
 
@@ -110,7 +118,9 @@ class UavNavigator {
   bool configure(const UavNavigatorConfig& config) {
     if (!(config.max_speed > 0.0f) || !(config.max_accel > 0.0f) || !(config.max_yaw_rate > 0.0f) ||
         !(config.position_gain > 0.0f) || !(config.max_lead > 0.0f) || !(config.takeoff_altitude >= 0.0f) ||
-        !(config.lookahead >= 0.0f) || !(config.goal.max_goal_distance > 0.0f)) {
+        !(config.lookahead >= 0.0f) || !(config.goal.max_goal_distance > 0.0f) ||
+        !(config.look_around_yaw_rate >= 0.0f) || !(config.stop_accel_fraction > 0.0f) ||
+        !(config.stop_accel_fraction <= 1.0f)) {
       return false;
     }
     cfg_ = config;
@@ -273,20 +283,26 @@ class UavNavigator {
     Vec3 carrot = plan.path.back();
     Vec3 from = pose.position;
     float left = look;
+    float committed = 0.0f;  // length of the committed path from the pose
+    bool found = false;
     for (const Vec3& node : plan.path) {
       const float seg = (node - from).norm();
-      if (seg >= left) {
+      if (!found && seg >= left) {
         carrot = from + (node - from) * (left / seg);
-        break;
+        found = true;
       }
       left -= seg;
+      committed += seg;
       from = node;
     }
-    track(carrot, pose, dt);
+    // The UAV must be able to stop within what is committed (the next step may commit nothing):
+    // speed <= sqrt(2 * stop_accel * committed length).
+    track(carrot, pose, dt, std::sqrt(2.0f * cfg_.stop_accel_fraction * cfg_.max_accel * committed));
   }
 
-  // Moves the setpoint toward `carrot` within the speed, acceleration and yaw-rate limits.
-  void track(const Vec3& carrot, const PoseEstimate& pose, float dt) {
+  // Moves the setpoint toward `carrot` within the speed (and `speed_cap`), acceleration and
+  // yaw-rate limits.
+  void track(const Vec3& carrot, const PoseEstimate& pose, float dt, float speed_cap = 1.0e9f) {
     const Vec3 err = carrot - sp_.position;
     const float dist = err.norm();
     Vec3 v_des = Vec3::Zero();
@@ -295,6 +311,7 @@ class UavNavigator {
       const float brake = std::sqrt(2.0f * cfg_.max_accel * dist);
       if (brake < speed) speed = brake;
       if (cfg_.max_speed < speed) speed = cfg_.max_speed;
+      if (speed_cap < speed) speed = speed_cap;
       v_des = err * (speed / dist);
     }
     limit_velocity_change(v_des, dt);
@@ -313,9 +330,13 @@ class UavNavigator {
     }
   }
 
-  // Stop along the current direction within the acceleration limit (escape search, NoPath).
+  // Stop along the current direction within the acceleration limit (escape search, NoPath),
+  // turning to look around.
   void brake(const PoseEstimate& pose, float dt) {
     limit_velocity_change(Vec3::Zero(), dt);
+    const float rate =
+        cfg_.look_around_yaw_rate < cfg_.max_yaw_rate ? cfg_.look_around_yaw_rate : cfg_.max_yaw_rate;
+    sp_.yaw = fmath::wrap_angle(sp_.yaw + rate * dt);
     sp_.position += sp_.velocity * dt;
     const Vec3 lead = sp_.position - pose.position;
     const float lead_n = lead.norm();

@@ -450,6 +450,36 @@ class VoxelRing {
     return Result<std::uint32_t, MapError>::ok(cleared);
   }
 
+  /// Marks free the *unknown* voxels whose centre lies within `radius` of `centre` (one miss,
+  /// as if a ray had passed); known voxels, occupied ones above all, are left alone. For the
+  /// space the vehicle itself fills, which no sensor sees. Returns the voxels changed; 0 for
+  /// non-finite input or a negative radius. Cost: O((2 * radius / resolution + 1)^3), never
+  /// allocates.
+  std::uint32_t mark_free(const Vec3& centre, float radius) {
+    if (!(radius >= 0.0f) || !std::isfinite(radius) || !all_finite(centre)) return 0;
+    VoxelKey lo;
+    VoxelKey hi;
+    const Vec3 r = Vec3::Constant(radius);
+    if (!voxel_key(centre - r, inv_resolution_, lo) || !voxel_key(centre + r, inv_resolution_, hi)) return 0;
+    const float r2 = radius * radius;
+    std::uint32_t changed = 0;
+    for (std::int32_t z = lo.z; z <= hi.z; ++z)
+      for (std::int32_t y = lo.y; y <= hi.y; ++y)
+        for (std::int32_t x = lo.x; x <= hi.x; ++x) {
+          const VoxelKey k{x, y, z};
+          if (!key_in_window(k)) continue;
+          const std::uint32_t idx = index_of(k);
+          if (cells_[idx] != kUnknownLogOdds) continue;
+          const Vec3 c((static_cast<float>(x) + 0.5f) * resolution_,
+                       (static_cast<float>(y) + 0.5f) * resolution_,
+                       (static_cast<float>(z) + 0.5f) * resolution_);
+          if ((c - centre).squaredNorm() > r2) continue;
+          update_cell(brick_of(k), idx, miss_q_);
+          ++changed;
+        }
+    return changed;
+  }
+
   // ---- inspection (tests, benchmarks, telemetry) -------------------------------------------
 
   /// Key of the window's minimum corner. O(1).

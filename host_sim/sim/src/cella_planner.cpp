@@ -68,6 +68,12 @@ const char* goal_error_name(GoalError e) {
   return "?";
 }
 
+// The body volume marked free each step: the radius that must be known free plus half a voxel
+// diagonal (the queries count every voxel whose cube comes within their radius).
+float body_radius(float known_radius, const Scenario& s) {
+  return known_radius + static_cast<float>(s.planner.map_resolution) * 0.87f;
+}
+
 // Shared: the map and the batch conversion. A ray that returned nothing is handed to the map
 // as a point past its max_range, which clears free space up to max_range and marks nothing.
 template <class Map>
@@ -93,6 +99,10 @@ class MapFeed {
     }
     (void)map_->insert(o, pts_.data(), pts_.size());
   }
+  // The vehicle's own volume: no sensor sees it, but nothing else can be there. Unknown voxels
+  // within `radius` of the estimate become free (occupied ones stay), so the capsule queries
+  // that start at the vehicle are not Unknown merely because the camera looks forward.
+  void clear_body(const Vec3& position, float radius) { (void)map_->mark_free(position, radius); }
   std::vector<Vec3d> occupied() const {
     std::vector<Vec3d> out;
     const VoxelKey o = map_->window_origin();
@@ -129,10 +139,12 @@ class UavCellAstar final : public LocalPlanner {
     c.search.w2 = static_cast<float>(s.planner.w2);
     c.search.cell_size = static_cast<std::uint8_t>(s.planner.cell_size);
     c.search.commit_unknown = s.planner.unknown_is_free;
+    c.search.known_radius = static_cast<float>(s.uav.radius);
     c.search.stall_steps = static_cast<std::uint16_t>(s.planner.stall_steps);
     c.max_speed = static_cast<float>(s.uav.max_speed_xy);
     c.max_accel = static_cast<float>(s.planner.max_accel);
     c.max_yaw_rate = 1.5f;
+    body_radius_ = body_radius(c.search.known_radius, s);
     nav_ = std::make_unique<UavNavigator<CellSearch<15>>>();
     if (!nav_->configure(c))
       throw std::runtime_error(s.file + ": the navigator refuses the planner/uav limits");
@@ -141,6 +153,7 @@ class UavCellAstar final : public LocalPlanner {
   PlanReply plan(const PlanRequest& r) override {
     const cella::PoseEstimate pose{static_cast<std::uint64_t>(std::llround(r.time_s * 1e6)), f(r.position),
                                    static_cast<float>(r.yaw)};
+    feed_.clear_body(pose.position, body_radius_);
     auto step = nav_->update(pose, feed_.map(), pose.stamp_us);
     if (!goal_set_) {
       const GoalError e = nav_->set_goal(f(s_.goal), feed_.map(), pose.stamp_us);
@@ -165,6 +178,7 @@ class UavCellAstar final : public LocalPlanner {
  private:
   const Scenario& s_;
   MapFeed<Map3> feed_;
+  float body_radius_ = 0.0f;
   std::unique_ptr<UavNavigator<CellSearch<15>>> nav_;
   bool goal_set_ = false;
 };
@@ -190,6 +204,7 @@ class CarCellAstar final : public LocalPlanner {
     c.max_speed = static_cast<float>(s.car.max_speed);
     c.max_accel = static_cast<float>(s.car.max_accel);
     c.max_steer_rate = static_cast<float>(s.car.max_steer_rate_deg * M_PI / 180.0);
+    body_radius_ = body_radius(c.search.vehicle_radius, s);
     nav_ = std::make_unique<CarNavigator<CarSearch<8, 7>>>();
     if (!nav_->configure(c))
       throw std::runtime_error(s.file + ": the navigator refuses the planner/car limits");
@@ -200,15 +215,16 @@ class CarCellAstar final : public LocalPlanner {
     p.z() = z_;
     const cella::PoseEstimate pose{static_cast<std::uint64_t>(std::llround(r.time_s * 1e6)), p,
                                    static_cast<float>(r.yaw)};
-    auto step = nav_->update(pose, feed_.map(), pose.stamp_us);
+    feed_.clear_body(pose.position, body_radius_);
+    auto step = nav_->update(pose, PlanarSlice<Map2>(feed_.map()), pose.stamp_us);
     if (!goal_set_) {
       Vec3 g = f(s_.goal);
       g.z() = z_;
-      const GoalError e = nav_->set_goal(g, feed_.map(), pose.stamp_us);
+      const GoalError e = nav_->set_goal(g, PlanarSlice<Map2>(feed_.map()), pose.stamp_us);
       if (e != GoalError::None)
         throw std::runtime_error(s_.file + ": the navigator refused the goal: " + goal_error_name(e));
       goal_set_ = true;
-      step = nav_->update(pose, feed_.map(), pose.stamp_us);
+      step = nav_->update(pose, PlanarSlice<Map2>(feed_.map()), pose.stamp_us);
     }
     PlanReply out;
     out.car_speed = step.setpoint.speed;
@@ -235,6 +251,7 @@ class CarCellAstar final : public LocalPlanner {
   const Scenario& s_;
   float z_;
   MapFeed<Map2> feed_;
+  float body_radius_ = 0.0f;
   std::unique_ptr<CarNavigator<CarSearch<8, 7>>> nav_;
   bool goal_set_ = false;
 };

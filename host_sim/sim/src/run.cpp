@@ -205,6 +205,8 @@ struct Loop {
       drivers::SetpointEnu sp;
       sp.value = last.setpoint.cast<float>();
       sp.yaw = static_cast<float>(last.yaw);
+      sp.has_velocity_ff = true;
+      sp.velocity_ff = last.velocity.cast<float>();
       (void)mavlink->fw->set_setpoint(sp);
       mavlink->fw->poll();
       r.setpoints_sent = mavlink->fw->counters().setpoints_sent;

@@ -69,6 +69,10 @@ struct SetpointEnu {
   float yaw = 0;              ///< PositionYaw only
   float yaw_rate = 0;         ///< VelocityYawRate only
   bool use_yaw = true;        ///< false: the autopilot keeps its heading
+  /// PositionYaw only: velocity feed-forward (m/s, ENU) sent with the position (the velocity
+  /// bits of type_mask cleared), so the autopilot's position loop does not trail the path.
+  bool has_velocity_ff = false;
+  Vec3 velocity_ff = Vec3::Zero();
 };
 
 enum class SetpointError : std::uint8_t { None, NotFinite };

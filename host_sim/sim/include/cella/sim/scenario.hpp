@@ -85,12 +85,13 @@ struct PlannerConfig {
   double w1 = 1.0, w2 = 0.6;     ///< J = w1*H + s*w2*L
   double map_resolution = 0.2;   ///< VoxelRing voxel edge, m
   int stall_steps = 40;          ///< planning steps without progress before the dead-end escape
-  double safety_margin = 0.15;   ///< added to the vehicle radius for the planner's inflation, m
+  double safety_margin = 0.3;    ///< added to the vehicle radius for the planner's inflation, m
   double max_accel = 1.0;        ///< the navigator's setpoint acceleration limit, m/s^2
-  /// Cell A*'s commit_unknown. The map has no way to mark the vehicle's own space free, and a
-  /// forward camera never sees the voxels beside and under the vehicle, so with false the
-  /// vehicle holds at its start (NoPath). true: optimistic, like PX4-Avoidance.
-  bool unknown_is_free = true;
+  /// Cell A*'s commit_unknown. false (the default, the documented policy): committed segments
+  /// lie in known-free space; the vehicle's own volume is marked free every step and the UAV
+  /// turns to look when it has no path. true: optimistic, Unknown counts as Free (PX4-Avoidance
+  /// style); only for comparisons.
+  bool unknown_is_free = false;
 };
 
 struct Scenario {
