@@ -98,7 +98,7 @@ TEST(ClosedLoop, UTrapDeadEndIsDetectedAndLeftThroughTheMouth) {
   // Detection is the stall watch (stall_steps without progress) plus the approach to the end wall.
   EXPECT_GE(detect_steps, s.planner.stall_steps);
   EXPECT_LE(detect_steps, s.planner.stall_steps + 200);
-  EXPECT_LE(leave_steps, 1200);
+  EXPECT_LE(leave_steps, 300);  // measured 35 (3.5 s) with seed 3 over MAVLink
   EXPECT_EQ(r.collisions, 0);
   EXPECT_GT(r.min_clearance_m, 0.0);
   // The same seed flies the same escape.

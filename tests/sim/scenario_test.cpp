@@ -143,4 +143,5 @@ TEST(Scenario, TheReadmeExampleIsAValidScenario) {
   EXPECT_EQ(s.world.boxes.size(), 2u);
   EXPECT_EQ(s.camera.width, 24);
   EXPECT_FALSE(s.planner.unknown_is_free);  // the documented default: only known-free space is committed
+  EXPECT_EQ(s.planner.escape_z_levels, 0);
 }

@@ -141,6 +141,7 @@ class UavCellAstar final : public LocalPlanner {
     c.search.commit_unknown = s.planner.unknown_is_free;
     c.search.known_radius = static_cast<float>(s.uav.radius);
     c.search.stall_steps = static_cast<std::uint16_t>(s.planner.stall_steps);
+    c.search.escape_z_levels = static_cast<std::uint8_t>(s.planner.escape_z_levels);
     c.max_speed = static_cast<float>(s.uav.max_speed_xy);
     c.max_accel = static_cast<float>(s.planner.max_accel);
     c.max_yaw_rate = 1.5f;

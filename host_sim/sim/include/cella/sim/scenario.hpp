@@ -85,8 +85,12 @@ struct PlannerConfig {
   double w1 = 1.0, w2 = 0.6;     ///< J = w1*H + s*w2*L
   double map_resolution = 0.2;   ///< VoxelRing voxel edge, m
   int stall_steps = 40;          ///< planning steps without progress before the dead-end escape
-  double safety_margin = 0.3;    ///< added to the vehicle radius for the planner's inflation, m
-  double max_accel = 1.0;        ///< the navigator's setpoint acceleration limit, m/s^2
+  /// Escape lattice layers above and below the vehicle (UAV). 0: the escape explores at the
+  /// altitude it stalled at; the camera cannot see straight up or down, so climbing legs are
+  /// slow to map and leave the vehicle far above the goal.
+  int escape_z_levels = 0;
+  double safety_margin = 0.3;  ///< added to the vehicle radius for the planner's inflation, m
+  double max_accel = 1.0;      ///< the navigator's setpoint acceleration limit, m/s^2
   /// Cell A*'s commit_unknown. false (the default, the documented policy): committed segments
   /// lie in known-free space; the vehicle's own volume is marked free every step and the UAV
   /// turns to look when it has no path. true: optimistic, Unknown counts as Free (PX4-Avoidance
