@@ -119,4 +119,95 @@ TEST(VoxelRingFlight, UShapedTrapEscapesAndArrives) {
   EXPECT_EQ(f.allocations, 0u);
 }
 
+// VoxelRing::mark_free: exactly the unknown voxels whose centre is within the radius become
+// free; occupied and already-known voxels are untouched.
+TEST(BodyVolume, MarkFreeTurnsOnlyUnknownVoxelsFree) {
+  auto map = std::make_unique<Ring>();
+  ASSERT_EQ(map->configure(0.2f, cella::MapParams{}, Vec3::Zero()), cella::MapError::None);
+  const Vec3 o(0.05f, 0.05f, 0.05f);
+  const Vec3 hit(0.45f, 0.05f, 0.05f);  // one occupied voxel 0.4 m away, free voxels before it
+  ASSERT_TRUE(map->insert(o, &hit, 1).has_value());
+  ASSERT_EQ(map->at(hit), cella::Occupancy::Occupied);
+  const float r = 0.5f;
+  // Brute force over the keys: which voxels should change.
+  std::uint32_t expect = 0;
+  for (int z = -4; z <= 4; ++z)
+    for (int y = -4; y <= 4; ++y)
+      for (int x = -4; x <= 4; ++x) {
+        const cella::VoxelKey k{x, y, z};
+        const Vec3 c((x + 0.5f) * 0.2f, (y + 0.5f) * 0.2f, (z + 0.5f) * 0.2f);
+        if ((c - o).squaredNorm() <= r * r && map->at_key(k) == cella::Occupancy::Unknown) ++expect;
+      }
+  ASSERT_GT(expect, 10u);
+  std::uint32_t changed = 0;
+  {
+    cella::test::AllocationGuard guard("mark_free");
+    changed = map->mark_free(o, r);
+  }
+  EXPECT_EQ(changed, expect);
+  EXPECT_EQ(map->at(hit), cella::Occupancy::Occupied);  // evidence is never overwritten
+  EXPECT_EQ(map->around(o, 0.25f), cella::Occupancy::Free);
+  EXPECT_EQ(map->at(Vec3(0.05f, 0.05f, 0.75f)), cella::Occupancy::Unknown);  // beyond the radius
+  EXPECT_EQ(map->mark_free(o, r), 0u);                                       // idempotent
+  EXPECT_EQ(map->mark_free(Vec3(NAN, 0.0f, 0.0f), r), 0u);
+  EXPECT_EQ(map->mark_free(o, -1.0f), 0u);
+}
+
+// PlanarSlice: a 2-D scan leaves the layers above and below its plane unknown, so the 3-D
+// capsule query can never answer Free; the slice query does, and still sees obstacles.
+TEST(BodyVolume, PlanarSliceSeesTheScanPlaneOnly) {
+  auto map = std::make_unique<Ring>();
+  const Vec3 o(0.05f, 0.05f, 0.3f);
+  ASSERT_EQ(map->configure(0.2f, cella::MapParams{}, o), cella::MapError::None);
+  std::vector<Vec3> pts;
+  for (int i = 0; i < 720; ++i) {  // a full circle of free rays, 4 m, in the plane
+    const float a = static_cast<float>(i) * 0.00872665f;
+    pts.emplace_back(o + Vec3(std::cos(a), std::sin(a), 0.0f) * 4.0f);
+  }
+  pts.emplace_back(o + Vec3(0.0f, 2.0f, 0.0f));  // one obstacle 2 m north
+  ASSERT_TRUE(map->insert(o, pts.data(), pts.size()).has_value());
+  const cella::PlanarSlice<Ring> slice(*map);
+  const Vec3 east = o + Vec3(2.0f, 0.0f, 0.0f), north = o + Vec3(0.0f, 2.5f, 0.0f);
+  EXPECT_EQ(map->along(o, east, 0.5f), cella::Occupancy::Unknown);
+  {
+    cella::test::AllocationGuard guard("PlanarSlice::along");
+    EXPECT_EQ(slice.along(o, east, 0.5f), cella::Occupancy::Free);
+    EXPECT_EQ(slice.along(o, north, 0.5f), cella::Occupancy::Occupied);
+    EXPECT_EQ(slice.around(o + Vec3(0.4f, 2.0f, 0.0f), 0.5f), cella::Occupancy::Occupied);
+    EXPECT_EQ(slice.around(o + Vec3(1.0f, 2.0f, 0.0f), 0.5f), cella::Occupancy::Free);
+    EXPECT_EQ(slice.along(o, o + Vec3(100.0f, 0.0f, 0.0f), 0.5f), cella::Occupancy::Unknown);  // too wide
+  }
+}
+
+// Recovery: a vehicle already inside the inflated obstacle (overshoot) gets a path that backs
+// out, every committed node clear at the full radius, instead of NoPath for ever.
+TEST(BodyVolume, InsideTheInflationTheSearchBacksOut) {
+  auto map = std::make_unique<Ring>();
+  ASSERT_EQ(map->configure(0.2f, cella::MapParams{}, Vec3::Zero()), cella::MapError::None);
+  std::vector<Vec3> wall;
+  for (float y = -1.5f; y <= 1.5f; y += 0.05f)
+    for (float z = -1.5f; z <= 1.5f; z += 0.05f) wall.emplace_back(1.05f, y, z);
+  ASSERT_TRUE(map->insert(Vec3(0.01f, 0.01f, 0.01f), wall.data(), wall.size()).has_value());
+  cella::CellSearchConfig cfg;
+  cfg.vehicle_radius = 0.5f;
+  cfg.grid = 0.25f;
+  cfg.commit_unknown = true;
+  auto search = std::make_unique<cella::CellSearch<7>>();
+  const Vec3 p(0.7f, 0.0f, 0.0f);  // 0.3 m from the wall's voxels
+  ASSERT_EQ(search->reset(Vec3(-2.0f, 0.0f, 0.0f), Vec3(3.0f, 0.0f, 0.0f), cfg), cella::PlanError::None);
+  ASSERT_EQ(map->around(p, cfg.vehicle_radius), cella::Occupancy::Occupied);
+  cella::CellSearch<7>::Plan plan;
+  {
+    cella::test::AllocationGuard guard("CellSearch::step");
+    plan = search->step(*map, p);
+  }
+  EXPECT_TRUE(plan.recovering);
+  ASSERT_FALSE(plan.path.empty()) << "mode " << static_cast<int>(plan.mode);
+  for (const Vec3& n : plan.path) EXPECT_NE(map->around(n, cfg.vehicle_radius), cella::Occupancy::Occupied);
+  EXPECT_LT(plan.path[0].x(), p.x());  // away from the wall
+  // Out of the inflation, the normal check applies again.
+  const auto next = search->step(*map, plan.path.back());
+  EXPECT_FALSE(next.recovering);
+}
+
 }  // namespace
