@@ -7,6 +7,9 @@
 //             world to show the cost does not depend on the world's size
 //   avoid_3d: a row of the paper's walls, steps that ran in avoidance mode (cell size 7)
 //   car_2d  : the Ackermann car through a field of blocks, every planning step
+// "decisions": an FNV-1a hash over the bits of every setpoint of all runs. A pure speed change
+// (map queries, planner bookkeeping) must leave it unchanged; any other change of it is a change
+// of behaviour.
 #include <time.h>
 #include <algorithm>
 #include <cmath>
@@ -76,6 +79,17 @@ struct Sensor {
   }
 };
 
+// FNV-1a over the object bytes of every value added (floats by their bits): the decision hash.
+struct DecisionHash {
+  std::uint32_t h = 2166136261u;
+  template <class T>
+  void add(const T& value) {
+    unsigned char bytes[sizeof(T)];
+    std::memcpy(bytes, &value, sizeof bytes);
+    for (const unsigned char c : bytes) h = (h ^ c) * 16777619u;
+  }
+};
+
 struct Stats {
   std::vector<double> us;
   std::vector<double> nodes;
@@ -127,7 +141,7 @@ cella::UavNavigatorConfig uav_config() {
 
 // Flies start -> goal; adds the timing of the steps whose plan mode is `mode` to `out`.
 bool fly(Ring& map, Sensor& sensor, const std::vector<Box>& world, const Vec3& start, const Vec3& goal,
-         cella::PlanMode mode, Stats& out, int max_steps) {
+         cella::PlanMode mode, Stats& out, DecisionHash& hash, int max_steps) {
   auto nav = std::make_unique<Uav>();
   if (!nav->configure(uav_config())) return false;
   (void)map.configure(0.2f, cella::MapParams{}, start);
@@ -150,6 +164,11 @@ bool fly(Ring& map, Sensor& sensor, const std::vector<Box>& world, const Vec3& s
     if (s.planned && s.plan.mode == mode) {
       out.add(t1 - t0, s.plan.nodes_evaluated, s.plan.map_queries);
     }
+    hash.add(s.setpoint.position);
+    hash.add(s.setpoint.velocity);
+    hash.add(s.setpoint.yaw);
+    hash.add(s.plan.mode);
+    for (const Vec3& n : s.plan.path) hash.add(n);
     p += (s.setpoint.position - p) * 0.35f;
     if (s.state == cella::MissionState::Arrived) return true;
   }
@@ -172,6 +191,7 @@ int main(int argc, char** argv) {
 
   // fast_3d: corridor with trees off the line, 20 m and 200 m long.
   Stats fast_small, fast_large;
+  DecisionHash hash;
   bool ok = true;
   for (int pass = 0; pass < 2; ++pass) {
     const float length = pass == 0 ? 20.0f : 200.0f;
@@ -181,7 +201,7 @@ int main(int argc, char** argv) {
       world.push_back({Vec3(x + 2.0f, -2.4f, 0.0f), Vec3(x + 2.4f, -2.0f, 5.0f)});
     }
     ok &= fly(*map, sensor, world, Vec3(0.0f, 0.0f, 2.5f), Vec3(length, 0.0f, 2.5f), cella::PlanMode::Fast,
-              pass == 0 ? fast_small : fast_large, 20000);
+              pass == 0 ? fast_small : fast_large, hash, 20000);
   }
   // avoid_3d: a row of the paper's walls (4 m wide, full height), alternating offsets.
   Stats avoid;
@@ -193,7 +213,7 @@ int main(int argc, char** argv) {
       world.push_back({Vec3(x - 0.2f, y - 2.0f, -1.0f), Vec3(x + 0.2f, y + 2.0f, 8.0f)});
     }
     ok &= fly(*map, sensor, world, Vec3(0.0f, 0.0f, 2.5f), Vec3(50.0f, 0.0f, 2.5f), cella::PlanMode::Avoid,
-              avoid, 20000);
+              avoid, hash, 20000);
   }
   // car_2d: blocks, several goals.
   Stats car_stats;
@@ -232,6 +252,10 @@ int main(int argc, char** argv) {
       const auto s = car->update(pose, *map, now);
       const auto t1 = Clock::now();
       if (s.planned) car_stats.add(t1 - t0, s.plan.nodes_evaluated, s.plan.map_queries);
+      hash.add(s.setpoint.speed);
+      hash.add(s.setpoint.steer);
+      hash.add(s.plan.mode);
+      for (const auto& n : s.plan.path) hash.add(n.position);
       const float dl = s.setpoint.speed * 0.05f;
       p += Vec3(dl * std::cos(theta), dl * std::sin(theta), 0.0f);
       theta += dl * std::tan(s.setpoint.steer) / cc.search.wheelbase;
@@ -242,13 +266,16 @@ int main(int argc, char** argv) {
     }
   }
 
+  char decisions[32];
+  std::snprintf(decisions, sizeof decisions, "\"0x%08x\"", static_cast<unsigned>(hash.h));
   char extra[256];
   std::snprintf(extra, sizeof extra, ", \"us_p99_world_20m\": %.3f, \"us_p99_world_200m\": %.3f",
                 Stats::quantile(fast_small.us, 0.99), Stats::quantile(fast_large.us, 0.99));
   std::string json = "{\"plan_step\": {\"fast_3d\": " + fast_large.json(extra) +
                      ", \"avoid_3d\": " + avoid.json(", \"cell_size\": 7") +
                      ", \"car_2d\": " + car_stats.json() +
-                     ", \"all_arrived\": " + ((ok && car_arrived == 1) ? "true" : "false") + "}}\n";
+                     ", \"all_arrived\": " + ((ok && car_arrived == 1) ? "true" : "false") +
+                     ", \"decisions\": " + decisions + "}}\n";
   std::FILE* f = std::fopen(out_path, "w");
   if (f == nullptr) return 1;
   std::fputs(json.c_str(), f);

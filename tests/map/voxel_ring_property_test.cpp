@@ -18,6 +18,7 @@
 
 #include "alloc_guard.hpp"
 #include "cella/voxel_ring.hpp"
+#include "query_oracle.hpp"
 
 namespace {
 
@@ -26,6 +27,7 @@ using cella::VoxelKey;
 using Key = std::tuple<int, int, int>;
 
 constexpr int kNx = 16, kNy = 16, kNz = 8;
+int g_queries[3] = {};  // answers of compare_queries() so far: free, unknown, occupied
 using Ring = cella::VoxelRing<kNx, kNy, kNz>;
 
 struct Reference {
@@ -93,7 +95,8 @@ struct Reference {
   }
 };
 
-// Compares every voxel of the window; returns the number of mismatches (reports the first few).
+// Compares every voxel of the window, its log-odds and its bits in the brick masks the queries
+// read; returns the number of mismatches (reports the first few).
 int compare(const Ring& m, const Reference& ref, int step) {
   int bad = 0;
   const VoxelKey o = m.window_origin();
@@ -111,9 +114,49 @@ int compare(const Ring& m, const Reference& ref, int step) {
           ADD_FAILURE() << "step " << step << " voxel (" << o.x + x << "," << o.y + y << "," << o.z + z
                         << "): cella " << got << " reference " << expect;
         }
+        const VoxelKey vk{o.x + x, o.y + y, o.z + z};
+        const Ring::BrickMasks masks = m.brick_masks(vk);
+        const unsigned bit = static_cast<unsigned>(((vk.x & 3) << 4) | ((vk.y & 3) << 2) | (vk.z & 3));
+        const bool mask_occ = ((masks.occupied >> bit) & 1u) != 0;
+        const bool mask_free = ((masks.free >> bit) & 1u) != 0;
+        const bool ref_occ = expect != cella::kUnknownLogOdds && expect > 0;
+        const bool ref_free = expect != cella::kUnknownLogOdds && expect <= 0;
+        if ((mask_occ != ref_occ || mask_free != ref_free) && ++bad <= 5) {
+          ADD_FAILURE() << "step " << step << " voxel (" << vk.x << "," << vk.y << "," << vk.z
+                        << "): masks occupied " << mask_occ << " free " << mask_free << ", reference "
+                        << expect;
+        }
       }
   EXPECT_EQ(m.count(cella::Occupancy::Occupied), occ) << "step " << step;
   EXPECT_EQ(m.count(cella::Occupancy::Free), fr) << "step " << step;
+  return bad;
+}
+
+// Random around()/along() queries near `pos` against the brute-force oracle (which reads the
+// cells, not the masks): after inserts, evictions and window shifts the masks must still give
+// the documented answers, also where a query's box is clipped by the window edge.
+int compare_queries(const Ring& m, const Vec3& pos, std::mt19937& rng, int step) {
+  std::uniform_real_distribution<float> u(-1.0f, 1.0f);
+  std::uniform_real_distribution<float> ur(0.0f, 3.0f);
+  const float res = m.resolution();
+  int bad = 0;
+  for (int q = 0; q < 6; ++q) {
+    const Vec3 a = pos + Vec3(u(rng), u(rng), 0.5f * u(rng)) * (7.0f * res);
+    const Vec3 b = q % 3 == 0 ? a : Vec3(a + Vec3(u(rng), u(rng), u(rng)) * (5.0f * res));
+    const float r = q % 5 == 0 ? 0.0f : ur(rng) * res;
+    const int expected = cella::test::query_oracle(m, a, b, r);
+    if (expected < 0) continue;
+    cella::Occupancy got;
+    {
+      cella::test::AllocationGuard g("query");
+      got = q % 3 == 0 ? m.around(a, r) : m.along(a, b, r);
+    }
+    if (static_cast<int>(got) != expected && ++bad <= 3) {
+      ADD_FAILURE() << "step " << step << " query " << q << ": got " << static_cast<int>(got) << " expected "
+                    << expected;
+    }
+    ++g_queries[static_cast<int>(got)];
+  }
   return bad;
 }
 
@@ -134,6 +177,7 @@ void run(unsigned seed, int steps, float res) {
   ref.recentre(pos);
   ref.cells.clear();
   int mismatches = 0, rejected_batches = 0, jumps = 0;
+  for (int& n : g_queries) n = 0;
   for (int step = 0; step < steps && mismatches == 0; ++step) {
     const int kind = pick(rng);
     if (kind < 30) {
@@ -186,8 +230,13 @@ void run(unsigned seed, int steps, float res) {
       }
     }
     mismatches += compare(g_ring, ref, step);
+    if (step % 8 == 0) mismatches += compare_queries(g_ring, pos, rng, step);
   }
   EXPECT_EQ(mismatches, 0);
+  // The queries must have met every answer, or they prove little.
+  EXPECT_GT(g_queries[0], 20);
+  EXPECT_GT(g_queries[1], 20);
+  EXPECT_GT(g_queries[2], 20);
   EXPECT_GT(rejected_batches, 0);
   EXPECT_GT(jumps, 0);
 }

@@ -7,6 +7,7 @@
 
 #include "alloc_guard.hpp"
 #include "cella/voxel_ring.hpp"
+#include "query_oracle.hpp"
 
 namespace {
 
@@ -241,75 +242,6 @@ TEST(VoxelRing, RecentreClearsOnlyLeavingSlabs) {
 
 // ---- queries against brute force ---------------------------------------------------------
 
-// Squared distance from point q to the voxel cube of key k, in double.
-double point_voxel_d2(const double q[3], const VoxelKey& k, double res) {
-  const int kk[3] = {k.x, k.y, k.z};
-  double s = 0.0;
-  for (int i = 0; i < 3; ++i) {
-    const double lo = kk[i] * res, hi = (kk[i] + 1) * res;
-    const double g = q[i] < lo ? lo - q[i] : (q[i] > hi ? q[i] - hi : 0.0);
-    s += g * g;
-  }
-  return s;
-}
-
-// Segment-to-cube distance in double by golden-section search (the function is convex in t).
-double segment_voxel_distance(const Vec3& a, const Vec3& b, const VoxelKey& k, double res) {
-  const Eigen::Vector3d ad = a.cast<double>(), bd = b.cast<double>();
-  auto f = [&](double t) {
-    const Eigen::Vector3d p = ad + t * (bd - ad);
-    const double q[3] = {p.x(), p.y(), p.z()};
-    return point_voxel_d2(q, k, res);
-  };
-  double lo = 0.0, hi = 1.0;
-  const double g = 0.6180339887498949;
-  for (int i = 0; i < 80; ++i) {
-    const double m1 = hi - g * (hi - lo), m2 = lo + g * (hi - lo);
-    if (f(m1) <= f(m2))
-      hi = m2;
-    else
-      lo = m1;
-  }
-  return std::sqrt(std::min({f(0.0), f(1.0), f(0.5 * (lo + hi))}));
-}
-
-// The documented answer, by brute force over every voxel of the window (plus "outside the
-// window counts as Unknown"), or -1 when some voxel is within 1e-5 m of the radius (too close
-// to call in float).
-int brute_force(const SmallRing& m, const Vec3& a, const Vec3& b, float r) {
-  const double res = static_cast<double>(m.resolution());
-  const VoxelKey o = m.window_origin();
-  Occupancy worst = Occupancy::Free;
-  bool ambiguous = false;
-  // Does the capsule leave the window? Compare against the window box in double.
-  const double wlo[3] = {o.x * res, o.y * res, o.z * res};
-  const double whi[3] = {(o.x + 16) * res, (o.y + 16) * res, (o.z + 8) * res};
-  for (int i = 0; i < 3; ++i) {
-    const double mn = static_cast<double>(std::min(a(i), b(i))) - static_cast<double>(r);
-    const double mx = static_cast<double>(std::max(a(i), b(i))) + static_cast<double>(r);
-    if (mn < wlo[i] || mx >= whi[i]) worst = Occupancy::Unknown;
-    if (std::fabs(mn - wlo[i]) < 1e-5 || std::fabs(mx - whi[i]) < 1e-5) ambiguous = true;
-  }
-  // Only voxels near the segment's bounding box can be within r; the rest are skipped.
-  int lo[3], hi[3];
-  const int wo[3] = {o.x, o.y, o.z}, wn[3] = {16, 16, 8};
-  for (int i = 0; i < 3; ++i) {
-    const double mn = static_cast<double>(std::min(a(i), b(i))) - static_cast<double>(r);
-    const double mx = static_cast<double>(std::max(a(i), b(i))) + static_cast<double>(r);
-    lo[i] = std::max(wo[i], static_cast<int>(std::floor(mn / res)) - 1);
-    hi[i] = std::min(wo[i] + wn[i] - 1, static_cast<int>(std::floor(mx / res)) + 1);
-  }
-  for (int x = lo[0]; x <= hi[0]; ++x)
-    for (int y = lo[1]; y <= hi[1]; ++y)
-      for (int z = lo[2]; z <= hi[2]; ++z) {
-        const VoxelKey k{x, y, z};
-        const double d = segment_voxel_distance(a, b, k, res);
-        if (d > 0.0 && std::fabs(d - static_cast<double>(r)) < 1e-5) ambiguous = true;
-        if (d <= static_cast<double>(r)) worst = cella::worst(worst, m.at_key(k));
-      }
-  return ambiguous ? -1 : static_cast<int>(worst);
-}
-
 TEST(VoxelRing, QueriesMatchBruteForceOnRandomMaps) {
   std::mt19937 rng(11);
   std::uniform_real_distribution<float> u(-0.8f, 0.8f);
@@ -335,7 +267,7 @@ TEST(VoxelRing, QueriesMatchBruteForceOnRandomMaps) {
       const Vec3 a = Vec3(u(rng), u(rng), uz(rng)) * spread;
       const Vec3 b = (q % 3 == 0) ? a : Vec3(Vec3(u(rng), u(rng), uz(rng)) * spread);
       const float r = (q % 7 == 0) ? 0.0f : ur(rng);
-      const int expected = brute_force(m, a, b, r);
+      const int expected = cella::test::query_oracle(m, a, b, r);
       if (expected < 0) continue;
       Occupancy got;
       {

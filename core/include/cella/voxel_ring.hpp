@@ -13,9 +13,10 @@
 // is cast per distinct end voxel (the first point to reach it), which is what makes a depth
 // frame cheap: a 320 x 240 frame has tens of thousands of points but a few thousand end voxels.
 //
-// Every 4 x 4 x 4 brick of slots keeps a count of its occupied and free voxels, so the
-// planner's around()/along() queries skip all-free bricks (and decide fully covered bricks
-// from the counts) instead of reading every voxel.
+// Every 4 x 4 x 4 brick of slots keeps two 64-bit masks, its occupied and its free voxels,
+// updated with every cell write. The planner's around()/along() queries read only the masks
+// of the bricks in reach: all-free bricks cost one word read, and inside the others only the
+// occupied and unknown voxels of the queried part are looked at (bit scans), never the cells.
 #pragma once
 
 #include <cmath>
@@ -259,10 +260,10 @@ class VoxelRing {
   /// Worst state (Occupied > Unknown > Free) over every voxel whose cube comes within `radius`
   /// of p (closest point of the cube at distance <= radius; radius 0 is the voxel holding p).
   /// Voxels outside the window count as Unknown; non-finite input or negative radius answers
-  /// Unknown. Cost: O(bricks of 4^3 voxels overlapping the ball's bounding box) with two byte
-  /// reads each (all-free bricks are skipped, fully covered bricks decided from their counts),
-  /// plus O(voxels) only in the partly covered bricks that hold occupied or unknown voxels;
-  /// stops at the first occupied voxel. Never allocates, reads only.
+  /// Unknown. Cost: O(bricks of 4^3 voxels overlapping the ball's bounding box) with two mask
+  /// reads each (bricks whose queried part is free, or cannot change the answer, need no
+  /// geometry), plus one box-distance test per occupied or unknown voxel of the partly covered
+  /// bricks; stops at the first occupied voxel. Never allocates, reads only.
   [[nodiscard]] Occupancy around(const Vec3& p, float radius) const {
     if (!(radius >= 0.0f) || !std::isfinite(radius) || !all_finite(p)) return Occupancy::Unknown;
     VoxelKey lo;
@@ -273,12 +274,13 @@ class VoxelRing {
     }
     const float r2 = radius * radius;
     const float c[3] = {p.x(), p.y(), p.z()};
-    return scan_region(lo, hi, [&](const float blo[3], const float bhi[3], bool whole) {
-      // Squared distance from p to the box [blo, bhi]; with whole, to its farthest point.
+    return scan_region(lo, hi, [&](const float blo[3], const float bhi[3], Reach test) {
+      // Squared distance from p to the box [blo, bhi] (exact, so Touches and MayTouch agree);
+      // for Contains, to its farthest point.
       float d2 = 0.0f;
       for (int i = 0; i < 3; ++i) {
         float g;
-        if (whole) {
+        if (test == Reach::Contains) {
           const float g0 = c[i] - blo[i];
           const float g1 = bhi[i] - c[i];
           g = g0 > g1 ? g0 : g1;
@@ -292,16 +294,22 @@ class VoxelRing {
   }
 
   /// Worst state over every voxel whose cube comes within `radius` of the segment ab (the
-  /// swept volume of a sphere of that radius). along(a, a, r) == around(a, r). Same answers
-  /// for out-of-window / bad input as around(). Cost: like around() over the segment's bounding
-  /// box dilated by radius; voxels near the capsule's surface need an exact segment-to-cube
-  /// distance (a few dozen flops), the rest are decided from their centre distance. Never
+  /// swept volume of a sphere of that radius). along(a, a, r) == around(a, r), and so is a
+  /// segment shorter than 1 um. Same answers for out-of-window / bad input as around().
+  /// Cost: like around() over the segment's bounding box dilated by radius. A brick is passed
+  /// over on its centre's distance to the segment; an occupied or unknown voxel is decided by
+  /// its centre's squared distance (about 20 flops, no sqrt, no division) unless its centre
+  /// lies in the thin shell where that is not enough (within radius + 0.5 res .. radius +
+  /// 0.87 res), where an exact segment-to-cube distance decides (about 100 flops). Never
   /// allocates, reads only.
   [[nodiscard]] Occupancy along(const Vec3& a, const Vec3& b, float radius) const {
     if (!(radius >= 0.0f) || !std::isfinite(radius) || !all_finite(a) || !all_finite(b)) {
       return Occupancy::Unknown;
     }
-    if (a == b) return around(a, radius);
+    const float pa[3] = {a.x(), a.y(), a.z()};
+    const float d[3] = {b.x() - a.x(), b.y() - a.y(), b.z() - a.z()};
+    const float dd = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
+    if (!(dd >= 1e-12f)) return around(a, radius);  // a point (also keeps 1 / dd finite)
     VoxelKey lo;
     VoxelKey hi;
     const Vec3 r = Vec3::Constant(radius);
@@ -309,12 +317,16 @@ class VoxelRing {
         !voxel_key(a.cwiseMax(b) + r, inv_resolution_, hi)) {
       return Occupancy::Unknown;
     }
-    const float pa[3] = {a.x(), a.y(), a.z()};
-    const float d[3] = {b.x() - a.x(), b.y() - a.y(), b.z() - a.z()};
-    const float dd = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
+    const float inv_dd = 1.0f / dd;
     const float r2 = radius * radius;
-    return scan_region(lo, hi, [&](const float blo[3], const float bhi[3], bool whole) {
-      // Centre and half-diagonal of the box decide most cases; the exact distance the rest.
+    // A voxel whose centre is within radius + res / 2 (the inscribed ball) is reached; one
+    // whose centre is beyond radius + res * sqrt(3) / 2 (the circumscribed ball) is not.
+    const float res = resolution_;
+    const float sure = radius + 0.5f * res;
+    const float never = radius + 0.8660254f * res;
+    const float sure2 = sure * sure;
+    const float never2 = never * never;
+    return scan_region(lo, hi, [&](const float blo[3], const float bhi[3], Reach test) {
       float cen[3];
       float half2 = 0.0f;
       for (int i = 0; i < 3; ++i) {
@@ -322,15 +334,15 @@ class VoxelRing {
         const float h = 0.5f * (bhi[i] - blo[i]);
         half2 += h * h;
       }
+      const float dc2 = point_segment_distance2(cen, pa, d, inv_dd);
+      if (test == Reach::Touches) {  // one voxel
+        if (dc2 <= sure2) return true;
+        if (dc2 > never2) return false;
+        return segment_box_distance2(pa, d, blo, bhi) <= r2;
+      }
       const float half = std::sqrt(half2);
-      const float dc = std::sqrt(point_segment_distance2(cen, pa, d, dd));
-      if (whole) return dc + half <= radius;  // sufficient: every point of the box is covered
-      if (dc > radius + half) return false;
-      float inner = bhi[0] - blo[0];  // twice the inscribed-ball radius of the box
-      for (int i = 1; i < 3; ++i) inner = bhi[i] - blo[i] < inner ? bhi[i] - blo[i] : inner;
-      inner *= 0.5f;
-      if (dc <= radius + inner) return true;
-      return segment_box_distance2(pa, d, blo, bhi) <= r2;
+      if (test == Reach::Contains) return radius >= half && dc2 <= (radius - half) * (radius - half);
+      return dc2 <= (radius + half) * (radius + half);  // MayTouch: the circumscribed ball
     });
   }
 
@@ -470,6 +482,17 @@ class VoxelRing {
   [[nodiscard]] std::int8_t log_odds_q(const VoxelKey& k) const {
     return key_in_window(k) ? cells_[index_of(k)] : kUnknownLogOdds;
   }
+  /// The masks of the 4 x 4 x 4 brick of slots holding key k, as kept by every update: bit
+  /// ((x & 3) << 4) | ((y & 3) << 2) | (z & 3) stands for key (x, y, z) of that brick; set in
+  /// `occupied` / `free` when that voxel is; in neither: unknown. For keys in the window. O(1).
+  struct BrickMasks {
+    std::uint64_t occupied = 0;
+    std::uint64_t free = 0;
+  };
+  [[nodiscard]] BrickMasks brick_masks(const VoxelKey& k) const {
+    const std::uint32_t b = brick_of(k);
+    return BrickMasks{occ_mask_[b], free_mask_[b]};
+  }
   /// Voxels in the window in state s (kept up to date by every update). O(1).
   [[nodiscard]] std::uint32_t count(Occupancy s) const {
     if (s == Occupancy::Occupied) return total_occ_;
@@ -508,24 +531,25 @@ class VoxelRing {
   }
   static std::uint32_t index_of(const VoxelKey& k) { return (brick_of(k) << 6) | local_of(k); }
 
-  // Sets one cell and keeps the brick and window counts in step. O(1).
+  // Sets one cell and keeps the brick masks and window counts in step. O(1).
   void set_cell(std::uint32_t brick, std::uint32_t idx, std::int8_t v) {
     const Occupancy before = classify(cells_[idx]);
     const Occupancy after = classify(v);
     cells_[idx] = v;
     if (before == after) return;
+    const std::uint64_t bit = std::uint64_t{1} << (idx & 63u);
     if (before == Occupancy::Occupied) {
-      --occ_count_[brick];
+      occ_mask_[brick] &= ~bit;
       --total_occ_;
     } else if (before == Occupancy::Free) {
-      --free_count_[brick];
+      free_mask_[brick] &= ~bit;
       --total_free_;
     }
     if (after == Occupancy::Occupied) {
-      ++occ_count_[brick];
+      occ_mask_[brick] |= bit;
       ++total_occ_;
     } else if (after == Occupancy::Free) {
-      ++free_count_[brick];
+      free_mask_[brick] |= bit;
       ++total_free_;
     }
   }
@@ -566,8 +590,8 @@ class VoxelRing {
 
   void clear_all() {
     std::memset(cells_, kUnknownLogOdds, sizeof(cells_));
-    std::memset(occ_count_, 0, sizeof(occ_count_));
-    std::memset(free_count_, 0, sizeof(free_count_));
+    std::memset(occ_mask_, 0, sizeof(occ_mask_));
+    std::memset(free_mask_, 0, sizeof(free_mask_));
     total_occ_ = 0;
     total_free_ = 0;
   }
@@ -612,7 +636,7 @@ class VoxelRing {
     for (std::uint32_t ia = 0; ia < na; ++ia) {
       for (std::uint32_t ib = 0; ib < nb; ++ib) {
         const std::uint32_t b = fixed_brick + ia * stride_a + ib * stride_b;
-        if (occ_count_[b] == 0 && free_count_[b] == 0) continue;
+        if ((occ_mask_[b] | free_mask_[b]) == 0) continue;
         for (std::uint32_t u = 0; u < 4; ++u) {
           for (std::uint32_t v = 0; v < 4; ++v) {
             const std::uint32_t idx = (b << 6) | local_fixed | (u << lshift_a) | (v << lshift_b);
@@ -624,8 +648,9 @@ class VoxelRing {
     return NX * NY * NZ / (axis == 0 ? NX : (axis == 1 ? NY : NZ));
   }
 
-  static float point_segment_distance2(const float c[3], const float a[3], const float d[3], float dd) {
-    float t = ((c[0] - a[0]) * d[0] + (c[1] - a[1]) * d[1] + (c[2] - a[2]) * d[2]) / dd;
+  // Squared distance from c to the segment a + t d, t in [0, 1]; inv_dd = 1 / |d|^2.
+  static float point_segment_distance2(const float c[3], const float a[3], const float d[3], float inv_dd) {
+    float t = ((c[0] - a[0]) * d[0] + (c[1] - a[1]) * d[1] + (c[2] - a[2]) * d[2]) * inv_dd;
     t = t < 0.0f ? 0.0f : (t > 1.0f ? 1.0f : t);
     float s = 0.0f;
     for (int i = 0; i < 3; ++i) {
@@ -702,9 +727,33 @@ class VoxelRing {
     return q0 < best ? q0 : best;
   }
 
-  // Worst state over the voxels in key box [lo, hi] accepted by covers(box_lo, box_hi, whole):
-  // with whole == false "does the shape come within reach of some point of this box", with
-  // whole == true "does it reach every point of this box" (a sufficient test is enough).
+  // The questions scan_region() asks of a query shape about a box [lo, hi].
+  enum class Reach : std::uint8_t {
+    Touches,   // one voxel: does the shape come within reach of some point of it (exact)
+    MayTouch,  // a larger box: the same, but "true" is allowed when unsure (a pruning test)
+    Contains,  // does the shape reach every point of the box (a sufficient test is enough)
+  };
+
+  // Bits of a brick's 64-bit mask (local index (x << 4) | (y << 2) | z) whose local x, y, z
+  // lie in [lo, hi] per axis (0..3). O(1).
+  static std::uint64_t sub_box_mask(const std::uint32_t lo[3], const std::uint32_t hi[3]) {
+    const auto span = [](std::uint32_t l, std::uint32_t h, std::uint32_t width) {
+      // Bits [l * width, (h + 1) * width) of a 64-bit word.
+      const std::uint32_t top = (h + 1) * width;
+      const std::uint64_t upto = top >= 64 ? ~std::uint64_t{0} : (std::uint64_t{1} << top) - 1;
+      return upto & ~((std::uint64_t{1} << (l * width)) - 1);
+    };
+    const std::uint64_t x = span(lo[0], hi[0], 16);
+    const std::uint64_t y = (span(lo[1], hi[1], 4) & 0xFFFFu) * 0x0001000100010001ull;
+    const std::uint64_t z = (span(lo[2], hi[2], 1) & 0xFu) * 0x1111111111111111ull;
+    return x & y & z;
+  }
+
+  // Worst state over the voxels in key box [lo, hi] that the shape reaches, as decided by
+  // covers(box_lo, box_hi, Reach::Touches) per voxel; covers() with MayTouch / Contains on a
+  // brick's part in the box only prunes or settles whole parts, so the answer is that of the
+  // per-voxel test alone. Occupied voxels are tested before unknown ones, and no voxel is
+  // tested that cannot change the answer.
   template <class Covers>
   Occupancy scan_region(VoxelKey lo, VoxelKey hi, Covers&& covers) const {
     Occupancy result = Occupancy::Free;
@@ -721,54 +770,69 @@ class VoxelRing {
     hi = VoxelKey{hi.x < whi.x ? hi.x : whi.x, hi.y < whi.y ? hi.y : whi.y, hi.z < whi.z ? hi.z : whi.z};
     if (lo.x > hi.x || lo.y > hi.y || lo.z > hi.z) return Occupancy::Unknown;
     const float res = resolution_;
-    // Bricks are aligned in key space: keys 4m..4m+3 share one brick of slots.
+    // Bricks are aligned in key space: keys 4m..4m+3 share one brick of slots. Clipping to
+    // the window also keeps out the slots of a brick that hold keys from the far side.
     for (std::int32_t bx = lo.x >> 2; bx <= hi.x >> 2; ++bx) {
       for (std::int32_t by = lo.y >> 2; by <= hi.y >> 2; ++by) {
         for (std::int32_t bz = lo.z >> 2; bz <= hi.z >> 2; ++bz) {
           const VoxelKey k0{bx * 4, by * 4, bz * 4};
           const std::uint32_t b = brick_of(k0);
-          const std::uint8_t nf = free_count_[b];
-          const std::uint8_t no = occ_count_[b];
-          if (nf == 64) continue;                                 // all free
-          if (no == 0 && result == Occupancy::Unknown) continue;  // cannot get worse here
-          // The brick's keys clipped to the query box.
-          const VoxelKey a{k0.x > lo.x ? k0.x : lo.x, k0.y > lo.y ? k0.y : lo.y, k0.z > lo.z ? k0.z : lo.z};
-          const VoxelKey z{k0.x + 3 < hi.x ? k0.x + 3 : hi.x, k0.y + 3 < hi.y ? k0.y + 3 : hi.y,
-                           k0.z + 3 < hi.z ? k0.z + 3 : hi.z};
-          const float blo[3] = {static_cast<float>(a.x) * res, static_cast<float>(a.y) * res,
-                                static_cast<float>(a.z) * res};
-          const float bhi[3] = {static_cast<float>(z.x + 1) * res, static_cast<float>(z.y + 1) * res,
-                                static_cast<float>(z.z + 1) * res};
-          if (!covers(blo, bhi, false)) continue;
-          // The counts speak for the whole brick only when all of it is in the query box
-          // (and so in the window: otherwise its slots also hold keys from the far side).
-          const bool entire = a.x == k0.x && a.y == k0.y && a.z == k0.z && z.x == k0.x + 3 &&
-                              z.y == k0.y + 3 && z.z == k0.z + 3;
-          if (entire && covers(blo, bhi, true)) {
-            if (no > 0) return Occupancy::Occupied;
-            result = Occupancy::Unknown;  // not all free, none occupied: some unknown
+          const std::uint64_t free_bits = free_mask_[b];
+          if (free_bits == ~std::uint64_t{0}) continue;                     // all free
+          if (occ_mask_[b] == 0 && result == Occupancy::Unknown) continue;  // cannot get worse
+          // The brick's keys clipped to the query box, as local coordinates 0..3.
+          const std::int32_t a[3] = {k0.x > lo.x ? k0.x : lo.x, k0.y > lo.y ? k0.y : lo.y,
+                                     k0.z > lo.z ? k0.z : lo.z};
+          const std::int32_t z[3] = {k0.x + 3 < hi.x ? k0.x + 3 : hi.x, k0.y + 3 < hi.y ? k0.y + 3 : hi.y,
+                                     k0.z + 3 < hi.z ? k0.z + 3 : hi.z};
+          const std::uint32_t la[3] = {static_cast<std::uint32_t>(a[0] - k0.x),
+                                       static_cast<std::uint32_t>(a[1] - k0.y),
+                                       static_cast<std::uint32_t>(a[2] - k0.z)};
+          const std::uint32_t lz[3] = {static_cast<std::uint32_t>(z[0] - k0.x),
+                                       static_cast<std::uint32_t>(z[1] - k0.y),
+                                       static_cast<std::uint32_t>(z[2] - k0.z)};
+          const std::uint64_t part = sub_box_mask(la, lz);
+          std::uint64_t occ = occ_mask_[b] & part;
+          std::uint64_t unknown = result == Occupancy::Unknown ? 0 : ~(occ_mask_[b] | free_bits) & part;
+          if ((occ | unknown) == 0) continue;  // the queried part is free (or only known-free now)
+          const float blo[3] = {static_cast<float>(a[0]) * res, static_cast<float>(a[1]) * res,
+                                static_cast<float>(a[2]) * res};
+          const float bhi[3] = {static_cast<float>(z[0] + 1) * res, static_cast<float>(z[1] + 1) * res,
+                                static_cast<float>(z[2] + 1) * res};
+          if (!covers(blo, bhi, Reach::MayTouch)) continue;
+          if (covers(blo, bhi, Reach::Contains)) {
+            if (occ != 0) return Occupancy::Occupied;
+            result = Occupancy::Unknown;
             continue;
           }
-          for (std::int32_t x = a.x; x <= z.x; ++x) {
-            for (std::int32_t y = a.y; y <= z.y; ++y) {
-              for (std::int32_t zz = a.z; zz <= z.z; ++zz) {
-                const Occupancy s = classify(cells_[index_of(VoxelKey{x, y, zz})]);
-                if (s == Occupancy::Free || (s == Occupancy::Unknown && result == Occupancy::Unknown))
-                  continue;
-                const float vlo[3] = {static_cast<float>(x) * res, static_cast<float>(y) * res,
-                                      static_cast<float>(zz) * res};
-                const float vhi[3] = {static_cast<float>(x + 1) * res, static_cast<float>(y + 1) * res,
-                                      static_cast<float>(zz + 1) * res};
-                if (!covers(vlo, vhi, false)) continue;
-                if (s == Occupancy::Occupied) return Occupancy::Occupied;
-                result = Occupancy::Unknown;
-              }
+          while (occ != 0) {
+            if (voxel_reached(k0, occ, res, covers)) return Occupancy::Occupied;
+          }
+          while (unknown != 0) {
+            if (voxel_reached(k0, unknown, res, covers)) {
+              result = Occupancy::Unknown;
+              break;
             }
           }
         }
       }
     }
     return result;
+  }
+
+  // Takes the lowest voxel out of `bits` (local indices of brick k0) and tests it. O(1).
+  template <class Covers>
+  static bool voxel_reached(const VoxelKey& k0, std::uint64_t& bits, float res, Covers& covers) {
+    const auto l = static_cast<std::uint32_t>(__builtin_ctzll(bits));
+    bits &= bits - 1;
+    const std::int32_t x = k0.x + static_cast<std::int32_t>(l >> 4);
+    const std::int32_t y = k0.y + static_cast<std::int32_t>((l >> 2) & 3u);
+    const std::int32_t zz = k0.z + static_cast<std::int32_t>(l & 3u);
+    const float vlo[3] = {static_cast<float>(x) * res, static_cast<float>(y) * res,
+                          static_cast<float>(zz) * res};
+    const float vhi[3] = {static_cast<float>(x + 1) * res, static_cast<float>(y + 1) * res,
+                          static_cast<float>(zz + 1) * res};
+    return covers(vlo, vhi, Reach::Touches);
   }
 
   float resolution_ = 0.1f;
@@ -785,8 +849,8 @@ class VoxelRing {
   std::uint32_t total_free_ = 0;
 
   std::int8_t cells_[kVoxels];        // brick-major: (brick << 6) | local
-  std::uint8_t occ_count_[kBricks];   // occupied voxels per brick
-  std::uint8_t free_count_[kBricks];  // free voxels per brick
+  std::uint64_t occ_mask_[kBricks];   // occupied voxels per brick, bit = local index
+  std::uint64_t free_mask_[kBricks];  // free voxels per brick (neither bit: unknown)
   // Per-batch bitmaps, one bit per voxel, one word per brick; all zero between batches.
   std::uint64_t occ_bits_[kBricks];   // end voxels of this batch (hits)
   std::uint64_t free_bits_[kBricks];  // voxels some ray of this batch passed
@@ -803,6 +867,6 @@ using Tx2VoxelRing = VoxelRing<256, 256, 64>;
 static_assert(Tx2VoxelRing::size_x() * 0.1 >= 25.0 && Tx2VoxelRing::size_y() * 0.1 >= 25.0 &&
                   Tx2VoxelRing::size_z() * 0.1 >= 6.0,
               "the TX2 map must cover 25 x 25 x 6 m at 0.10 m");
-static_assert(sizeof(Tx2VoxelRing) <= std::size_t{6} * 1024u * 1024u, "the TX2 map stays within 6 MiB");
+static_assert(sizeof(Tx2VoxelRing) <= std::size_t{7} * 1024u * 1024u, "the TX2 map stays within 7 MiB");
 
 }  // namespace cella
