@@ -7,6 +7,10 @@
 //             world to show the cost does not depend on the world's size
 //   avoid_3d: a row of the paper's walls, steps that ran in avoidance mode (cell size 7)
 //   car_2d  : the Ackermann car through a field of blocks, every planning step
+// --replay N (default 0): each planning step is also run on N copies of the navigator with the
+// same input, and the least of those times goes to us_p50_replay_min / us_p99_replay_min: the
+// step's cost with warm caches and without the other processes' interference (on a loaded
+// shared machine the single-run p99 mostly measures them). The copies' results are dropped.
 // "decisions": an FNV-1a hash over the bits of every setpoint of all runs. A pure speed change
 // (map queries, planner bookkeeping) must leave it unchanged; any other change of it is a change
 // of behaviour.
@@ -14,6 +18,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <memory>
 #include <string>
@@ -94,10 +99,12 @@ struct Stats {
   std::vector<double> us;
   std::vector<double> nodes;
   std::vector<double> queries;
-  void add(double t, double n, double q) {
+  std::vector<double> replay_min;
+  void add(double t, double n, double q, double replay) {
     us.push_back(t);
     nodes.push_back(n);
     queries.push_back(q);
+    if (replay >= 0.0) replay_min.push_back(replay);
   }
   static double quantile(std::vector<double> v, double q) {
     if (v.empty()) return 0.0;
@@ -114,7 +121,13 @@ struct Stats {
         "\"map_queries_p50\": %.0f, \"map_queries_max\": %.0f, \"steps\": %zu%s}",
         quantile(us, 0.5), quantile(us, 0.99), quantile(us, 1.0), quantile(nodes, 0.5), quantile(nodes, 1.0),
         quantile(queries, 0.5), quantile(queries, 1.0), us.size(), extra.c_str());
-    return buf;
+    std::string out = buf;
+    if (!replay_min.empty()) {
+      std::snprintf(buf, sizeof buf, ", \"us_p50_replay_min\": %.3f, \"us_p99_replay_min\": %.3f}",
+                    quantile(replay_min, 0.5), quantile(replay_min, 0.99));
+      out = out.substr(0, out.size() - 1) + buf;
+    }
+    return out;
   }
 };
 
@@ -124,6 +137,32 @@ struct Clock {
     timespec ts{};
     clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
     return static_cast<double>(ts.tv_sec) * 1e6 + static_cast<double>(ts.tv_nsec) * 1e-3;
+  }
+};
+
+int g_replays = 0;
+
+// Replays of one step: save() the navigator before its real update, then min_time() runs
+// g_replays copies of that saved state with the same arguments and returns the least time
+// (-1 when off). The real update runs first, so its own time stays the cold single run.
+template <class Nav>
+struct Replayer {
+  Nav saved;
+  Nav copy;
+  void save(const Nav& nav) {
+    if (g_replays > 0) saved = nav;
+  }
+  template <class... Args>
+  double min_time(const Args&... args) {
+    double best = -1.0;
+    for (int r = 0; r < g_replays; ++r) {
+      copy = saved;
+      const double t0 = Clock::now();
+      (void)copy.update(args...);
+      const double t = Clock::now() - t0;
+      if (best < 0.0 || t < best) best = t;
+    }
+    return best;
   }
 };
 
@@ -143,6 +182,7 @@ cella::UavNavigatorConfig uav_config() {
 bool fly(Ring& map, Sensor& sensor, const std::vector<Box>& world, const Vec3& start, const Vec3& goal,
          cella::PlanMode mode, Stats& out, DecisionHash& hash, int max_steps) {
   auto nav = std::make_unique<Uav>();
+  auto replayer = std::make_unique<Replayer<Uav>>();
   if (!nav->configure(uav_config())) return false;
   (void)map.configure(0.2f, cella::MapParams{}, start);
   Vec3 p = start;
@@ -158,11 +198,13 @@ bool fly(Ring& map, Sensor& sensor, const std::vector<Box>& world, const Vec3& s
     pose.stamp_us = now;
     pose.position = p;
     sensor.scan(map, world, p);
+    replayer->save(*nav);
     const auto t0 = Clock::now();
     const auto s = nav->update(pose, map, now);
     const auto t1 = Clock::now();
+    const double replay = replayer->min_time(pose, map, now);
     if (s.planned && s.plan.mode == mode) {
-      out.add(t1 - t0, s.plan.nodes_evaluated, s.plan.map_queries);
+      out.add(t1 - t0, s.plan.nodes_evaluated, s.plan.map_queries, replay);
     }
     hash.add(s.setpoint.position);
     hash.add(s.setpoint.velocity);
@@ -181,9 +223,10 @@ int main(int argc, char** argv) {
   const char* out_path = nullptr;
   for (int i = 1; i < argc; ++i) {
     if (std::strcmp(argv[i], "--json") == 0 && i + 1 < argc) out_path = argv[++i];
+    if (std::strcmp(argv[i], "--replay") == 0 && i + 1 < argc) g_replays = std::atoi(argv[++i]);
   }
   if (out_path == nullptr) {
-    std::fprintf(stderr, "usage: bench_plan_step --json OUT\n");
+    std::fprintf(stderr, "usage: bench_plan_step --json OUT [--replay N]\n");
     return 2;
   }
   auto map = std::make_unique<Ring>();
@@ -226,6 +269,7 @@ int main(int argc, char** argv) {
       world.push_back({Vec3(x, y - 1.0f, -1.0f), Vec3(x + 0.6f, y + 1.0f, 3.0f)});
     }
     auto car = std::make_unique<Car>();
+    auto replayer = std::make_unique<Replayer<Car>>();
     cella::CarNavigatorConfig cc;
     cc.search.wheelbase = 0.33f;
     cc.search.max_steer = 0.45f;
@@ -248,10 +292,12 @@ int main(int argc, char** argv) {
       pose.position = p;
       pose.yaw = theta;
       sensor.scan(*map, world, p);
+      replayer->save(*car);
       const auto t0 = Clock::now();
       const auto s = car->update(pose, *map, now);
       const auto t1 = Clock::now();
-      if (s.planned) car_stats.add(t1 - t0, s.plan.nodes_evaluated, s.plan.map_queries);
+      const double replay = replayer->min_time(pose, *map, now);
+      if (s.planned) car_stats.add(t1 - t0, s.plan.nodes_evaluated, s.plan.map_queries, replay);
       hash.add(s.setpoint.speed);
       hash.add(s.setpoint.steer);
       hash.add(s.plan.mode);
