@@ -7,10 +7,18 @@
 //             world to show the cost does not depend on the world's size
 //   avoid_3d: a row of the paper's walls, steps that ran in avoidance mode (cell size 7)
 //   car_2d  : the Ackermann car through a field of blocks, every planning step
+// --replay N (default 0): each planning step is also run on N copies of the navigator with the
+// same input, and the least of those times goes to us_p50_replay_min / us_p99_replay_min: the
+// step's cost with warm caches and without the other processes' interference (on a loaded
+// shared machine the single-run p99 mostly measures them). The copies' results are dropped.
+// "decisions": an FNV-1a hash over the bits of every setpoint of all runs. A pure speed change
+// (map queries, planner bookkeeping) must leave it unchanged; any other change of it is a change
+// of behaviour.
 #include <time.h>
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <memory>
 #include <string>
@@ -76,14 +84,27 @@ struct Sensor {
   }
 };
 
+// FNV-1a over the object bytes of every value added (floats by their bits): the decision hash.
+struct DecisionHash {
+  std::uint32_t h = 2166136261u;
+  template <class T>
+  void add(const T& value) {
+    unsigned char bytes[sizeof(T)];
+    std::memcpy(bytes, &value, sizeof bytes);
+    for (const unsigned char c : bytes) h = (h ^ c) * 16777619u;
+  }
+};
+
 struct Stats {
   std::vector<double> us;
   std::vector<double> nodes;
   std::vector<double> queries;
-  void add(double t, double n, double q) {
+  std::vector<double> replay_min;
+  void add(double t, double n, double q, double replay) {
     us.push_back(t);
     nodes.push_back(n);
     queries.push_back(q);
+    if (replay >= 0.0) replay_min.push_back(replay);
   }
   static double quantile(std::vector<double> v, double q) {
     if (v.empty()) return 0.0;
@@ -100,7 +121,13 @@ struct Stats {
         "\"map_queries_p50\": %.0f, \"map_queries_max\": %.0f, \"steps\": %zu%s}",
         quantile(us, 0.5), quantile(us, 0.99), quantile(us, 1.0), quantile(nodes, 0.5), quantile(nodes, 1.0),
         quantile(queries, 0.5), quantile(queries, 1.0), us.size(), extra.c_str());
-    return buf;
+    std::string out = buf;
+    if (!replay_min.empty()) {
+      std::snprintf(buf, sizeof buf, ", \"us_p50_replay_min\": %.3f, \"us_p99_replay_min\": %.3f}",
+                    quantile(replay_min, 0.5), quantile(replay_min, 0.99));
+      out = out.substr(0, out.size() - 1) + buf;
+    }
+    return out;
   }
 };
 
@@ -110,6 +137,32 @@ struct Clock {
     timespec ts{};
     clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
     return static_cast<double>(ts.tv_sec) * 1e6 + static_cast<double>(ts.tv_nsec) * 1e-3;
+  }
+};
+
+int g_replays = 0;
+
+// Replays of one step: save() the navigator before its real update, then min_time() runs
+// g_replays copies of that saved state with the same arguments and returns the least time
+// (-1 when off). The real update runs first, so its own time stays the cold single run.
+template <class Nav>
+struct Replayer {
+  Nav saved;
+  Nav copy;
+  void save(const Nav& nav) {
+    if (g_replays > 0) saved = nav;
+  }
+  template <class... Args>
+  double min_time(const Args&... args) {
+    double best = -1.0;
+    for (int r = 0; r < g_replays; ++r) {
+      copy = saved;
+      const double t0 = Clock::now();
+      (void)copy.update(args...);
+      const double t = Clock::now() - t0;
+      if (best < 0.0 || t < best) best = t;
+    }
+    return best;
   }
 };
 
@@ -127,8 +180,9 @@ cella::UavNavigatorConfig uav_config() {
 
 // Flies start -> goal; adds the timing of the steps whose plan mode is `mode` to `out`.
 bool fly(Ring& map, Sensor& sensor, const std::vector<Box>& world, const Vec3& start, const Vec3& goal,
-         cella::PlanMode mode, Stats& out, int max_steps) {
+         cella::PlanMode mode, Stats& out, DecisionHash& hash, int max_steps) {
   auto nav = std::make_unique<Uav>();
+  auto replayer = std::make_unique<Replayer<Uav>>();
   if (!nav->configure(uav_config())) return false;
   (void)map.configure(0.2f, cella::MapParams{}, start);
   Vec3 p = start;
@@ -144,12 +198,19 @@ bool fly(Ring& map, Sensor& sensor, const std::vector<Box>& world, const Vec3& s
     pose.stamp_us = now;
     pose.position = p;
     sensor.scan(map, world, p);
+    replayer->save(*nav);
     const auto t0 = Clock::now();
     const auto s = nav->update(pose, map, now);
     const auto t1 = Clock::now();
+    const double replay = replayer->min_time(pose, map, now);
     if (s.planned && s.plan.mode == mode) {
-      out.add(t1 - t0, s.plan.nodes_evaluated, s.plan.map_queries);
+      out.add(t1 - t0, s.plan.nodes_evaluated, s.plan.map_queries, replay);
     }
+    hash.add(s.setpoint.position);
+    hash.add(s.setpoint.velocity);
+    hash.add(s.setpoint.yaw);
+    hash.add(s.plan.mode);
+    for (const Vec3& n : s.plan.path) hash.add(n);
     p += (s.setpoint.position - p) * 0.35f;
     if (s.state == cella::MissionState::Arrived) return true;
   }
@@ -162,9 +223,10 @@ int main(int argc, char** argv) {
   const char* out_path = nullptr;
   for (int i = 1; i < argc; ++i) {
     if (std::strcmp(argv[i], "--json") == 0 && i + 1 < argc) out_path = argv[++i];
+    if (std::strcmp(argv[i], "--replay") == 0 && i + 1 < argc) g_replays = std::atoi(argv[++i]);
   }
   if (out_path == nullptr) {
-    std::fprintf(stderr, "usage: bench_plan_step --json OUT\n");
+    std::fprintf(stderr, "usage: bench_plan_step --json OUT [--replay N]\n");
     return 2;
   }
   auto map = std::make_unique<Ring>();
@@ -172,6 +234,7 @@ int main(int argc, char** argv) {
 
   // fast_3d: corridor with trees off the line, 20 m and 200 m long.
   Stats fast_small, fast_large;
+  DecisionHash hash;
   bool ok = true;
   for (int pass = 0; pass < 2; ++pass) {
     const float length = pass == 0 ? 20.0f : 200.0f;
@@ -181,7 +244,7 @@ int main(int argc, char** argv) {
       world.push_back({Vec3(x + 2.0f, -2.4f, 0.0f), Vec3(x + 2.4f, -2.0f, 5.0f)});
     }
     ok &= fly(*map, sensor, world, Vec3(0.0f, 0.0f, 2.5f), Vec3(length, 0.0f, 2.5f), cella::PlanMode::Fast,
-              pass == 0 ? fast_small : fast_large, 20000);
+              pass == 0 ? fast_small : fast_large, hash, 20000);
   }
   // avoid_3d: a row of the paper's walls (4 m wide, full height), alternating offsets.
   Stats avoid;
@@ -193,7 +256,7 @@ int main(int argc, char** argv) {
       world.push_back({Vec3(x - 0.2f, y - 2.0f, -1.0f), Vec3(x + 0.2f, y + 2.0f, 8.0f)});
     }
     ok &= fly(*map, sensor, world, Vec3(0.0f, 0.0f, 2.5f), Vec3(50.0f, 0.0f, 2.5f), cella::PlanMode::Avoid,
-              avoid, 20000);
+              avoid, hash, 20000);
   }
   // car_2d: blocks, several goals.
   Stats car_stats;
@@ -206,6 +269,7 @@ int main(int argc, char** argv) {
       world.push_back({Vec3(x, y - 1.0f, -1.0f), Vec3(x + 0.6f, y + 1.0f, 3.0f)});
     }
     auto car = std::make_unique<Car>();
+    auto replayer = std::make_unique<Replayer<Car>>();
     cella::CarNavigatorConfig cc;
     cc.search.wheelbase = 0.33f;
     cc.search.max_steer = 0.45f;
@@ -228,10 +292,16 @@ int main(int argc, char** argv) {
       pose.position = p;
       pose.yaw = theta;
       sensor.scan(*map, world, p);
+      replayer->save(*car);
       const auto t0 = Clock::now();
       const auto s = car->update(pose, *map, now);
       const auto t1 = Clock::now();
-      if (s.planned) car_stats.add(t1 - t0, s.plan.nodes_evaluated, s.plan.map_queries);
+      const double replay = replayer->min_time(pose, *map, now);
+      if (s.planned) car_stats.add(t1 - t0, s.plan.nodes_evaluated, s.plan.map_queries, replay);
+      hash.add(s.setpoint.speed);
+      hash.add(s.setpoint.steer);
+      hash.add(s.plan.mode);
+      for (const auto& n : s.plan.path) hash.add(n.position);
       const float dl = s.setpoint.speed * 0.05f;
       p += Vec3(dl * std::cos(theta), dl * std::sin(theta), 0.0f);
       theta += dl * std::tan(s.setpoint.steer) / cc.search.wheelbase;
@@ -242,13 +312,16 @@ int main(int argc, char** argv) {
     }
   }
 
+  char decisions[32];
+  std::snprintf(decisions, sizeof decisions, "\"0x%08x\"", static_cast<unsigned>(hash.h));
   char extra[256];
   std::snprintf(extra, sizeof extra, ", \"us_p99_world_20m\": %.3f, \"us_p99_world_200m\": %.3f",
                 Stats::quantile(fast_small.us, 0.99), Stats::quantile(fast_large.us, 0.99));
   std::string json = "{\"plan_step\": {\"fast_3d\": " + fast_large.json(extra) +
                      ", \"avoid_3d\": " + avoid.json(", \"cell_size\": 7") +
                      ", \"car_2d\": " + car_stats.json() +
-                     ", \"all_arrived\": " + ((ok && car_arrived == 1) ? "true" : "false") + "}}\n";
+                     ", \"all_arrived\": " + ((ok && car_arrived == 1) ? "true" : "false") +
+                     ", \"decisions\": " + decisions + "}}\n";
   std::FILE* f = std::fopen(out_path, "w");
   if (f == nullptr) return 1;
   std::fputs(json.c_str(), f);
