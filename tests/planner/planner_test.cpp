@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <memory>
 #include <random>
+#include <type_traits>
 
 #include "alloc_guard.hpp"
 #include "cella/car_search.hpp"
@@ -560,6 +561,108 @@ TEST(Car, HoldBrakesAndCarStepReportsWork) {
     prev = s.setpoint.speed;
   }
   EXPECT_EQ(s.setpoint.speed, 0.0f);
+}
+
+// --- Visit memory ---
+
+using VisitSearch = cella::CellSearch<7, 2048, 48, 8192>;
+
+struct PocketRun {
+  bool arrived = false;
+  int steps = 0;
+  int reversals = 0;   // consecutive moves pointing against each other (dot < 0)
+  int max_visits = 0;  // most entries into one lattice cell
+};
+
+// The vehicle jumps to the first committed node each step (as in the online benchmark), in the
+// U-shaped trap of the dead-end tests with the escape off: only the visit memory can get it out.
+PocketRun run_pocket(float visit_weight) {
+  auto map = make_world<WallWorld>();
+  add_u_trap(*map);
+  map->fill_known();
+  auto search = std::make_unique<VisitSearch>();
+  cella::CellSearchConfig cfg;
+  cfg.planar = true;
+  cfg.escape_enabled = false;
+  cfg.visit_weight = visit_weight;
+  const Vec3 goal(7.5f, 0.0f, 2.5f);
+  Vec3 p(0.0f, 0.0f, 2.5f);
+  PocketRun run;
+  cella::test::AllocationGuard guard("CellSearch::step with visit memory");
+  EXPECT_EQ(search->reset(p, goal, cfg), cella::PlanError::None);
+  Vec3 last_move = Vec3::Zero();
+  for (; run.steps < 3000; ++run.steps) {
+    const auto plan = search->step(*map, p);
+    if (plan.mode == PlanMode::Arrived) {
+      run.arrived = true;
+      break;
+    }
+    if (plan.path.empty()) continue;
+    const Vec3 move = plan.path[0] - p;
+    if (move.dot(last_move) < 0.0f) ++run.reversals;
+    last_move = move;
+    p = plan.path[0];
+    run.max_visits = std::max(run.max_visits, static_cast<int>(search->visits(p)));
+  }
+  return run;
+}
+
+TEST(VisitMemory, WithoutItTheVehicleOscillatesInAPocket) {
+  const PocketRun run = run_pocket(0.0f);
+  std::printf("pocket, no memory: arrived %d steps %d reversals %d\n", run.arrived, run.steps, run.reversals);
+  EXPECT_FALSE(run.arrived);
+  EXPECT_GE(run.reversals, 500);  // it alternates between two cells for the whole run
+}
+
+TEST(VisitMemory, WithItTheVehicleLeavesThePocketAndArrives) {
+  const PocketRun run = run_pocket(0.15f);
+  std::printf("pocket, memory 0.15 m/visit: arrived %d steps %d reversals %d max visits %d\n", run.arrived,
+              run.steps, run.reversals, run.max_visits);
+  EXPECT_TRUE(run.arrived);
+  EXPECT_LT(run.steps, 3000);
+  EXPECT_LT(run.reversals, 200);
+}
+
+TEST(VisitMemory, WeightZeroGivesExactlyTheOldSetpoints) {
+  // The same fixed scenario as the cross-target hash, with a visit table present but weight 0.
+  auto map = make_world<WallWorld>();
+  auto uav = std::make_unique<cella::UavNavigator<VisitSearch>>();
+  const auto run = cella::test::run_wall_scenario(*uav, *map);
+  EXPECT_TRUE(run.arrived);
+  EXPECT_EQ(run.hash, cella::test::kWallScenarioSetpointHash);
+}
+
+TEST(VisitMemory, CountsEntriesNotStepsAndRefusesBadWeights) {
+  auto map = make_world<WallWorld>();
+  map->fill_known();
+  VisitSearch s;
+  cella::CellSearchConfig cfg;
+  cfg.visit_weight = 0.1f;
+  const Vec3 a(0.0f, 0.0f, 2.5f), b(0.3f, 0.0f, 2.5f), goal(7.0f, 0.0f, 2.5f);
+  ASSERT_EQ(s.reset(a, goal, cfg), cella::PlanError::None);
+  for (int i = 0; i < 5; ++i) (void)s.step(*map, a);  // holding at a: one entry
+  (void)s.step(*map, b);
+  (void)s.step(*map, a);
+  EXPECT_EQ(s.visits(a), 2u);
+  EXPECT_EQ(s.visits(b), 1u);
+  EXPECT_EQ(s.visits(goal), 0u);
+  // Bad weights are refused and leave the mission (and its memory) intact.
+  cfg.visit_weight = -1.0f;
+  EXPECT_EQ(s.reset(a, goal, cfg), cella::PlanError::BadConfig);
+  cfg.visit_weight = std::nanf("");
+  EXPECT_EQ(s.reset(a, goal, cfg), cella::PlanError::BadConfig);
+  EXPECT_EQ(s.visits(a), 2u);
+  // A weight without a table is a configuration error, not silently ignored.
+  Search plain;
+  cfg.visit_weight = 0.1f;
+  EXPECT_EQ(plain.reset(a, goal, cfg), cella::PlanError::BadConfig);
+  // reset() forgets.
+  cfg.visit_weight = 0.1f;
+  ASSERT_EQ(s.reset(a, goal, cfg), cella::PlanError::None);
+  EXPECT_EQ(s.visits(a), 0u);
+  static_assert(std::is_empty<cella::VisitMemory<0>>::value, "a disabled visit memory has no storage");
+  static_assert(sizeof(VisitSearch) - sizeof(Search) <= sizeof(cella::VisitMemory<8192>),
+                "one byte per slot");
 }
 
 }  // namespace

@@ -43,8 +43,14 @@
 // node that makes real progress is reachable. Then Cell A* takes over again with the start-goal
 // line re-anchored at that node (so L no longer pulls back into the trap).
 //
+// Visit memory (beyond the paper, visit_memory.hpp): with VisitSlots > 0 and visit_weight > 0,
+// every candidate's J gets visit_weight * (entries the vehicle made into its lattice cell), so
+// the vehicle stops alternating between two cells at a pocket and does not walk straight back
+// into a dead end it escaped from. visit_weight 0 (the default) plans exactly as without it.
+//
 // Memory: everything lives in the object (sizeof grows with EscapeNodes: about 16 bytes per
-// escape node). No heap, no exceptions, no libm transcendentals.
+// escape node, and with VisitSlots: one byte per slot). No heap, no exceptions, no libm
+// transcendentals.
 #pragma once
 
 #include <cstddef>
@@ -54,6 +60,7 @@
 #include "cella/geometry.hpp"
 #include "cella/map_query.hpp"
 #include "cella/static_vector.hpp"
+#include "cella/visit_memory.hpp"
 
 namespace cella {
 
@@ -98,6 +105,9 @@ struct CellSearchConfig {
   float escape_grid = 0.0f;          ///< escape lattice spacing; 0 means grid
   std::uint8_t escape_z_levels = 1;  ///< escape lattice layers above and below (3-D only)
   float escape_path_weight = 0.5f;   ///< trade of escape path length against H
+  /// Visit memory: J added per recorded entry into a candidate's lattice cell (metres per
+  /// visit). 0 = off (plans exactly as without the memory); > 0 needs VisitSlots > 0.
+  float visit_weight = 0.0f;
 };
 
 /// The result of one CellSearch::step.
@@ -119,7 +129,9 @@ struct CellPlan {
 /// Cell A* planner state. MaxCellSize: maximum avoidance layers (the paper's cell size; 7 in
 /// the benchmark). EscapeNodes: node budget of the dead-end escape search.
 /// EscapeStepExpansions: escape nodes expanded per step (bounds a step's work).
-template <std::size_t MaxCellSize = 7, std::size_t EscapeNodes = 2048, std::size_t EscapeStepExpansions = 48>
+/// VisitSlots: slots of the visit memory (a power of two, one byte each; 0 = none, no storage).
+template <std::size_t MaxCellSize = 7, std::size_t EscapeNodes = 2048, std::size_t EscapeStepExpansions = 48,
+          std::size_t VisitSlots = 0>
 class CellSearch {
   static_assert(MaxCellSize >= 2 && MaxCellSize <= 32, "MaxCellSize must be 2..32");
   static_assert(EscapeNodes >= 8 && EscapeNodes < 32768, "EscapeNodes must be 8..32767");
@@ -129,6 +141,7 @@ class CellSearch {
   using Plan = CellPlan<MaxCellSize>;
   static constexpr std::size_t kMaxCellSize = MaxCellSize;
   static constexpr std::size_t kEscapeNodes = EscapeNodes;
+  static constexpr std::size_t kVisitSlots = VisitSlots;
   /// Upper bound of nodes_evaluated in one step (the compile-time work bound): one escape
   /// slice (26 per expansion) or escape-path check (MaxCellSize + 1), then, when the escape
   /// ends in that step, a fast layer (26, plus the goal itself within a big step) falling back
@@ -139,8 +152,8 @@ class CellSearch {
   CellSearch() = default;
 
   /// Starts a mission from `start` to `goal` with `config`: clears the hysteresis, the
-  /// progress watch and any escape. O(1) (the escape hash table is cleared lazily). On error
-  /// the previous mission is left untouched.
+  /// progress watch, any escape and the visit memory. O(VisitSlots) (the escape hash table is
+  /// cleared lazily). On error the previous mission is left untouched.
   PlanError reset(const Vec3& start, const Vec3& goal, const CellSearchConfig& config = CellSearchConfig{}) {
     if (!all_finite(start) || !all_finite(goal)) return PlanError::NotFinite;
     if (!(config.grid > 0.0f) || !(config.big_step > 0.0f) || !(config.vehicle_radius >= 0.0f) ||
@@ -148,7 +161,8 @@ class CellSearch {
         config.cell_size > MaxCellSize || (config.cell_size != 0 && config.cell_size < 2) ||
         !(config.escape_grid >= 0.0f) || !(config.w1 >= 0.0f) || !(config.w2 >= 0.0f) ||
         !(config.escape_path_weight >= 0.0f) || !(config.known_radius >= 0.0f) ||
-        config.known_radius > config.vehicle_radius) {
+        config.known_radius > config.vehicle_radius || !(config.visit_weight >= 0.0f) ||
+        !(config.visit_weight <= 1.0e6f) || (VisitSlots == 0 && config.visit_weight > 0.0f)) {
       return PlanError::BadConfig;
     }
     cfg_ = config;
@@ -165,6 +179,7 @@ class CellSearch {
     escapes_started_ = 0;
     escape_legs_ = 0;
     visited_count_ = 0;
+    visits_.clear();
     return PlanError::None;
   }
 
@@ -175,7 +190,8 @@ class CellSearch {
   /// One planning step from the measured position `position`. Reads `map` only through the
   /// query concept (map_query.hpp). Never blocks, no heap. Cost: at most kMaxNodesPerStep
   /// node evaluations; map queries are made lazily in J order (one per tried node plus one
-  /// for the way ahead), so a clear step makes two or three.
+  /// for the way ahead), so a clear step makes two or three. The visit memory adds one O(1)
+  /// table update per step and one O(1) look-up per candidate whose J is computed.
   template <class Map>
   Plan step(const Map& map, const Vec3& position) {
     Plan plan;
@@ -183,6 +199,7 @@ class CellSearch {
     if (!all_finite(position)) return plan;  // NoPath: never plan from a broken estimate
     Vec3 p = position;
     if (cfg_.planar) p.z() = start_.z();
+    visits_.visit(p, cfg_.grid);
     const float h = (p - goal_).norm();
     if (h <= cfg_.goal_tolerance) {
       plan.mode = PlanMode::Arrived;
@@ -253,6 +270,9 @@ class CellSearch {
   [[nodiscard]] std::uint32_t escape_legs() const { return escape_legs_; }
   /// J of `p` with the current sign and side (for tests and tools). O(1).
   [[nodiscard]] float cost(const Vec3& p) const { return cost_(p); }
+  /// Entries the vehicle made into the lattice cell of `p` since reset() (0 without a visit
+  /// memory). O(1).
+  [[nodiscard]] std::uint8_t visits(const Vec3& p) const { return visits_.count(p, cfg_.grid); }
 
  private:
   enum class EscapeState : std::uint8_t { Off, Searching, Following };
@@ -337,6 +357,13 @@ class CellSearch {
     }
   }
 
+  // J of a candidate node: the paper's J, plus the visit term when the memory is on. O(1).
+  [[nodiscard]] float candidate_cost(const Vec3& node) const {
+    const float j = cost_(node);
+    if (VisitSlots == 0 || !(cfg_.visit_weight > 0.0f)) return j;
+    return j + cfg_.visit_weight * static_cast<float>(visits_.count(node, cfg_.grid));
+  }
+
   template <class Map>
   void plan_fast(const Map& map, const Vec3& p, Plan& plan) {
     // Within one big step of the goal: go straight to it if the segment is free (the lattice
@@ -353,7 +380,7 @@ class CellSearch {
     const std::size_t n = direction_count();
     for (std::size_t i = 0; i < n; ++i) {
       const Vec3 node = p + to_vec(direction(i)).normalized() * cfg_.big_step;
-      cand[i] = Candidate{cost_(node), static_cast<std::uint8_t>(i)};
+      cand[i] = Candidate{candidate_cost(node), static_cast<std::uint8_t>(i)};
     }
     bump(plan.nodes_evaluated, n);
     sort_candidates(cand, n);
@@ -390,7 +417,7 @@ class CellSearch {
         if (cheb != layer) continue;
         const Vec3 node =
             p + Vec3(static_cast<float>(x), static_cast<float>(y), static_cast<float>(z)) * cfg_.grid;
-        cand[m++] = Candidate{cost_(node), static_cast<std::uint8_t>(i)};
+        cand[m++] = Candidate{candidate_cost(node), static_cast<std::uint8_t>(i)};
       }
       bump(plan.nodes_evaluated, m);
       sort_candidates(cand, m);
@@ -661,6 +688,7 @@ class CellSearch {
   std::uint32_t escapes_started_ = 0;
 
   EscapeState escape_ = EscapeState::Off;
+  VisitMemory<VisitSlots> visits_{};  // empty (fits in padding) when VisitSlots is 0
   Vec3 escape_origin_ = Vec3::Zero();
   EscapeNode escape_nodes_[EscapeNodes]{};
   std::uint16_t hash_[kHashSize]{};
