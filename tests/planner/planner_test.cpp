@@ -651,6 +651,10 @@ TEST(VisitMemory, CountsEntriesNotStepsAndRefusesBadWeights) {
   EXPECT_EQ(s.reset(a, goal, cfg), cella::PlanError::BadConfig);
   cfg.visit_weight = std::nanf("");
   EXPECT_EQ(s.reset(a, goal, cfg), cella::PlanError::BadConfig);
+  cfg.visit_weight = 0.1f;
+  cfg.visit_cap = 0;
+  EXPECT_EQ(s.reset(a, goal, cfg), cella::PlanError::BadConfig);
+  cfg.visit_cap = 255;
   EXPECT_EQ(s.visits(a), 2u);
   // A weight without a table is a configuration error, not silently ignored.
   Search plain;

@@ -108,6 +108,9 @@ struct CellSearchConfig {
   /// Visit memory: J added per recorded entry into a candidate's lattice cell (metres per
   /// visit). 0 = off (plans exactly as without the memory); > 0 needs VisitSlots > 0.
   float visit_weight = 0.0f;
+  /// Visits counted in J at most (the penalty saturates), so a doorway the vehicle must cross
+  /// again and again does not become a wall. 1..255.
+  std::uint8_t visit_cap = 255;
 };
 
 /// The result of one CellSearch::step.
@@ -162,7 +165,8 @@ class CellSearch {
         !(config.escape_grid >= 0.0f) || !(config.w1 >= 0.0f) || !(config.w2 >= 0.0f) ||
         !(config.escape_path_weight >= 0.0f) || !(config.known_radius >= 0.0f) ||
         config.known_radius > config.vehicle_radius || !(config.visit_weight >= 0.0f) ||
-        !(config.visit_weight <= 1.0e6f) || (VisitSlots == 0 && config.visit_weight > 0.0f)) {
+        !(config.visit_weight <= 1.0e6f) || (VisitSlots == 0 && config.visit_weight > 0.0f) ||
+        config.visit_cap == 0) {
       return PlanError::BadConfig;
     }
     cfg_ = config;
@@ -361,7 +365,8 @@ class CellSearch {
   [[nodiscard]] float candidate_cost(const Vec3& node) const {
     const float j = cost_(node);
     if (VisitSlots == 0 || !(cfg_.visit_weight > 0.0f)) return j;
-    return j + cfg_.visit_weight * static_cast<float>(visits_.count(node, cfg_.grid));
+    const std::uint8_t n = visits_.count(node, cfg_.grid);
+    return j + cfg_.visit_weight * static_cast<float>(n < cfg_.visit_cap ? n : cfg_.visit_cap);
   }
 
   template <class Map>

@@ -15,6 +15,9 @@ CellSearchConfig CellAStarPlanner::grid_config(float resolution, bool planar) {
   c.escape_grid = resolution;
   c.progress_min = 0.5f * resolution;
   c.stall_steps = 12;
+  float w = kVisitWeightCells;
+  if (const char* env = std::getenv("CELLA_BENCH_VISIT_WEIGHT")) w = std::strtof(env, nullptr);
+  c.visit_weight = w > 0.0f ? w * resolution : 0.0f;
   return c;
 }
 

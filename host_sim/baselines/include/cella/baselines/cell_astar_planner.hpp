@@ -13,8 +13,13 @@ namespace cella::baselines {
 
 class CellAStarPlanner final : public OnlinePlanner {
  public:
-  using Search = CellSearch<7, 2048, 48>;
-  /// The configuration used on grids of `resolution` metres per cell (2-D planar or 3-D).
+  /// 8192 visit slots (8 KiB): well above the cells one benchmark problem visits.
+  using Search = CellSearch<7, 2048, 48, 8192>;
+  /// Visit-memory weight used on grids, in cells per recorded visit (CellSearchConfig::visit_weight).
+  static constexpr float kVisitWeightCells = 0.5f;
+  /// The configuration used on grids of `resolution` metres per cell (2-D planar or 3-D). The
+  /// environment variable CELLA_BENCH_VISIT_WEIGHT (cells per visit; 0 = off) overrides
+  /// kVisitWeightCells, for before/after runs of the benchmark.
   static CellSearchConfig grid_config(float resolution, bool planar);
 
   explicit CellAStarPlanner(const KnownGrid& known);
