@@ -3,7 +3,7 @@
 #   make test   every suite: host, host-asan, tx2 (qemu-aarch64), cortex-m4/m7 (QEMU)
 #   make bench  benchmarks into out/bench/results.json
 #   make fuzz   long libFuzzer runs (FUZZ_SECONDS each)
-#   make host | host-asan | tx2 | cortex-m4 | cortex-m7 | fuzz   build one target
+#   make host | host-asan | tx2 | cortex-m4 | cortex-m7   build one target
 # Every target first runs toolchain/install-deps (quiet when all is installed).
 SHELL := /bin/bash
 PRESETS := host host-asan tx2 cortex-m4 cortex-m7 fuzz
@@ -16,7 +16,8 @@ all: host
 deps:
 	@toolchain/install-deps
 
-$(PRESETS): deps
+# `fuzz` has its own rule below (build, then run long).
+$(filter-out fuzz,$(PRESETS)): deps
 	@cmake --preset $@ >/dev/null
 	@cmake --build --preset $@
 

@@ -893,7 +893,7 @@ class VoxelRing {
 using McuVoxelRing = VoxelRing<64, 64, 8>;
 static_assert(sizeof(McuVoxelRing) <= std::size_t{64} * 1024u, "the MCU map must fit in 64 KiB");
 
-/// TX2 window: 256 x 256 x 64 voxels, 25.6 x 25.6 x 6.4 m at 0.10 m (about 5.6 MiB).
+/// TX2 window: 256 x 256 x 64 voxels, 25.6 x 25.6 x 6.4 m at 0.10 m (about 6.5 MiB with the per-brick masks).
 using Tx2VoxelRing = VoxelRing<256, 256, 64>;
 static_assert(Tx2VoxelRing::size_x() * 0.1 >= 25.0 && Tx2VoxelRing::size_y() * 0.1 >= 25.0 &&
                   Tx2VoxelRing::size_z() * 0.1 >= 6.0,
