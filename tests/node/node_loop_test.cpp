@@ -104,17 +104,30 @@ bool send_from(const char* source, std::uint16_t port, const std::vector<std::ui
 }
 
 // Frames from the autopilot's side (system 1, component 1), with the project's encoder.
+// With `key`, frames are signed (link 0) with timestamps from the wall clock, as a signing
+// autopilot stamps them.
 struct AutopilotFrames {
   std::vector<std::uint8_t>& wire;
+  const drivers::MavlinkSigningKey* key = nullptr;
   std::uint8_t seq = 0;
+  std::uint64_t last_ts = 0;
   template <class M>
-  void operator()(const M& m) {
+  void operator()(const M& m, bool sign = true) {
     drivers::mavlink::FrameHeader h;
     h.sysid = 1;
     h.compid = 1;
     h.seq = seq++;
     std::uint8_t buf[drivers::mavlink::kMaxFrameLen];
-    const std::size_t n = drivers::mavlink::encode_message(h, m, buf, sizeof buf);
+    drivers::mavlink::SigningContext ctx;
+    ctx.key = key;
+    timespec now{};
+    clock_gettime(CLOCK_REALTIME, &now);
+    ctx.timestamp = static_cast<std::uint64_t>(now.tv_sec - 1420070400) * 100000u +
+                    static_cast<std::uint64_t>(now.tv_nsec / 10000);
+    if (ctx.timestamp <= last_ts) ctx.timestamp = last_ts + 1;
+    last_ts = ctx.timestamp;
+    const std::size_t n =
+        drivers::mavlink::encode_message(h, m, buf, sizeof buf, key != nullptr && sign ? &ctx : nullptr);
     wire.insert(wire.end(), buf, buf + n);
   }
 };
@@ -218,15 +231,12 @@ TEST(NodeLoop, OtherSourcesOnlyWhenConfigured) {
   EXPECT_EQ(loop->map().at(Vec3(2.0f, 0.0f, 1.0f)), Occupancy::Occupied);
 }
 
-TEST(NodeLoop, ObstacleDistanceFromTheAutopilotReachesTheMap) {
-  Pty pty;
-  auto loop = open_loop(config_for(pty));
-  ASSERT_TRUE(loop);
-  // The autopilot's side, framed with the project's encoder: a PX4 heartbeat, a pose 2.5 m
-  // up (NED z = -2.5), and an obstacle 3 m to the north-east (sector 9 of 5 degrees) in
-  // MAV_FRAME_LOCAL_NED.
-  std::vector<std::uint8_t> wire;
-  AutopilotFrames put{wire};
+// The autopilot's side, framed with the project's encoder: a PX4 heartbeat, a pose 2.5 m up
+// (NED z = -2.5), and from round `obstacle_from` on an obstacle 3 m to the north-east (sector 9
+// of 5 degrees) in MAV_FRAME_LOCAL_NED. With `frames.key`, heartbeat and pose are signed and the
+// obstacle only when `sign_obstacle`. Returns every byte the node wrote back.
+std::vector<std::uint8_t> play_autopilot(NodeLoop& loop, const Pty& pty, AutopilotFrames& put, int rounds,
+                                         int obstacle_from, bool sign_obstacle) {
   drivers::mavlink::Heartbeat hb;
   hb.type = 2;        // MAV_TYPE_QUADROTOR
   hb.autopilot = 12;  // MAV_AUTOPILOT_PX4
@@ -239,22 +249,72 @@ TEST(NodeLoop, ObstacleDistanceFromTheAutopilotReachesTheMap) {
   od.max_distance = 1000;
   od.increment = 5;
   od.frame = 1;
-  port::linux_port::PosixClock clock;
-  for (int round = 0; round < 20; ++round) {  // 1 s: heartbeat and pose kept fresh
-    wire.clear();
+  std::vector<std::uint8_t> from_node;
+  for (int round = 0; round < rounds; ++round) {  // 50 ms each: heartbeat and pose kept fresh
+    put.wire.clear();
     put(hb);
     put(lp);
-    if (round >= 5) put(od);
-    ASSERT_EQ(::write(pty.master, wire.data(), wire.size()), static_cast<ssize_t>(wire.size()));
-    loop->run_for_us(50000u);
+    if (round >= obstacle_from) put(od, sign_obstacle);
+    EXPECT_EQ(::write(pty.master, put.wire.data(), put.wire.size()), static_cast<ssize_t>(put.wire.size()));
+    loop.run_for_us(50000u);
+    std::uint8_t buf[4096];
+    for (ssize_t n; (n = ::read(pty.master, buf, sizeof buf)) > 0;)
+      from_node.insert(from_node.end(), buf, buf + n);
   }
+  return from_node;
+}
+
+const Vec3 kObstacleSeen(3.0f * 0.70710678f, 3.0f * 0.70710678f, 2.5f);
+
+TEST(NodeLoop, ObstacleDistanceFromTheAutopilotReachesTheMap) {
+  Pty pty;
+  auto loop = open_loop(config_for(pty));
+  ASSERT_TRUE(loop);
+  std::vector<std::uint8_t> wire;
+  AutopilotFrames put{wire};
+  play_autopilot(*loop, pty, put, 20, 5, true);
   EXPECT_GT(loop->counters().obstacle_messages, 5u);
   EXPECT_EQ(loop->counters().obstacle_rejected, 0u);
-  const float d = 3.0f * 0.70710678f;
-  EXPECT_EQ(loop->map().at(Vec3(d, d, 2.5f)), Occupancy::Occupied);
-  EXPECT_EQ(loop->map().at(Vec3(d / 2, d / 2, 2.5f)), Occupancy::Free);  // on the ray
-  EXPECT_EQ(loop->map().at(Vec3(-d, d, 2.5f)), Occupancy::Unknown);      // no sector there
-  (void)clock;
+  const Vec3 d = kObstacleSeen;
+  EXPECT_EQ(loop->map().at(d), Occupancy::Occupied);
+  EXPECT_EQ(loop->map().at(Vec3(d.x() / 2, d.y() / 2, 2.5f)), Occupancy::Free);  // on the ray
+  EXPECT_EQ(loop->map().at(Vec3(-d.x(), d.y(), 2.5f)), Occupancy::Unknown);      // no sector there
+}
+
+// [mavlink] signing_key: every frame the node sends is signed with the key (checked with a
+// separate verifier), and an unsigned OBSTACLE_DISTANCE from the autopilot's system id is
+// ignored while a signed one reaches the map.
+TEST(NodeLoop, SignedLinkSignsEveryFrameAndIgnoresUnsignedObstacles) {
+  Pty pty;
+  NodeConfig c = config_for(pty);
+  c.signing_key_hex = "00112233445566778899aabbccddeeff0123456789abcdef0f1e2d3c4b5a6978";
+  drivers::MavlinkSigningKey key;
+  for (std::size_t i = 0; i < sizeof key.bytes; ++i)
+    key.bytes[i] = static_cast<std::uint8_t>(std::stoi(c.signing_key_hex.substr(2 * i, 2), nullptr, 16));
+  auto loop = open_loop(c);
+  ASSERT_TRUE(loop);
+  std::vector<std::uint8_t> wire;
+  AutopilotFrames put{wire, &key};
+  std::vector<std::uint8_t> out = play_autopilot(*loop, pty, put, 20, 0, false);
+  EXPECT_EQ(loop->map().at(kObstacleSeen), Occupancy::Unknown);
+  EXPECT_EQ(loop->counters().obstacle_messages, 0u);
+  const auto more = play_autopilot(*loop, pty, put, 10, 0, true);
+  out.insert(out.end(), more.begin(), more.end());
+  EXPECT_EQ(loop->map().at(kObstacleSeen), Occupancy::Occupied);
+
+  drivers::mavlink::Parser parser;
+  drivers::MavlinkSignatureVerifier<2> verifier(key);
+  std::size_t frames = 0, ok = 0;
+  parser.push(out.data(), out.size(), [&](const drivers::mavlink::Frame& f, drivers::mavlink::ParseResult r) {
+    if (r != drivers::mavlink::ParseResult::Frame) return;
+    ++frames;
+    std::uint8_t buf[drivers::mavlink::kMaxFrameLen];
+    const std::size_t n = f.to_wire(buf, sizeof buf);
+    if (verifier.verify(buf, n) == drivers::SignatureCheck::Ok) ++ok;
+  });
+  EXPECT_GE(frames, 2u);  // at least heartbeats in 1.5 s
+  EXPECT_EQ(ok, frames);
+  EXPECT_GT(loop->link()->signing_counters().accepted, 0u);  // the signed heartbeats and poses
 }
 
 TEST(NodeLoop, DrivesTheCarOverCanAndStopsNeutral) {

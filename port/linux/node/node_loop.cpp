@@ -7,11 +7,40 @@
 #include <cstdarg>
 #include <cstdio>
 #include <cstring>
+#include <ctime>
 
 #include "obstacle_distance.hpp"
 
 namespace cella::node {
 namespace {
+
+// 64 hex digits (validated by the config) into the 32-byte key. O(1).
+bool parse_signing_key(const std::string& hex, drivers::MavlinkSigningKey& key) {
+  if (hex.size() != 2 * sizeof key.bytes) return false;
+  auto nibble = [](char ch) -> int {
+    if (ch >= '0' && ch <= '9') return ch - '0';
+    if (ch >= 'a' && ch <= 'f') return ch - 'a' + 10;
+    if (ch >= 'A' && ch <= 'F') return ch - 'A' + 10;
+    return -1;
+  };
+  for (std::size_t i = 0; i < sizeof key.bytes; ++i) {
+    const int hi = nibble(hex[2 * i]), lo = nibble(hex[2 * i + 1]);
+    if (hi < 0 || lo < 0) return false;
+    key.bytes[i] = static_cast<std::uint8_t>((hi << 4) | lo);
+  }
+  return true;
+}
+
+// Signature time (10 us units since 2015-01-01 UTC) at monotonic clock time 0, from the
+// wall clock, so signed timestamps move forward across restarts as the spec asks.
+std::uint64_t signing_epoch_units(port::Micros monotonic_now_us) {
+  timespec ts{};
+  clock_gettime(CLOCK_REALTIME, &ts);
+  constexpr std::int64_t kEpoch2015 = 1420070400;
+  const std::int64_t units = (static_cast<std::int64_t>(ts.tv_sec) - kEpoch2015) * 100000 +
+                             ts.tv_nsec / 10000 - static_cast<std::int64_t>(monotonic_now_us / 10u);
+  return units > 0 ? static_cast<std::uint64_t>(units) : 0u;
+}
 
 using drivers::LinkState;
 
@@ -97,12 +126,11 @@ std::unique_ptr<NodeLoop> NodeLoop::open(const NodeConfig& c, OpenError& error, 
   const bool uav = c.vehicle == VehicleType::Uav;
   if (uav && !c.can_interface.empty())
     return fail(ExitCode::BadConfig, "[can] interface: only a car (type = car) is driven over CAN");
-  if (!c.signing_key_hex.empty())
-    return fail(ExitCode::BadConfig,
-                "[mavlink] signing_key: OffboardLink does not sign frames yet; leave it out");
-
   std::unique_ptr<NodeLoop> n(new NodeLoop());
   n->config_ = c;
+  const bool signing = !c.signing_key_hex.empty();
+  if (signing && !parse_signing_key(c.signing_key_hex, n->signing_key_))
+    return fail(ExitCode::BadConfig, "[mavlink] signing_key: must be 64 hex digits");
 
   // Map first (it cannot fail on a validated config, but say so if it does).
   MapParams mp;
@@ -142,7 +170,7 @@ std::unique_ptr<NodeLoop> NodeLoop::open(const NodeConfig& c, OpenError& error, 
                                                 ? std::string(" (") + std::strerror(err) + ")"
                                                 : std::string()));
   }
-  n->obstacle_tap_ = std::make_unique<ObstacleTap>(*n);
+  n->obstacle_tap_ = std::make_unique<ObstacleTap>(*n, signing ? &n->signing_key_ : nullptr);
   n->tapped_serial_ = std::make_unique<port::SerialTap>(n->serial_, n->clock_, *n->obstacle_tap_);
   drivers::OffboardConfig oc;
   oc.profile = c.autopilot == AutopilotProfile::Px4 ? drivers::AutopilotProfile::Px4
@@ -150,6 +178,10 @@ std::unique_ptr<NodeLoop> NodeLoop::open(const NodeConfig& c, OpenError& error, 
                                                     : drivers::AutopilotProfile::ArduRover;
   oc.sysid = c.system_id;
   oc.compid = c.component_id;
+  if (signing) {
+    oc.signing_key = &n->signing_key_;
+    oc.signing_epoch_units = signing_epoch_units(n->clock_.now_us());
+  }
   n->link_ = std::make_unique<drivers::OffboardLink>(*n->tapped_serial_, n->clock_, oc);
 
   // CAN actuation (car only).
@@ -247,8 +279,13 @@ void NodeLoop::ObstacleTap::on_bytes(port::Micros, port::Direction dir, const st
   if (dir != port::Direction::Rx) return;
   parser_.push(data, n, [&](const drivers::mavlink::Frame& f, drivers::mavlink::ParseResult r) {
     drivers::mavlink::ObstacleDistance m;
-    if (r == drivers::mavlink::ParseResult::Frame && f.sysid == loop_.link_->autopilot_sysid() &&
-        drivers::mavlink::decode_message(f, m)) {
+    if (r != drivers::mavlink::ParseResult::Frame || f.sysid != loop_.link_->autopilot_sysid()) return;
+    if (signed_) {
+      std::uint8_t wire[drivers::mavlink::kMaxFrameLen];
+      const std::size_t len = f.to_wire(wire, sizeof wire);
+      if (verifier_.verify(wire, len) != drivers::SignatureCheck::Ok) return;
+    }
+    if (drivers::mavlink::decode_message(f, m)) {
       loop_.on_obstacle_distance(m);
     }
   });

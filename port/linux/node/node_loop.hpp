@@ -99,12 +99,18 @@ class NodeLoop {
   // Feeds the bytes the link reads to a second parser, for OBSTACLE_DISTANCE.
   class ObstacleTap final : public port::ByteSink {
    public:
-    explicit ObstacleTap(NodeLoop& loop) : loop_(loop) {}
+    /// key: when non-null, only frames signed with it (and not replayed) are used.
+    ObstacleTap(NodeLoop& loop, const drivers::MavlinkSigningKey* key)
+        : loop_(loop),
+          signed_(key != nullptr),
+          verifier_(key != nullptr ? *key : drivers::MavlinkSigningKey{}) {}
     void on_bytes(port::Micros t, port::Direction dir, const std::uint8_t* data, std::size_t n) override;
 
    private:
     NodeLoop& loop_;
     drivers::mavlink::Parser parser_;
+    bool signed_;
+    drivers::MavlinkSignatureVerifier<4> verifier_;  // its own replay table: it sees every frame too
   };
 
   static void link_task(void* self);
@@ -119,6 +125,7 @@ class NodeLoop {
   void on_obstacle_distance(const drivers::mavlink::ObstacleDistance& m);
 
   NodeConfig config_;
+  drivers::MavlinkSigningKey signing_key_;  ///< valid when config_.signing_key_hex is set
   port::linux_port::PosixClock clock_;
   port::linux_port::TermiosSerial serial_;
   std::unique_ptr<ObstacleTap> obstacle_tap_;
