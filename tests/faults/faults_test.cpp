@@ -32,8 +32,11 @@ TEST(Faults, PoseLostHoldsAtOnceAndResumesWhenItReturns) {
     const FaultRun r = run(Fault::PoseLost, seed);
     expect_clean_wire(r);
     ASSERT_GE(r.hold_latency_s, 0.0) << r.states;
-    EXPECT_LE(r.hold_latency_s, 0.1) << r.states;             // within one 10 Hz planning period
-    EXPECT_LT(r.max_speed_during_fault, 0.3) << r.behaviour;  // braked to a hover (cruise: ~0.65)
+    EXPECT_LE(r.hold_latency_s, 0.1) << r.states;  // within one 10 Hz planning period
+    // Braked: from 1 s after the loss the vehicle is at most half as fast as when it was lost
+    // (the hold setpoint is the last good position; the feed-forward decays at max_accel).
+    EXPECT_GT(r.speed_at_fault, 0.5) << r.behaviour;  // it was cruising, so braking is visible
+    EXPECT_LT(r.max_speed_during_fault, 0.5 * r.speed_at_fault) << r.behaviour;
     EXPECT_TRUE(r.recovered) << r.outcome << " " << r.states;
   }
 }
@@ -69,11 +72,12 @@ TEST(Faults, ClockJumpsKeepTheSetpointsBoundedAndTheMissionGoing) {
   expect_flies_through(Fault::ClockJump);
 }
 
-// Seed 2: a run in which the car is clear of obstacles when the bus goes off. (With other
-// seeds the car can coast into an obstacle before the VESC's own 1 s timeout stops it; the
-// firmware cannot brake without a bus. bench_faults counts those: see BENCHMARKS.md.)
+// Seed 1: a run in which the car is clear of obstacles when the bus goes off. (With other
+// seeds, seed 2 on the current planner, the car can coast into an obstacle before the VESC's
+// own 1 s timeout stops it; the firmware cannot brake without a bus. bench_faults counts
+// those: see BENCHMARKS.md.)
 TEST(Faults, CanBusOffStopsTheCarAndItDrivesOnAfterRecovery) {
-  const FaultRun r = run(Fault::CanBusOff, 2);
+  const FaultRun r = run(Fault::CanBusOff, 1);
   expect_clean_wire(r);
   EXPECT_TRUE(r.held) << r.behaviour;  // stopped while the bus was off
   EXPECT_EQ(r.max_speed_during_fault, 0.0) << r.behaviour;

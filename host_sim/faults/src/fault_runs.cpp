@@ -301,6 +301,7 @@ FaultRun run_fault(Fault fault, std::uint64_t seed, const std::string& capture_d
       out.states += std::to_string(t.t).substr(0, 5) + ":" + t.state + " ";
       last = t.state;
     }
+    if (t.t < kStart) out.speed_at_fault = t.speed;  // the last sample before the fault
     if (t.t >= kStart + (fault == Fault::CanBusOff ? 2.2 : 1.0) && t.t < fault_end)
       out.max_speed_during_fault = std::max(out.max_speed_during_fault, t.speed);
     if (hold_at < 0 && t.t >= kStart && t.state.rfind("hold", 0) == 0) hold_at = t.t;
@@ -311,8 +312,8 @@ FaultRun run_fault(Fault fault, std::uint64_t seed, const std::string& capture_d
     case Fault::PoseLost:
       if (inj.first_bad_s() >= 0 && hold_at >= 0) out.hold_latency_s = hold_at - inj.first_bad_s();
       out.held = out.hold_latency_s >= 0 && out.hold_latency_s <= 0.1;
-      b << "Hold " << out.hold_latency_s * 1000
-        << " ms after the first NaN pose; speed <= " << out.max_speed_during_fault << " m/s while lost; "
+      b << "Hold " << out.hold_latency_s * 1000 << " ms after the first NaN pose at " << out.speed_at_fault
+        << " m/s; speed <= " << out.max_speed_during_fault << " m/s while lost; "
         << (out.recovered ? "resumed and arrived" : r.outcome);
       break;
     case Fault::OffboardExit:

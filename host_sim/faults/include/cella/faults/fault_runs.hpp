@@ -41,6 +41,7 @@ struct FaultRun {
   bool held = false;                    ///< the vehicle stopped / held while the fault lasted
   double hold_latency_s = -1.0;         ///< PoseLost: fault start to the navigator's Hold; else -1
   double max_speed_during_fault = 0.0;  ///< true speed, m/s
+  double speed_at_fault = 0.0;          ///< true speed when the fault began, m/s
   std::string behaviour;                ///< one line: what the vehicle did
   double first_contact_s = -1.0;        ///< first trajectory sample touching an obstacle; -1: none
   std::string states;                   ///< "t:state" at every change of the loop's state string
