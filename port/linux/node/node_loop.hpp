@@ -139,7 +139,6 @@ class NodeLoop {
   UavNav uav_;
   CarNav car_;
   bool goal_accepted_ = false;
-  float plane_z_ = 0.0f;  ///< the car's map plane
   float last_yaw_ = 0.0f;
   bool have_yaw_ = false;
   MissionState last_state_ = MissionState::Idle;
