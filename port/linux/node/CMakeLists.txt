@@ -7,6 +7,10 @@ target_include_directories(cella_node_io PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(cella_node_io PUBLIC cella_drivers cella_core cella_port_linux)
 target_compile_options(cella_node_io PRIVATE -Wall -Wextra -Werror -Wconversion -Wsign-conversion -Wshadow)
 
-add_executable(cella_node main.cpp)
-target_link_libraries(cella_node PRIVATE cella_node_io)
-target_compile_options(cella_node PRIVATE -Wall -Wextra -Werror -Wconversion -Wsign-conversion -Wshadow)
+# The fuzz preset instruments the libraries for libFuzzer (only fuzzers link the runtime), so
+# it builds cella_node_io for fuzz_node_config but not the daemon.
+if(NOT CELLA_FUZZ)
+  add_executable(cella_node main.cpp)
+  target_link_libraries(cella_node PRIVATE cella_node_io)
+  target_compile_options(cella_node PRIVATE -Wall -Wextra -Werror -Wconversion -Wsign-conversion -Wshadow)
+endif()
