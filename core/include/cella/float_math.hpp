@@ -19,6 +19,10 @@ inline constexpr float kHalfPi = 1.57079632679489661923f;
   // Cody-Waite: 2*pi = hi + lo with hi exact in 9 bits, so k * hi is exact for |k| < 2^15.
   constexpr float kTwoPiHi = 6.28125f;
   constexpr float kTwoPiLo = 0.0019353071795864769f;
+  // Beyond |k| < 2^15 the reduction below is no longer exact (found by fuzz_navigator: a yaw
+  // of 1e8 came back outside [-pi, pi)); fmod is exact in IEEE arithmetic, so this stays
+  // deterministic across libms and only ever runs for angles no scenario produces.
+  if (!(std::fabs(a) < 1.0e4f)) a = std::fmod(a, kTwoPi);
   const float k = std::floor((a + kPi) / kTwoPi);
   float r = (a - k * kTwoPiHi) - k * kTwoPiLo;
   if (r >= kPi) r -= kTwoPi;
