@@ -287,10 +287,9 @@ TEST(NodeLoop, ObstacleDistanceFromTheAutopilotReachesTheMap) {
 TEST(NodeLoop, SignedLinkSignsEveryFrameAndIgnoresUnsignedObstacles) {
   Pty pty;
   NodeConfig c = config_for(pty);
-  c.signing_key_hex = "00112233445566778899aabbccddeeff0123456789abcdef0f1e2d3c4b5a6978";
   drivers::MavlinkSigningKey key;
-  for (std::size_t i = 0; i < sizeof key.bytes; ++i)
-    key.bytes[i] = static_cast<std::uint8_t>(std::stoi(c.signing_key_hex.substr(2 * i, 2), nullptr, 16));
+  for (std::size_t i = 0; i < sizeof key.bytes; ++i) key.bytes[i] = static_cast<std::uint8_t>(0x11 * i + 3);
+  c.signing_key = key;
   auto loop = open_loop(c);
   ASSERT_TRUE(loop);
   std::vector<std::uint8_t> wire;

@@ -93,11 +93,18 @@ class Reader {
   ConfigError& error_;
 };
 
-bool is_hex_key(const std::string& s) {
-  if (s.size() != 64) return false;
-  for (char c : s) {
-    if (!std::isxdigit(static_cast<unsigned char>(c))) return false;
+// 64 hex digits into the 32-byte key; false (key untouched) for anything else. O(1).
+bool parse_hex_key(const std::string& s, drivers::MavlinkSigningKey& key) {
+  if (s.size() != 2 * sizeof key.bytes) return false;
+  drivers::MavlinkSigningKey k;
+  for (std::size_t i = 0; i < sizeof k.bytes; ++i) {
+    const std::string pair = s.substr(2 * i, 2);
+    if (!std::isxdigit(static_cast<unsigned char>(pair[0])) ||
+        !std::isxdigit(static_cast<unsigned char>(pair[1])))
+      return false;
+    k.bytes[i] = static_cast<std::uint8_t>(std::stoul(pair, nullptr, 16));
   }
+  key = k;
   return true;
 }
 
@@ -238,10 +245,14 @@ std::optional<NodeConfig> load_node_config(IniFile& ini, ConfigError& error) {
                     (c.vehicle == VehicleType::Uav ? "uav" : "car") + ")";
     return std::nullopt;
   }
-  if (!c.signing_key_hex.empty() && !is_hex_key(c.signing_key_hex)) {
-    error.message =
-        where(ini, ini.find("mavlink", "signing_key")->line) + "[mavlink] signing_key: must be 64 hex digits";
-    return std::nullopt;
+  if (!c.signing_key_hex.empty()) {
+    drivers::MavlinkSigningKey key;
+    if (!parse_hex_key(c.signing_key_hex, key)) {
+      error.message = where(ini, ini.find("mavlink", "signing_key")->line) +
+                      "[mavlink] signing_key: must be 64 hex digits";
+      return std::nullopt;
+    }
+    c.signing_key = key;
   }
   if (ini.find("points", "allow_from") != nullptr) {
     c.points_allow_from.clear();

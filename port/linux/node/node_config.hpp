@@ -9,6 +9,8 @@
 #include <string>
 #include <vector>
 
+#include "cella/drivers/mavlink_signing.hpp"
+
 namespace cella::node {
 
 /// A parse or validation error, naming file, line and key ("node.conf:12: [vehicle] radius: ...").
@@ -54,7 +56,8 @@ struct NodeConfig {
   std::uint8_t system_id = 1;
   std::uint8_t component_id = 191;  ///< MAV_COMP_ID_ONBOARD_COMPUTER
   AutopilotProfile autopilot = AutopilotProfile::Px4;
-  std::string signing_key_hex;  ///< 64 hex digits; empty: signing off
+  std::string signing_key_hex;                            ///< 64 hex digits; empty: signing off
+  std::optional<drivers::MavlinkSigningKey> signing_key;  ///< parsed from signing_key_hex
   // [can]
   std::string can_interface;  ///< SocketCAN interface to the ESC and servo; empty: none
   CarActuation actuation = CarActuation::VescAndDroneCanServo;

@@ -14,23 +14,6 @@
 namespace cella::node {
 namespace {
 
-// 64 hex digits (validated by the config) into the 32-byte key. O(1).
-bool parse_signing_key(const std::string& hex, drivers::MavlinkSigningKey& key) {
-  if (hex.size() != 2 * sizeof key.bytes) return false;
-  auto nibble = [](char ch) -> int {
-    if (ch >= '0' && ch <= '9') return ch - '0';
-    if (ch >= 'a' && ch <= 'f') return ch - 'a' + 10;
-    if (ch >= 'A' && ch <= 'F') return ch - 'A' + 10;
-    return -1;
-  };
-  for (std::size_t i = 0; i < sizeof key.bytes; ++i) {
-    const int hi = nibble(hex[2 * i]), lo = nibble(hex[2 * i + 1]);
-    if (hi < 0 || lo < 0) return false;
-    key.bytes[i] = static_cast<std::uint8_t>((hi << 4) | lo);
-  }
-  return true;
-}
-
 // Signature time (10 us units since 2015-01-01 UTC) at monotonic clock time 0, from the
 // wall clock, so signed timestamps move forward across restarts as the spec asks.
 std::uint64_t signing_epoch_units(port::Micros monotonic_now_us) {
@@ -128,9 +111,8 @@ std::unique_ptr<NodeLoop> NodeLoop::open(const NodeConfig& c, OpenError& error, 
     return fail(ExitCode::BadConfig, "[can] interface: only a car (type = car) is driven over CAN");
   std::unique_ptr<NodeLoop> n(new NodeLoop());
   n->config_ = c;
-  const bool signing = !c.signing_key_hex.empty();
-  if (signing && !parse_signing_key(c.signing_key_hex, n->signing_key_))
-    return fail(ExitCode::BadConfig, "[mavlink] signing_key: must be 64 hex digits");
+  const bool signing = c.signing_key.has_value();
+  if (signing) n->signing_key_ = *c.signing_key;
 
   // Map first (it cannot fail on a validated config, but say so if it does).
   MapParams mp;

@@ -125,7 +125,7 @@ class NodeLoop {
   void on_obstacle_distance(const drivers::mavlink::ObstacleDistance& m);
 
   NodeConfig config_;
-  drivers::MavlinkSigningKey signing_key_;  ///< valid when config_.signing_key_hex is set
+  drivers::MavlinkSigningKey signing_key_;  ///< valid when config_.signing_key is set
   port::linux_port::PosixClock clock_;
   port::linux_port::TermiosSerial serial_;
   std::unique_ptr<ObstacleTap> obstacle_tap_;
