@@ -138,7 +138,7 @@ TEST(ParserGarbage, MavlinkSignedAndUnknownFramesKeepSync) {
   buf[2] = mav::kIncompatSigned;  // the CRC covers this byte: recompute by re-encoding below
   {
     std::uint8_t payload[9];
-    hb.pack(payload);
+    mav::pack_message(hb, payload);
     std::vector<std::uint8_t> f(buf, buf + 10);
     f.insert(f.end(), payload, payload + 9);
     std::uint16_t crc = 0xFFFF;

@@ -1,11 +1,17 @@
 // The MAVLink 2 messages cella speaks, with their wire layouts (fields sorted by type size,
 // extensions last in XML order) and CRC_EXTRA. Units and frames are MAVLink's own (NED, FRD):
-// conversion to ENU happens in offboard_link, nowhere else. Every pack/unpack is O(max_len).
+// conversion to ENU happens in offboard_link, nowhere else.
+//
+// Each message lists its fields once, in wire order, in `fields(m, f)`: one call
+// f(field, ...) per run of fields. pack_message / unpack_message walk that list with a byte
+// cursor (little-endian, arrays element by element), and wire_size<M>() checks it against
+// kMaxLen at compile time, so a message's layout is written down in exactly one place.
 #pragma once
 
 #include <cstddef>
 #include <cstdint>
 
+#include "cella/drivers/byte_order.hpp"
 #include "cella/drivers/mavlink.hpp"
 
 namespace cella::drivers::mavlink {
@@ -42,8 +48,10 @@ struct Heartbeat {
   std::uint8_t base_mode = 0;
   std::uint8_t system_status = 0;
   std::uint8_t mavlink_version = 3;
-  void pack(std::uint8_t* p) const;
-  static Heartbeat unpack(const std::uint8_t* p);
+  template <class Self, class F>
+  static constexpr void fields(Self& m, F& f) {
+    f(m.custom_mode, m.type, m.autopilot, m.base_mode, m.system_status, m.mavlink_version);
+  }
 };
 
 struct SetMode {
@@ -53,8 +61,10 @@ struct SetMode {
   std::uint32_t custom_mode = 0;
   std::uint8_t target_system = 0;
   std::uint8_t base_mode = 0;
-  void pack(std::uint8_t* p) const;
-  static SetMode unpack(const std::uint8_t* p);
+  template <class Self, class F>
+  static constexpr void fields(Self& m, F& f) {
+    f(m.custom_mode, m.target_system, m.base_mode);
+  }
 };
 
 struct LocalPositionNed {
@@ -63,8 +73,10 @@ struct LocalPositionNed {
   static constexpr std::uint8_t kMaxLen = 28;
   std::uint32_t time_boot_ms = 0;
   float x = 0, y = 0, z = 0, vx = 0, vy = 0, vz = 0;
-  void pack(std::uint8_t* p) const;
-  static LocalPositionNed unpack(const std::uint8_t* p);
+  template <class Self, class F>
+  static constexpr void fields(Self& m, F& f) {
+    f(m.time_boot_ms, m.x, m.y, m.z, m.vx, m.vy, m.vz);
+  }
 };
 
 struct CommandLong {
@@ -76,8 +88,10 @@ struct CommandLong {
   std::uint8_t target_system = 0;
   std::uint8_t target_component = 0;
   std::uint8_t confirmation = 0;
-  void pack(std::uint8_t* p) const;
-  static CommandLong unpack(const std::uint8_t* p);
+  template <class Self, class F>
+  static constexpr void fields(Self& m, F& f) {
+    f(m.param, m.command, m.target_system, m.target_component, m.confirmation);
+  }
 };
 
 struct CommandAck {
@@ -90,8 +104,10 @@ struct CommandAck {
   std::int32_t result_param2 = 0;     // extension
   std::uint8_t target_system = 0;     // extension
   std::uint8_t target_component = 0;  // extension
-  void pack(std::uint8_t* p) const;
-  static CommandAck unpack(const std::uint8_t* p);
+  template <class Self, class F>
+  static constexpr void fields(Self& m, F& f) {
+    f(m.command, m.result, m.progress, m.result_param2, m.target_system, m.target_component);
+  }
 };
 
 /// Fields shared by SET_POSITION_TARGET_LOCAL_NED (84) and POSITION_TARGET_LOCAL_NED (85).
@@ -100,6 +116,11 @@ struct PositionTargetFields {
   float x = 0, y = 0, z = 0, vx = 0, vy = 0, vz = 0, afx = 0, afy = 0, afz = 0, yaw = 0, yaw_rate = 0;
   std::uint16_t type_mask = 0;
   std::uint8_t coordinate_frame = kFrameLocalNed;
+  /// time_boot_ms .. type_mask (offsets 0..49); coordinate_frame comes after the target ids.
+  template <class Self, class F>
+  static constexpr void target_fields(Self& m, F& f) {
+    f(m.time_boot_ms, m.x, m.y, m.z, m.vx, m.vy, m.vz, m.afx, m.afy, m.afz, m.yaw, m.yaw_rate, m.type_mask);
+  }
 };
 
 struct SetPositionTargetLocalNed : PositionTargetFields {
@@ -108,16 +129,22 @@ struct SetPositionTargetLocalNed : PositionTargetFields {
   static constexpr std::uint8_t kMaxLen = 53;
   std::uint8_t target_system = 0;
   std::uint8_t target_component = 0;
-  void pack(std::uint8_t* p) const;
-  static SetPositionTargetLocalNed unpack(const std::uint8_t* p);
+  template <class Self, class F>
+  static constexpr void fields(Self& m, F& f) {
+    target_fields(m, f);
+    f(m.target_system, m.target_component, m.coordinate_frame);
+  }
 };
 
 struct PositionTargetLocalNed : PositionTargetFields {
   static constexpr std::uint32_t kId = 85;
   static constexpr std::uint8_t kCrcExtra = 140;
   static constexpr std::uint8_t kMaxLen = 51;
-  void pack(std::uint8_t* p) const;
-  static PositionTargetLocalNed unpack(const std::uint8_t* p);
+  template <class Self, class F>
+  static constexpr void fields(Self& m, F& f) {
+    target_fields(m, f);
+    f(m.coordinate_frame);
+  }
 };
 
 struct ObstacleDistance {
@@ -134,8 +161,11 @@ struct ObstacleDistance {
   float increment_f = 0;   // extension
   float angle_offset = 0;  // extension
   std::uint8_t frame = 0;  // extension
-  void pack(std::uint8_t* p) const;
-  static ObstacleDistance unpack(const std::uint8_t* p);
+  template <class Self, class F>
+  static constexpr void fields(Self& m, F& f) {
+    f(m.time_usec, m.distances, m.min_distance, m.max_distance, m.sensor_type, m.increment);
+    f(m.increment_f, m.angle_offset, m.frame);
+  }
 };
 
 struct Odometry {
@@ -154,9 +184,87 @@ struct Odometry {
   std::uint8_t reset_counter = 0;   // extension
   std::uint8_t estimator_type = 0;  // extension
   std::int8_t quality = 0;          // extension
-  void pack(std::uint8_t* p) const;
-  static Odometry unpack(const std::uint8_t* p);
+  template <class Self, class F>
+  static constexpr void fields(Self& m, F& f) {
+    f(m.time_usec, m.x, m.y, m.z, m.q, m.vx, m.vy, m.vz, m.rollspeed, m.pitchspeed, m.yawspeed);
+    f(m.pose_covariance, m.velocity_covariance, m.frame_id, m.child_frame_id, m.reset_counter);
+    f(m.estimator_type, m.quality);
+  }
 };
+
+namespace detail {
+// Cursors for M::fields: each advances by the wire size of what it is given.
+struct FieldSize {
+  std::size_t n = 0;
+  template <class... T>
+  constexpr void operator()(const T&... v) {
+    ((n += sizeof v), ...);
+  }
+};
+struct FieldWriter {
+  std::uint8_t* p;
+  template <class... T>
+  void operator()(const T&... v) {
+    (put(v), ...);
+  }
+  void put(std::uint8_t v) { *p++ = v; }
+  void put(std::int8_t v) { *p++ = static_cast<std::uint8_t>(v); }
+  void put(std::uint16_t v) { put_u16_le(p, v), p += 2; }
+  void put(std::uint32_t v) { put_u32_le(p, v), p += 4; }
+  void put(std::int32_t v) { put(static_cast<std::uint32_t>(v)); }
+  void put(std::uint64_t v) { put_u64_le(p, v), p += 8; }
+  void put(float v) { put_f32_le(p, v), p += 4; }
+  template <class T, std::size_t N>
+  void put(const T (&a)[N]) {
+    for (const T& v : a) put(v);
+  }
+};
+struct FieldReader {
+  const std::uint8_t* p;
+  template <class... T>
+  void operator()(T&... v) {
+    (get(v), ...);
+  }
+  void get(std::uint8_t& v) { v = *p++; }
+  void get(std::int8_t& v) { v = static_cast<std::int8_t>(*p++); }
+  void get(std::uint16_t& v) { v = get_u16_le(p), p += 2; }
+  void get(std::uint32_t& v) { v = get_u32_le(p), p += 4; }
+  void get(std::int32_t& v) { v = static_cast<std::int32_t>(get_u32_le(p)), p += 4; }
+  void get(std::uint64_t& v) { v = get_u64_le(p), p += 8; }
+  void get(float& v) { v = get_f32_le(p), p += 4; }
+  template <class T, std::size_t N>
+  void get(T (&a)[N]) {
+    for (T& v : a) get(v);
+  }
+};
+}  // namespace detail
+
+/// Bytes of M's fields on the wire. Compile time.
+template <class M>
+constexpr std::size_t wire_size() {
+  M m{};
+  detail::FieldSize s;
+  M::fields(m, s);
+  return s.n;
+}
+
+/// Writes m's fields in wire order to p[0..M::kMaxLen). O(M::kMaxLen), touches only p.
+template <class M>
+void pack_message(const M& m, std::uint8_t* p) {
+  static_assert(wire_size<M>() == M::kMaxLen, "fields() does not match kMaxLen");
+  detail::FieldWriter w{p};
+  M::fields(m, w);
+}
+
+/// Reads M's fields in wire order from p[0..M::kMaxLen). O(M::kMaxLen), pure.
+template <class M>
+M unpack_message(const std::uint8_t* p) {
+  static_assert(wire_size<M>() == M::kMaxLen, "fields() does not match kMaxLen");
+  M m;
+  detail::FieldReader r{p};
+  M::fields(m, r);
+  return m;
+}
 
 /// Encodes message `m` into one frame in `out`, signed when `signing` is given (encode_frame).
 /// Returns the frame length, 0 if cap is too small. O(M::kMaxLen) (+ one SHA-256 when signed).
@@ -164,7 +272,7 @@ template <class M>
 std::size_t encode_message(const FrameHeader& header, const M& m, std::uint8_t* out, std::size_t cap,
                            const SigningContext* signing = nullptr) {
   std::uint8_t payload[M::kMaxLen] = {};
-  m.pack(payload);
+  pack_message(m, payload);
   return encode_frame(header, M::kId, payload, M::kMaxLen, out, cap, signing);
 }
 
@@ -172,7 +280,7 @@ std::size_t encode_message(const FrameHeader& header, const M& m, std::uint8_t* 
 template <class M>
 bool decode_message(const Frame& frame, M& out) {
   if (frame.msgid != M::kId || !frame.crc_checked) return false;
-  out = M::unpack(frame.payload);
+  out = unpack_message<M>(frame.payload);
   return true;
 }
 
