@@ -41,46 +41,120 @@ CanResult frame_i32(std::uint8_t controller_id, PacketId packet, Result<std::int
   return CanResult::ok(f);
 }
 
-bool within(float v, float max_abs) {
-  return std::isfinite(v) && std::fabs(v) <= max_abs;
+// One setpoint command: accepted values lie in [lo, hi] ([lo, hi) when hi_open); NaN and Inf
+// are refused before the range is looked at.
+struct Command {
+  PacketId packet;
+  double scale;
+  Multiply multiply;
+  float lo;
+  float hi;
+  bool hi_open = false;
+};
+
+CanResult encode(std::uint8_t controller_id, float v, const Command& c, Rounding r) {
+  if (!std::isfinite(v)) return CanResult::fail(VescError::NotFinite);
+  if (!(v >= c.lo && (c.hi_open ? v < c.hi : v <= c.hi))) return CanResult::fail(VescError::OutOfRange);
+  return frame_i32(controller_id, c.packet, scale(v, c.scale, c.multiply, r));
+}
+
+// Where each status packet's fields sit: big-endian int32 (wide) or int16 at `offset`,
+// divided by `divisor`; `integer` fields (the tachometer) are stored as read.
+struct StatusField {
+  float StatusFrame::*real;
+  std::int32_t StatusFrame::*integer;
+  std::uint8_t offset;
+  bool wide;
+  float divisor;
+};
+struct StatusLayout {
+  PacketId packet;
+  std::uint8_t count;
+  StatusField fields[4];
+};
+constexpr StatusLayout kStatusLayouts[] = {
+    {PacketId::Status1,
+     3,
+     {{&StatusFrame::erpm, nullptr, 0, true, 1.0f},
+      {&StatusFrame::current_a, nullptr, 4, false, 10.0f},
+      {&StatusFrame::duty, nullptr, 6, false, 1000.0f}}},
+    {PacketId::Status2,
+     2,
+     {{&StatusFrame::amp_hours, nullptr, 0, true, 1e4f},
+      {&StatusFrame::amp_hours_charged, nullptr, 4, true, 1e4f}}},
+    {PacketId::Status3,
+     2,
+     {{&StatusFrame::watt_hours, nullptr, 0, true, 1e4f},
+      {&StatusFrame::watt_hours_charged, nullptr, 4, true, 1e4f}}},
+    {PacketId::Status4,
+     4,
+     {{&StatusFrame::temp_fet_c, nullptr, 0, false, 10.0f},
+      {&StatusFrame::temp_motor_c, nullptr, 2, false, 10.0f},
+      {&StatusFrame::current_in_a, nullptr, 4, false, 10.0f},
+      {&StatusFrame::pid_pos_deg, nullptr, 6, false, 50.0f}}},
+    {PacketId::Status5,
+     2,
+     {{nullptr, &StatusFrame::tachometer, 0, true, 1.0f}, {&StatusFrame::v_in_v, nullptr, 4, false, 10.0f}}},
+    {PacketId::Status6,
+     4,
+     {{&StatusFrame::adc1_v, nullptr, 0, false, 1e3f},
+      {&StatusFrame::adc2_v, nullptr, 2, false, 1e3f},
+      {&StatusFrame::adc3_v, nullptr, 4, false, 1e3f},
+      {&StatusFrame::ppm, nullptr, 6, false, 1e3f}}},
+};
+
+// The layout of status packet `packet` and its index k (STATUS k+1's seen bit); null if none.
+const StatusLayout* find_status(std::uint32_t packet, std::uint8_t& index) {
+  for (std::uint8_t k = 0; k < sizeof kStatusLayouts / sizeof kStatusLayouts[0]; ++k) {
+    if (static_cast<std::uint32_t>(kStatusLayouts[k].packet) == packet) {
+      index = k;
+      return &kStatusLayouts[k];
+    }
+  }
+  return nullptr;
+}
+
+// Copies the fields of `layout` from `from` to `to`.
+void copy_fields(const StatusLayout& layout, const StatusFrame& from, StatusFrame& to) {
+  for (std::uint8_t i = 0; i < layout.count; ++i) {
+    const StatusField& f = layout.fields[i];
+    if (f.integer != nullptr) {
+      to.*f.integer = from.*f.integer;
+    } else {
+      to.*f.real = from.*f.real;
+    }
+  }
 }
 
 }  // namespace
 
 CanResult set_duty(std::uint8_t controller_id, float duty, Rounding r, const Limits& lim) {
-  if (!std::isfinite(duty)) return CanResult::fail(VescError::NotFinite);
-  if (!within(duty, lim.max_abs_duty)) return CanResult::fail(VescError::OutOfRange);
-  return frame_i32(controller_id, PacketId::SetDuty, scale(duty, 1e5, Multiply::Double, r));
+  return encode(controller_id, duty,
+                {PacketId::SetDuty, 1e5, Multiply::Double, -lim.max_abs_duty, lim.max_abs_duty}, r);
 }
 
 CanResult set_current(std::uint8_t controller_id, float amps, Rounding r, const Limits& lim) {
-  if (!std::isfinite(amps)) return CanResult::fail(VescError::NotFinite);
-  if (!within(amps, lim.max_abs_current_a)) return CanResult::fail(VescError::OutOfRange);
-  return frame_i32(controller_id, PacketId::SetCurrent, scale(amps, 1e3, Multiply::Double, r));
+  const float max = lim.max_abs_current_a;
+  return encode(controller_id, amps, {PacketId::SetCurrent, 1e3, Multiply::Double, -max, max}, r);
 }
 
 CanResult set_current_brake(std::uint8_t controller_id, float amps, Rounding r, const Limits& lim) {
-  if (!std::isfinite(amps)) return CanResult::fail(VescError::NotFinite);
-  if (amps < 0.0f || !within(amps, lim.max_abs_current_a)) return CanResult::fail(VescError::OutOfRange);
-  return frame_i32(controller_id, PacketId::SetCurrentBrake, scale(amps, 1e3, Multiply::Double, r));
+  const float max = lim.max_abs_current_a;
+  return encode(controller_id, amps, {PacketId::SetCurrentBrake, 1e3, Multiply::Double, 0.0f, max}, r);
 }
 
 CanResult set_rpm(std::uint8_t controller_id, float erpm, Rounding r, const Limits& lim) {
-  if (!std::isfinite(erpm)) return CanResult::fail(VescError::NotFinite);
-  if (!within(erpm, lim.max_abs_erpm)) return CanResult::fail(VescError::OutOfRange);
-  return frame_i32(controller_id, PacketId::SetRpm, scale(erpm, 1.0, Multiply::Double, r));
+  const float max = lim.max_abs_erpm;
+  return encode(controller_id, erpm, {PacketId::SetRpm, 1.0, Multiply::Double, -max, max}, r);
 }
 
 CanResult set_pos(std::uint8_t controller_id, float degrees, Rounding r) {
-  if (!std::isfinite(degrees)) return CanResult::fail(VescError::NotFinite);
-  if (degrees < 0.0f || degrees >= 360.0f) return CanResult::fail(VescError::OutOfRange);
-  return frame_i32(controller_id, PacketId::SetPos, scale(degrees, 1e6, Multiply::Double, r));
+  return encode(controller_id, degrees, {PacketId::SetPos, 1e6, Multiply::Double, 0.0f, 360.0f, true}, r);
 }
 
 CanResult set_current_rel(std::uint8_t controller_id, float rel, float off_delay_s, Rounding r) {
-  if (!std::isfinite(rel) || !std::isfinite(off_delay_s)) return CanResult::fail(VescError::NotFinite);
-  if (!within(rel, 1.0f)) return CanResult::fail(VescError::OutOfRange);
-  CanResult f = frame_i32(controller_id, PacketId::SetCurrentRel, scale(rel, 1e5, Multiply::Float, r));
+  if (!std::isfinite(off_delay_s)) return CanResult::fail(VescError::NotFinite);
+  CanResult f = encode(controller_id, rel, {PacketId::SetCurrentRel, 1e5, Multiply::Float, -1.0f, 1.0f}, r);
   if (!f || off_delay_s < 0.0f) return f;
   const auto delay = scale(off_delay_s, 1e3, Multiply::Float, r);
   if (!delay || delay.value() > 32767) return CanResult::fail(VescError::OutOfRange);
@@ -90,64 +164,34 @@ CanResult set_current_rel(std::uint8_t controller_id, float rel, float off_delay
 }
 
 CanResult set_current_brake_rel(std::uint8_t controller_id, float rel, Rounding r) {
-  if (!std::isfinite(rel)) return CanResult::fail(VescError::NotFinite);
-  if (rel < 0.0f || rel > 1.0f) return CanResult::fail(VescError::OutOfRange);
-  return frame_i32(controller_id, PacketId::SetCurrentBrakeRel, scale(rel, 1e5, Multiply::Float, r));
+  return encode(controller_id, rel, {PacketId::SetCurrentBrakeRel, 1e5, Multiply::Float, 0.0f, 1.0f}, r);
 }
 
 CanResult set_current_handbrake(std::uint8_t controller_id, float amps, Rounding r, const Limits& lim) {
-  if (!std::isfinite(amps)) return CanResult::fail(VescError::NotFinite);
-  if (amps < 0.0f || !within(amps, lim.max_abs_current_a)) return CanResult::fail(VescError::OutOfRange);
-  return frame_i32(controller_id, PacketId::SetCurrentHandbrake, scale(amps, 1e3, Multiply::Float, r));
+  const float max = lim.max_abs_current_a;
+  return encode(controller_id, amps, {PacketId::SetCurrentHandbrake, 1e3, Multiply::Float, 0.0f, max}, r);
 }
 
 Result<StatusFrame, VescError> decode_status(const port::CanFrame& frame) {
   using R = Result<StatusFrame, VescError>;
   if (!frame.extended || frame.id > port::CanFrame::kMaxExtendedId) return R::fail(VescError::NotVesc);
-  const std::uint32_t packet = frame.id >> 8;
+  std::uint8_t index = 0;
+  const StatusLayout* layout = find_status(frame.id >> 8, index);
+  if (layout == nullptr) return R::fail(VescError::NotVesc);
+  if (frame.dlc != 8) return R::fail(VescError::BadLength);
   StatusFrame s;
   s.controller_id = static_cast<std::uint8_t>(frame.id & 0xFFu);
-  const std::uint8_t* d = frame.data;
-  switch (packet) {
-    case 9:
-      s.packet = PacketId::Status1;
-      s.erpm = static_cast<float>(get_i32_be(d));
-      s.current_a = static_cast<float>(get_i16_be(d + 4)) / 10.0f;
-      s.duty = static_cast<float>(get_i16_be(d + 6)) / 1000.0f;
-      break;
-    case 14:
-      s.packet = PacketId::Status2;
-      s.amp_hours = static_cast<float>(get_i32_be(d)) / 1e4f;
-      s.amp_hours_charged = static_cast<float>(get_i32_be(d + 4)) / 1e4f;
-      break;
-    case 15:
-      s.packet = PacketId::Status3;
-      s.watt_hours = static_cast<float>(get_i32_be(d)) / 1e4f;
-      s.watt_hours_charged = static_cast<float>(get_i32_be(d + 4)) / 1e4f;
-      break;
-    case 16:
-      s.packet = PacketId::Status4;
-      s.temp_fet_c = static_cast<float>(get_i16_be(d)) / 10.0f;
-      s.temp_motor_c = static_cast<float>(get_i16_be(d + 2)) / 10.0f;
-      s.current_in_a = static_cast<float>(get_i16_be(d + 4)) / 10.0f;
-      s.pid_pos_deg = static_cast<float>(get_i16_be(d + 6)) / 50.0f;
-      break;
-    case 27:
-      s.packet = PacketId::Status5;
-      s.tachometer = get_i32_be(d);
-      s.v_in_v = static_cast<float>(get_i16_be(d + 4)) / 10.0f;
-      break;
-    case 58:
-      s.packet = PacketId::Status6;
-      s.adc1_v = static_cast<float>(get_i16_be(d)) / 1e3f;
-      s.adc2_v = static_cast<float>(get_i16_be(d + 2)) / 1e3f;
-      s.adc3_v = static_cast<float>(get_i16_be(d + 4)) / 1e3f;
-      s.ppm = static_cast<float>(get_i16_be(d + 6)) / 1e3f;
-      break;
-    default:
-      return R::fail(VescError::NotVesc);
+  s.packet = layout->packet;
+  for (std::uint8_t i = 0; i < layout->count; ++i) {
+    const StatusField& f = layout->fields[i];
+    const std::uint8_t* d = frame.data + f.offset;
+    const std::int32_t raw = f.wide ? get_i32_be(d) : std::int32_t{get_i16_be(d)};
+    if (f.integer != nullptr) {
+      s.*f.integer = raw;
+    } else {
+      s.*f.real = static_cast<float>(raw) / f.divisor;
+    }
   }
-  if (frame.dlc != 8) return R::fail(VescError::BadLength);
   return R::ok(s);
 }
 
@@ -155,33 +199,9 @@ bool Telemetry::update(const port::CanFrame& frame, std::uint8_t controller_id) 
   const auto r = decode_status(frame);
   if (!r || r.value().controller_id != controller_id) return false;
   const StatusFrame& s = r.value();
-  switch (s.packet) {
-    case PacketId::Status1:
-      latest.erpm = s.erpm, latest.current_a = s.current_a, latest.duty = s.duty;
-      seen_mask |= 1u << 0;
-      break;
-    case PacketId::Status2:
-      latest.amp_hours = s.amp_hours, latest.amp_hours_charged = s.amp_hours_charged;
-      seen_mask |= 1u << 1;
-      break;
-    case PacketId::Status3:
-      latest.watt_hours = s.watt_hours, latest.watt_hours_charged = s.watt_hours_charged;
-      seen_mask |= 1u << 2;
-      break;
-    case PacketId::Status4:
-      latest.temp_fet_c = s.temp_fet_c, latest.temp_motor_c = s.temp_motor_c;
-      latest.current_in_a = s.current_in_a, latest.pid_pos_deg = s.pid_pos_deg;
-      seen_mask |= 1u << 3;
-      break;
-    case PacketId::Status5:
-      latest.tachometer = s.tachometer, latest.v_in_v = s.v_in_v;
-      seen_mask |= 1u << 4;
-      break;
-    default:
-      latest.adc1_v = s.adc1_v, latest.adc2_v = s.adc2_v, latest.adc3_v = s.adc3_v, latest.ppm = s.ppm;
-      seen_mask |= 1u << 5;
-      break;
-  }
+  std::uint8_t index = 0;
+  copy_fields(*find_status(static_cast<std::uint32_t>(s.packet), index), s, latest);
+  seen_mask = static_cast<std::uint8_t>(seen_mask | (1u << index));
   latest.controller_id = controller_id;
   latest.packet = s.packet;
   ++frames;
