@@ -125,7 +125,9 @@ void OffboardLink::poll() {
   const port::SerialIo io = serial_.read(in, sizeof in);
   if (io.status != port::SerialStatus::Ok) ++counters_.serial_errors;
   parser_.push(in, io.bytes, [&](const mavlink::Frame& f, mavlink::ParseResult r) {
-    if (r == mavlink::ParseResult::Frame && accept(f)) handle(f, now);
+    if (r != mavlink::ParseResult::Frame || !accept(f)) return;
+    handle(f, now);
+    if (frame_sink_ != nullptr) frame_sink_->on_frame(f);
   });
   run_state(now);
   emit(now);

@@ -152,8 +152,6 @@ std::unique_ptr<NodeLoop> NodeLoop::open(const NodeConfig& c, OpenError& error, 
                                                 ? std::string(" (") + std::strerror(err) + ")"
                                                 : std::string()));
   }
-  n->obstacle_tap_ = std::make_unique<ObstacleTap>(*n, signing ? &n->signing_key_ : nullptr);
-  n->tapped_serial_ = std::make_unique<port::SerialTap>(n->serial_, n->clock_, *n->obstacle_tap_);
   drivers::OffboardConfig oc;
   oc.profile = c.autopilot == AutopilotProfile::Px4 ? drivers::AutopilotProfile::Px4
                : uav                                ? drivers::AutopilotProfile::ArduCopter
@@ -164,7 +162,8 @@ std::unique_ptr<NodeLoop> NodeLoop::open(const NodeConfig& c, OpenError& error, 
     oc.signing_key = &n->signing_key_;
     oc.signing_epoch_units = signing_epoch_units(n->clock_.now_us());
   }
-  n->link_ = std::make_unique<drivers::OffboardLink>(*n->tapped_serial_, n->clock_, oc);
+  n->link_ = std::make_unique<drivers::OffboardLink>(n->serial_, n->clock_, oc);
+  n->link_->set_frame_sink(&n->obstacle_sink_);
 
   // CAN actuation (car only).
   if (!c.can_interface.empty() || can != nullptr) {
@@ -256,21 +255,10 @@ bool NodeLoop::pose(PoseEstimate& out) const {
   return true;
 }
 
-void NodeLoop::ObstacleTap::on_bytes(port::Micros, port::Direction dir, const std::uint8_t* data,
-                                     std::size_t n) {
-  if (dir != port::Direction::Rx) return;
-  parser_.push(data, n, [&](const drivers::mavlink::Frame& f, drivers::mavlink::ParseResult r) {
-    drivers::mavlink::ObstacleDistance m;
-    if (r != drivers::mavlink::ParseResult::Frame || f.sysid != loop_.link_->autopilot_sysid()) return;
-    if (signed_) {
-      std::uint8_t wire[drivers::mavlink::kMaxFrameLen];
-      const std::size_t len = f.to_wire(wire, sizeof wire);
-      if (verifier_.verify(wire, len) != drivers::SignatureCheck::Ok) return;
-    }
-    if (drivers::mavlink::decode_message(f, m)) {
-      loop_.on_obstacle_distance(m);
-    }
-  });
+void NodeLoop::ObstacleSink::on_frame(const drivers::mavlink::Frame& frame) {
+  drivers::mavlink::ObstacleDistance m;
+  if (frame.sysid == loop_.link_->autopilot_sysid() && drivers::mavlink::decode_message(frame, m))
+    loop_.on_obstacle_distance(m);
 }
 
 void NodeLoop::on_obstacle_distance(const drivers::mavlink::ObstacleDistance& m) {

@@ -21,7 +21,6 @@
 #include "cella/drivers/mavlink.hpp"
 #include "cella/drivers/offboard_link.hpp"
 #include "cella/navigator.hpp"
-#include "cella/port/capture_tap.hpp"
 #include "cella/port/linux/posix_clock.hpp"
 #include "cella/port/linux/socket_can.hpp"
 #include "cella/port/linux/termios_serial.hpp"
@@ -96,21 +95,14 @@ class NodeLoop {
  private:
   NodeLoop() = default;
 
-  // Feeds the bytes the link reads to a second parser, for OBSTACLE_DISTANCE.
-  class ObstacleTap final : public port::ByteSink {
+  // The link's accepted frames: OBSTACLE_DISTANCE from the autopilot goes to the map.
+  class ObstacleSink final : public drivers::AcceptedFrameSink {
    public:
-    /// key: when non-null, only frames signed with it (and not replayed) are used.
-    ObstacleTap(NodeLoop& loop, const drivers::MavlinkSigningKey* key)
-        : loop_(loop),
-          signed_(key != nullptr),
-          verifier_(key != nullptr ? *key : drivers::MavlinkSigningKey{}) {}
-    void on_bytes(port::Micros t, port::Direction dir, const std::uint8_t* data, std::size_t n) override;
+    explicit ObstacleSink(NodeLoop& loop) : loop_(loop) {}
+    void on_frame(const drivers::mavlink::Frame& frame) override;
 
    private:
     NodeLoop& loop_;
-    drivers::mavlink::Parser parser_;
-    bool signed_;
-    drivers::MavlinkSignatureVerifier<4> verifier_;  // its own replay table: it sees every frame too
   };
 
   static void link_task(void* self);
@@ -128,8 +120,7 @@ class NodeLoop {
   drivers::MavlinkSigningKey signing_key_;  ///< valid when config_.signing_key is set
   port::linux_port::PosixClock clock_;
   port::linux_port::TermiosSerial serial_;
-  std::unique_ptr<ObstacleTap> obstacle_tap_;
-  std::unique_ptr<port::SerialTap> tapped_serial_;
+  ObstacleSink obstacle_sink_{*this};
   std::unique_ptr<drivers::OffboardLink> link_;
   port::linux_port::SocketCan can_;
   std::unique_ptr<drivers::CarActuation> actuation_;

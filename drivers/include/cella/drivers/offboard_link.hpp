@@ -119,6 +119,17 @@ struct OffboardCounters {
   std::uint32_t poses = 0;
 };
 
+/// Receives every frame the link accepted (known id, good CRC, and on a signed link a verified
+/// signature), right after the link handled it: the way other code reads the autopilot's
+/// messages (OBSTACLE_DISTANCE, ...) without a second parser or verifier.
+class AcceptedFrameSink {
+ public:
+  virtual void on_frame(const mavlink::Frame& frame) = 0;
+
+ protected:
+  ~AcceptedFrameSink() = default;
+};
+
 class OffboardLink {
  public:
   static constexpr std::size_t kMaxReadPerPoll = 1024;
@@ -133,9 +144,13 @@ class OffboardLink {
   /// The next setpoint to stream. NaN / Inf are refused and the previous setpoint is kept. O(1).
   SetpointError set_setpoint(const SetpointEnu& sp);
 
-  /// Reads at most kMaxReadPerPoll bytes, handles their frames, runs the state machine and
-  /// sends what is due (heartbeat, setpoint, command). Never blocks; O(kMaxReadPerPoll).
+  /// Reads at most kMaxReadPerPoll bytes, handles their frames (and hands each accepted one
+  /// to the frame sink), runs the state machine and sends what is due (heartbeat, setpoint,
+  /// command). Never blocks; O(kMaxReadPerPoll) plus the sink's work.
   void poll();
+
+  /// Where poll() hands every accepted frame; null (the default) for nowhere. O(1).
+  void set_frame_sink(AcceptedFrameSink* sink) { frame_sink_ = sink; }
 
   /// Queues any other message (OBSTACLE_DISTANCE for PX4's collision prevention, ODOMETRY
   /// from a VIO, ...) with this link's ids and sequence; sent by the next poll(). The caller
@@ -186,6 +201,7 @@ class OffboardLink {
   port::Clock& clock_;
   OffboardConfig config_;
   mavlink::Parser parser_;
+  AcceptedFrameSink* frame_sink_ = nullptr;
   TxQueue<kTxCapacity> tx_;
   std::uint8_t seq_ = 0;
 
