@@ -266,6 +266,19 @@ TEST(NedEnu, YawAndAttitudeConventions) {
   EXPECT_NEAR(left.x(), -1.0f, 1e-6f);
 }
 
+// Offers `good` then `bad` every 10 ms for `periods` periods: good is taken, bad refused
+// (both without allocating), so good is what the link keeps streaming.
+void stream_refusing(Rig& rig, const SetpointEnu& good, const SetpointEnu& bad, int periods) {
+  for (int i = 0; i < periods; ++i) {
+    {
+      cella::test::AllocationGuard guard("set_setpoint");
+      ASSERT_EQ(rig.link->set_setpoint(good), SetpointError::None);
+      EXPECT_EQ(rig.link->set_setpoint(bad), SetpointError::NotFinite);
+    }
+    rig.run_until(rig.clock.now + 10000);
+  }
+}
+
 TEST(OffboardLink, PositionWithVelocityFeedForwardInNed) {
   OffboardConfig cfg;
   Rig rig(cfg);
@@ -279,14 +292,7 @@ TEST(OffboardLink, PositionWithVelocityFeedForwardInNed) {
   SetpointEnu bad = sp;
   bad.velocity_ff.x() = std::numeric_limits<float>::infinity();
   rig.run_until(3000000);
-  for (int i = 0; i < 100; ++i) {
-    {
-      cella::test::AllocationGuard guard("set_setpoint");
-      ASSERT_EQ(rig.link->set_setpoint(sp), SetpointError::None);
-      EXPECT_EQ(rig.link->set_setpoint(bad), SetpointError::NotFinite);
-    }
-    rig.run_until(rig.clock.now + 10000);
-  }
+  stream_refusing(rig, sp, bad, 100);
   const auto& last = rig.ap->last_sp;
   EXPECT_FLOAT_EQ(last.x, 2.0f);
   EXPECT_FLOAT_EQ(last.y, 1.0f);
@@ -310,14 +316,7 @@ TEST(OffboardLink, NonFiniteSetpointsAreRefusedAndTheOldOneKept) {
   SetpointEnu bad = good;
   bad.value.y() = std::numeric_limits<float>::quiet_NaN();
   rig.run_until(2000000);
-  for (int i = 0; i < 50; ++i) {
-    ASSERT_EQ(rig.link->set_setpoint(good), SetpointError::None);
-    {
-      cella::test::AllocationGuard guard("set_setpoint");
-      EXPECT_EQ(rig.link->set_setpoint(bad), SetpointError::NotFinite);
-    }
-    rig.run_until(rig.clock.now + 10000);
-  }
+  stream_refusing(rig, good, bad, 50);
   EXPECT_EQ(rig.link->counters().setpoints_rejected, 50u);
   const auto& last = rig.ap->last_sp;
   EXPECT_FLOAT_EQ(last.vx, 0.0f);  // north

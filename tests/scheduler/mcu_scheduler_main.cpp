@@ -43,6 +43,36 @@ void print_stat(const char* name, std::uint32_t value) {
 
 Scheduler<8> g_sched;
 
+// Four spinning tasks at 400, 100, 10 and 1 Hz; the 10 Hz one's cost and budget are the
+// schedule's own (within budget, or far over it).
+struct FourRates {
+  FourRates(std::uint32_t cost_10hz_us, std::uint32_t budget_10hz_us)
+      : w10{cost_10hz_us, 0u}, t10{"slow_10hz", 100000u, budget_10hz_us, Spin::run, &w10} {}
+  Spin w400{200u, 0u}, w100{300u, 0u}, w1hz{500u, 0u};
+  Spin w10;
+  SchedulerTask t400{"fast_400hz", 2500u, 300u, Spin::run, &w400};
+  SchedulerTask t100{"mid_100hz", 10000u, 450u, Spin::run, &w100};
+  SchedulerTask t1hz{"slow_1hz", 1000000u, 700u, Spin::run, &w1hz};
+  SchedulerTask t10;
+
+  // Runs `table` (made of the tasks above) for one second of SysTick time at a 400 Hz base
+  // tick, prints the base ticks and the 400 Hz runs, and checks what every schedule here
+  // keeps: no base tick lost, the 400, 100, 10 and 1 Hz tasks exact.
+  const cella::SchedulerStats& run_second(const SchedulerTask (&table)[4]) {
+    MCU_CHECK(g_sched.configure(table, 4, 2500u) == SchedulerError::None);
+    g_sched.run_until_us(g_clock, g_clock.now_us() + 1000000u);
+    const auto& st = g_sched.stats();
+    print_stat("ticks", static_cast<std::uint32_t>(st.ticks));
+    print_stat("fast", w400.calls);
+    MCU_CHECK(st.missed_ticks == 0u);
+    MCU_CHECK(w400.calls == 400u);
+    MCU_CHECK(w100.calls == 100u);
+    MCU_CHECK(w10.calls == 10u);
+    MCU_CHECK(w1hz.calls == 1u);
+    return st;
+  }
+};
+
 }  // namespace
 
 int main() {
@@ -77,30 +107,16 @@ int main() {
 
   // 1. One second at 400 Hz: exact counts, no overruns, no missed ticks.
   {
-    Spin fast{200u, 0u}, mid{300u, 0u}, slow10{400u, 0u}, slow1{500u, 0u};
-    const SchedulerTask table[] = {
-        {"slow_1hz", 1000000u, 700u, Spin::run, &slow1},
-        {"mid_100hz", 10000u, 450u, Spin::run, &mid},
-        {"fast_400hz", 2500u, 300u, Spin::run, &fast},
-        {"slow_10hz", 100000u, 600u, Spin::run, &slow10},
-    };
-    MCU_CHECK(g_sched.configure(table, 4, 2500u) == SchedulerError::None);
-    g_sched.run_until_us(g_clock, g_clock.now_us() + 1000000u);
-    const auto& st = g_sched.stats();
-    print_stat("ticks", static_cast<std::uint32_t>(st.ticks));
-    print_stat("fast", fast.calls);
-    print_stat("mid", mid.calls);
-    print_stat("10hz", slow10.calls);
-    print_stat("1hz", slow1.calls);
+    FourRates f(400u, 600u);
+    const SchedulerTask table[] = {f.t1hz, f.t100, f.t400, f.t10};  // not in rate order
+    const auto& st = f.run_second(table);
+    print_stat("mid", f.w100.calls);
+    print_stat("10hz", f.w10.calls);
+    print_stat("1hz", f.w1hz.calls);
     print_stat("load_permille", st.load_permille);
     print_stat("max_late_us", static_cast<std::uint32_t>(st.max_late_us));
     cella::board::uart_write("\r\n");
     MCU_CHECK(st.ticks == 400u);
-    MCU_CHECK(st.missed_ticks == 0u);
-    MCU_CHECK(fast.calls == 400u);
-    MCU_CHECK(mid.calls == 100u);
-    MCU_CHECK(slow10.calls == 10u);
-    MCU_CHECK(slow1.calls == 1u);
     for (std::size_t i = 0; i < 4; ++i) {
       MCU_CHECK(g_sched.task_stats(i).overruns == 0u);
       MCU_CHECK(g_sched.task_stats(i).slips == 0u);
@@ -114,32 +130,18 @@ int main() {
   // 2. A 10 Hz task that takes 3 ms against a 400 us budget: every run is an overrun, the
   // 400 Hz and 100 Hz tasks keep their counts, no base tick is lost.
   {
-    Spin fast{200u, 0u}, mid{300u, 0u}, slow{3000u, 0u}, slow1{500u, 0u};
-    const SchedulerTask table[] = {
-        {"fast_400hz", 2500u, 300u, Spin::run, &fast},
-        {"mid_100hz", 10000u, 450u, Spin::run, &mid},
-        {"slow_10hz", 100000u, 400u, Spin::run, &slow},
-        {"slow_1hz", 1000000u, 700u, Spin::run, &slow1},
-    };
-    MCU_CHECK(g_sched.configure(table, 4, 2500u) == SchedulerError::None);
-    g_sched.run_until_us(g_clock, g_clock.now_us() + 1000000u);
-    const auto& st = g_sched.stats();
-    print_stat("ticks", static_cast<std::uint32_t>(st.ticks));
-    print_stat("fast", fast.calls);
+    FourRates f(3000u, 400u);
+    const SchedulerTask table[] = {f.t400, f.t100, f.t10, f.t1hz};
+    f.run_second(table);
     print_stat("slow_overruns", g_sched.task_stats(2).overruns);
     print_stat("1hz_deferrals", g_sched.task_stats(3).deferrals);
     cella::board::uart_write("\r\n");
-    MCU_CHECK(st.missed_ticks == 0u);
-    MCU_CHECK(fast.calls == 400u);
-    MCU_CHECK(mid.calls == 100u);
-    MCU_CHECK(slow.calls == 10u);
     MCU_CHECK(g_sched.task_stats(2).overruns == 10u);
     MCU_CHECK(g_sched.task_stats(2).max_us >= 2900u);
     MCU_CHECK(g_sched.task_stats(0).overruns == 0u);
     MCU_CHECK(g_sched.task_stats(1).overruns == 0u);
     // Due with the slow task in tick 0, the 1 Hz task is deferred once and runs at tick 1.
     MCU_CHECK(g_sched.task_stats(3).deferrals == 1u);
-    MCU_CHECK(slow1.calls == 1u);
   }
   // 3. The WFI wait (the default on real boards) also never wakes early. Under QEMU's
   // default -icount sleep=on its wake-up follows host time, so only the lower bound is checked.

@@ -34,29 +34,46 @@ struct FakeWork {
   }
 };
 
-TEST(Scheduler, ExactTaskCountsOverASimulatedHourInRateOrder) {
+// The hour tests' tasks at 400, 100, 50 and 1 Hz with their costs and budgets, and a 10 Hz
+// task each test sets up (well-behaved, or slower than its budget).
+struct FiveRates {
+  FiveRates(std::uint32_t cost_10hz_us, std::uint32_t slow_10hz_us, std::uint32_t budget_10hz_us)
+      : w10{&clock, cost_10hz_us, slow_10hz_us},
+        t10{"task_10hz", 100000u, budget_10hz_us, FakeWork::run, &w10} {}
   VirtualClock clock;
-  FakeWork w1hz{&clock, 800u}, w400{&clock, 300u}, w50{&clock, 400u}, w100{&clock, 200u}, w10{&clock, 500u};
-  FakeWork* all[] = {&w1hz, &w400, &w50, &w100, &w10};
-  // Deliberately not in rate order.
-  const SchedulerTask table[] = {
-      {"slow_1hz", 1000000u, 900u, FakeWork::run, &w1hz}, {"fast_400hz", 2500u, 400u, FakeWork::run, &w400},
-      {"mid_50hz", 20000u, 500u, FakeWork::run, &w50},    {"mid_100hz", 10000u, 300u, FakeWork::run, &w100},
-      {"mid_10hz", 100000u, 600u, FakeWork::run, &w10},
-  };
-  static Scheduler<8> sched;
-  ASSERT_EQ(sched.configure(table, 5, kTickUs), SchedulerError::None);
-  {
-    cella::test::AllocationGuard guard("scheduler hour");
-    sched.run_until_us(clock, kHourUs);
+  FakeWork w400{&clock, 300u}, w100{&clock, 200u}, w50{&clock, 400u}, w1hz{&clock, 800u};
+  FakeWork w10;
+  SchedulerTask t400{"fast_400hz", 2500u, 400u, FakeWork::run, &w400};
+  SchedulerTask t100{"mid_100hz", 10000u, 300u, FakeWork::run, &w100};
+  SchedulerTask t50{"mid_50hz", 20000u, 500u, FakeWork::run, &w50};
+  SchedulerTask t1hz{"slow_1hz", 1000000u, 900u, FakeWork::run, &w1hz};
+  SchedulerTask t10;
+
+  // Runs `table` (made of the tasks above) at 400 Hz for one simulated hour, under the
+  // allocation guard, then expects what every hour here keeps: no base tick lost, and the
+  // 400, 100, 50 and 1 Hz tasks exactly as often as their rates say.
+  void run_hour(Scheduler<8>& sched, const SchedulerTask (&table)[5], const char* what) {
+    ASSERT_EQ(sched.configure(table, 5, kTickUs), SchedulerError::None);
+    {
+      cella::test::AllocationGuard guard(what);
+      sched.run_until_us(clock, kHourUs);
+    }
+    EXPECT_EQ(sched.stats().missed_ticks, 0u);
+    EXPECT_EQ(w400.calls, 1440000u);
+    EXPECT_EQ(w100.calls, 360000u);
+    EXPECT_EQ(w50.calls, 180000u);
+    EXPECT_EQ(w1hz.calls, 3600u);
   }
+};
+
+TEST(Scheduler, ExactTaskCountsOverASimulatedHourInRateOrder) {
+  FiveRates f(500u, 0u, 600u);
+  FakeWork* all[] = {&f.w1hz, &f.w400, &f.w50, &f.w100, &f.w10};
+  const SchedulerTask table[] = {f.t1hz, f.t400, f.t50, f.t100, f.t10};  // deliberately not in rate order
+  static Scheduler<8> sched;
+  f.run_hour(sched, table, "scheduler hour");
   EXPECT_EQ(sched.stats().ticks, 1440000u);
-  EXPECT_EQ(sched.stats().missed_ticks, 0u);
-  EXPECT_EQ(w400.calls, 1440000u);
-  EXPECT_EQ(w100.calls, 360000u);
-  EXPECT_EQ(w50.calls, 180000u);
-  EXPECT_EQ(w10.calls, 36000u);
-  EXPECT_EQ(w1hz.calls, 3600u);
+  EXPECT_EQ(f.w10.calls, 36000u);
   for (std::size_t i = 0; i < 5; ++i) {
     const auto& st = sched.task_stats(i);
     EXPECT_EQ(st.runs, all[i]->calls) << table[i].name;
@@ -110,27 +127,13 @@ TEST(Scheduler, RunsDueTasksFastestFirst) {
 }
 
 TEST(Scheduler, SlowTaskOverrunsAreCountedWhileTheOthersKeepTheirRates) {
-  VirtualClock clock;
-  FakeWork w400{&clock, 300u}, w100{&clock, 200u}, w50{&clock, 400u}, w1hz{&clock, 800u};
-  FakeWork slow{&clock, 500u, 3000u};  // budget 500 us, takes 3000 us on every run
-  const SchedulerTask table[] = {
-      {"fast_400hz", 2500u, 400u, FakeWork::run, &w400},  {"mid_100hz", 10000u, 300u, FakeWork::run, &w100},
-      {"mid_50hz", 20000u, 500u, FakeWork::run, &w50},    {"slow_10hz", 100000u, 500u, FakeWork::run, &slow},
-      {"slow_1hz", 1000000u, 900u, FakeWork::run, &w1hz},
-  };
+  FiveRates f(500u, 3000u, 500u);  // budget 500 us, takes 3000 us on every run
+  const SchedulerTask table[] = {f.t400, f.t100, f.t50, f.t10, f.t1hz};
   static Scheduler<8> sched;
-  ASSERT_EQ(sched.configure(table, 5, kTickUs), SchedulerError::None);
-  {
-    cella::test::AllocationGuard guard("scheduler hour, slow task");
-    sched.run_until_us(clock, kHourUs);
-  }
   // The slow tick ends 1400 us past the next deadline: that tick starts late but no slot is
-  // lost, so the fast tasks keep exact counts.
-  EXPECT_EQ(sched.stats().missed_ticks, 0u);
-  EXPECT_EQ(w400.calls, 1440000u);
-  EXPECT_EQ(w100.calls, 360000u);
-  EXPECT_EQ(w50.calls, 180000u);
-  EXPECT_EQ(slow.calls, 36000u);
+  // lost, so the fast tasks keep exact counts (the 1 Hz one too: see its deferral below).
+  f.run_hour(sched, table, "scheduler hour, slow task");
+  EXPECT_EQ(f.w10.calls, 36000u);
   EXPECT_EQ(sched.task_stats(3).overruns, 36000u);
   EXPECT_EQ(sched.task_stats(3).max_us, 3000u);
   for (std::size_t i : {0u, 1u, 2u, 4u}) {
@@ -142,7 +145,6 @@ TEST(Scheduler, SlowTaskOverrunsAreCountedWhileTheOthersKeepTheirRates) {
   // deferred once, runs at tick 1, and from then on every 400 ticks (never again with the slow
   // task, which runs on multiples of 40): 3600 runs in the hour all the same.
   EXPECT_EQ(sched.task_stats(4).deferrals, 1u);
-  EXPECT_EQ(w1hz.calls, 3600u);
 }
 
 TEST(Scheduler, AStallSkipsBaseTicksAndCountsSlips) {
