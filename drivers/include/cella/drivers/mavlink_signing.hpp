@@ -119,29 +119,16 @@ class MavlinkSignatureVerifier {
   }
 
   void count(SignatureCheck r) {
-    switch (r) {
-      case SignatureCheck::Ok:
-        ++counters_.accepted;
-        break;
-      case SignatureCheck::Unsigned:
-        ++counters_.unsigned_frames;
-        break;
-      case SignatureCheck::Malformed:
-        ++counters_.malformed;
-        break;
-      case SignatureCheck::BadSignature:
-        ++counters_.bad_signature;
-        break;
-      case SignatureCheck::Replayed:
-        ++counters_.replayed;
-        break;
-      case SignatureCheck::TooOld:
-        ++counters_.too_old;
-        break;
-      case SignatureCheck::TableFull:
-        ++counters_.table_full;
-        break;
-    }
+    // One counter per answer, in SignatureCheck's order.
+    static constexpr std::uint32_t SigningCounters::*kCounterOf[] = {
+        &SigningCounters::accepted,      &SigningCounters::unsigned_frames, &SigningCounters::malformed,
+        &SigningCounters::bad_signature, &SigningCounters::replayed,        &SigningCounters::too_old,
+        &SigningCounters::table_full,
+    };
+    static_assert(
+        sizeof kCounterOf / sizeof kCounterOf[0] == static_cast<std::size_t>(SignatureCheck::TableFull) + 1u,
+        "one counter per SignatureCheck");
+    ++(counters_.*kCounterOf[static_cast<std::size_t>(r)]);
   }
 
   MavlinkSigningKey key_;
