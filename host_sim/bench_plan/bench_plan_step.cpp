@@ -11,6 +11,8 @@
 // same input, and the least of those times goes to us_p50_replay_min / us_p99_replay_min: the
 // step's cost with warm caches and without the other processes' interference (on a loaded
 // shared machine the single-run p99 mostly measures them). The copies' results are dropped.
+// --only NAME (fast_3d, avoid_3d or car_2d): run that scenario alone (for profiling; the other
+// scenarios report zero steps and "decisions" covers only the one run).
 // "decisions": an FNV-1a hash over the bits of every setpoint of all runs. A pure speed change
 // (map queries, planner bookkeeping) must leave it unchanged; any other change of it is a change
 // of behaviour.
@@ -141,6 +143,11 @@ struct Clock {
 };
 
 int g_replays = 0;
+const char* g_only = nullptr;  // --only: the one scenario to run, or all
+
+bool runs(const char* name) {
+  return g_only == nullptr || std::strcmp(g_only, name) == 0;
+}
 
 // Replays of one step: save() the navigator before its real update, then min_time() runs
 // g_replays copies of that saved state with the same arguments and returns the least time
@@ -224,9 +231,11 @@ int main(int argc, char** argv) {
   for (int i = 1; i < argc; ++i) {
     if (std::strcmp(argv[i], "--json") == 0 && i + 1 < argc) out_path = argv[++i];
     if (std::strcmp(argv[i], "--replay") == 0 && i + 1 < argc) g_replays = std::atoi(argv[++i]);
+    if (std::strcmp(argv[i], "--only") == 0 && i + 1 < argc) g_only = argv[++i];
   }
-  if (out_path == nullptr) {
-    std::fprintf(stderr, "usage: bench_plan_step --json OUT [--replay N]\n");
+  if (out_path == nullptr ||
+      (g_only != nullptr && !runs("fast_3d") && !runs("avoid_3d") && !runs("car_2d"))) {
+    std::fprintf(stderr, "usage: bench_plan_step --json OUT [--replay N] [--only fast_3d|avoid_3d|car_2d]\n");
     return 2;
   }
   auto map = std::make_unique<Ring>();
@@ -236,7 +245,7 @@ int main(int argc, char** argv) {
   Stats fast_small, fast_large;
   DecisionHash hash;
   bool ok = true;
-  for (int pass = 0; pass < 2; ++pass) {
+  for (int pass = 0; pass < 2 && runs("fast_3d"); ++pass) {
     const float length = pass == 0 ? 20.0f : 200.0f;
     std::vector<Box> world;
     for (float x = 3.0f; x < length; x += 4.0f) {
@@ -248,7 +257,7 @@ int main(int argc, char** argv) {
   }
   // avoid_3d: a row of the paper's walls (4 m wide, full height), alternating offsets.
   Stats avoid;
-  {
+  if (runs("avoid_3d")) {
     std::vector<Box> world;
     for (int k = 0; k < 6; ++k) {
       const float x = 3.5f + 8.0f * static_cast<float>(k);
@@ -260,8 +269,8 @@ int main(int argc, char** argv) {
   }
   // car_2d: blocks, several goals.
   Stats car_stats;
-  int car_arrived = 0;
-  {
+  int car_arrived = runs("car_2d") ? 0 : 1;
+  if (runs("car_2d")) {
     std::vector<Box> world;
     for (int k = 0; k < 5; ++k) {
       const float x = 3.0f + 4.0f * static_cast<float>(k);

@@ -19,7 +19,12 @@
 // The way ahead, the sign flip with hysteresis and the unknown-space policy are those of
 // CellSearch (cell_search.hpp); primitives are checked as their chord swept by
 // vehicle_radius + the arc's sagitta, so the whole arc is covered.
-// Arc geometry uses cella::fmath (deterministic on every target), never libm sin/cos/tan.
+// Arc geometry uses cella::fmath (deterministic on every target), never libm sin/cos/tan. The
+// parts of an arc that do not depend on the pose (turn angle, chord, sagitta) are tabulated
+// once per configuration for the three primitive sets (fast forward, step forward, step
+// reverse) as the chord in the vehicle frame, so expanding a node costs one sin/cos pair (its
+// heading) and a rotation per successor; and a step's first avoidance layer (the same for
+// every chain of one direction) is computed and checked against the map once per step.
 #pragma once
 
 #include <cstddef>
@@ -91,6 +96,7 @@ class CarSearch {
   /// Starts a mission from `start` (z = the plane) to `goal` (its z is replaced by the
   /// plane's). O(SteerSamples). On error the previous mission is left untouched.
   PlanError reset(const Vec3& start, const Vec3& goal, const CarSearchConfig& config = CarSearchConfig{}) {
+    static_assert(kFast == 0 && kForward == 1 && kReverse == 2, "arc set order");
     if (!all_finite(start) || !all_finite(goal)) return PlanError::NotFinite;
     if (!(config.wheelbase > 0.0f) || !(config.max_steer > 0.0f) || !(config.max_steer < 1.5f) ||
         !(config.step_length > 0.0f) || !(config.fast_length > 0.0f) || !(config.vehicle_radius >= 0.0f) ||
@@ -112,6 +118,9 @@ class CarSearch {
       fmath::sin_cos(steer_[i], s, c);
       curvature_[i] = s / c / cfg_.wheelbase;
     }
+    fill_arcs(arcs_[kFast], cfg_.fast_length, 1);
+    fill_arcs(arcs_[kForward], cfg_.step_length, 1);
+    fill_arcs(arcs_[kReverse], cfg_.step_length, -1);
     reversing_ = false;
     return PlanError::None;
   }
@@ -141,7 +150,7 @@ class CarSearch {
     if (cost_.sign() > 0 && !reversing_) {
       CarNode pick;
       float g = 0.0f;
-      if (best_successor(map, start, cfg_.fast_length, 1, 0.0f, true, plan, pick, g)) {
+      if (best_successor(map, start, arcs_[kFast], 0.0f, true, plan, pick, g)) {
         (void)plan.path.push_back(pick);
         plan.mode = PlanMode::Fast;
         return plan;
@@ -153,11 +162,11 @@ class CarSearch {
     // dither between the two.
     const std::size_t layers = cfg_.layers;
     Chain fwd, rev;
-    best_chain(map, start, 1, plan, fwd);
+    best_chain(map, start, arcs_[kForward], plan, fwd);
     if (reversing_ && (p - reverse_origin_).norm() >= cfg_.reverse_min_distance) reversing_ = false;
     const Chain* chosen = &fwd;
     if (reversing_ || fwd.count < layers) {
-      best_chain(map, start, -1, plan, rev);
+      best_chain(map, start, arcs_[kReverse], plan, rev);
       if (reversing_ ? rev.count > 0 : rev.count > fwd.count) chosen = &rev;
     }
     const std::size_t commit = chosen->count < layers ? chosen->count : layers - 1;
@@ -178,7 +187,9 @@ class CarSearch {
   [[nodiscard]] CarNode primitive(const CarNode& from, float steer, std::int8_t d, float l) const {
     float s = 0.0f, c = 0.0f;
     fmath::sin_cos(steer, s, c);
-    return advance(from, s / c / cfg_.wheelbase, steer, d, l);
+    const Arc arc = make_arc(s / c / cfg_.wheelbase, d, l);
+    fmath::sin_cos(from.theta, s, c);
+    return advance(from, s, c, arc, steer, d);
   }
 
   [[nodiscard]] const CarSearchConfig& config() const { return cfg_; }
@@ -188,22 +199,68 @@ class CarSearch {
   [[nodiscard]] float steer_sample(std::size_t i) const { return steer_[i]; }
 
  private:
-  [[nodiscard]] CarNode advance(const CarNode& from, float kappa, float steer, std::int8_t d, float l) const {
+  // The pose-independent part of one primitive: arc length l in direction d at curvature
+  // kappa turns the heading by dtheta and moves the axle along the chord, at heading + half.
+  struct Arc {
+    float dtheta = 0.0f;
+    float dx = 0.0f;       // the chord in the vehicle frame: chord * (cos(half), sin(half)),
+    float dy = 0.0f;       // chord = d * l * sin(half) / half (d * l when straight), half = dtheta / 2
+    float sagitta = 0.0f;  // l^2 |kappa| / 8: how far the arc bulges from its chord
+  };
+  // One primitive set: every steering sample at one length and direction.
+  struct ArcSet {
+    float l = 0.0f;
+    std::int8_t d = 1;
+    Arc arc[SteerSamples];
+  };
+  static constexpr std::size_t kFast = 0, kForward = 1, kReverse = 2;
+
+  [[nodiscard]] static Arc make_arc(float kappa, std::int8_t d, float l) {
+    Arc a;
     const float dl = static_cast<float>(d) * l;
-    const float dtheta = dl * kappa;
-    const float half = 0.5f * dtheta;
-    // Chord of the arc: l * sin(half) / half (-> l when straight).
+    a.dtheta = dl * kappa;
+    const float half = 0.5f * a.dtheta;
     float chord = dl;
-    if (half > 1e-4f || half < -1e-4f) chord = dl * fmath::sin(half) / half;
-    float s = 0.0f, c = 0.0f;
-    fmath::sin_cos(from.theta + half, s, c);
+    float s = 0.0f, c = 1.0f;
+    if (half > 1e-4f || half < -1e-4f) {
+      fmath::sin_cos(half, s, c);
+      chord = dl * s / half;
+    }
+    a.dx = chord * c;
+    a.dy = chord * s;
+    const float k = kappa < 0.0f ? -kappa : kappa;
+    a.sagitta = l * l * k * 0.125f;
+    return a;
+  }
+  void fill_arcs(ArcSet& set, float l, std::int8_t d) {
+    set.l = l;
+    set.d = d;
+    for (std::size_t i = 0; i < SteerSamples; ++i) set.arc[i] = make_arc(curvature_[i], d, l);
+  }
+
+  // Exact arc of the bicycle model from `from`, whose heading has sine s and cosine c: the
+  // tabulated chord rotated into the world frame. O(1), no transcendental.
+  [[nodiscard]] static CarNode advance(const CarNode& from, float s, float c, const Arc& arc, float steer,
+                                       std::int8_t d) {
     CarNode to;
-    to.position = from.position + Vec3(chord * c, chord * s, 0.0f);
-    to.theta = fmath::wrap_angle(from.theta + dtheta);
+    to.position = from.position + Vec3(c * arc.dx - s * arc.dy, s * arc.dx + c * arc.dy, 0.0f);
+    to.theta = fmath::wrap_angle(from.theta + arc.dtheta);
     to.steer = steer;
     to.direction = d;
     return to;
   }
+
+  // The successors of one node for every steering sample, their J and their J order (ties
+  // keep the sample order, so every target breaks them alike), and what the map said of each
+  // (known[] once asked). A step's first avoidance layer is one of these, shared by all chains.
+  struct Layer {
+    CarNode nodes[SteerSamples];
+    float j[SteerSamples];
+    std::uint8_t order[SteerSamples];
+    Occupancy occ[SteerSamples];
+    bool asked[SteerSamples];
+    Vec3 from;
+  };
 
   struct Chain {
     CarNode picks[MaxLayers];
@@ -216,12 +273,12 @@ class CarSearch {
   // or with hold_steer the same steering as the first (a constant-curvature arc). Only the
   // outermost may be Unknown. Direction never changes inside a chain (that would dither).
   template <class Map>
-  void grow_chain(const Map& map, const CarNode& start, std::int8_t d, std::size_t first_rank,
-                  bool hold_steer, Plan& plan, Chain& chain, std::size_t& used_rank) {
+  void grow_chain(const Map& map, Layer& first, const ArcSet& set, std::size_t first_rank, bool hold_steer,
+                  Plan& plan, Chain& chain, std::size_t& used_rank) {
     const std::size_t layers = cfg_.layers;
     chain.count = 0;
     used_rank = SteerSamples;
-    CarNode prev = start;
+    CarNode prev;
     float g = 0.0f;
     std::size_t steer_index = SteerSamples;
     for (std::size_t k = 1; k <= layers; ++k) {
@@ -230,12 +287,11 @@ class CarSearch {
       float g_next = g;
       bool ok = false;
       if (k == 1) {
-        ok = best_successor(map, prev, cfg_.step_length, d, g, !outer, plan, pick, g_next, first_rank,
-                            &used_rank, &steer_index);
+        ok = pick_valid(map, first, set, g, !outer, plan, pick, g_next, first_rank, &used_rank, &steer_index);
       } else if (hold_steer) {
-        ok = fixed_successor(map, prev, cfg_.step_length, d, g, !outer, steer_index, plan, pick, g_next);
+        ok = fixed_successor(map, prev, set, g, !outer, steer_index, plan, pick, g_next);
       } else {
-        ok = best_successor(map, prev, cfg_.step_length, d, g, !outer, plan, pick, g_next);
+        ok = best_successor(map, prev, set, g, !outer, plan, pick, g_next);
       }
       if (!ok) return;
       chain.picks[chain.count] = pick;
@@ -248,16 +304,16 @@ class CarSearch {
 
   // The successor of `from` with steering sample `i`, if valid.
   template <class Map>
-  bool fixed_successor(const Map& map, const CarNode& from, float l, std::int8_t d, float g, bool need_known,
+  bool fixed_successor(const Map& map, const CarNode& from, const ArcSet& set, float g, bool need_known,
                        std::size_t i, Plan& plan, CarNode& out, float& g_out) {
     if (plan.nodes_evaluated < 0xFFFFu) ++plan.nodes_evaluated;
-    const CarNode n = advance(from, curvature_[i], steer_[i], d, l);
-    const float kappa = curvature_[i] < 0.0f ? -curvature_[i] : curvature_[i];
-    const Occupancy o =
-        query(map, from.position, n.position, cfg_.vehicle_radius + l * l * kappa * 0.125f, plan);
+    float s = 0.0f, c = 0.0f;
+    fmath::sin_cos(from.theta, s, c);
+    const CarNode n = advance(from, s, c, set.arc[i], steer_[i], set.d);
+    const Occupancy o = query(map, from.position, n.position, cfg_.vehicle_radius + set.arc[i].sagitta, plan);
     if (!(o == Occupancy::Free || (!need_known && o == Occupancy::Unknown))) return false;
     out = n;
-    g_out = g + (d > 0 ? l : l * cfg_.reverse_penalty);
+    g_out = g + g_step(set);
     last_known_ = o == Occupancy::Free;
     return true;
   }
@@ -266,16 +322,18 @@ class CarSearch {
   // continued greedily and, failing that, as a constant-curvature arc; else the deepest chain.
   // At most 2 * SteerSamples chains.
   template <class Map>
-  void best_chain(const Map& map, const CarNode& start, std::int8_t d, Plan& plan, Chain& best) {
+  void best_chain(const Map& map, const CarNode& start, const ArcSet& set, Plan& plan, Chain& best) {
     best.count = 0;
     Chain chain;
+    Layer first;
+    expand(start, set, 0.0f, plan, first);
     std::size_t rank = 0;
     while (rank < SteerSamples) {
       std::size_t used = SteerSamples;
-      grow_chain(map, start, d, rank, false, plan, chain, used);
+      grow_chain(map, first, set, rank, false, plan, chain, used);
       if (chain.count > best.count) best = chain;
       if (best.count == cfg_.layers || used >= SteerSamples) return;
-      grow_chain(map, start, d, used, true, plan, chain, used);
+      grow_chain(map, first, set, used, true, plan, chain, used);
       if (chain.count > best.count) best = chain;
       if (best.count == cfg_.layers) return;
       rank = used + 1;
@@ -289,40 +347,54 @@ class CarSearch {
     return (cfg_.commit_unknown && o == Occupancy::Unknown) ? Occupancy::Free : o;
   }
 
-  // Least-J valid successor of `from` in direction d. need_known: Unknown is not acceptable.
-  template <class Map>
-  bool best_successor(const Map& map, const CarNode& from, float l, std::int8_t d, float g, bool need_known,
-                      Plan& plan, CarNode& out, float& g_out, std::size_t from_rank = 0,
-                      std::size_t* used_rank = nullptr, std::size_t* used_steer = nullptr) {
-    CarNode nodes[SteerSamples];
-    float j[SteerSamples];
-    std::uint8_t order[SteerSamples];
-    const float g_step = d > 0 ? l : l * cfg_.reverse_penalty;
+  [[nodiscard]] float g_step(const ArcSet& set) const {
+    return set.d > 0 ? set.l : set.l * cfg_.reverse_penalty;
+  }
+
+  // The successors of `from` (path length g so far) for every steering sample, their J and
+  // J order; nothing asked of the map yet. O(SteerSamples^2) (the sort; SteerSamples <= 31).
+  void expand(const CarNode& from, const ArcSet& set, float g, Plan& plan, Layer& layer) const {
+    const float gs = g_step(set);
+    float s = 0.0f, c = 0.0f;
+    fmath::sin_cos(from.theta, s, c);
     for (std::size_t i = 0; i < SteerSamples; ++i) {
-      nodes[i] = advance(from, curvature_[i], steer_[i], d, l);
-      j[i] = cost_(nodes[i].position) + cfg_.wg * (g + g_step);
-      order[i] = static_cast<std::uint8_t>(i);
+      layer.nodes[i] = advance(from, s, c, set.arc[i], steer_[i], set.d);
+      layer.j[i] = cost_(layer.nodes[i].position) + cfg_.wg * (g + gs);
+      layer.order[i] = static_cast<std::uint8_t>(i);
+      layer.asked[i] = false;
     }
+    layer.from = from.position;
     const std::size_t v = plan.nodes_evaluated + SteerSamples;
     plan.nodes_evaluated = static_cast<std::uint16_t>(v > 0xFFFFu ? 0xFFFFu : v);
     // Insertion sort of the order by J; ties keep the sample order (deterministic).
     for (std::size_t i = 1; i < SteerSamples; ++i) {
-      const std::uint8_t key = order[i];
+      const std::uint8_t key = layer.order[i];
       std::size_t k = i;
-      while (k > 0 && j[order[k - 1]] > j[key]) {
-        order[k] = order[k - 1];
+      while (k > 0 && layer.j[layer.order[k - 1]] > layer.j[key]) {
+        layer.order[k] = layer.order[k - 1];
         --k;
       }
-      order[k] = key;
+      layer.order[k] = key;
     }
+  }
+
+  // The valid successor of least J rank >= from_rank in `layer`; the map is asked about each
+  // sample at most once per layer. need_known: Unknown is not acceptable.
+  template <class Map>
+  bool pick_valid(const Map& map, Layer& layer, const ArcSet& set, float g, bool need_known, Plan& plan,
+                  CarNode& out, float& g_out, std::size_t from_rank = 0, std::size_t* used_rank = nullptr,
+                  std::size_t* used_steer = nullptr) {
     for (std::size_t i = from_rank; i < SteerSamples; ++i) {
-      const std::size_t n = order[i];
-      const float kappa = curvature_[n] < 0.0f ? -curvature_[n] : curvature_[n];
-      const float sagitta = l * l * kappa * 0.125f;
-      const Occupancy o = query(map, from.position, nodes[n].position, cfg_.vehicle_radius + sagitta, plan);
+      const std::size_t n = layer.order[i];
+      if (!layer.asked[n]) {
+        layer.occ[n] =
+            query(map, layer.from, layer.nodes[n].position, cfg_.vehicle_radius + set.arc[n].sagitta, plan);
+        layer.asked[n] = true;
+      }
+      const Occupancy o = layer.occ[n];
       if (o == Occupancy::Free || (!need_known && o == Occupancy::Unknown)) {
-        out = nodes[n];
-        g_out = g + g_step;
+        out = layer.nodes[n];
+        g_out = g + g_step(set);
         last_known_ = o == Occupancy::Free;
         if (used_rank != nullptr) *used_rank = i;
         if (used_steer != nullptr) *used_steer = n;
@@ -332,12 +404,22 @@ class CarSearch {
     return false;
   }
 
+  // Least-J valid successor of `from`. need_known: Unknown is not acceptable.
+  template <class Map>
+  bool best_successor(const Map& map, const CarNode& from, const ArcSet& set, float g, bool need_known,
+                      Plan& plan, CarNode& out, float& g_out) {
+    Layer layer;
+    expand(from, set, g, plan, layer);
+    return pick_valid(map, layer, set, g, need_known, plan, out, g_out);
+  }
+
   CarSearchConfig cfg_{};
   CellCost cost_{};
   Vec3 goal_ = Vec3::Zero();
   float plane_z_ = 0.0f;
   float steer_[SteerSamples]{};
   float curvature_[SteerSamples]{};
+  ArcSet arcs_[3]{};  // kFast, kForward, kReverse; filled by reset()
   Vec3 reverse_origin_ = Vec3::Zero();
   bool reversing_ = false;
   bool last_known_ = true;
