@@ -8,6 +8,11 @@
 //   instructions_per_step_p50 / _max    one planning step (UavNavigator::update) of the built-in
 //                                       wall flight on QEMU mps2-an386 under -icount shift=0:
 //                                       SysTick counts x 40 (1 instruction per ns, 25 MHz clock)
+//   worst_step                          which step was the worst: its index, plan mode, nodes
+//                                       evaluated and map queries, and the planner's compile-time
+//                                       node bound (CellSearch::kMaxNodesPerStep)
+//   cortex_m7                           the same flight's step figures on mps2-an500, when
+//                                       build/cortex-m7 has the image (it is not built here)
 // and writes {"targets": {...}} with the goals (RAM = data + bss + stack <= 128 KiB, flash =
 // text + data <= 256 KiB, a planning step <= 50 000 instructions) and whether each is met.
 #include <cstdio>
@@ -112,11 +117,41 @@ int main(int argc, char** argv) {
   const long max = summary_number(summary, "plan_counts_max") * kInstructionsPerCount;
   const long sense_p50 = summary_number(summary, "sense_counts_p50") * kInstructionsPerCount;
   const long sense_max = summary_number(summary, "sense_counts_max") * kInstructionsPerCount;
+  const long worst_step = summary_number(summary, "plan_worst_step");
+  const long worst_mode = summary_number(summary, "plan_worst_mode");
+  const long worst_nodes = summary_number(summary, "plan_worst_nodes");
+  const long worst_queries = summary_number(summary, "plan_worst_queries");
+  const long nodes_bound = summary_number(summary, "plan_nodes_bound");
+  const char* const kModes[] = {"fast", "avoid", "escape", "arrived", "no_path"};
+  const char* worst_mode_name = worst_mode >= 0 && worst_mode <= 4 ? kModes[worst_mode] : "?";
   const long steps = summary_number(summary, "steps");
   const bool arrived = summary_number(summary, "arrived") == 1;
   const long hash = summary_number(summary, "hash", 16);
   char hash_hex[16];
   std::snprintf(hash_hex, sizeof hash_hex, "0x%08lx", static_cast<unsigned long>(hash));
+  // The M7 (mps2-an500), only when its image is already built.
+  std::string m7_json;
+  const std::string m7_elf = kSource + "/build/cortex-m7/bin/cella_firmware.elf";
+  if (exists(m7_elf)) {
+    const std::string m7_dir = kSource + "/out/bench/targets-cortex-m7";
+    if (run("'" + kSource + "/port/cortex_m/firmware/run-qemu' mps2-an500 '" + m7_elf + "' '" + m7_dir +
+            "' >/dev/null") != 0)
+      fail("the M7 image failed on QEMU; see " + m7_dir + "/uart1.txt");
+    std::ifstream m7_uart1(m7_dir + "/uart1.txt");
+    std::string m7_summary;
+    while (std::getline(m7_uart1, line))
+      if (line.rfind("SUMMARY ", 0) == 0) m7_summary = line;
+    if (m7_summary.empty()) fail("no SUMMARY line in " + m7_dir + "/uart1.txt");
+    std::ostringstream m7;
+    m7 << ",\n    \"cortex_m7\": {\"board\": \"mps2-an500 (Cortex-M7), QEMU -icount shift=0\", "
+       << "\"instructions_per_step_p50\": "
+       << summary_number(m7_summary, "plan_counts_p50") * kInstructionsPerCount
+       << ", \"instructions_per_step_max\": "
+       << summary_number(m7_summary, "plan_counts_max") * kInstructionsPerCount
+       << ", \"stack_bytes_max\": " << summary_number(m7_summary, "stack_bytes_max")
+       << ", \"steps\": " << summary_number(m7_summary, "steps") << "}";
+    m7_json = m7.str();
+  }
   const long ram = data + bss + stack;
   const long flash = text + data;
 
@@ -135,6 +170,9 @@ int main(int argc, char** argv) {
      << "    \"map_update_instructions_p50\": " << sense_p50 << ",\n"
      << "    \"map_update_instructions_max\": " << sense_max << ",\n"
      << "    \"instruction_resolution\": " << kInstructionsPerCount << ",\n"
+     << "    \"worst_step\": {\"index\": " << worst_step << ", \"mode\": \"" << worst_mode_name
+     << "\", \"nodes_evaluated\": " << worst_nodes << ", \"map_queries\": " << worst_queries
+     << ", \"nodes_bound\": " << nodes_bound << "},\n"
      << "    \"steps\": " << steps << ",\n"
      << "    \"arrived\": " << (arrived ? "true" : "false") << ",\n"
      << "    \"setpoint_hash\": \"" << hash_hex << "\",\n"
@@ -142,12 +180,14 @@ int main(int argc, char** argv) {
      << ", \"instructions_per_step\": " << kStepGoal << "},\n"
      << "    \"meets\": {\"ram\": " << (ram <= kRamGoal ? "true" : "false")
      << ", \"flash\": " << (flash <= kFlashGoal ? "true" : "false")
-     << ", \"instructions_per_step\": " << (max <= kStepGoal ? "true" : "false") << "}\n"
+     << ", \"instructions_per_step\": " << (max <= kStepGoal ? "true" : "false") << "}" << m7_json << "\n"
      << "  }\n}\n";
   if (!js) fail("cannot write " + json_path);
   std::printf(
       "bench_targets: M4 flash %ld B (text %ld + data %ld), RAM %ld B (data %ld + bss %ld + stack %ld), "
-      "planning step p50 %ld / max %ld instructions (goal %ld), map update p50 %ld / max %ld\n",
-      flash, text, data, ram, data, bss, stack, p50, max, kStepGoal, sense_p50, sense_max);
+      "planning step p50 %ld / max %ld instructions (goal %ld; worst: step %ld, %s, %ld nodes of %ld, %ld "
+      "queries), map update p50 %ld / max %ld\n",
+      flash, text, data, ram, data, bss, stack, p50, max, kStepGoal, worst_step, worst_mode_name, worst_nodes,
+      nodes_bound, worst_queries, sense_p50, sense_max);
   return 0;
 }

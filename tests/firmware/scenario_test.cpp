@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <memory>
 
 #include "alloc_guard.hpp"
@@ -184,3 +185,25 @@ TEST(WallFlight, ArrivesClearOfTheWallWithoutAllocating) {
 }
 
 }  // namespace
+
+// The firmware's planner has a compile-time step budget (issue 9: a step within 50,000 M4
+// instructions): no step of the whole flight (escape steps included, when it runs one)
+// evaluates more nodes, or makes more map queries than 3 per node plus the step's 7 fixed ones.
+TEST(WallFlight, EveryPlanningStepStaysWithinTheNodeBudget) {
+  static_assert(WallFlight::Search::kMaxNodesPerStep < WallFlight::Search::kFullStepNodes,
+                "the firmware's planner runs on a budget");
+  auto flight = std::make_unique<WallFlight>();
+  ASSERT_TRUE(flight->begin());
+  unsigned max_nodes = 0;
+  int escape = 0;
+  while (!flight->finished()) {
+    const cella::firmware::FlightStep s = flight->step();
+    ASSERT_LE(s.nodes_evaluated, WallFlight::Search::kMaxNodesPerStep) << "step " << flight->steps();
+    ASSERT_LE(s.map_queries, 3u * s.nodes_evaluated + 7u) << "step " << flight->steps();
+    max_nodes = s.nodes_evaluated > max_nodes ? s.nodes_evaluated : max_nodes;
+    escape += s.mode == cella::PlanMode::Escape ? 1 : 0;
+  }
+  std::printf("wall flight: %u steps, max nodes %u of %zu, escape steps %d\n", flight->steps(), max_nodes,
+              WallFlight::Search::kMaxNodesPerStep, escape);
+  EXPECT_TRUE(flight->arrived());
+}

@@ -9,7 +9,9 @@
 
 #include "alloc_guard.hpp"
 #include "cella/car_search.hpp"
+#include "cella/cell_search.hpp"
 #include "cella/float_math.hpp"
+#include "cella/navigator.hpp"
 #include "grid_map.hpp"
 #include "scenario.hpp"
 
@@ -128,6 +130,116 @@ TEST(CarArcs, CommittedPathsAreChainsOfPrimitivesWithinTheNodeBound) {
               fast, avoid, reverse, max_nodes, Car::kMaxNodesPerStep);
   EXPECT_GT(fast, 100);
   EXPECT_GT(avoid, 100);
+}
+
+// --- CellSearch's StepNodeBudget ---
+
+// The Cortex-M firmware's planner (port/cortex_m/firmware wall_flight.hpp): 3 escape
+// expansions per step and at most 24 nodes per step; the same without the budget.
+using Budgeted = cella::CellSearch<7, 256, 3, 0, 24>;
+using Unbudgeted = cella::CellSearch<7, 256, 16>;
+static_assert(Budgeted::kMaxNodesPerStep == 24, "the budget is the bound");
+static_assert(Budgeted::max_nodes_per_step() == 24, "and so is the function");
+static_assert(Unbudgeted::kMaxNodesPerStep == Unbudgeted::kFullStepNodes, "no budget: the full bound");
+
+template <class Map>
+void add_u_trap(Map& map) {  // tests/planner's dead end (planner_test.cpp)
+  map.add_box(Vec3(4.0f, -2.0f, -1.0f), Vec3(4.4f, 2.0f, 6.0f));
+  map.add_box(Vec3(1.6f, 1.8f, -1.0f), Vec3(4.4f, 2.2f, 6.0f));
+  map.add_box(Vec3(1.6f, -2.2f, -1.0f), Vec3(4.4f, -1.8f, 6.0f));
+}
+
+cella::UavNavigatorConfig planar_config() {
+  cella::UavNavigatorConfig c = cella::test::scenario_uav_config();
+  c.search.planar = true;
+  c.search.stall_steps = 40;
+  return c;
+}
+
+template <class Search>
+cella::test::UavRun fly_u_trap(cella::UavNavigator<Search>& nav, WallWorld& map) {
+  map.clear();
+  add_u_trap(map);
+  EXPECT_TRUE(nav.configure(planar_config()));
+  return cella::test::fly(nav, map, Vec3(0.0f, 0.0f, 2.5f), Vec3(7.5f, 0.0f, 2.5f), 4000, 4.0f);
+}
+
+TEST(StepBudget, TheBudgetBoundsEveryStepAndTheUTrapIsStillEscaped) {
+  auto map = make_world<WallWorld>();
+  auto free_nav = std::make_unique<cella::UavNavigator<Unbudgeted>>();
+  const auto free_run = fly_u_trap(*free_nav, *map);
+  auto nav = std::make_unique<cella::UavNavigator<Budgeted>>();
+  cella::test::UavRun run;
+  {
+    cella::test::AllocationGuard guard("budgeted navigator in the U-trap");
+    run = fly_u_trap(*nav, *map);
+  }
+  std::printf(
+      "u-trap planar: unbudgeted arrived %d steps %d max nodes %u; budgeted arrived %d steps %d max "
+      "nodes %u (bound %zu), escape steps %d nopath %d\n",
+      free_run.arrived, free_run.steps, free_run.max_nodes, run.arrived, run.steps, run.max_nodes,
+      Budgeted::kMaxNodesPerStep, run.escape_steps, run.nopath_steps);
+  EXPECT_GT(free_run.max_nodes, Budgeted::kMaxNodesPerStep);  // without it, steps do more
+  EXPECT_LE(run.max_nodes, Budgeted::kMaxNodesPerStep);
+  EXPECT_TRUE(run.arrived);
+  EXPECT_GE(nav->search().escapes_started(), 1u);
+  EXPECT_GE(run.min_clearance, 0.3f);
+}
+
+// Step by step on random planar worlds: the budget holds in every mode, and what a budgeted
+// step commits is still clear of the inflated obstacles (a cut cell commits only Free picks).
+TEST(StepBudget, RandomPlanarWorldsStayWithinTheBudgetAndClear) {
+  auto map = make_world<WallWorld>();
+  auto search = std::make_unique<Budgeted>();
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<float> ux(1.0f, 8.0f), uy(-3.5f, 3.5f), us(0.1f, 0.8f);
+  int steps = 0, near = 0;
+  for (int world = 0; world < 60; ++world) {
+    map->clear();
+    for (int b = 0; b < 10; ++b) {
+      const Vec3 c(ux(rng), uy(rng), 2.5f), h(us(rng), us(rng), 4.0f);
+      map->add_box(c - h, c + h);
+    }
+    map->add_box(Vec3(-1.0f, -0.8f, -1.0f), Vec3(0.6f, 0.8f, 6.0f), cella::Occupancy::Free);
+    cella::CellSearchConfig cfg;
+    cfg.planar = true;
+    cfg.stall_steps = 30;
+    ASSERT_EQ(search->reset(Vec3(0.0f, 0.0f, 2.5f), Vec3(8.5f, uy(rng), 2.5f), cfg), cella::PlanError::None);
+    Vec3 p(0.0f, 0.0f, 2.5f);
+    cella::test::AllocationGuard guard("budgeted CellSearch::step in random worlds");
+    for (int i = 0; i < 200; ++i) {
+      (void)map->reveal(p, 3.0f);
+      const auto plan = search->step(*map, p);
+      ++steps;
+      ASSERT_LE(plan.nodes_evaluated, Budgeted::kMaxNodesPerStep) << "world " << world << " step " << i;
+      ASSERT_LE(plan.map_queries, 3u * plan.nodes_evaluated + 7u);
+      near +=
+          plan.nodes_evaluated + 8u > Budgeted::kMaxNodesPerStep ? 1 : 0;  // another expansion would not fit
+      if (plan.mode == PlanMode::Arrived) break;
+      Vec3 from = p;
+      for (const Vec3& node : plan.path) {
+        const int n = 1 + static_cast<int>((node - from).norm() / 0.02f);
+        for (int k = 0; k <= n; ++k) {
+          const Vec3 q = from + (node - from) * (static_cast<float>(k) / static_cast<float>(n));
+          ASSERT_GE(map->clearance(q, 1.0f), cfg.vehicle_radius) << "world " << world << " step " << i;
+        }
+        from = node;
+      }
+      if (!plan.path.empty()) p = plan.path[0];
+    }
+  }
+  std::printf("budgeted random worlds: %d steps, %d within one expansion of the budget of %zu\n", steps, near,
+              Budgeted::kMaxNodesPerStep);
+  EXPECT_GT(near, 0);  // steps came up against the budget, so the bound was exercised
+}
+
+TEST(StepBudget, ABudgetTooSmallForAFastLayerIsRefused) {
+  auto search = std::make_unique<Budgeted>();
+  cella::CellSearchConfig cfg;
+  cfg.planar = false;  // 26 neighbours + the goal do not fit in 24
+  EXPECT_EQ(search->reset(Vec3::Zero(), Vec3(5.0f, 0.0f, 0.0f), cfg), cella::PlanError::BadConfig);
+  cfg.planar = true;
+  EXPECT_EQ(search->reset(Vec3::Zero(), Vec3(5.0f, 0.0f, 0.0f), cfg), cella::PlanError::None);
 }
 
 }  // namespace

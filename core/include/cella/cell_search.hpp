@@ -133,8 +133,14 @@ struct CellPlan {
 /// the benchmark). EscapeNodes: node budget of the dead-end escape search.
 /// EscapeStepExpansions: escape nodes expanded per step (bounds a step's work).
 /// VisitSlots: slots of the visit memory (a power of two, one byte each; 0 = none, no storage).
+/// StepNodeBudget: nodes one step may evaluate (0 = kFullStepNodes, so nothing is ever cut).
+/// A smaller budget bounds the step's time on a slow target: the escape slice stops expanding
+/// and the avoidance cell stops growing (committing the picks it has) when the next expansion
+/// or layer would exceed it, and a fast layer that no longer fits is not tried (NoPath: the
+/// vehicle holds one period). Map queries: at most 3 per evaluated node, plus 7 (the recovery
+/// and way-ahead checks).
 template <std::size_t MaxCellSize = 7, std::size_t EscapeNodes = 2048, std::size_t EscapeStepExpansions = 48,
-          std::size_t VisitSlots = 0>
+          std::size_t VisitSlots = 0, std::size_t StepNodeBudget = 0>
 class CellSearch {
   static_assert(MaxCellSize >= 2 && MaxCellSize <= 32, "MaxCellSize must be 2..32");
   static_assert(EscapeNodes >= 8 && EscapeNodes < 32768, "EscapeNodes must be 8..32767");
@@ -149,8 +155,15 @@ class CellSearch {
   /// slice (26 per expansion) or escape-path check (MaxCellSize + 1), then, when the escape
   /// ends in that step, a fast layer (26, plus the goal itself within a big step) falling back
   /// to the full avoidance cell (26 per layer).
-  static constexpr std::size_t kMaxNodesPerStep =
+  static constexpr std::size_t kFullStepNodes =
       26 * EscapeStepExpansions + MaxCellSize + 1 + 27 + 26 * MaxCellSize;
+  static_assert(StepNodeBudget == 0 || StepNodeBudget >= MaxCellSize + 1 + 8,
+                "StepNodeBudget must hold an escape-path check and a planar lattice layer");
+  /// The compile-time work bound of step(): nodes_evaluated never exceeds it.
+  static constexpr std::size_t kMaxNodesPerStep =
+      StepNodeBudget == 0 || StepNodeBudget > kFullStepNodes ? kFullStepNodes : StepNodeBudget;
+  /// kMaxNodesPerStep as a function (for generic code). O(1).
+  static constexpr std::size_t max_nodes_per_step() { return kMaxNodesPerStep; }
 
   CellSearch() = default;
 
@@ -166,8 +179,8 @@ class CellSearch {
         !(config.escape_path_weight >= 0.0f) || !(config.known_radius >= 0.0f) ||
         config.known_radius > config.vehicle_radius || !(config.visit_weight >= 0.0f) ||
         !(config.visit_weight <= 1.0e6f) || (VisitSlots == 0 && config.visit_weight > 0.0f) ||
-        config.visit_cap == 0) {
-      return PlanError::BadConfig;
+        config.visit_cap == 0 || kMaxNodesPerStep < 1 + (config.planar ? 8u : 26u)) {
+      return PlanError::BadConfig;  // (the last: a StepNodeBudget too small for one fast layer)
     }
     cfg_ = config;
     known_radius_ = cfg_.known_radius > 0.0f ? cfg_.known_radius : cfg_.vehicle_radius;
@@ -319,6 +332,10 @@ class CellSearch {
   static void count_query(Plan& plan) {
     if (plan.map_queries < 0xFFFFu) ++plan.map_queries;
   }
+  // Whether n more node evaluations fit this step's budget (always, without a StepNodeBudget).
+  static bool budget_allows(const Plan& plan, std::size_t n) {
+    return static_cast<std::size_t>(plan.nodes_evaluated) + n <= kMaxNodesPerStep;
+  }
 
   // The swept query of a segment under the unknown-space policy: Occupied when the inflated
   // capsule (vehicle_radius) touches an obstacle; else Free when the body's capsule
@@ -373,6 +390,8 @@ class CellSearch {
   void plan_fast(const Map& map, const Vec3& p, Plan& plan) {
     // Within one big step of the goal: go straight to it if the segment is free (the lattice
     // directions alone would circle it).
+    const std::size_t n = direction_count();
+    if (!budget_allows(plan, 1 + n)) return;
     if ((goal_ - p).norm() <= cfg_.big_step) {
       bump(plan.nodes_evaluated, 1);
       if (query_along(map, p, goal_, plan) == Occupancy::Free) {
@@ -382,7 +401,6 @@ class CellSearch {
       }
     }
     Candidate cand[26];
-    const std::size_t n = direction_count();
     for (std::size_t i = 0; i < n; ++i) {
       const Vec3 node = p + to_vec(direction(i)).normalized() * cfg_.big_step;
       cand[i] = Candidate{candidate_cost(node), static_cast<std::uint8_t>(i)};
@@ -424,6 +442,7 @@ class CellSearch {
             p + Vec3(static_cast<float>(x), static_cast<float>(y), static_cast<float>(z)) * cfg_.grid;
         cand[m++] = Candidate{candidate_cost(node), static_cast<std::uint8_t>(i)};
       }
+      if (!budget_allows(plan, m)) break;  // the step's budget: the cell stops growing here
       bump(plan.nodes_evaluated, m);
       sort_candidates(cand, m);
       bool found = false;
@@ -581,7 +600,8 @@ class CellSearch {
       const std::size_t n = direction_count();
       const int zl = static_cast<int>(cfg_.escape_z_levels);
       bool done = false;
-      for (std::size_t e = 0; e < EscapeStepExpansions && heap_size_ > 0 && !done; ++e) {
+      for (std::size_t e = 0; e < EscapeStepExpansions && heap_size_ > 0 && !done && budget_allows(plan, n);
+           ++e) {
         const std::size_t u = heap_pop();
         const EscapeNode cur = escape_nodes_[u];
         const Vec3 upos = escape_pos(cur);

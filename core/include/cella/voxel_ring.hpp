@@ -274,22 +274,21 @@ class VoxelRing {
     }
     const float r2 = radius * radius;
     const float c[3] = {p.x(), p.y(), p.z()};
-    return scan_region(lo, hi, [&](const float blo[3], const float bhi[3], Reach test) {
-      // Squared distance from p to the box [blo, bhi] (exact, so Touches and MayTouch agree);
-      // for Contains, to its farthest point.
+    return scan_region(lo, hi, [&](const float blo[3], const float bhi[3], Reach test) -> Cover {
+      // Squared distance from p to the box [blo, bhi] (exact, so a voxel and a part agree);
+      // for a part also to its farthest point.
       float d2 = 0.0f;
+      float far2 = 0.0f;
       for (int i = 0; i < 3; ++i) {
-        float g;
-        if (test == Reach::Contains) {
-          const float g0 = c[i] - blo[i];
-          const float g1 = bhi[i] - c[i];
-          g = g0 > g1 ? g0 : g1;
-        } else {
-          g = c[i] < blo[i] ? blo[i] - c[i] : (c[i] > bhi[i] ? c[i] - bhi[i] : 0.0f);
-        }
+        const float g = c[i] < blo[i] ? blo[i] - c[i] : (c[i] > bhi[i] ? c[i] - bhi[i] : 0.0f);
         d2 += g * g;
+        const float g0 = c[i] - blo[i];
+        const float g1 = bhi[i] - c[i];
+        const float gf = g0 > g1 ? g0 : g1;
+        far2 += gf * gf;
       }
-      return d2 <= r2;
+      if (!(d2 <= r2)) return Cover::None;
+      return test == Reach::Part && far2 <= r2 ? Cover::All : Cover::Some;
     });
   }
 
@@ -300,8 +299,8 @@ class VoxelRing {
   /// over on its centre's distance to the segment; an occupied or unknown voxel is decided by
   /// its centre's squared distance (about 20 flops, no sqrt, no division) unless its centre
   /// lies in the thin shell where that is not enough (within radius + 0.5 res .. radius +
-  /// 0.87 res), where an exact segment-to-cube distance decides (about 100 flops). Never
-  /// allocates, reads only.
+  /// 0.87 res), where two bounds (about 30 flops) and, failing them, an exact segment-to-cube
+  /// distance (about 100 flops) decide. Never allocates, reads only.
   [[nodiscard]] Occupancy along(const Vec3& a, const Vec3& b, float radius) const {
     if (!(radius >= 0.0f) || !std::isfinite(radius) || !all_finite(a) || !all_finite(b)) {
       return Occupancy::Unknown;
@@ -318,7 +317,6 @@ class VoxelRing {
       return Occupancy::Unknown;
     }
     const float inv_dd = 1.0f / dd;
-    const float r2 = radius * radius;
     // A voxel whose centre is within radius + res / 2 (the inscribed ball) is reached; one
     // whose centre is beyond radius + res * sqrt(3) / 2 (the circumscribed ball) is not.
     const float res = resolution_;
@@ -326,7 +324,7 @@ class VoxelRing {
     const float never = radius + 0.8660254f * res;
     const float sure2 = sure * sure;
     const float never2 = never * never;
-    return scan_region(lo, hi, [&](const float blo[3], const float bhi[3], Reach test) {
+    return scan_region(lo, hi, [&](const float blo[3], const float bhi[3], Reach test) -> Cover {
       float cen[3];
       float half2 = 0.0f;
       for (int i = 0; i < 3; ++i) {
@@ -336,13 +334,13 @@ class VoxelRing {
       }
       const float dc2 = point_segment_distance2(cen, pa, d, inv_dd);
       if (test == Reach::Touches) {  // one voxel
-        if (dc2 <= sure2) return true;
-        if (dc2 > never2) return false;
-        return segment_box_distance2(pa, d, blo, bhi) <= r2;
+        if (dc2 <= sure2) return Cover::Some;
+        if (dc2 > never2) return Cover::None;
+        return voxel_in_shell_reached(cen, blo, bhi, pa, d, inv_dd, radius) ? Cover::Some : Cover::None;
       }
       const float half = std::sqrt(half2);
-      if (test == Reach::Contains) return radius >= half && dc2 <= (radius - half) * (radius - half);
-      return dc2 <= (radius + half) * (radius + half);  // MayTouch: the circumscribed ball
+      if (dc2 > (radius + half) * (radius + half)) return Cover::None;  // beyond the circumscribed ball
+      return radius >= half && dc2 <= (radius - half) * (radius - half) ? Cover::All : Cover::Some;
     });
   }
 
@@ -679,6 +677,31 @@ class VoxelRing {
     return NX * NY * NZ / (axis == 0 ? NX : (axis == 1 ? NY : NZ));
   }
 
+  // Whether the segment a + t d (t in [0, 1], inv_dd = 1 / |d|^2) comes within r of the cube
+  // [lo, hi] with centre c, for a cube in the shell where its centre's distance alone cannot
+  // tell. Two cheap bounds decide most: with q the segment's point closest to c and e = q - c,
+  // the distance is at most |q - box| (a point of the segment), and at least |e| minus the
+  // cube's extent along e / |e| (the plane through q normal to e has the whole segment on its
+  // far side, as q is the closest point of a convex set). The exact distance decides the rest.
+  __attribute__((noinline)) static bool voxel_in_shell_reached(const float c[3], const float lo[3],
+                                                               const float hi[3], const float a[3],
+                                                               const float d[3], float inv_dd, float r) {
+    float t = ((c[0] - a[0]) * d[0] + (c[1] - a[1]) * d[1] + (c[2] - a[2]) * d[2]) * inv_dd;
+    t = t < 0.0f ? 0.0f : (t > 1.0f ? 1.0f : t);
+    const float q[3] = {a[0] + t * d[0], a[1] + t * d[1], a[2] + t * d[2]};
+    const float r2 = r * r;
+    if (point_box_distance2(q, lo, hi) <= r2) return true;
+    float e2 = 0.0f, l1 = 0.0f;
+    for (int i = 0; i < 3; ++i) {
+      const float e = q[i] - c[i];
+      e2 += e * e;
+      l1 += (e < 0.0f ? -e : e) * (0.5f * (hi[i] - lo[i]));
+    }
+    // |e| - l1 / |e| > r, i.e. e2 - l1 > r |e| (|e| > 0 in the shell), with a margin for rounding.
+    if (e2 - l1 > r * std::sqrt(e2) + 1e-5f * (e2 + r2)) return false;
+    return segment_box_distance2(a, d, lo, hi) <= r2;
+  }
+
   // Squared distance from c to the segment a + t d, t in [0, 1]; inv_dd = 1 / |d|^2.
   static float point_segment_distance2(const float c[3], const float a[3], const float d[3], float inv_dd) {
     float t = ((c[0] - a[0]) * d[0] + (c[1] - a[1]) * d[1] + (c[2] - a[2]) * d[2]) * inv_dd;
@@ -758,31 +781,49 @@ class VoxelRing {
     return q0 < best ? q0 : best;
   }
 
-  // The questions scan_region() asks of a query shape about a box [lo, hi].
+  // The questions scan_region() asks of a query shape about a box [lo, hi], and the answers.
   enum class Reach : std::uint8_t {
-    Touches,   // one voxel: does the shape come within reach of some point of it (exact)
-    MayTouch,  // a larger box: the same, but "true" is allowed when unsure (a pruning test)
-    Contains,  // does the shape reach every point of the box (a sufficient test is enough)
+    Touches,  // one voxel: does the shape come within reach of some point of it (exact)
+    Part,     // a brick's part: None only when the shape surely misses it, All only when it
+              // surely reaches every point of it, else Some (pruning tests, one evaluation)
   };
+  enum class Cover : std::uint8_t { None, Some, All };
 
   // Bits of a brick's 64-bit mask (local index (x << 4) | (y << 2) | z) whose local x, y, z
   // lie in [lo, hi] per axis (0..3). O(1).
+  // Tabulated (16 words per axis, indexed lo * 4 + hi): a 32-bit MCU has no 64-bit shifter.
   static std::uint64_t sub_box_mask(const std::uint32_t lo[3], const std::uint32_t hi[3]) {
-    const auto span = [](std::uint32_t l, std::uint32_t h, std::uint32_t width) {
-      // Bits [l * width, (h + 1) * width) of a 64-bit word.
-      const std::uint32_t top = (h + 1) * width;
-      const std::uint64_t upto = top >= 64 ? ~std::uint64_t{0} : (std::uint64_t{1} << top) - 1;
-      return upto & ~((std::uint64_t{1} << (l * width)) - 1);
-    };
-    const std::uint64_t x = span(lo[0], hi[0], 16);
-    const std::uint64_t y = (span(lo[1], hi[1], 4) & 0xFFFFu) * 0x0001000100010001ull;
-    const std::uint64_t z = (span(lo[2], hi[2], 1) & 0xFu) * 0x1111111111111111ull;
-    return x & y & z;
+    return kSpanMask[0][lo[0] * 4 + hi[0]] & kSpanMask[1][lo[1] * 4 + hi[1]] &
+           kSpanMask[2][lo[2] * 4 + hi[2]];
   }
+  // Bits [l * width, (h + 1) * width) of a 64-bit word.
+  static constexpr std::uint64_t span_bits(std::uint32_t l, std::uint32_t h, std::uint32_t width) {
+    const std::uint32_t top = (h + 1) * width;
+    const std::uint64_t upto = top >= 64 ? ~std::uint64_t{0} : (std::uint64_t{1} << top) - 1;
+    return upto & ~((std::uint64_t{1} << (l * width)) - 1);
+  }
+  // The voxels of local x (axis 0), y (1) or z (2) in [l, h], at index l * 4 + h (l <= h).
+  static constexpr std::uint64_t span_mask(int axis, std::uint32_t l, std::uint32_t h) {
+    return axis == 0   ? span_bits(l, h, 16)
+           : axis == 1 ? (span_bits(l, h, 4) & 0xFFFFu) * 0x0001000100010001ull
+                       : (span_bits(l, h, 1) & 0xFu) * 0x1111111111111111ull;
+  }
+  struct SpanTable {
+    std::uint64_t mask[3][16];
+  };
+  static constexpr SpanTable make_span_table() {
+    SpanTable t{};
+    for (int axis = 0; axis < 3; ++axis)
+      for (std::uint32_t l = 0; l < 4; ++l)
+        for (std::uint32_t h = l; h < 4; ++h) t.mask[axis][l * 4 + h] = span_mask(axis, l, h);
+    return t;
+  }
+  static constexpr SpanTable kSpanTable = make_span_table();
+  static constexpr const std::uint64_t (&kSpanMask)[3][16] = kSpanTable.mask;
 
   // Worst state over the voxels in key box [lo, hi] that the shape reaches, as decided by
-  // covers(box_lo, box_hi, Reach::Touches) per voxel; covers() with MayTouch / Contains on a
-  // brick's part in the box only prunes or settles whole parts, so the answer is that of the
+  // covers(box_lo, box_hi, Reach::Touches) per voxel; covers() with Part on a brick's part in
+  // the box only prunes or settles whole parts, so the answer is that of the
   // per-voxel test alone. Occupied voxels are tested before unknown ones, and no voxel is
   // tested that cannot change the answer.
   template <class Covers>
@@ -830,8 +871,9 @@ class VoxelRing {
                                 static_cast<float>(a[2]) * res};
           const float bhi[3] = {static_cast<float>(z[0] + 1) * res, static_cast<float>(z[1] + 1) * res,
                                 static_cast<float>(z[2] + 1) * res};
-          if (!covers(blo, bhi, Reach::MayTouch)) continue;
-          if (covers(blo, bhi, Reach::Contains)) {
+          const Cover part_cover = covers(blo, bhi, Reach::Part);
+          if (part_cover == Cover::None) continue;
+          if (part_cover == Cover::All) {
             if (occ != 0) return Occupancy::Occupied;
             result = Occupancy::Unknown;
             continue;
@@ -863,7 +905,7 @@ class VoxelRing {
                           static_cast<float>(zz) * res};
     const float vhi[3] = {static_cast<float>(x + 1) * res, static_cast<float>(y + 1) * res,
                           static_cast<float>(zz + 1) * res};
-    return covers(vlo, vhi, Reach::Touches);
+    return covers(vlo, vhi, Reach::Touches) != Cover::None;
   }
 
   float resolution_ = 0.1f;

@@ -35,14 +35,20 @@ constexpr std::uint32_t kMavlinkBaud = 921600u;
 constexpr std::uint32_t kTickUs = 50000u;  // the control period is the base tick
 
 // SysTick counts of each step, saturated to 16 bits (65535 counts = 2.6 M instructions under
-// QEMU -icount shift=0); sorted at the end for the median.
+// QEMU -icount shift=0); sorted at the end for the median. Keeps which step was the worst.
 struct StepCounts {
   std::uint16_t values[WallFlight::kMaxSteps] = {};
   std::uint32_t n = 0;
   std::uint32_t max = 0;
-  void add(std::uint64_t counts) {
+  std::uint32_t max_index = 0;  // the step (period number) of the worst count
+  FlightStep max_step{};        // what the planner did in it
+  void add(std::uint64_t counts, std::uint32_t index, const FlightStep& step) {
     const std::uint32_t c = counts > 0xFFFFu ? 0xFFFFu : static_cast<std::uint32_t>(counts);
-    if (c > max) max = c;
+    if (c > max) {
+      max = c;
+      max_index = index;
+      max_step = step;
+    }
     if (n < WallFlight::kMaxSteps) values[n++] = static_cast<std::uint16_t>(c);
   }
   // Insertion sort: n <= 1200, run once after the flight.
@@ -93,9 +99,20 @@ void control_task(void*) {
   const std::uint64_t t1 = SysTickClock::now_counts();
   const FlightStep s = g_flight.plan();
   const std::uint64_t t2 = SysTickClock::now_counts();
+  const std::uint32_t index = g_flight.steps();
   g_flight.move(s);
-  if (sensing) g_sense_counts.add(t1 - t0);
-  g_plan_counts.add(t2 - t1);
+  if (sensing) g_sense_counts.add(t1 - t0, index, s);
+  g_plan_counts.add(t2 - t1, index, s);
+#ifdef CELLA_FIRMWARE_TRACE
+  // One line per period (a trace build only, -DCELLA_FIRMWARE_TRACE=ON): finds the costly steps.
+  cella::board::uart_write("trace");
+  print("step", index);
+  print("mode", static_cast<std::uint32_t>(s.mode));
+  print("nodes", s.nodes_evaluated);
+  print("queries", s.map_queries);
+  print("plan_counts", static_cast<std::uint32_t>(t2 - t1));
+  cella::board::uart_write("\r\n");
+#endif
   std::uint8_t frame[cella::firmware::SetpointStream::kMaxFrame];
   send(frame, g_stream.encode_setpoint(s.setpoint, s.time_ms, frame, sizeof frame));
 }
@@ -147,6 +164,11 @@ int main() {
   print("clearance_mm", static_cast<std::uint32_t>(g_flight.min_clearance() * 1000.0f));
   print("plan_counts_p50", g_plan_counts.median());
   print("plan_counts_max", g_plan_counts.max);
+  print("plan_worst_step", g_plan_counts.max_index);
+  print("plan_worst_mode", static_cast<std::uint32_t>(g_plan_counts.max_step.mode));
+  print("plan_worst_nodes", g_plan_counts.max_step.nodes_evaluated);
+  print("plan_worst_queries", g_plan_counts.max_step.map_queries);
+  print("plan_nodes_bound", static_cast<std::uint32_t>(WallFlight::Search::kMaxNodesPerStep));
   print("sense_counts_p50", g_sense_counts.median());
   print("sense_counts_max", g_sense_counts.max);
   print("counts_per_us", SysTickClock::kMps2CoreHz / 1000000u);

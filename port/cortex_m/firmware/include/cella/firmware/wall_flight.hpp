@@ -29,15 +29,19 @@ struct FlightStep {
   bool planned = false;
   PlanMode mode = PlanMode::NoPath;
   std::uint16_t nodes_evaluated = 0;
-  std::uint32_t time_ms = 0;  ///< logical time of the period
+  std::uint16_t map_queries = 0;  ///< the planner's map queries this period
+  std::uint32_t time_ms = 0;      ///< logical time of the period
 };
 
 class WallFlight {
  public:
   using Map = McuVoxelRing;
-  /// The benchmark's cell size with a small escape budget (the wall is no dead end): keeps
-  /// the navigator at a few KB on the MCU.
-  using Search = CellSearch<7, 256, 16>;
+  /// The benchmark's cell size with a small escape budget (keeps the navigator at a few KB)
+  /// and a step budget for the M4's 50,000 instructions per planning step (issue 9): at most
+  /// 24 nodes per step (about 1,600 instructions each for a short segment query, 5,300 for
+  /// the escape's longest look-ahead, measured in this flight), the escape search expanding 3
+  /// nodes (24 neighbours) per step.
+  using Search = CellSearch<7, 256, 3, 0, 24>;
   using Nav = UavNavigator<Search>;
   using Fan = RangeFan<72, 9>;
   using World = BoxWorld<4>;
@@ -108,6 +112,7 @@ class WallFlight {
     out.planned = s.planned;
     out.mode = s.plan.mode;
     out.nodes_evaluated = s.plan.nodes_evaluated;
+    out.map_queries = s.plan.map_queries;
     out.time_ms = static_cast<std::uint32_t>(now / 1000u);
     return out;
   }
