@@ -3,6 +3,7 @@
 
 #include <random>
 
+#include "cella/baselines/cell_astar_planner.hpp"
 #include "cella/baselines/dstar_lite.hpp"
 #include "cella/baselines/known_grid.hpp"
 #include "cella/baselines/movingai.hpp"
@@ -217,6 +218,55 @@ TEST(CellAStarInHarness, NoIllegalMovesAndConstantMemory) {
   cella::baselines::KnownGrid known_big(big);
   EXPECT_EQ(cella::baselines::make_grid_planner("cell_astar", known_big)->memory_bytes(),
             planner->memory_bytes());
+}
+
+}  // namespace
+
+namespace {
+
+// The dead-end escape on shipped Moving AI problems that the known-free frontier escape (the
+// planner before escape_through_unknown) loses to stalls: a diagonal wall across a Boston street
+// (BENCHMARKS.md "Findings", line 902) and a den520d corridor. Through Unknown, with learning,
+// Cell A* arrives within the benchmark's 10x step budget; with the old escape it runs out.
+TEST(CellAStarEscape, ShippedStallsArriveThroughUnknownAndNotWithTheFrontierEscape) {
+  struct Case {
+    const char* map;
+    const char* scen;
+    int line;
+  };
+  const Case cases[] = {{"mapf/Boston_0_256.map", "mapf/Boston_0_256-even-10.scen", 902},
+                        {"mapf/den520d.map", "mapf/den520d-even-1.scen", 378}};
+  const std::string dir = std::string(CELLA_SHARED_DIR) + "/datasets/movingai-2d/";
+  for (const Case& c : cases) {
+    Grid g;
+    std::vector<Problem> ps;
+    std::string err;
+    ASSERT_TRUE(read_map(dir + c.map, g, err)) << err;
+    ASSERT_TRUE(read_scen(dir + c.scen, ps, err)) << err;
+    const Problem* p = nullptr;
+    for (const Problem& q : ps)
+      if (q.line == c.line) p = &q;
+    ASSERT_NE(p, nullptr) << c.scen << " line " << c.line;
+    KnownGrid known(g);
+    GridAStar oracle(g);
+    cella::CellSearchConfig cfg = CellAStarPlanner::grid_config(known.resolution(), true);
+    cfg.escape_through_unknown = true;
+    CellAStarPlanner now(known, cfg);
+    const OnlineRun r = run_online(now, known, oracle, p->start, p->goal, OnlineOptions{});
+    std::printf("%s line %d through unknown: success %d steps %zu held %zu walked %.1f optimal %.1f\n", c.map,
+                c.line, r.success, r.steps, r.holds, r.walked, r.optimal);
+    EXPECT_TRUE(r.success) << c.map << " line " << c.line;
+    EXPECT_FALSE(r.collided);
+    EXPECT_LT(r.walked, 3.0 * r.optimal);
+    cfg.escape_through_unknown = false;
+    CellAStarPlanner before(known, cfg);
+    const OnlineRun b = run_online(before, known, oracle, p->start, p->goal, OnlineOptions{});
+    std::printf("%s line %d frontier escape: success %d steps %zu held %zu\n", c.map, c.line, b.success,
+                b.steps, b.holds);
+    EXPECT_FALSE(b.success) << c.map << " line " << c.line;
+    EXPECT_FALSE(b.collided);
+    EXPECT_GT(b.holds, b.steps / 2);  // it stalled: held more than it moved
+  }
 }
 
 }  // namespace

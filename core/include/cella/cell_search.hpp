@@ -31,26 +31,36 @@
 // `commit_unknown` (known maps, e.g. baselines on a complete grid) Unknown counts as Free.
 //
 // Dead ends (beyond the paper): when the best distance to the goal has not dropped by
-// `progress_min` for `stall_steps` steps, an escape search starts: best-first (A*, f = g + H)
-// over the known-free lattice around the vehicle (spacing escape_grid, escape_z_levels layers
-// up and down, at most EscapeNodes nodes, EscapeStepExpansions expansions per step so a step
-// stays bounded; the vehicle holds while it runs). Its target is the first expanded node that
-// makes real progress (H < best H - progress_min); failing that (search space exhausted), the
-// frontier node (next to Unknown or the window's edge) of least H + escape_path_weight * g, skipping
-// the last 16 frontier targets already reached. The vehicle follows that path; at a frontier
-// target it searches again from there (the navigator turns to look while a search runs, so the
-// unknown there becomes known), keeping the best H of the dead end: the escape explores until a
-// node that makes real progress is reachable. Then Cell A* takes over again with the start-goal
-// line re-anchored at that node (so L no longer pulls back into the trap).
+// `progress_min` for `stall_steps` steps, an escape search starts: best-first (priority
+// g + escape_heuristic_weight * h) over the lattice around the vehicle (spacing escape_grid,
+// escape_z_levels layers up and down, at most EscapeNodes nodes, EscapeStepExpansions
+// expansions per step so a step stays bounded; the vehicle holds while it runs). Its target is
+// the first expanded node that makes real progress (H < best H - progress_min).
+//  - With `escape_through_unknown` (the default) the search crosses Unknown space as if it were
+//    free (D* Lite's free-space assumption), so its path heads round the obstacle toward the
+//    goal, not to the nearest frontier. When its node budget (escape_search_nodes) is spent
+//    first, the target is its most promising open node, and every node it expanded learns
+//    h >= (f* - g) / weight (RTAA*; kept in a bounded LearnedCost table of LearnSlots cells,
+//    visit_memory.hpp, h = H + learned), so the next search from there does not lead back into
+//    the same pocket and a big dead end is escaped by a chain of searches instead of a cycle.
+//    Only the prefix of the path whose segments are known free is ever committed; when the next
+//    segment is not free (newly seen obstacle, still unknown) it searches again from there.
+//  - Without it, the search stays on the known-free lattice; failing a progress node (search
+//    space exhausted), the target is the frontier node (next to Unknown or the window's edge)
+//    of least H + escape_path_weight * g, skipping the last 16 frontier targets already reached.
+// The vehicle follows the path; at a target that is not real progress it searches again from
+// there (the navigator turns to look while a search runs, so the unknown there becomes known),
+// keeping the best H of the dead end. At real progress Cell A* takes over again with the
+// start-goal line re-anchored at that node (so L no longer pulls back into the trap).
 //
 // Visit memory (beyond the paper, visit_memory.hpp): with VisitSlots > 0 and visit_weight > 0,
 // every candidate's J gets visit_weight * (entries the vehicle made into its lattice cell), so
 // the vehicle stops alternating between two cells at a pocket and does not walk straight back
 // into a dead end it escaped from. visit_weight 0 (the default) plans exactly as without it.
 //
-// Memory: everything lives in the object (sizeof grows with EscapeNodes: about 16 bytes per
-// escape node, and with VisitSlots: one byte per slot). No heap, no exceptions, no libm
-// transcendentals.
+// Memory: everything lives in the object (sizeof grows with EscapeNodes: about 24 bytes per
+// escape node, with VisitSlots: one byte per slot, and with LearnSlots: two bytes per slot). No heap, no
+// exceptions, no libm transcendentals.
 #pragma once
 
 #include <cstddef>
@@ -105,6 +115,18 @@ struct CellSearchConfig {
   float escape_grid = 0.0f;          ///< escape lattice spacing; 0 means grid
   std::uint8_t escape_z_levels = 1;  ///< escape lattice layers above and below (3-D only)
   float escape_path_weight = 0.5f;   ///< trade of escape path length against H
+  /// The escape search plans through Unknown space too (optimistic, the free-space assumption
+  /// of D* Lite), so its path heads round the obstacle toward the goal instead of to the
+  /// nearest frontier; only known-free segments of it are ever committed, and it is searched
+  /// again when one turns out blocked. false: the known-free lattice only, frontier targets.
+  bool escape_through_unknown = true;
+  /// Weight of H in the escape search's priority g + weight * H (>= 1: fewer expansions, so
+  /// fewer steps held, for a path at most `weight` times longer).
+  float escape_heuristic_weight = 1.0f;
+  /// Nodes one escape search may create before it settles for its most promising open node
+  /// (through Unknown only); 0 means EscapeNodes, more is clamped to it. Smaller: shorter
+  /// holds per search, more (learning) searches.
+  std::uint16_t escape_search_nodes = 0;
   /// Visit memory: J added per recorded entry into a candidate's lattice cell (metres per
   /// visit). 0 = off (plans exactly as without the memory); > 0 needs VisitSlots > 0.
   float visit_weight = 0.0f;
@@ -133,8 +155,10 @@ struct CellPlan {
 /// the benchmark). EscapeNodes: node budget of the dead-end escape search.
 /// EscapeStepExpansions: escape nodes expanded per step (bounds a step's work).
 /// VisitSlots: slots of the visit memory (a power of two, one byte each; 0 = none, no storage).
+/// LearnSlots: slots of the escape's learned cost-to-go (a power of two, two bytes each; 0 =
+/// no learning, no storage).
 template <std::size_t MaxCellSize = 7, std::size_t EscapeNodes = 2048, std::size_t EscapeStepExpansions = 48,
-          std::size_t VisitSlots = 0>
+          std::size_t VisitSlots = 0, std::size_t LearnSlots = 0>
 class CellSearch {
   static_assert(MaxCellSize >= 2 && MaxCellSize <= 32, "MaxCellSize must be 2..32");
   static_assert(EscapeNodes >= 8 && EscapeNodes < 32768, "EscapeNodes must be 8..32767");
@@ -145,6 +169,7 @@ class CellSearch {
   static constexpr std::size_t kMaxCellSize = MaxCellSize;
   static constexpr std::size_t kEscapeNodes = EscapeNodes;
   static constexpr std::size_t kVisitSlots = VisitSlots;
+  static constexpr std::size_t kLearnSlots = LearnSlots;
   /// Upper bound of nodes_evaluated in one step (the compile-time work bound): one escape
   /// slice (26 per expansion) or escape-path check (MaxCellSize + 1), then, when the escape
   /// ends in that step, a fast layer (26, plus the goal itself within a big step) falling back
@@ -163,7 +188,8 @@ class CellSearch {
         !(config.avoidance_range >= 0.0f) || !(config.goal_tolerance > 0.0f) ||
         config.cell_size > MaxCellSize || (config.cell_size != 0 && config.cell_size < 2) ||
         !(config.escape_grid >= 0.0f) || !(config.w1 >= 0.0f) || !(config.w2 >= 0.0f) ||
-        !(config.escape_path_weight >= 0.0f) || !(config.known_radius >= 0.0f) ||
+        !(config.escape_path_weight >= 0.0f) || !(config.escape_heuristic_weight >= 1.0f) ||
+        !(config.escape_heuristic_weight <= 100.0f) || !(config.known_radius >= 0.0f) ||
         config.known_radius > config.vehicle_radius || !(config.visit_weight >= 0.0f) ||
         !(config.visit_weight <= 1.0e6f) || (VisitSlots == 0 && config.visit_weight > 0.0f) ||
         config.visit_cap == 0) {
@@ -184,6 +210,7 @@ class CellSearch {
     escape_legs_ = 0;
     visited_count_ = 0;
     visits_.clear();
+    learned_.clear();
     return PlanError::None;
   }
 
@@ -195,7 +222,9 @@ class CellSearch {
   /// query concept (map_query.hpp). Never blocks, no heap. Cost: at most kMaxNodesPerStep
   /// node evaluations; map queries are made lazily in J order (one per tried node plus one
   /// for the way ahead), so a clear step makes two or three. The visit memory adds one O(1)
-  /// table update per step and one O(1) look-up per candidate whose J is computed.
+  /// table update per step and one O(1) look-up per candidate whose J is computed; the
+  /// learned cost one O(1) look-up per escape node created, and, in the step an escape search
+  /// ends, one O(1) table write per node it expanded (at most EscapeNodes).
   template <class Map>
   Plan step(const Map& map, const Vec3& position) {
     Plan plan;
@@ -471,6 +500,7 @@ class CellSearch {
     escape_origin_ = p;
     for (std::size_t i = 0; i < kHashSize; ++i) hash_[i] = 0;
     escape_nodes_[0] = EscapeNode{0, 0, 0, 0, 0.0f, (p - goal_).norm()};
+    for (std::uint8_t& b : closed_) b = 0;
     (void)hash_insert(0, 0, 0, 0);
     escape_count_ = 1;
     heap_size_ = 0;
@@ -510,6 +540,27 @@ class CellSearch {
       slot = (slot + 1) & (kHashSize - 1);
     }
     return false;
+  }
+  // Escape heuristic: distance to the goal plus what earlier searches learned about the cell.
+  [[nodiscard]] std::size_t escape_budget() const {
+    const std::size_t n = cfg_.escape_search_nodes;
+    return n == 0 || n > EscapeNodes ? EscapeNodes : n;
+  }
+  [[nodiscard]] float learn_unit() const { return cfg_.escape_grid * 0.125f; }
+  [[nodiscard]] float escape_h(const Vec3& pos) const {
+    return (pos - goal_).norm() + learned_.cost(pos, cfg_.escape_grid, learn_unit());
+  }
+  // RTAA* update after a search through Unknown: every expanded node s learns
+  // h(s) >= (f* - g(s)) / weight, f* the priority of the node the search settled on. One O(1)
+  // table write per escape node (at most EscapeNodes), in the step the search ends.
+  void learn(float f_star) {
+    if (LearnSlots == 0) return;
+    for (std::size_t i = 0; i < escape_count_; ++i) {
+      if ((closed_[i / 8] & (1u << (i % 8))) == 0) continue;
+      const Vec3 pos = escape_pos(escape_nodes_[i]);
+      const float h = (f_star - escape_nodes_[i].g) / cfg_.escape_heuristic_weight;
+      learned_.raise(pos, cfg_.escape_grid, learn_unit(), h - (pos - goal_).norm());
+    }
   }
   [[nodiscard]] Vec3 escape_pos(const EscapeNode& e) const {
     return escape_origin_ +
@@ -580,14 +631,27 @@ class CellSearch {
       plan.mode = PlanMode::Escape;
       const std::size_t n = direction_count();
       const int zl = static_cast<int>(cfg_.escape_z_levels);
+      const bool optimistic = cfg_.escape_through_unknown;
       bool done = false;
       for (std::size_t e = 0; e < EscapeStepExpansions && heap_size_ > 0 && !done; ++e) {
+        if (optimistic && escape_count_ >= escape_budget()) {
+          // Budget spent: head for the most promising open node (least g + weight * h), and
+          // learn (RTAA*) so the next search from there does not lead back here.
+          escape_best_ = static_cast<int>(heap_[0]);
+          escape_progress_ =
+              (escape_pos(escape_nodes_[heap_[0]]) - goal_).norm() < best_h_ - cfg_.progress_min;
+          learn(escape_nodes_[heap_[0]].f);
+          done = true;
+          break;
+        }
         const std::size_t u = heap_pop();
+        closed_[u / 8] = static_cast<std::uint8_t>(closed_[u / 8] | (1u << (u % 8)));
         const EscapeNode cur = escape_nodes_[u];
         const Vec3 upos = escape_pos(cur);
         if (u != 0 && (upos - goal_).norm() < best_h_ - cfg_.progress_min) {
           escape_best_ = static_cast<int>(u);  // real progress: go there
           escape_progress_ = true;
+          if (optimistic) learn(cur.f);
           done = true;
           break;
         }
@@ -613,14 +677,16 @@ class CellSearch {
           }
           const Occupancy o = query_along(map, upos, vpos, plan);
           if (o == Occupancy::Unknown) frontier = true;
-          if (o != Occupancy::Free || escape_count_ >= EscapeNodes) continue;
-          next.f = g + (vpos - goal_).norm();
+          const bool passable =
+              o == Occupancy::Free || (o == Occupancy::Unknown && cfg_.escape_through_unknown);
+          if (!passable || escape_count_ >= EscapeNodes) continue;
+          next.f = g + cfg_.escape_heuristic_weight * escape_h(vpos);
           escape_nodes_[escape_count_] = next;
           (void)hash_insert(x, y, z, escape_count_);
           heap_push(escape_count_);
           ++escape_count_;
         }
-        if (frontier && u != 0) consider_target(u, true);
+        if (frontier && !optimistic && u != 0) consider_target(u, true);
       }
       if (!done && heap_size_ > 0) return;  // keep searching next step
       if (escape_best_ <= 0) {              // nothing better reachable
@@ -659,16 +725,18 @@ class CellSearch {
     }
     std::size_t first = path_cursor_;  // 1-based position of the first waypoint to commit
     const std::size_t look = MaxCellSize;
+    std::size_t checks = 0;  // at most MaxCellSize + 1 per step (kMaxNodesPerStep)
     for (std::size_t j = (path_cursor_ > look ? path_cursor_ - look : 1); j < path_cursor_; ++j) {
-      bump(plan.nodes_evaluated, 1);
+      ++checks;
       if (query_along(map, p, escape_pos(escape_nodes_[path_[j - 1]]), plan) == Occupancy::Free) {
         first = j;
         break;
       }
     }
     if (first == path_cursor_) {
-      bump(plan.nodes_evaluated, 1);
+      ++checks;
       if (query_along(map, p, escape_pos(escape_nodes_[path_[first - 1]]), plan) != Occupancy::Free) {
+        bump(plan.nodes_evaluated, checks);
         begin_escape(p);  // the path got blocked (newly seen obstacle): search again from here
         plan.mode = PlanMode::Escape;
         return;
@@ -676,9 +744,17 @@ class CellSearch {
     }
     path_cursor_ = first;
     plan.mode = PlanMode::Escape;
-    for (std::size_t j = first; j > 0 && !plan.path.full(); --j) {
+    (void)plan.path.push_back(escape_pos(escape_nodes_[path_[first - 1]]));
+    // The rest of the path may run through Unknown (escape_through_unknown): commit further
+    // waypoints only while their segments are known free, within the same check budget.
+    for (std::size_t j = first - 1; j > 0 && !plan.path.full() && checks < look + 1; --j) {
+      ++checks;
+      if (query_along(map, escape_pos(escape_nodes_[path_[j]]), escape_pos(escape_nodes_[path_[j - 1]]),
+                      plan) != Occupancy::Free)
+        break;
       (void)plan.path.push_back(escape_pos(escape_nodes_[path_[j - 1]]));
     }
+    bump(plan.nodes_evaluated, checks);
   }
 
   CellSearchConfig cfg_{};
@@ -693,7 +769,9 @@ class CellSearch {
   std::uint32_t escapes_started_ = 0;
 
   EscapeState escape_ = EscapeState::Off;
-  VisitMemory<VisitSlots> visits_{};  // empty (fits in padding) when VisitSlots is 0
+  VisitMemory<VisitSlots> visits_{};   // empty (fits in padding) when VisitSlots is 0
+  LearnedCost<LearnSlots> learned_{};  // the escape's learned cost-to-go; empty when LearnSlots is 0
+  std::uint8_t closed_[(EscapeNodes + 7) / 8]{};  // escape nodes expanded in this search (bitset)
   Vec3 escape_origin_ = Vec3::Zero();
   EscapeNode escape_nodes_[EscapeNodes]{};
   std::uint16_t hash_[kHashSize]{};

@@ -1,6 +1,7 @@
 #include "cella/baselines/cell_astar_planner.hpp"
 
 #include <cstdlib>
+#include <cstring>
 
 namespace cella::baselines {
 
@@ -18,11 +19,15 @@ CellSearchConfig CellAStarPlanner::grid_config(float resolution, bool planar) {
   float w = kVisitWeightCells;
   if (const char* env = std::getenv("CELLA_BENCH_VISIT_WEIGHT")) w = std::strtof(env, nullptr);
   c.visit_weight = w > 0.0f ? w * resolution : 0.0f;
+  if (const char* env = std::getenv("CELLA_BENCH_ESCAPE"))
+    c.escape_through_unknown = std::strcmp(env, "frontier") != 0;
   return c;
 }
 
 CellAStarPlanner::CellAStarPlanner(const KnownGrid& known)
     : config_(grid_config(known.resolution(), !known.truth().three_d())) {}
+
+CellAStarPlanner::CellAStarPlanner(const KnownGrid&, const CellSearchConfig& config) : config_(config) {}
 
 void CellAStarPlanner::reset(const KnownGrid& known, const Cell& start, const Cell& goal) {
   search_.reset(known.centre(start), known.centre(goal), config_);
@@ -32,6 +37,7 @@ StepOutcome CellAStarPlanner::step(const KnownGrid& known, const Cell& current, 
   StepOutcome out;
   const Search::Plan plan = search_.step(known, known.centre(current));
   out.nodes = plan.nodes_evaluated;
+  last_mode_ = plan.mode;
   if (plan.path.empty()) {
     // Arrived never happens away from the goal cell (tolerance half a cell); the rest hold.
     out.hold = plan.mode == PlanMode::Escape || plan.mode == PlanMode::NoPath;

@@ -13,26 +13,34 @@ namespace cella::baselines {
 
 class CellAStarPlanner final : public OnlinePlanner {
  public:
-  /// 8192 visit slots (8 KiB): well above the cells one benchmark problem visits.
-  using Search = CellSearch<7, 2048, 48, 8192>;
+  /// 8192 visit slots (8 KiB): well above the cells one benchmark problem visits; 8192 slots
+  /// of learned escape cost (16 KiB).
+  using Search = CellSearch<7, 2048, 48, 8192, 8192>;
   /// Visit-memory weight used on grids, in cells per recorded visit (CellSearchConfig::visit_weight).
   static constexpr float kVisitWeightCells = 0.5f;
   /// The configuration used on grids of `resolution` metres per cell (2-D planar or 3-D). The
   /// environment variable CELLA_BENCH_VISIT_WEIGHT (cells per visit; 0 = off) overrides
-  /// kVisitWeightCells, for before/after runs of the benchmark.
+  /// kVisitWeightCells, and CELLA_BENCH_ESCAPE=frontier turns escape_through_unknown off (the
+  /// known-free frontier escape), for before/after runs of the benchmark.
   static CellSearchConfig grid_config(float resolution, bool planar);
 
   explicit CellAStarPlanner(const KnownGrid& known);
+  /// With an explicit configuration (tests, before/after experiments).
+  CellAStarPlanner(const KnownGrid& known, const CellSearchConfig& config);
   const char* name() const override { return "cell_astar"; }
   void reset(const KnownGrid& known, const Cell& start, const Cell& goal) override;
   StepOutcome step(const KnownGrid& known, const Cell& current,
                    const std::vector<Cell>& newly_blocked) override;
   /// Constant: the whole planner state is the CellSearch object (no heap).
   std::size_t memory_bytes() const override { return sizeof(Search); }
+  /// The planner itself and the mode of its last step (for tracing tools). O(1).
+  const Search& search() const { return search_; }
+  PlanMode last_mode() const { return last_mode_; }
 
  private:
   Search search_;
   CellSearchConfig config_;
+  PlanMode last_mode_ = PlanMode::NoPath;
 };
 
 }  // namespace cella::baselines
