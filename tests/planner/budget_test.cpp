@@ -136,7 +136,7 @@ TEST(CarArcs, CommittedPathsAreChainsOfPrimitivesWithinTheNodeBound) {
 
 // The Cortex-M firmware's planner (port/cortex_m/firmware wall_flight.hpp): 3 escape
 // expansions per step and at most 24 nodes per step; the same without the budget.
-using Budgeted = cella::CellSearch<7, 256, 3, 0, 24>;
+using Budgeted = cella::CellSearch<7, 256, 3, 0, 0, 24>;
 using Unbudgeted = cella::CellSearch<7, 256, 16>;
 static_assert(Budgeted::kMaxNodesPerStep == 24, "the budget is the bound");
 static_assert(Budgeted::max_nodes_per_step() == 24, "and so is the function");

@@ -41,7 +41,7 @@ class WallFlight {
   /// 24 nodes per step (about 1,600 instructions each for a short segment query, 5,300 for
   /// the escape's longest look-ahead, measured in this flight), the escape search expanding 3
   /// nodes (24 neighbours) per step.
-  using Search = CellSearch<7, 256, 3, 0, 24>;
+  using Search = CellSearch<7, 256, 3, 0, 0, 24>;
   using Nav = UavNavigator<Search>;
   using Fan = RangeFan<72, 9>;
   using World = BoxWorld<4>;
