@@ -72,16 +72,18 @@ TEST(Faults, ClockJumpsKeepTheSetpointsBoundedAndTheMissionGoing) {
   expect_flies_through(Fault::ClockJump);
 }
 
-// Seed 1: a run in which the car is clear of obstacles when the bus goes off. (With other
-// seeds, seed 2 on the current planner, the car can coast into an obstacle before the VESC's
-// own 1 s timeout stops it; the firmware cannot brake without a bus. bench_faults counts
-// those: see BENCHMARKS.md.)
+// The firmware cannot brake while its node is bus-off; the VESC's own command timeout does
+// (app config timeout_msec 200 ms and a brake current, car.esc_timeout_* in the fault world).
+// Seed 2 used to coast into a box for the VESC default's 1 s before it stopped; both seeds
+// must now stop clear of everything and drive on.
 TEST(Faults, CanBusOffStopsTheCarAndItDrivesOnAfterRecovery) {
-  const FaultRun r = run(Fault::CanBusOff, 1);
-  expect_clean_wire(r);
-  EXPECT_TRUE(r.held) << r.behaviour;  // stopped while the bus was off
-  EXPECT_EQ(r.max_speed_during_fault, 0.0) << r.behaviour;
-  EXPECT_TRUE(r.recovered) << r.outcome << " " << r.states;
+  for (std::uint64_t seed : {1u, 2u}) {
+    const FaultRun r = run(Fault::CanBusOff, seed);
+    expect_clean_wire(r);
+    EXPECT_TRUE(r.held) << r.behaviour;  // stopped while the bus was off
+    EXPECT_EQ(r.max_speed_during_fault, 0.0) << r.behaviour;
+    EXPECT_TRUE(r.recovered) << "seed " << seed << ": " << r.outcome << " " << r.states;
+  }
 }
 
 }  // namespace

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <string>
+#include <vector>
 
 #include "cella/monte_carlo/monte_carlo.hpp"
 
@@ -39,39 +40,46 @@ TEST(MonteCarlo, AWorldReplaysExactlyFromItsSeed) {
   EXPECT_EQ(a.mission_time_s, b.mission_time_s);
 }
 
+// The first 20 worlds of each vehicle, run once and shared by the tests below (about 3 s on
+// the host preset, 40 s under ASan + UBSan).
+const std::vector<mc::WorldRun>& twenty(mc::Vehicle v) {
+  static std::vector<mc::WorldRun> runs[2];
+  auto& r = runs[v == mc::Vehicle::Uav ? 0 : 1];
+  if (r.empty()) {
+    for (std::uint64_t seed = 1; seed <= 20; ++seed) r.push_back(mc::run_world(v, seed));
+  }
+  return r;
+}
+
 // Every failure is classified, and consistently with the oracle; most worlds succeed.
-void run_twenty(mc::Vehicle v, int& collisions) {
+void expect_classified(mc::Vehicle v) {
   int ok = 0;
-  for (std::uint64_t seed = 1; seed <= 20; ++seed) {
-    const mc::WorldRun w = mc::run_world(v, seed);
-    collisions += w.collisions;
+  for (const mc::WorldRun& w : twenty(v)) {
     ok += w.success ? 1 : 0;
     if (w.success) {
       EXPECT_TRUE(w.failure.empty());
-      EXPECT_TRUE(w.oracle_path) << "seed " << seed << ": arrived where the oracle finds no path";
+      EXPECT_TRUE(w.oracle_path) << "seed " << w.seed << ": arrived where the oracle finds no path";
     } else {
-      EXPECT_EQ(w.failure, w.oracle_path ? "planner_failed" : "no_path_exists") << "seed " << seed;
+      EXPECT_EQ(w.failure, w.oracle_path ? "planner_failed" : "no_path_exists") << "seed " << w.seed;
     }
   }
   EXPECT_GE(ok, 10) << "fewer than half of 20 worlds succeeded";
 }
 
 TEST(MonteCarlo, TwentyWorldsEachAreClassified) {
-  int collisions = 0;
-  run_twenty(mc::Vehicle::Uav, collisions);
-  run_twenty(mc::Vehicle::Car, collisions);
-  RecordProperty("collisions", collisions);
+  expect_classified(mc::Vehicle::Uav);
+  expect_classified(mc::Vehicle::Car);
 }
 
-// The goal: zero collisions. NOT met by the planner as of this commit (UAV seed 5 and
-// car seeds 8, 9, 10 of the first 20 collide; bench_monte_carlo counts all 500): disabled so
-// that make test stays green, run with --gtest_also_run_disabled_tests. Enable it once the
-// planner gets there.
-TEST(MonteCarlo, DISABLED_ZeroCollisionsOverTwentyWorldsEach) {
-  int collisions = 0;
-  run_twenty(mc::Vehicle::Uav, collisions);
-  run_twenty(mc::Vehicle::Car, collisions);
-  EXPECT_EQ(collisions, 0);
+// The goal: zero collisions (bench_monte_carlo checks 500 worlds each; this is the
+// first 20, which used to include UAV seed 5 and car seeds 8, 9 and 10 touching obstacles).
+TEST(MonteCarlo, ZeroCollisionsOverTwentyWorldsEach) {
+  for (const mc::Vehicle v : {mc::Vehicle::Uav, mc::Vehicle::Car}) {
+    for (const mc::WorldRun& w : twenty(v)) {
+      EXPECT_EQ(w.collisions, 0) << (v == mc::Vehicle::Uav ? "uav" : "car") << " seed " << w.seed << ": "
+                                 << w.outcome;
+    }
+  }
 }
 
 }  // namespace

@@ -367,15 +367,36 @@ TEST(Navigator, NanStaleAndJumpingPoseHoldAndResume) {
   for (int i = 0; i < 20; ++i) follow(rig, rig.tick());
   (void)rig.tick();
   const Vec3 good = rig.pose.position;  // the last estimate the navigator saw
+  const cella::UavSetpoint cruising = rig.nav->setpoint();
+  const float accel = rig.nav->config().max_accel;
+  ASSERT_GT(cruising.velocity.norm(), 0.3f);  // moving, so the brake is visible
 
-  // NaN: hold at the last good position, say why.
+  // NaN: Hold in the same update, say why, and brake at once: the feed-forward falls by
+  // max_accel * dt per update and the setpoint moves on along its course to where it stops,
+  // never back toward an older position.
   rig.pose.position.x() = std::nanf("");
   auto s = rig.tick();
   EXPECT_EQ(s.state, MissionState::Hold);
   EXPECT_EQ(s.reason, TransitionReason::PoseNotFinite);
   EXPECT_TRUE(s.transitioned);
   EXPECT_TRUE(cella::all_finite(s.setpoint.position));
-  EXPECT_EQ(s.setpoint.position, good);
+  EXPECT_NEAR(s.setpoint.velocity.norm(), cruising.velocity.norm() - accel * 0.05f, 1e-4f);
+  cella::UavSetpoint prev = s.setpoint;
+  for (int i = 0; i < 40; ++i) {
+    s = rig.tick();
+    EXPECT_EQ(s.state, MissionState::Hold);
+    EXPECT_GE((s.setpoint.position - prev.position).dot(cruising.velocity), 0.0f) << i;
+    EXPECT_LE(s.setpoint.velocity.norm(), prev.velocity.norm() + 1e-6f) << i;
+    prev = s.setpoint;
+  }
+  EXPECT_EQ(s.setpoint.velocity.norm(), 0.0f);
+  // Stopped where braking at max_accel from the cruise ends (one update of travel per step).
+  const float v0 = cruising.velocity.norm();
+  const float travelled = (s.setpoint.position - cruising.position).norm();
+  EXPECT_NEAR(travelled, v0 * v0 / (2.0f * accel), 0.05f * v0 + 0.01f);
+  const Vec3 stopped = s.setpoint.position;
+  s = rig.tick();
+  EXPECT_EQ(s.setpoint.position, stopped);  // and holds there
   rig.pose.position = good;
   s = rig.tick();
   EXPECT_EQ(s.state, MissionState::Hold);  // one good pose is not enough
@@ -383,6 +404,7 @@ TEST(Navigator, NanStaleAndJumpingPoseHoldAndResume) {
   s = rig.tick();
   EXPECT_EQ(s.state, MissionState::Navigate);
   EXPECT_EQ(s.reason, TransitionReason::PoseRecovered);
+  EXPECT_EQ(s.setpoint.position, good);  // resumes from the estimate it has again
 
   // Stale: the estimate stops updating.
   for (int i = 0; i < 6; ++i) s = rig.tick(false);

@@ -7,17 +7,29 @@
 // with the latest pose estimate, the map and the current time (microseconds, the caller's
 // clock; core never reads a clock). States (mission.hpp): Idle -> [TakeOff, UAV only] ->
 // Navigate -> Arrived, and Hold (failsafe) from any active state, each transition with a
-// TransitionReason. A NaN, stale or jumping pose puts the mission in Hold (the UAV hovers at
-// the last good position, the car brakes); after resume_good_poses good estimates it resumes
-// where it was. A planner step without a committed node (boxed in) is Hold(NoPath): the
-// setpoint brakes to a stop within the acceleration limit, the planner keeps trying and
-// Navigate resumes with PathFound. While the dead-end escape search runs (PlanMode::Escape
-// with an empty path) the state stays Navigate and the setpoint brakes the same way.
+// TransitionReason. A NaN, stale or jumping pose puts the mission in Hold in the same update
+// and brakes at once: the UAV setpoint decelerates at max_accel along its course and holds
+// where it stopped (it never steers back to an older position), the car brakes at max_brake;
+// after resume_good_poses good estimates it resumes where it was. A planner step without a
+// committed node (boxed in) is Hold(NoPath): the setpoint brakes to a stop within the
+// acceleration limit, the planner keeps trying and Navigate resumes with PathFound. While the
+// dead-end escape search runs (PlanMode::Escape with an empty path) the state stays Navigate
+// and the setpoint brakes the same way.
+//
+// Stopping: the next step may commit nothing, so the vehicle must be able to stop within
+// what is committed now. The speed is capped so that braking (UAV: at stop_accel_fraction *
+// max_accel from where the setpoint already is; car: at max_brake after response_time) ends
+// within the committed path. Both also check the map every update: the way the vehicle would
+// stop from its new setpoint (UAV: the straight segment along its velocity; car: the arc of
+// its speed and steering) must be clear of Occupied within the planner's vehicle_radius, else
+// it brakes instead (Step::guarded). The committed path comes from a fresh plan every step and
+// the setpoint blends them, so this covers the way the vehicle really goes.
 //
 // Setpoints are shaped: speed <= max_speed, |change of velocity| <= max_accel * dt, yaw rate
 // (UAV) or steering rate (car) <= its limit, steering <= the planner's max_steer. dt is the
 // time since the previous update(), clamped to [0, max_dt_us]. Outputs are always finite.
-// Everything is in the object: no heap; update() costs one planner step plus O(path).
+// Everything is in the object: no heap; update() costs one planner step plus O(path) plus at
+// most six map queries for the stopping check.
 //
 // Usage (UAV; the car is the same with CarNavigator / CarSetpoint):
 //
@@ -62,6 +74,136 @@ void report_state(const MissionMachine& machine, std::uint32_t transitions_befor
   if (out.state == MissionState::Hold) out.reason = machine.hold_reason();
 }
 
+/// Largest speed from which a stop, braking at `decel` m/s^2 after `latency` s, ends within
+/// `distance` m: v * latency + v^2 / (2 * decel) <= distance. 0 when distance <= 0. O(1).
+[[nodiscard]] inline float stopping_speed(float distance, float decel, float latency) {
+  if (!(distance > 0.0f) || !(decel > 0.0f)) return 0.0f;
+  return decel * (std::sqrt(latency * latency + 2.0f * distance / decel) - latency);
+}
+
+/// The radius the stopping checks sweep from `p`: `full` (the planner's inflation), or, when the
+/// vehicle is already inside it (overshoot, estimate drift), the largest of 3/4, 1/2, 1/4 of it
+/// that `p` itself clears, as the planners' recovery does: moving deeper in is then refused,
+/// backing out is not. 0 when even 1/4 touches an obstacle (nothing to check). At most four
+/// map queries.
+template <class Map>
+[[nodiscard]] float stop_check_radius(const Map& map, const Vec3& p, float full) {
+  for (int k = 4; k >= 1; --k) {
+    const float r = full * 0.25f * static_cast<float>(k);
+    if (map.around(p, r) != Occupancy::Occupied) return r;
+  }
+  return 0.0f;
+}
+
+/// What MissionGate::begin() found about this update's pose.
+enum class PoseVerdict : std::uint8_t {
+  Usable,     ///< good, and the mission is not holding for the pose: run the mission
+  Lost,       ///< bad (NaN, stale, jump): the mission holds (unless it is Idle)
+  Waiting,    ///< good again, fewer than resume_good_poses in a row: still holding
+  Recovered,  ///< enough good poses: the mission resumed in this update (PoseRecovered)
+};
+
+/// The part of an update both navigators share: the period timer, the pose watchdog, the last
+/// good pose and the mission machine's pose holds and resumes. O(1), no heap.
+class MissionGate {
+ public:
+  /// Forgets everything: Idle, no good pose, no time. O(1).
+  void reset() {
+    machine_ = MissionMachine{};
+    watch_.reset();
+    have_good_ = false;
+    period_.reset();
+  }
+
+  /// Starts an update: the period (clamped to max_dt_us), the pose check, and the pose holds
+  /// (enters Hold for a bad pose from any state but Idle; resumes after resume_good_poses good
+  /// ones). `first_good` is set when this is the first good pose since reset(). O(1).
+  PoseVerdict begin(const PoseEstimate& pose, std::uint64_t now_us, const PoseWatchConfig& cfg,
+                    std::uint64_t max_dt_us, float& dt, bool& first_good) {
+    transitions_before_ = machine_.transitions();
+    dt = period_.tick(now_us, max_dt_us);
+    const TransitionReason why = watch_.check(pose, now_us, cfg);
+    first_good = why == TransitionReason::None && !have_good_;
+    if (why == TransitionReason::None) {
+      good_ = pose;
+      have_good_ = true;
+    }
+    const MissionState s = machine_.state();
+    if (why != TransitionReason::None) {
+      if (s != MissionState::Idle) machine_.hold(why, now_us);
+      return PoseVerdict::Lost;
+    }
+    if (s != MissionState::Hold || !is_pose_reason(machine_.hold_reason())) return PoseVerdict::Usable;
+    if (watch_.good_run() < cfg.resume_good_poses) return PoseVerdict::Waiting;
+    (void)machine_.go(machine_.resume_state(), TransitionReason::PoseRecovered, now_us);
+    return PoseVerdict::Recovered;
+  }
+
+  /// A goal was accepted: go to `next` (Navigate, or TakeOff), or from a Hold resume there
+  /// once the hold's cause is gone. O(1).
+  void accept_goal(MissionState next, std::uint64_t now_us) {
+    if (machine_.state() == MissionState::Hold) {
+      machine_.set_resume(next);
+    } else {
+      (void)machine_.go(next, TransitionReason::GoalAccepted, now_us);
+    }
+  }
+
+  /// Fills the step's state, transitioned flag and reason for this update. O(1).
+  template <class Step>
+  void report(Step& out) const {
+    report_state(machine_, transitions_before_, out);
+  }
+
+  [[nodiscard]] MissionMachine& machine() { return machine_; }
+  [[nodiscard]] const MissionMachine& machine() const { return machine_; }
+  [[nodiscard]] bool have_good() const { return have_good_; }
+  /// The last good pose (meaningful when have_good()).
+  [[nodiscard]] const PoseEstimate& good() const { return good_; }
+
+ private:
+  MissionMachine machine_{};
+  PoseWatch watch_{};
+  PoseEstimate good_{};
+  bool have_good_ = false;
+  PeriodTimer period_;
+  std::uint32_t transitions_before_ = 0;
+};
+
+/// What both navigators hold and show: their limits, the planner, the mission gate, the goal
+/// and the setpoint. Every accessor is O(1).
+template <class Search, class Config, class Setpoint>
+class NavigatorCore {
+ public:
+  [[nodiscard]] MissionState state() const { return gate_.machine().state(); }
+  [[nodiscard]] const Transition& last_transition() const { return gate_.machine().last_transition(); }
+  /// Why the mission is in Hold (meaningful in Hold).
+  [[nodiscard]] TransitionReason hold_reason() const { return gate_.machine().hold_reason(); }
+  [[nodiscard]] const Setpoint& setpoint() const { return sp_; }
+  [[nodiscard]] const Search& search() const { return search_; }
+  [[nodiscard]] const Config& config() const { return cfg_; }
+  [[nodiscard]] const Vec3& goal() const { return goal_; }
+
+ protected:
+  // configure(): the limits both navigators need (positive speed, acceleration and goal
+  // distance) and `extra_ok` for their own; then Idle with no pose, no time and a zero setpoint.
+  bool adopt(const Config& c, bool extra_ok) {
+    if (!(c.max_speed > 0.0f) || !(c.max_accel > 0.0f) || !(c.goal.max_goal_distance > 0.0f) || !extra_ok) {
+      return false;
+    }
+    cfg_ = c;
+    gate_.reset();
+    sp_ = Setpoint{};
+    return true;
+  }
+
+  Config cfg_{};
+  Search search_{};
+  MissionGate gate_{};
+  Vec3 goal_ = Vec3::Zero();
+  Setpoint sp_{};
+};
+
 // ----------------------------------------------------------------------------------------
 // UAV
 
@@ -78,9 +220,15 @@ struct UavNavigatorConfig {
   float lookahead = 0.0f;      ///< m along the committed path to the carrot; 0 means big_step
   float max_lead = 0.8f;       ///< m the position setpoint may run ahead of the pose
   /// Share of max_accel assumed for stopping: the setpoint speed is capped so that braking at
-  /// stop_accel_fraction * max_accel ends within the committed path (the vehicle lags its
-  /// setpoint, so it brakes later than the setpoint does). In (0, 1].
+  /// stop_accel_fraction * max_accel, from where the setpoint already is, ends within the
+  /// committed path, and the stopping check (stop_guard) looks that far ahead. The vehicle lags
+  /// its setpoint, so it brakes later than the setpoint does; the slack of braking at
+  /// max_accel covers that lag. In (0, 1].
   float stop_accel_fraction = 0.5f;
+  /// Check the map before moving on: the straight stopping segment from the pose along the new
+  /// velocity must be clear of Occupied within search.vehicle_radius (or the largest of 3/4,
+  /// 1/2, 1/4 of it that the pose itself clears, as the planner's recovery); else brake.
+  bool stop_guard = true;
   float yaw_min_speed = 0.2f;  ///< m/s below which the yaw is held
   /// rad/s: while it stops without a committed path (NoPath, escape search running) the UAV
   /// turns on the spot at this rate, so a forward-looking camera maps the space beside and
@@ -104,11 +252,17 @@ struct UavStep {
   TransitionReason reason = TransitionReason::None;
   bool transitioned = false;
   bool planned = false;  ///< the planner ran (plan is meaningful)
-  Plan plan{};           ///< the planner step: mode, nodes_evaluated, map_queries, path
+  /// The stopping check found an obstacle on the stopping segment and braked instead of
+  /// following the path in this update.
+  bool guarded = false;
+  Plan plan{};  ///< the planner step: mode, nodes_evaluated, map_queries, path
 };
 
 template <class Search = CellSearch<>>
-class UavNavigator {
+class UavNavigator : public NavigatorCore<Search, UavNavigatorConfig, UavSetpoint> {
+  using Core = NavigatorCore<Search, UavNavigatorConfig, UavSetpoint>;
+  using Core::cfg_, Core::search_, Core::gate_, Core::goal_, Core::sp_;
+
  public:
   using Plan = typename Search::Plan;
   using Step = UavStep<Plan>;
@@ -116,19 +270,10 @@ class UavNavigator {
   /// Sets the limits; refuses non-positive limits (returns false, nothing changed). Resets to
   /// Idle. O(1).
   bool configure(const UavNavigatorConfig& config) {
-    if (!(config.max_speed > 0.0f) || !(config.max_accel > 0.0f) || !(config.max_yaw_rate > 0.0f) ||
-        !(config.position_gain > 0.0f) || !(config.max_lead > 0.0f) || !(config.takeoff_altitude >= 0.0f) ||
-        !(config.lookahead >= 0.0f) || !(config.goal.max_goal_distance > 0.0f) ||
-        !(config.look_around_yaw_rate >= 0.0f) || !(config.stop_accel_fraction > 0.0f) ||
-        !(config.stop_accel_fraction <= 1.0f)) {
-      return false;
-    }
-    cfg_ = config;
-    machine_ = MissionMachine{};
-    watch_.reset();
-    have_good_ = false;
-    period_.reset();
-    return true;
+    return this->adopt(config, config.max_yaw_rate > 0.0f && config.position_gain > 0.0f &&
+                                   config.max_lead > 0.0f && config.takeoff_altitude >= 0.0f &&
+                                   config.lookahead >= 0.0f && config.look_around_yaw_rate >= 0.0f &&
+                                   config.stop_accel_fraction > 0.0f && config.stop_accel_fraction <= 1.0f);
   }
 
   /// Accepts a goal (from Idle, Navigate, Arrived or Hold) or says why not; a refused goal
@@ -138,97 +283,71 @@ class UavNavigator {
   template <class Map>
   GoalError set_goal(const Vec3& goal, const Map& map, std::uint64_t now_us) {
     if (!all_finite(goal)) return GoalError::NotFinite;
-    if (!have_good_) return GoalError::NoPose;
-    if ((goal - good_.position).norm() > cfg_.goal.max_goal_distance || goal.z() < cfg_.goal.min_z ||
+    if (!gate_.have_good()) return GoalError::NoPose;
+    const Vec3& at = gate_.good().position;
+    if ((goal - at).norm() > cfg_.goal.max_goal_distance || goal.z() < cfg_.goal.min_z ||
         goal.z() > cfg_.goal.max_z) {
       return GoalError::OutOfReach;
     }
     if (map.in_window(goal) && map.around(goal, cfg_.search.vehicle_radius) == Occupancy::Occupied) {
       return GoalError::InsideObstacle;
     }
-    const bool climb = cfg_.takeoff_altitude > 0.0f && machine_.state() == MissionState::Idle &&
-                       good_.position.z() < cfg_.takeoff_altitude - cfg_.takeoff_tolerance;
-    if (!climb && search_.reset(good_.position, goal, cfg_.search) != PlanError::None) {
+    const bool climb = cfg_.takeoff_altitude > 0.0f && gate_.machine().state() == MissionState::Idle &&
+                       at.z() < cfg_.takeoff_altitude - cfg_.takeoff_tolerance;
+    if (!climb && search_.reset(at, goal, cfg_.search) != PlanError::None) {
       return GoalError::PlannerRejected;
     }
     goal_ = goal;
-    have_goal_ = true;
-    takeoff_point_ = Vec3(good_.position.x(), good_.position.y(), cfg_.takeoff_altitude);
-    const MissionState next = climb ? MissionState::TakeOff : MissionState::Navigate;
-    if (machine_.state() == MissionState::Hold) {
-      machine_.set_resume(next);
-    } else {
-      (void)machine_.go(next, TransitionReason::GoalAccepted, now_us);
-    }
+    takeoff_point_ = Vec3(at.x(), at.y(), cfg_.takeoff_altitude);
+    gate_.accept_goal(climb ? MissionState::TakeOff : MissionState::Navigate, now_us);
     return GoalError::None;
   }
 
   /// Drops the goal: Idle, holding the current setpoint. O(1).
   void cancel(std::uint64_t now_us) {
-    have_goal_ = false;
     hold_position_ = sp_.position;
-    (void)machine_.go(MissionState::Idle, TransitionReason::Cancelled, now_us);
+    (void)gate_.machine().go(MissionState::Idle, TransitionReason::Cancelled, now_us);
   }
 
   /// One control period. `pose`: latest estimate; `map`: the local map (map_query.hpp);
   /// `now_us`: current time. Never blocks, no heap; cost: one planner step
-  /// (Search::kMaxNodesPerStep) plus O(MaxCellSize).
+  /// (Search::kMaxNodesPerStep) plus O(MaxCellSize) plus at most five map queries (stop_guard).
   template <class Map>
   Step update(const PoseEstimate& pose, const Map& map, std::uint64_t now_us) {
     Step out;
-    const std::uint32_t transitions_before = machine_.transitions();
-    const float dt = period_.tick(now_us, cfg_.max_dt_us);
-
-    const TransitionReason why = watch_.check(pose, now_us, cfg_.pose);
-    if (why == TransitionReason::None) {
-      if (!have_good_) {  // first good estimate: the setpoint starts where the vehicle is
+    float dt = 0.0f;
+    bool first_good = false;
+    const PoseVerdict verdict = gate_.begin(pose, now_us, cfg_.pose, cfg_.max_dt_us, dt, first_good);
+    if (first_good) {  // the setpoint starts where the vehicle is
+      sp_.position = pose.position;
+      sp_.yaw = fmath::wrap_angle(pose.yaw);
+      hold_position_ = pose.position;
+    }
+    switch (verdict) {
+      case PoseVerdict::Lost:
+      case PoseVerdict::Waiting:
+        stop_blind(dt);
+        break;
+      case PoseVerdict::Recovered:  // the estimate may have been relocalised: start from it
         sp_.position = pose.position;
-        sp_.yaw = fmath::wrap_angle(pose.yaw);
-        hold_position_ = pose.position;
-      }
-      good_ = pose;
-      have_good_ = true;
-    }
-
-    const MissionState s = machine_.state();
-    if (why != TransitionReason::None) {
-      if (s == MissionState::TakeOff || s == MissionState::Navigate || s == MissionState::Arrived ||
-          s == MissionState::Hold) {
-        if (s != MissionState::Hold || !is_pose_reason(machine_.hold_reason()))
-          hold_position_ = good_.position;
-        machine_.hold(why, now_us);
-      }
-      hold(dt);
-    } else if (s == MissionState::Hold && is_pose_reason(machine_.hold_reason())) {
-      if (watch_.good_run() >= cfg_.pose.resume_good_poses) {
-        sp_.position = pose.position;  // the estimate may have been relocalised
         sp_.velocity = Vec3::Zero();
-        (void)machine_.go(machine_.resume_state(), TransitionReason::PoseRecovered, now_us);
-      }
-      hold(dt);
-    } else {
-      run(s, pose, map, now_us, dt, out);
+        hold_position_ = pose.position;
+        break;
+      case PoseVerdict::Usable:
+        run(gate_.machine().state(), pose, map, now_us, dt, out);
+        break;
     }
-
-    report_state(machine_, transitions_before, out);
+    gate_.report(out);
     sanitize();
     out.setpoint = sp_;
     return out;
   }
 
-  [[nodiscard]] MissionState state() const { return machine_.state(); }
-  [[nodiscard]] const Transition& last_transition() const { return machine_.last_transition(); }
-  /// Why the mission is in Hold (meaningful in Hold).
-  [[nodiscard]] TransitionReason hold_reason() const { return machine_.hold_reason(); }
-  [[nodiscard]] const UavSetpoint& setpoint() const { return sp_; }
-  [[nodiscard]] const Search& search() const { return search_; }
-  [[nodiscard]] const UavNavigatorConfig& config() const { return cfg_; }
-  [[nodiscard]] const Vec3& goal() const { return goal_; }
-
  private:
   template <class Map>
   void run(MissionState s, const PoseEstimate& pose, const Map& map, std::uint64_t now_us, float dt,
            Step& out) {
+    MissionMachine& machine = gate_.machine();
     switch (s) {
       case MissionState::Idle:
         hold(dt);
@@ -237,11 +356,11 @@ class UavNavigator {
         if (std::fabs(pose.position.z() - cfg_.takeoff_altitude) <= cfg_.takeoff_tolerance) {
           if (search_.reset(pose.position, goal_, cfg_.search) != PlanError::None) {
             hold_position_ = pose.position;
-            machine_.hold(TransitionReason::NoPath, now_us);
+            machine.hold(TransitionReason::NoPath, now_us);
             hold(dt);
             return;
           }
-          (void)machine_.go(MissionState::Navigate, TransitionReason::TakeOffDone, now_us);
+          (void)machine.go(MissionState::Navigate, TransitionReason::TakeOffDone, now_us);
         } else {
           track(takeoff_point_, pose, dt);
           return;
@@ -259,24 +378,23 @@ class UavNavigator {
     out.planned = true;
     const Plan& plan = out.plan;
     if (plan.mode == PlanMode::Arrived) {
-      if (machine_.state() == MissionState::Hold) machine_.set_resume(MissionState::Arrived);
-      (void)machine_.go(MissionState::Arrived, TransitionReason::GoalReached, now_us);
+      if (machine.state() == MissionState::Hold) machine.set_resume(MissionState::Arrived);
+      (void)machine.go(MissionState::Arrived, TransitionReason::GoalReached, now_us);
       track(goal_, pose, dt);
       return;
     }
     if (plan.path.empty()) {
       if (plan.mode == PlanMode::Escape) {  // escape search running: stop and wait for it
-        if (machine_.state() == MissionState::Hold)
-          (void)machine_.go(MissionState::Navigate, TransitionReason::PathFound, now_us);
-        brake(pose, dt);
-        return;
+        if (machine.state() == MissionState::Hold)
+          (void)machine.go(MissionState::Navigate, TransitionReason::PathFound, now_us);
+      } else if (machine.state() != MissionState::Hold) {
+        machine.hold(TransitionReason::NoPath, now_us);
       }
-      if (machine_.state() != MissionState::Hold) machine_.hold(TransitionReason::NoPath, now_us);
-      brake(pose, dt);
+      brake(pose, dt, true);
       return;
     }
-    if (machine_.state() == MissionState::Hold) {
-      (void)machine_.go(MissionState::Navigate, TransitionReason::PathFound, now_us);
+    if (machine.state() == MissionState::Hold) {
+      (void)machine.go(MissionState::Navigate, TransitionReason::PathFound, now_us);
     }
     // Carrot: the point `lookahead` along pose -> path[0] -> path[1] ...
     const float look = cfg_.lookahead > 0.0f ? cfg_.lookahead : cfg_.search.big_step;
@@ -295,9 +413,28 @@ class UavNavigator {
       committed += seg;
       from = node;
     }
-    // The UAV must be able to stop within what is committed (the next step may commit nothing):
-    // speed <= sqrt(2 * stop_accel * committed length).
-    track(carrot, pose, dt, std::sqrt(2.0f * cfg_.stop_accel_fraction * cfg_.max_accel * committed));
+    // The setpoint must be able to stop within what is committed (the next step may commit
+    // nothing), counted from where the setpoint already is: it may lead the pose.
+    const float room = committed - (sp_.position - pose.position).norm();
+    const UavSetpoint before = sp_;
+    track(carrot, pose, dt, stopping_speed(room, stop_accel(), 0.0f));
+    if (cfg_.stop_guard && !stop_clear(map, pose)) {
+      sp_ = before;
+      brake(pose, dt, false);
+      out.guarded = true;
+    }
+  }
+
+  [[nodiscard]] float stop_accel() const { return cfg_.stop_accel_fraction * cfg_.max_accel; }
+
+  // The stopping check: the segment from the pose to the setpoint's stopping point (braking at
+  // stop_accel) is clear of Occupied within stop_check_radius. At most five map queries.
+  template <class Map>
+  bool stop_clear(const Map& map, const PoseEstimate& pose) const {
+    const float v = sp_.velocity.norm();
+    const Vec3 stop = sp_.position + sp_.velocity * (v / (2.0f * stop_accel()));
+    const float r = stop_check_radius(map, pose.position, cfg_.search.vehicle_radius);
+    return !(r > 0.0f) || map.along(pose.position, stop, r) != Occupancy::Occupied;
   }
 
   // Moves the setpoint toward `carrot` within the speed (and `speed_cap`), acceleration and
@@ -315,10 +452,7 @@ class UavNavigator {
       v_des = err * (speed / dist);
     }
     limit_velocity_change(v_des, dt);
-    sp_.position += sp_.velocity * dt;
-    const Vec3 lead = sp_.position - pose.position;
-    const float lead_n = lead.norm();
-    if (lead_n > cfg_.max_lead) sp_.position = pose.position + lead * (cfg_.max_lead / lead_n);
+    advance(pose, dt);
     const float vxy2 = sp_.velocity.x() * sp_.velocity.x() + sp_.velocity.y() * sp_.velocity.y();
     if (vxy2 > cfg_.yaw_min_speed * cfg_.yaw_min_speed) {
       const float want = fmath::atan2(sp_.velocity.y(), sp_.velocity.x());
@@ -330,22 +464,38 @@ class UavNavigator {
     }
   }
 
-  // Stop along the current direction within the acceleration limit (escape search, NoPath),
-  // turning to look around.
-  void brake(const PoseEstimate& pose, float dt) {
-    limit_velocity_change(Vec3::Zero(), dt);
-    const float rate =
-        cfg_.look_around_yaw_rate < cfg_.max_yaw_rate ? cfg_.look_around_yaw_rate : cfg_.max_yaw_rate;
-    sp_.yaw = fmath::wrap_angle(sp_.yaw + rate * dt);
+  // The setpoint moves on by its velocity, at most max_lead ahead of the pose.
+  void advance(const PoseEstimate& pose, float dt) {
     sp_.position += sp_.velocity * dt;
     const Vec3 lead = sp_.position - pose.position;
     const float lead_n = lead.norm();
     if (lead_n > cfg_.max_lead) sp_.position = pose.position + lead * (cfg_.max_lead / lead_n);
+  }
+
+  // Stop along the current direction within the acceleration limit (escape search, NoPath,
+  // the stopping check), turning to look around when `look`.
+  void brake(const PoseEstimate& pose, float dt, bool look) {
+    limit_velocity_change(Vec3::Zero(), dt);
+    if (look) {
+      const float rate =
+          cfg_.look_around_yaw_rate < cfg_.max_yaw_rate ? cfg_.look_around_yaw_rate : cfg_.max_yaw_rate;
+      sp_.yaw = fmath::wrap_angle(sp_.yaw + rate * dt);
+    }
+    advance(pose, dt);
     hold_position_ = sp_.position;
   }
 
-  // Hover at hold_position_ (pose failures: the last good position; Idle: where it stopped):
-  // the feed-forward velocity decays within the acceleration limit.
+  // No usable pose: the same stop along the current direction, at max_accel, without the
+  // pose (no lead limit, yaw held); it then holds where it stopped. The setpoint never steers
+  // back to an older position, so the vehicle does not overshoot and come back.
+  void stop_blind(float dt) {
+    limit_velocity_change(Vec3::Zero(), dt);
+    sp_.position += sp_.velocity * dt;
+    hold_position_ = sp_.position;
+  }
+
+  // Hover at hold_position_ (Idle: where it stopped): the feed-forward velocity decays within
+  // the acceleration limit.
   void hold(float dt) {
     limit_velocity_change(Vec3::Zero(), dt);
     sp_.position = hold_position_;
@@ -363,23 +513,13 @@ class UavNavigator {
 
   // NaN/Inf never leave the navigator: fall back to hovering at the last good position.
   void sanitize() {
-    if (!all_finite(sp_.position)) sp_.position = have_good_ ? good_.position : Vec3::Zero();
+    if (!all_finite(sp_.position)) sp_.position = gate_.have_good() ? gate_.good().position : Vec3::Zero();
     if (!all_finite(sp_.velocity)) sp_.velocity = Vec3::Zero();
     if (!std::isfinite(sp_.yaw)) sp_.yaw = 0.0f;
   }
 
-  UavNavigatorConfig cfg_{};
-  Search search_{};
-  MissionMachine machine_{};
-  PoseWatch watch_{};
-  PoseEstimate good_{};
-  bool have_good_ = false;
-  bool have_goal_ = false;
-  PeriodTimer period_;
-  Vec3 goal_ = Vec3::Zero();
   Vec3 takeoff_point_ = Vec3::Zero();
   Vec3 hold_position_ = Vec3::Zero();
-  UavSetpoint sp_{};
 };
 
 // ----------------------------------------------------------------------------------------
@@ -389,9 +529,14 @@ struct CarNavigatorConfig {
   CarSearchConfig search{};
   PoseWatchConfig pose{};
   GoalLimits goal{};
-  float max_speed = 1.0f;       ///< m/s, forward and reverse
-  float max_accel = 1.0f;       ///< m/s^2
-  float max_brake = 3.0f;       ///< m/s^2 when holding or arrived
+  float max_speed = 1.0f;  ///< m/s, forward and reverse
+  float max_accel = 1.0f;  ///< m/s^2
+  /// m/s^2 when holding or arrived, and the deceleration the speed cap assumes: no more than
+  /// the car really brakes at.
+  float max_brake = 3.0f;
+  /// s from a braking setpoint to the wheels braking (control period, bus, ESC): the speed is
+  /// capped so that braking at max_brake after this delay ends within the committed path.
+  float response_time = 0.15f;
   float max_steer_rate = 1.5f;  ///< rad/s
   std::uint64_t max_dt_us = 100000;
 };
@@ -408,117 +553,103 @@ struct CarStep {
   TransitionReason reason = TransitionReason::None;
   bool transitioned = false;
   bool planned = false;
+  bool guarded = false;  ///< the stopping check braked instead of following the path
   Plan plan{};
 };
 
 template <class Search = CarSearch<>>
-class CarNavigator {
+class CarNavigator : public NavigatorCore<Search, CarNavigatorConfig, CarSetpoint> {
+  using Core = NavigatorCore<Search, CarNavigatorConfig, CarSetpoint>;
+  using Core::cfg_, Core::search_, Core::gate_, Core::goal_, Core::sp_;
+
  public:
   using Plan = typename Search::Plan;
   using Step = CarStep<Plan>;
 
   /// Sets the limits; refuses non-positive ones (false, nothing changed). Resets to Idle. O(1).
   bool configure(const CarNavigatorConfig& config) {
-    if (!(config.max_speed > 0.0f) || !(config.max_accel > 0.0f) || !(config.max_brake > 0.0f) ||
-        !(config.max_steer_rate > 0.0f) || !(config.goal.max_goal_distance > 0.0f)) {
-      return false;
-    }
-    cfg_ = config;
-    machine_ = MissionMachine{};
-    watch_.reset();
-    have_good_ = false;
-    period_.reset();
-    sp_ = CarSetpoint{};
-    return true;
+    return this->adopt(
+        config, config.max_brake > 0.0f && config.max_steer_rate > 0.0f && config.response_time >= 0.0f);
   }
 
   /// As UavNavigator::set_goal (the altitude band is not checked; the goal's z is the plane's).
   template <class Map>
   GoalError set_goal(const Vec3& goal, const Map& map, std::uint64_t now_us) {
     if (!all_finite(goal)) return GoalError::NotFinite;
-    if (!have_good_) return GoalError::NoPose;
-    const Vec3 g(goal.x(), goal.y(), good_.position.z());
-    if ((g - good_.position).norm() > cfg_.goal.max_goal_distance) return GoalError::OutOfReach;
+    if (!gate_.have_good()) return GoalError::NoPose;
+    const Vec3& at = gate_.good().position;
+    const Vec3 g(goal.x(), goal.y(), at.z());
+    if ((g - at).norm() > cfg_.goal.max_goal_distance) return GoalError::OutOfReach;
     if (map.in_window(g) && map.around(g, cfg_.search.vehicle_radius) == Occupancy::Occupied) {
       return GoalError::InsideObstacle;
     }
-    if (search_.reset(good_.position, g, cfg_.search) != PlanError::None) return GoalError::PlannerRejected;
+    if (search_.reset(at, g, cfg_.search) != PlanError::None) return GoalError::PlannerRejected;
     goal_ = g;
-    if (machine_.state() == MissionState::Hold) {
-      machine_.set_resume(MissionState::Navigate);
-    } else {
-      (void)machine_.go(MissionState::Navigate, TransitionReason::GoalAccepted, now_us);
-    }
+    gate_.accept_goal(MissionState::Navigate, now_us);
     return GoalError::None;
   }
 
   /// Drops the goal: Idle, braking. O(1).
   void cancel(std::uint64_t now_us) {
-    (void)machine_.go(MissionState::Idle, TransitionReason::Cancelled, now_us);
+    (void)gate_.machine().go(MissionState::Idle, TransitionReason::Cancelled, now_us);
   }
 
   /// One control period, as UavNavigator::update. Cost: one planner step
-  /// (Search::kMaxNodesPerStep) plus O(1).
+  /// (Search::kMaxNodesPerStep) plus O(MaxLayers) plus at most six map queries (stopping check).
   template <class Map>
   Step update(const PoseEstimate& pose, const Map& map, std::uint64_t now_us) {
     Step out;
-    const std::uint32_t transitions_before = machine_.transitions();
-    const float dt = period_.tick(now_us, cfg_.max_dt_us);
-    const TransitionReason why = watch_.check(pose, now_us, cfg_.pose);
-    if (why == TransitionReason::None) {
-      good_ = pose;
-      have_good_ = true;
-    }
-    const MissionState s = machine_.state();
-    if (why != TransitionReason::None) {
-      if (s != MissionState::Idle) machine_.hold(why, now_us);
-      brake(dt);
-    } else if (s == MissionState::Hold && is_pose_reason(machine_.hold_reason())) {
-      if (watch_.good_run() >= cfg_.pose.resume_good_poses) {
-        (void)machine_.go(machine_.resume_state(), TransitionReason::PoseRecovered, now_us);
-      }
-      brake(dt);
-    } else if (s == MissionState::Idle || s == MissionState::Arrived) {
+    float dt = 0.0f;
+    bool first_good = false;
+    const PoseVerdict verdict = gate_.begin(pose, now_us, cfg_.pose, cfg_.max_dt_us, dt, first_good);
+    MissionMachine& machine = gate_.machine();
+    const MissionState s = machine.state();
+    if (verdict != PoseVerdict::Usable || s == MissionState::Idle || s == MissionState::Arrived) {
       brake(dt);
     } else {
       out.plan = search_.step(map, pose.position, pose.yaw);
       out.planned = true;
       const Plan& plan = out.plan;
       if (plan.mode == PlanMode::Arrived) {
-        (void)machine_.go(MissionState::Arrived, TransitionReason::GoalReached, now_us);
+        (void)machine.go(MissionState::Arrived, TransitionReason::GoalReached, now_us);
         brake(dt);
       } else if (plan.path.empty()) {
-        if (s != MissionState::Hold) machine_.hold(TransitionReason::NoPath, now_us);
+        if (s != MissionState::Hold) machine.hold(TransitionReason::NoPath, now_us);
         brake(dt);
       } else {
         if (s == MissionState::Hold)
-          (void)machine_.go(MissionState::Navigate, TransitionReason::PathFound, now_us);
-        drive(plan.path[0], pose, dt);
+          (void)machine.go(MissionState::Navigate, TransitionReason::PathFound, now_us);
+        drive(plan, pose, map, dt, out.guarded);
       }
     }
-    report_state(machine_, transitions_before, out);
+    gate_.report(out);
     if (!std::isfinite(sp_.speed)) sp_.speed = 0.0f;
     if (!std::isfinite(sp_.steer)) sp_.steer = 0.0f;
     out.setpoint = sp_;
     return out;
   }
 
-  [[nodiscard]] MissionState state() const { return machine_.state(); }
-  [[nodiscard]] const Transition& last_transition() const { return machine_.last_transition(); }
-  [[nodiscard]] TransitionReason hold_reason() const { return machine_.hold_reason(); }
-  [[nodiscard]] const CarSetpoint& setpoint() const { return sp_; }
-  [[nodiscard]] const Search& search() const { return search_; }
-  [[nodiscard]] const CarNavigatorConfig& config() const { return cfg_; }
-  [[nodiscard]] const Vec3& goal() const { return goal_; }
-
  private:
   // Steering toward the first primitive's angle (rate-limited); speed toward d * max_speed,
-  // capped by the braking distance to the goal (acceleration-limited). Changing direction
-  // passes through zero speed first.
-  void drive(const CarNode& first, const PoseEstimate& pose, float dt) {
+  // capped by the braking distance to the goal and by the stop within the committed
+  // primitives of the first one's direction (acceleration-limited). Changing direction
+  // passes through zero speed first. Then the stopping check: if the arc the car would stop
+  // on (at the new speed and steering) is not clear, it brakes on its current arc instead.
+  template <class Map>
+  void drive(const Plan& plan, const PoseEstimate& pose, const Map& map, float dt, bool& guarded) {
+    const CarNode& first = plan.path[0];
+    const CarSetpoint before = sp_;
     steer_toward(first.steer, dt);
-    const float to_goal = (goal_ - pose.position).norm();
-    float v = std::sqrt(2.0f * cfg_.max_accel * to_goal);
+    float committed = 0.0f;  // chords: a little shorter than the arcs, so on the safe side
+    Vec3 from = pose.position;
+    for (const CarNode& node : plan.path) {
+      if (node.direction != first.direction) break;
+      committed += (node.position - from).norm();
+      from = node.position;
+    }
+    float v = std::sqrt(2.0f * cfg_.max_accel * (goal_ - pose.position).norm());
+    const float stop = stopping_speed(committed, cfg_.max_brake, cfg_.response_time);
+    if (v > stop) v = stop;
     if (v > cfg_.max_speed) v = cfg_.max_speed;
     const float want = static_cast<float>(first.direction) * v;
     float dv = want - sp_.speed;
@@ -527,6 +658,35 @@ class CarNavigator {
     if (dv > max_dv) dv = max_dv;
     if (dv < -max_dv) dv = -max_dv;
     sp_.speed += dv;
+    if (!stop_clear(map, pose)) {
+      sp_ = before;
+      brake(dt);
+      guarded = true;
+    }
+  }
+
+  // The stopping check: the arc the car covers from `pose` at the setpoint's speed and steering
+  // while it reacts (response_time) and brakes at max_brake, as two chords each swept by the
+  // stopping radius (stop_check_radius) plus its sagitta, must be clear of Occupied. At most
+  // six map queries.
+  template <class Map>
+  bool stop_clear(const Map& map, const PoseEstimate& pose) const {
+    const float v = std::fabs(sp_.speed);
+    if (!(v > 0.0f)) return true;
+    const float r = stop_check_radius(map, pose.position, cfg_.search.vehicle_radius);
+    if (!(r > 0.0f)) return true;
+    const float half = 0.5f * (v * cfg_.response_time + v * v / (2.0f * cfg_.max_brake));
+    float s = 0.0f, c = 1.0f;
+    fmath::sin_cos(sp_.steer, s, c);
+    const float sagitta = half * half * std::fabs(s / c) / cfg_.search.wheelbase * 0.125f;
+    const std::int8_t d = sp_.speed > 0.0f ? 1 : -1;
+    CarNode at;
+    at.position = pose.position;
+    at.theta = pose.yaw;
+    const CarNode mid = search_.primitive(at, sp_.steer, d, half);
+    const CarNode end = search_.primitive(mid, sp_.steer, d, half);
+    return map.along(at.position, mid.position, r + sagitta) != Occupancy::Occupied &&
+           map.along(mid.position, end.position, r + sagitta) != Occupancy::Occupied;
   }
 
   void brake(float dt) {
@@ -552,16 +712,6 @@ class CarNavigator {
     if (sp_.steer > lim) sp_.steer = lim;
     if (sp_.steer < -lim) sp_.steer = -lim;
   }
-
-  CarNavigatorConfig cfg_{};
-  Search search_{};
-  MissionMachine machine_{};
-  PoseWatch watch_{};
-  PoseEstimate good_{};
-  bool have_good_ = false;
-  PeriodTimer period_;
-  Vec3 goal_ = Vec3::Zero();
-  CarSetpoint sp_{};
 };
 
 }  // namespace cella

@@ -50,7 +50,8 @@ world:
 sensor: {type: range_scanner, beams: 181, fov_deg: 270, range: 10, rate_hz: 10, noise_std: 0.02,
          dropout: 0.01, mount_height: 0.3}
 estimate: {noise_std: 0.02, drift_std: 0.01}
-car: {radius: 0.4, wheelbase: 0.5, max_steer_deg: 30, max_speed: 2.0, link: can}
+car: {radius: 0.4, wheelbase: 0.5, max_steer_deg: 30, max_speed: 2.0, link: can,
+      esc_timeout_ms: 200, esc_timeout_brake: 2.0}
 )";
 
 // When each fault acts (simulated seconds; the UAV's handshake takes about 2.5 s).
@@ -302,7 +303,8 @@ FaultRun run_fault(Fault fault, std::uint64_t seed, const std::string& capture_d
       last = t.state;
     }
     if (t.t < kStart) out.speed_at_fault = t.speed;  // the last sample before the fault
-    if (t.t >= kStart + (fault == Fault::CanBusOff ? 2.2 : 1.0) && t.t < fault_end)
+    // From 1 s after the fault began (the car: the VESC's 0.2 s timeout plus braking from 2 m/s).
+    if (t.t >= kStart + (fault == Fault::CanBusOff ? 1.2 : 1.0) && t.t < fault_end)
       out.max_speed_during_fault = std::max(out.max_speed_during_fault, t.speed);
     if (hold_at < 0 && t.t >= kStart && t.state.rfind("hold", 0) == 0) hold_at = t.t;
     if (out.first_contact_s < 0 && t.clearance <= 0.0) out.first_contact_s = t.t;
@@ -324,7 +326,7 @@ FaultRun run_fault(Fault fault, std::uint64_t seed, const std::string& capture_d
         << out.max_speed_during_fault << " m/s one second after the switch";
       break;
     case Fault::CanBusOff:
-      b << "bus-off for 3 s: the VESC's 1 s command timeout stopped the car (speed <= "
+      b << "bus-off for 3 s: the VESC's 0.2 s command timeout braked the car to a stop (speed <= "
         << out.max_speed_during_fault << " m/s); " << (out.recovered ? "drove on and arrived" : r.outcome);
       out.held = out.max_speed_during_fault < 0.5;
       break;

@@ -204,6 +204,8 @@ class CarCellAstar final : public LocalPlanner {
     c.search.commit_unknown = s.planner.unknown_is_free;
     c.max_speed = static_cast<float>(s.car.max_speed);
     c.max_accel = static_cast<float>(s.car.max_accel);
+    c.max_brake =
+        static_cast<float>(s.car.max_accel);  // the bicycle model brakes no harder than it accelerates
     c.max_steer_rate = static_cast<float>(s.car.max_steer_rate_deg * M_PI / 180.0);
     body_radius_ = body_radius(c.search.vehicle_radius, s);
     nav_ = std::make_unique<CarNavigator<CarSearch<8, 7>>>();

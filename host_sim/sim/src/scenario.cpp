@@ -366,7 +366,8 @@ Scenario from_yaml(const YAML::Node& root, const std::string& file) {
   if (f.has("car")) {
     if (s.vehicle != VehicleKind::Car) f.fail(f.get("car"), "car", "only for vehicle: car");
     const Fields g(f.get("car"), file, "car");
-    g.only({"radius", "wheelbase", "max_steer_deg", "max_steer_rate_deg", "max_accel", "max_speed", "link"});
+    g.only({"radius", "wheelbase", "max_steer_deg", "max_steer_rate_deg", "max_accel", "max_speed", "link",
+            "esc_timeout_ms", "esc_timeout_brake", "coast_decel"});
     auto& c = s.car;
     g.num("radius", c.radius, 0.0, true);
     g.num("wheelbase", c.wheelbase, 0.0, true);
@@ -375,6 +376,11 @@ Scenario from_yaml(const YAML::Node& root, const std::string& file) {
     g.num("max_steer_rate_deg", c.max_steer_rate_deg, 0.0, true);
     g.num("max_accel", c.max_accel, 0.0, true);
     g.num("max_speed", c.max_speed, 0.0, true);
+    double timeout_ms = c.esc_timeout_s * 1000.0;
+    g.num("esc_timeout_ms", timeout_ms, 0.0, true);
+    c.esc_timeout_s = timeout_ms / 1000.0;
+    g.num("esc_timeout_brake", c.esc_timeout_brake, 0.0);
+    g.num("coast_decel", c.coast_decel, 0.0, true);
     if (g.has("link")) {
       c.link = g.text("link");
       if (c.link != "can" && c.link != "direct")

@@ -42,6 +42,7 @@ void SimCarCan::poll(port::Micros now) {
       }
       if (known) {
         ++counters_.vesc_commands;
+        cmd_.max_decel = 0.0;  // driven again: the motor controller's own limits
         last_drive_us_ = now;
         driving_ = true;
         continue;
@@ -63,8 +64,11 @@ void SimCarCan::poll(port::Micros now) {
       ++counters_.other_frames;
     }
   }
-  if (driving_ && now - last_drive_us_ > 1000000) {  // the VESC's own command timeout
+  // The VESC's own command timeout (app config timeout_msec, then timeout_brake_current).
+  const auto timeout_us = static_cast<port::Micros>(car_.esc_timeout_s * 1e6);
+  if (driving_ && now - last_drive_us_ > timeout_us) {
     cmd_.speed = 0.0;
+    cmd_.max_decel = car_.esc_timeout_brake > 0.0 ? car_.esc_timeout_brake : car_.coast_decel;
     driving_ = false;
     ++counters_.timeouts;
   }

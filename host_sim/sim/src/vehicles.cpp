@@ -15,32 +15,56 @@ Vec3d limit_xy(Vec3d v, double max_xy) {
   if (n > max_xy) v.head<2>() *= max_xy / n;
   return v;
 }
+
+// PX4's ControlMath::constrainXY: v0 (the position term) has priority; as much of v1 (the
+// feed-forward) is added as keeps the sum within `max`.
+Vec3d constrain_xy(const Vec3d& v0, const Vec3d& v1, double max) {
+  const Eigen::Vector2d a = v0.head<2>(), b = v1.head<2>();
+  Eigen::Vector2d out = a + b;
+  if (out.norm() > max) {
+    if (a.norm() >= max || (b - a).norm() < 1e-3) {
+      out = a.normalized() * max;
+    } else if (a.norm() < 1e-3) {
+      out = b.normalized() * max;
+    } else {
+      const Eigen::Vector2d u = b.normalized();
+      const double m = u.dot(a), c = a.dot(a) - max * max;
+      out = a + u * (-m + std::sqrt(m * m - c));
+    }
+  }
+  return {out.x(), out.y(), 0.0};
+}
+
 }  // namespace
 
 UavModel::UavModel(const UavConfig& config, const Vec3d& start, double yaw)
     : c_(config), p_(start), yaw_(yaw) {}
 
 void UavModel::step(const UavSetpoint& sp, const Vec3d& est_position, double dt) {
-  // Position loop (P) with feed-forward, then PX4's velocity limits.
+  // Position loop (P) with feed-forward, limited as PX4's PositionControl::_positionControl
+  // does: horizontally to MPC_XY_VEL_MAX with the position term first, vertically per side.
   const Vec3d est_err = sp.position - est_position;
-  Vec3d vel_sp(c_.pos_gain_xy * est_err.x(), c_.pos_gain_xy * est_err.y(), c_.pos_gain_z * est_err.z());
-  vel_sp += sp.velocity;
-  vel_sp = limit_xy(vel_sp, c_.max_speed_xy);
-  vel_sp.z() = std::clamp(vel_sp.z(), -c_.max_speed_down, c_.max_speed_up);
+  const Vec3d vel_pos(c_.pos_gain_xy * est_err.x(), c_.pos_gain_xy * est_err.y(),
+                      c_.pos_gain_z * est_err.z());
+  Vec3d vel_sp = constrain_xy(vel_pos, sp.velocity, c_.max_speed_xy);
+  vel_sp.z() = std::clamp(vel_pos.z() + sp.velocity.z(), -c_.max_speed_down, c_.max_speed_up);
 
-  // Velocity loop (PID on the error), acceleration limited by the tilt and thrust margins.
-  const Vec3d vel_err = vel_sp - v_;
-  const Vec3d d_err = dt > 0 ? Vec3d((vel_err - prev_vel_err_) / dt) : Vec3d::Zero();
-  prev_vel_err_ = vel_err;
-  Vec3d acc_sp(c_.vel_p_xy * vel_err.x() + c_.vel_i_xy * vel_int_.x() + c_.vel_d_xy * d_err.x(),
-               c_.vel_p_xy * vel_err.y() + c_.vel_i_xy * vel_int_.y() + c_.vel_d_xy * d_err.y(),
-               c_.vel_p_z * vel_err.z() + c_.vel_i_z * vel_int_.z() + c_.vel_d_z * d_err.z());
+  // Velocity loop as PX4's _velocityControl: P and I on the error, D on the measured
+  // acceleration; acceleration limited by the tilt and thrust margins.
+  Vec3d vel_err = vel_sp - v_;
+  const Vec3d vel_dot = a_ - c_.drag * v_;  // what the estimator's acceleration shows
+  Vec3d acc_sp(c_.vel_p_xy * vel_err.x() + vel_int_.x() - c_.vel_d_xy * vel_dot.x(),
+               c_.vel_p_xy * vel_err.y() + vel_int_.y() - c_.vel_d_xy * vel_dot.y(),
+               c_.vel_p_z * vel_err.z() + vel_int_.z() - c_.vel_d_z * vel_dot.z());
   const double max_xy = kGravity * std::tan(c_.max_tilt_deg * M_PI / 180.0);
   const Vec3d unclamped = acc_sp;
   acc_sp = limit_xy(acc_sp, max_xy);
   acc_sp.z() = std::clamp(acc_sp.z(), -0.7 * kGravity, 0.7 * kGravity);
-  // Anti-windup: integrate only while the output is not saturated.
-  if ((acc_sp - unclamped).norm() < 1e-9) vel_int_ += vel_err * dt;
+  // Anti-windup: horizontally PX4's tracking anti-windup (the integrator is driven back by
+  // 2 / P times what the saturation cut off); vertically no integration while saturated.
+  vel_err.head<2>() -= (2.0 / c_.vel_p_xy) * (unclamped - acc_sp).head<2>();
+  if (std::abs(acc_sp.z() - unclamped.z()) > 1e-9) vel_err.z() = 0.0;
+  vel_int_ += Vec3d(c_.vel_i_xy * vel_err.x(), c_.vel_i_xy * vel_err.y(), c_.vel_i_z * vel_err.z()) * dt;
 
   // Attitude + thrust respond as a first-order lag; linear drag.
   a_ += (acc_sp - a_) * std::min(1.0, dt / c_.thrust_tau);
@@ -61,7 +85,9 @@ void CarModel::step(const CarCommand& cmd, double dt) {
   const double max_dsteer = c_.max_steer_rate_deg * M_PI / 180.0 * dt;
   delta_ += std::clamp(target_steer - delta_, -max_dsteer, max_dsteer);
   const double target_v = std::clamp(cmd.speed, -c_.max_speed, c_.max_speed);
-  const double max_dv = c_.max_accel * dt;
+  const bool slowing = std::abs(target_v) < std::abs(v_) || target_v * v_ < 0.0;
+  const double decel = cmd.max_decel > 0.0 ? std::min(cmd.max_decel, c_.max_accel) : c_.max_accel;
+  const double max_dv = (slowing ? decel : c_.max_accel) * dt;
   v_ += std::clamp(target_v - v_, -max_dv, max_dv);
   // Rear-axle bicycle: x' = v cos(theta), y' = v sin(theta), theta' = v tan(delta) / L.
   x_ += v_ * std::cos(theta_) * dt;

@@ -67,8 +67,15 @@ struct CarConfig {
   double wheelbase = 0.5;  ///< m
   double max_steer_deg = 30.0;
   double max_steer_rate_deg = 180.0;  ///< deg/s
-  double max_accel = 2.0;             ///< m/s^2
+  double max_accel = 2.0;             ///< m/s^2, speeding up and braking
   double max_speed = 2.0;             ///< m/s
+  /// The VESC's app configuration: timeout_msec (s here; VESC default 1000 ms) without a drive
+  /// command, then timeout_brake_current, given here as the deceleration it brakes at (m/s^2,
+  /// at most max_accel); 0, the VESC default, releases the motor and the car rolls to a stop
+  /// at coast_decel.
+  double esc_timeout_s = 1.0;
+  double esc_timeout_brake = 0.0;
+  double coast_decel = 0.5;  ///< m/s^2 rolling resistance with the motor released
   /// can: speed and steering go through the firmware's CarActuation on a simulated CAN bus to
   /// a simulated VESC and DroneCAN servo; direct: handed to the bicycle model in-process.
   std::string link = "can";

@@ -2,8 +2,10 @@
 // SET_DUTY, SET_CURRENT) driving the rear wheels and a DroneCAN steering servo
 // (uavcan.equipment.actuator.ArrayCommand, actuator id 0, unitless [-1, 1]). Decoding of the VESC
 // frames is written here on its own (big-endian int32, id = packet << 8 | controller); DroneCAN
-// transfers are reassembled with cella_drivers' TransferReceiver. Like the VESC firmware, the
-// motor is released after 1 s without a command. Host only.
+// transfers are reassembled with cella_drivers' TransferReceiver. Like the VESC firmware, after
+// car.esc_timeout_s without a drive command (VESC app config timeout_msec, default 1000 ms) it
+// brakes at car.esc_timeout_brake (timeout_brake_current) or, when that is 0 (the VESC
+// default), releases the motor and the car coasts. Host only.
 #pragma once
 
 #include <cstdint>

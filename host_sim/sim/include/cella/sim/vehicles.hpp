@@ -1,7 +1,8 @@
 // Simulated vehicles. UavModel: translational dynamics under a PX4-like cascaded position
-// controller (position P -> velocity PID -> tilt-limited acceleration -> first-order thrust
-// response). CarModel: a kinematic bicycle (rear axle reference) with steering angle, steering
-// rate and acceleration limits. Both are deterministic (no randomness inside).
+// controller (position P + velocity feed-forward, limited as PX4 limits it -> velocity PID with
+// D on the measured acceleration -> tilt-limited acceleration -> first-order thrust response).
+// CarModel: a kinematic bicycle (rear axle reference) with steering angle, steering rate and
+// acceleration limits. Both are deterministic (no randomness inside).
 #pragma once
 
 #include "cella/sim/scenario.hpp"
@@ -30,7 +31,7 @@ class UavModel {
 
  private:
   UavConfig c_;
-  Vec3d p_, v_ = Vec3d::Zero(), a_ = Vec3d::Zero(), vel_int_ = Vec3d::Zero(), prev_vel_err_ = Vec3d::Zero();
+  Vec3d p_, v_ = Vec3d::Zero(), a_ = Vec3d::Zero(), vel_int_ = Vec3d::Zero();
   double yaw_;
 };
 
@@ -38,6 +39,9 @@ class UavModel {
 struct CarCommand {
   double speed = 0.0;  ///< m/s, negative reverses
   double steer = 0.0;  ///< front wheel angle, rad, positive turns left
+  /// m/s^2 at most while slowing down; 0: the drive's own limit (car.max_accel). The VESC's
+  /// timeout sets its brake (or, with the motor released, the rolling resistance) here.
+  double max_decel = 0.0;
 };
 
 class CarModel {
