@@ -93,7 +93,7 @@ void OffboardLink::disengage() {
 
 SetpointError OffboardLink::set_setpoint(const SetpointEnu& sp) {
   if (!all_finite(sp.value) || !std::isfinite(sp.yaw) || !std::isfinite(sp.yaw_rate) ||
-      (sp.has_velocity_ff && !all_finite(sp.velocity_ff))) {
+      (sp.has_velocity_ff && !all_finite(sp.velocity_ff)) || (sp.has_accel_ff && !all_finite(sp.accel_ff))) {
     ++counters_.setpoints_rejected;
     return SetpointError::NotFinite;
   }
@@ -345,6 +345,11 @@ bool OffboardLink::stream_setpoint(port::Micros now) {
       const Vec3 v = enu_to_ned(sp.velocity_ff);
       m.vx = v.x(), m.vy = v.y(), m.vz = v.z();
       mask = static_cast<std::uint16_t>(mask | kIgnoreYawRate);
+      if (sp.has_accel_ff) {
+        const Vec3 a = enu_to_ned(sp.accel_ff);
+        m.afx = a.x(), m.afy = a.y(), m.afz = a.z();
+        mask = static_cast<std::uint16_t>(mask & ~kIgnoreAccel);
+      }
     } else {
       mask = static_cast<std::uint16_t>(mask | kIgnoreVelocity | kIgnoreYawRate);
     }

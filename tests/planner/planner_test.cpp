@@ -444,6 +444,8 @@ TEST(Navigator, SetpointsRespectSpeedAccelerationAndYawRate) {
     follow(rig, s);
     max_v = std::max(max_v, s.setpoint.velocity.norm());
     max_a = std::max(max_a, (s.setpoint.velocity - prev.velocity).norm() / 0.05f);
+    // The acceleration feed-forward is this update's change of velocity over its dt.
+    EXPECT_LE((s.setpoint.acceleration - (s.setpoint.velocity - prev.velocity) / 0.05f).norm(), 1e-3f) << i;
     max_yaw_rate =
         std::max(max_yaw_rate, std::fabs(cella::fmath::wrap_angle(s.setpoint.yaw - prev.yaw)) / 0.05f);
     const float moved = (s.setpoint.position - prev.position).norm();
@@ -458,6 +460,95 @@ TEST(Navigator, SetpointsRespectSpeedAccelerationAndYawRate) {
   EXPECT_LE(max_a, cfg.max_accel + 1e-3f);
   EXPECT_LE(max_yaw_rate, cfg.max_yaw_rate + 1e-3f);
   EXPECT_GT(max_yaw_rate, cfg.max_yaw_rate * 0.9f);  // it did have to turn
+}
+
+// A planner that commits straight ahead (+x) whatever the map says: it stands in for a plan
+// that runs into what the map shows (a blend of paths, a look-ahead into the unknown), so the
+// navigator's own stopping check is what keeps the vehicle off the wall.
+struct StraightAhead : Search {
+  template <class Map>
+  Plan step(const Map&, const Vec3& p) const {
+    Plan plan;
+    plan.mode = PlanMode::Avoid;
+    for (int k = 1; k <= 6; ++k)
+      (void)plan.path.push_back(p + Vec3(0.3f * static_cast<float>(k), 0.0f, 0.0f));
+    return plan;
+  }
+};
+struct StraightAheadCar : cella::CarSearch<5, 7> {
+  template <class Map>
+  Plan step(const Map&, const Vec3& p, float yaw) const {
+    Plan plan;
+    plan.mode = PlanMode::Avoid;
+    cella::CarNode at;
+    at.position = p;
+    at.theta = yaw;
+    for (int k = 0; k < 4; ++k) (void)plan.path.push_back(at = primitive(at, 0.0f, 1, 0.4f));
+    return plan;
+  }
+};
+
+// Flies (drives) at the wall x = 3.3..3.7 from x = 0 with the planner above: with the stopping
+// check the vehicle ends at least body_radius from the wall, and the check reported braking;
+// without it the same vehicle reaches the wall.
+template <class Nav, class Config, class Follow>
+float closest_to_wall(Config cfg, bool guard, Follow follow_setpoint, bool& guarded) {
+  auto map = make_world<WallWorld>();
+  map->add_box(Vec3(3.3f, -2.0f, -1.0f), Vec3(3.7f, 2.0f, 6.0f));
+  map->fill_known();
+  auto nav = std::make_unique<Nav>();
+  cfg.stop_guard = guard;
+  EXPECT_TRUE(nav->configure(cfg));
+  cella::PoseEstimate pose;
+  std::uint64_t now = 1000000;
+  pose.stamp_us = now;
+  pose.position = Vec3(0.0f, 0.0f, 2.5f);
+  (void)nav->update(pose, *map, now);
+  EXPECT_EQ(nav->set_goal(Vec3(8.0f, 0.0f, 2.5f), *map, now), GoalError::None);
+  float closest = 10.0f;
+  guarded = false;
+  for (int i = 0; i < 400; ++i) {
+    now += 50000;
+    pose.stamp_us = now;
+    const auto st = nav->update(pose, *map, now);
+    guarded = guarded || st.guarded;
+    follow_setpoint(pose, st.setpoint);
+    closest = std::min(closest, 3.3f - pose.position.x());
+  }
+  return closest;
+}
+
+TEST(Navigator, StoppingCheckKeepsTheUavOffAWallItsPlanRunsInto) {
+  auto cfg = uav_config();
+  cfg.search.vehicle_radius = 0.65f;
+  cfg.body_radius = 0.35f;
+  auto follow_uav = [](cella::PoseEstimate& pose, const cella::UavSetpoint& sp) {
+    pose.position += (sp.position - pose.position) * 0.35f;
+  };
+  bool guarded = false;
+  const float with = closest_to_wall<cella::UavNavigator<StraightAhead>>(cfg, true, follow_uav, guarded);
+  EXPECT_TRUE(guarded);
+  EXPECT_GE(with, cfg.body_radius);
+  const float without = closest_to_wall<cella::UavNavigator<StraightAhead>>(cfg, false, follow_uav, guarded);
+  EXPECT_FALSE(guarded);
+  EXPECT_LT(without, 0.0f) << "the stub planner alone does not fly into the wall: the test shows nothing";
+}
+
+TEST(Navigator, StoppingCheckKeepsTheCarOffAWallItsPlanRunsInto) {
+  auto cfg = cella::test::scenario_car_config();
+  cfg.search.vehicle_radius = 0.6f;
+  cfg.body_radius = 0.3f;
+  auto follow_car = [](cella::PoseEstimate& pose, const cella::CarSetpoint& sp) {
+    pose.position.x() += sp.speed * 0.05f;  // heading +x, straight
+  };
+  bool guarded = false;
+  const float with = closest_to_wall<cella::CarNavigator<StraightAheadCar>>(cfg, true, follow_car, guarded);
+  EXPECT_TRUE(guarded);
+  EXPECT_GE(with, cfg.body_radius);
+  const float without =
+      closest_to_wall<cella::CarNavigator<StraightAheadCar>>(cfg, false, follow_car, guarded);
+  EXPECT_FALSE(guarded);
+  EXPECT_LT(without, 0.0f);
 }
 
 TEST(Navigator, TakeOffThenNavigateThenArrive) {

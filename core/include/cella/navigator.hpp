@@ -82,17 +82,25 @@ void report_state(const MissionMachine& machine, std::uint32_t transitions_befor
 }
 
 /// The radius the stopping checks sweep from `p`: `full` (the planner's inflation), or, when the
-/// vehicle is already inside it (overshoot, estimate drift), the largest of 3/4, 1/2, 1/4 of it
-/// that `p` itself clears, as the planners' recovery does: moving deeper in is then refused,
-/// backing out is not. 0 when even 1/4 touches an obstacle (nothing to check). At most four
-/// map queries.
+/// vehicle is already inside it (overshoot, estimate drift), the largest of the levels 2/3 and
+/// 1/3 of the way from `body` to `full`, and `body` itself, that `p` still clears: moving deeper
+/// in is then refused, backing out is not, and the stopping path never comes within `body` (the
+/// vehicle's own radius) of an obstacle. 0 when `p` is within `body` of one already (nothing to
+/// check; the planner backs out). At most four map queries.
 template <class Map>
-[[nodiscard]] float stop_check_radius(const Map& map, const Vec3& p, float full) {
-  for (int k = 4; k >= 1; --k) {
-    const float r = full * 0.25f * static_cast<float>(k);
+[[nodiscard]] float stop_check_radius(const Map& map, const Vec3& p, float full, float body) {
+  for (int k = 3; k >= 0; --k) {
+    const float r = body + (full - body) * (static_cast<float>(k) / 3.0f);
     if (map.around(p, r) != Occupancy::Occupied) return r;
   }
   return 0.0f;
+}
+
+/// The body radius the stopping checks keep clear: `body_radius` when set, else half of the
+/// planner's inflation radius; never more than that. O(1).
+[[nodiscard]] inline float stop_body_radius(float body_radius, float vehicle_radius) {
+  const float b = body_radius > 0.0f ? body_radius : 0.5f * vehicle_radius;
+  return b < vehicle_radius ? b : vehicle_radius;
 }
 
 /// What MissionGate::begin() found about this update's pose.
@@ -226,9 +234,12 @@ struct UavNavigatorConfig {
   /// max_accel covers that lag. In (0, 1].
   float stop_accel_fraction = 0.5f;
   /// Check the map before moving on: the straight stopping segment from the pose along the new
-  /// velocity must be clear of Occupied within search.vehicle_radius (or the largest of 3/4,
-  /// 1/2, 1/4 of it that the pose itself clears, as the planner's recovery); else brake.
+  /// velocity must be clear of Occupied within search.vehicle_radius (or, inside that, the
+  /// largest level down to body_radius the pose itself clears: stop_check_radius); else brake.
   bool stop_guard = true;
+  /// m, the vehicle's own radius: the stopping check never accepts less clearance (0: half of
+  /// search.vehicle_radius).
+  float body_radius = 0.0f;
   float yaw_min_speed = 0.2f;  ///< m/s below which the yaw is held
   /// rad/s: while it stops without a committed path (NoPath, escape search running) the UAV
   /// turns on the spot at this rate, so a forward-looking camera maps the space beside and
@@ -240,7 +251,12 @@ struct UavNavigatorConfig {
 struct UavSetpoint {
   Vec3 position = Vec3::Zero();  ///< m, ENU
   Vec3 velocity = Vec3::Zero();  ///< m/s feed-forward, ENU
-  float yaw = 0.0f;              ///< rad from +x
+  /// m/s^2 feed-forward, ENU: the velocity's change over the last update divided by its dt (so
+  /// at most max_accel); zero when dt is 0 or the setpoint was reset. An autopilot that takes it
+  /// (PX4: SET_POSITION_TARGET_LOCAL_NED with the acceleration bits cleared) follows braking
+  /// and turns without the lag of its velocity loop.
+  Vec3 acceleration = Vec3::Zero();
+  float yaw = 0.0f;  ///< rad from +x
 };
 
 /// What one UavNavigator::update() did.
@@ -318,6 +334,7 @@ class UavNavigator : public NavigatorCore<Search, UavNavigatorConfig, UavSetpoin
     float dt = 0.0f;
     bool first_good = false;
     const PoseVerdict verdict = gate_.begin(pose, now_us, cfg_.pose, cfg_.max_dt_us, dt, first_good);
+    const Vec3 velocity_before = sp_.velocity;
     if (first_good) {  // the setpoint starts where the vehicle is
       sp_.position = pose.position;
       sp_.yaw = fmath::wrap_angle(pose.yaw);
@@ -339,6 +356,9 @@ class UavNavigator : public NavigatorCore<Search, UavNavigatorConfig, UavSetpoin
     }
     gate_.report(out);
     sanitize();
+    const bool reset = first_good || verdict == PoseVerdict::Recovered || !(dt > 0.0f);
+    sp_.acceleration = reset ? Vec3::Zero() : Vec3((sp_.velocity - velocity_before) / dt);
+    if (!all_finite(sp_.acceleration)) sp_.acceleration = Vec3::Zero();
     out.setpoint = sp_;
     return out;
   }
@@ -396,8 +416,11 @@ class UavNavigator : public NavigatorCore<Search, UavNavigatorConfig, UavSetpoin
     if (machine.state() == MissionState::Hold) {
       (void)machine.go(MissionState::Navigate, TransitionReason::PathFound, now_us);
     }
-    // Carrot: the point `lookahead` along pose -> path[0] -> path[1] ...
-    const float look = cfg_.lookahead > 0.0f ? cfg_.lookahead : cfg_.search.big_step;
+    // Carrot: the point `lookahead` along pose -> path[0] -> path[1] ... An escape path is
+    // followed waypoint by waypoint (the planner moves on when one is reached), so there the
+    // carrot is at most one lattice step ahead and does not cut the corners.
+    float look = cfg_.lookahead > 0.0f ? cfg_.lookahead : cfg_.search.big_step;
+    if (plan.mode == PlanMode::Escape && cfg_.search.grid < look) look = cfg_.search.grid;
     Vec3 carrot = plan.path.back();
     Vec3 from = pose.position;
     float left = look;
@@ -433,7 +456,8 @@ class UavNavigator : public NavigatorCore<Search, UavNavigatorConfig, UavSetpoin
   bool stop_clear(const Map& map, const PoseEstimate& pose) const {
     const float v = sp_.velocity.norm();
     const Vec3 stop = sp_.position + sp_.velocity * (v / (2.0f * stop_accel()));
-    const float r = stop_check_radius(map, pose.position, cfg_.search.vehicle_radius);
+    const float full = cfg_.search.vehicle_radius;
+    const float r = stop_check_radius(map, pose.position, full, stop_body_radius(cfg_.body_radius, full));
     return !(r > 0.0f) || map.along(pose.position, stop, r) != Occupancy::Occupied;
   }
 
@@ -537,6 +561,12 @@ struct CarNavigatorConfig {
   /// s from a braking setpoint to the wheels braking (control period, bus, ESC): the speed is
   /// capped so that braking at max_brake after this delay ends within the committed path.
   float response_time = 0.15f;
+  /// Check the map before moving on: the arc the car would stop on must be clear of Occupied
+  /// (stop_check_radius); else brake.
+  bool stop_guard = true;
+  /// m, the car's own radius: the stopping check never accepts less clearance (0: half of
+  /// search.vehicle_radius).
+  float body_radius = 0.0f;
   float max_steer_rate = 1.5f;  ///< rad/s
   std::uint64_t max_dt_us = 100000;
 };
@@ -658,7 +688,7 @@ class CarNavigator : public NavigatorCore<Search, CarNavigatorConfig, CarSetpoin
     if (dv > max_dv) dv = max_dv;
     if (dv < -max_dv) dv = -max_dv;
     sp_.speed += dv;
-    if (!stop_clear(map, pose)) {
+    if (cfg_.stop_guard && !stop_clear(map, pose)) {
       sp_ = before;
       brake(dt);
       guarded = true;
@@ -673,7 +703,8 @@ class CarNavigator : public NavigatorCore<Search, CarNavigatorConfig, CarSetpoin
   bool stop_clear(const Map& map, const PoseEstimate& pose) const {
     const float v = std::fabs(sp_.speed);
     if (!(v > 0.0f)) return true;
-    const float r = stop_check_radius(map, pose.position, cfg_.search.vehicle_radius);
+    const float full = cfg_.search.vehicle_radius;
+    const float r = stop_check_radius(map, pose.position, full, stop_body_radius(cfg_.body_radius, full));
     if (!(r > 0.0f)) return true;
     const float half = 0.5f * (v * cfg_.response_time + v * v / (2.0f * cfg_.max_brake));
     float s = 0.0f, c = 1.0f;

@@ -19,7 +19,7 @@ namespace mav = cella::drivers::mavlink;
 using sim::Vec3d;
 
 // The worlds: short missions past one obstacle, through the real links (MAVLink, CAN).
-constexpr double kUavMaxSpeed = 1.0, kCarMaxErpm = 20000.0;
+constexpr double kUavMaxSpeed = 1.0, kUavMaxAccel = 1.0, kCarMaxErpm = 20000.0;
 const char* kUavScenario = R"(name: fault_uav
 vehicle: uav
 start: [0, 0, 2]
@@ -149,7 +149,8 @@ bool finite_all(const float* v, std::size_t n) {
 
 // UAV limits on every SET_POSITION_TARGET_LOCAL_NED: every field finite; position inside the
 // world's box (|x|, |y| <= 30 m, z in [-10, 0] NED: 0..10 m up); a used velocity no faster than
-// the vehicle's max_speed_xy; the position moves at most 1 m from one setpoint to the next
+// the vehicle's max_speed_xy; a used acceleration no more than the navigator's max_accel
+// (planner.max_accel, 1 m/s^2); the position moves at most 1 m from one setpoint to the next
 // (50 Hz, so 50 m/s: only a jump to garbage, not a fast flight, can do that).
 WireCheck check_tlog(const std::string& path) {
   WireCheck w;
@@ -180,6 +181,9 @@ WireCheck check_tlog(const std::string& path) {
       bool bad = std::fabs(sp.x) > 30 || std::fabs(sp.y) > 30 || sp.z > 0.0f || sp.z < -10.0f;
       if ((sp.type_mask & 0x38u) == 0) {
         bad = bad || std::sqrt(sp.vx * sp.vx + sp.vy * sp.vy) > kUavMaxSpeed + 1e-3;
+      }
+      if ((sp.type_mask & 0x1C0u) == 0) {
+        bad = bad || std::sqrt(sp.afx * sp.afx + sp.afy * sp.afy + sp.afz * sp.afz) > kUavMaxAccel + 1e-3;
       }
       if (have_prev && (sp.type_mask & 0x7u) == 0) {
         const float d =

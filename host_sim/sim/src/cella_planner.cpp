@@ -145,6 +145,7 @@ class UavCellAstar final : public LocalPlanner {
     c.max_speed = static_cast<float>(s.uav.max_speed_xy);
     c.max_accel = static_cast<float>(s.planner.max_accel);
     c.max_yaw_rate = 1.5f;
+    c.body_radius = static_cast<float>(s.uav.radius);
     body_radius_ = body_radius(c.search.known_radius, s);
     nav_ = std::make_unique<UavNavigator<CellSearch<15>>>();
     if (!nav_->configure(c))
@@ -166,6 +167,7 @@ class UavCellAstar final : public LocalPlanner {
     PlanReply out;
     out.setpoint = step.setpoint.position.cast<double>();
     out.velocity = step.setpoint.velocity.cast<double>();
+    out.acceleration = step.setpoint.acceleration.cast<double>();
     out.yaw = step.setpoint.yaw;
     out.arrived = step.state == MissionState::Arrived;
     out.nodes = step.planned ? step.plan.nodes_evaluated : 0;
@@ -207,6 +209,7 @@ class CarCellAstar final : public LocalPlanner {
     c.max_brake =
         static_cast<float>(s.car.max_accel);  // the bicycle model brakes no harder than it accelerates
     c.max_steer_rate = static_cast<float>(s.car.max_steer_rate_deg * M_PI / 180.0);
+    c.body_radius = static_cast<float>(s.car.radius);
     body_radius_ = body_radius(c.search.vehicle_radius, s);
     nav_ = std::make_unique<CarNavigator<CarSearch<8, 7>>>();
     if (!nav_->configure(c))

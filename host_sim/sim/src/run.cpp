@@ -210,6 +210,8 @@ struct Loop {
       sp.yaw = static_cast<float>(last.yaw);
       sp.has_velocity_ff = true;
       sp.velocity_ff = last.velocity.cast<float>();
+      sp.has_accel_ff = true;
+      sp.accel_ff = last.acceleration.cast<float>();
       (void)mavlink->fw->set_setpoint(sp);
       mavlink->fw->poll();
       r.setpoints_sent = mavlink->fw->counters().setpoints_sent;
@@ -219,6 +221,7 @@ struct Loop {
     if (uav) {
       uav_sp.position = last.setpoint;
       uav_sp.velocity = last.velocity;
+      uav_sp.acceleration = last.acceleration;
       uav_sp.yaw = last.yaw;
     } else if (last.has_car_command && can) {
       const double max_steer = s.car.max_steer_deg * M_PI / 180.0;

@@ -10,6 +10,7 @@ namespace mav = drivers::mavlink;
 namespace {
 constexpr port::Micros kOffboardLossUs = 1000000;  // COM_OF_LOSS_T
 constexpr port::Micros kStreamFreshUs = 500000;    // a setpoint this recent lets OFFBOARD in
+constexpr double kBrakeAccel = 3.0;                // MPC_ACC_HOR, m/s^2
 // PX4's NED <-> cella's ENU, written here on its own (the driver has its own copy).
 Vec3d ned_to_enu(double n, double e, double d) {
   return {e, n, -d};
@@ -54,11 +55,7 @@ void SimPx4::set_mode(std::uint8_t main_mode, std::uint16_t command, port::Micro
     }
     offboard_ = true;
   } else {
-    if (offboard_) {
-      hold_sp_ = UavSetpoint{};
-      hold_sp_.position = est_position;
-      have_hold_ = true;
-    }
+    if (offboard_) begin_hold(est_position);
     offboard_ = false;
   }
   if (with_ack) ack(command, static_cast<std::uint8_t>(mav::MavResult::Accepted));
@@ -87,20 +84,50 @@ void SimPx4::handle(const mav::Frame& f, port::Micros now, const Vec3d& est_posi
     ++counters_.setpoints;
     const bool use_pos = (sp.type_mask & 0x7u) == 0;
     const bool use_vel = (sp.type_mask & 0x38u) == 0;
+    const bool use_acc = (sp.type_mask & 0x1C0u) == 0 && (sp.type_mask & 0x200u) == 0;  // not as force
     const bool use_yaw = (sp.type_mask & 0x400u) == 0;
     if (use_pos) offboard_sp_.position = ned_to_enu(sp.x, sp.y, sp.z);
     offboard_sp_.velocity = use_vel ? ned_to_enu(sp.vx, sp.vy, sp.vz) : Vec3d::Zero();
+    offboard_sp_.acceleration = use_acc ? ned_to_enu(sp.afx, sp.afy, sp.afz) : Vec3d::Zero();
     if (use_yaw) offboard_sp_.yaw = M_PI / 2 - static_cast<double>(sp.yaw);
     have_setpoint_ = use_pos;
     last_setpoint_us_ = now;
   }
 }
 
+// The hold starts as a brake from where the vehicle is, at the velocity it has.
+void SimPx4::begin_hold(const Vec3d& est_position) {
+  hold_sp_ = UavSetpoint{};
+  hold_sp_.position = est_position;
+  hold_sp_.velocity = est_velocity_;
+  have_hold_ = true;
+  braking_ = true;
+}
+
+// Moves the braking hold setpoint on to `now`: constant deceleration to a stop, then still.
+void SimPx4::brake(port::Micros now) {
+  const double dt = static_cast<double>(now - last_poll_us_) * 1e-6;
+  const double v = hold_sp_.velocity.norm();
+  if (v <= kBrakeAccel * dt) {
+    hold_sp_.position += hold_sp_.velocity * (0.5 * dt);
+    hold_sp_.velocity = Vec3d::Zero();
+    hold_sp_.acceleration = Vec3d::Zero();
+    braking_ = false;
+    return;
+  }
+  hold_sp_.acceleration = hold_sp_.velocity * (-kBrakeAccel / v);
+  hold_sp_.position += hold_sp_.velocity * dt + hold_sp_.acceleration * (0.5 * dt * dt);
+  hold_sp_.velocity += hold_sp_.acceleration * dt;
+}
+
 void SimPx4::poll(port::Micros now, const Vec3d& est_position, const Vec3d& est_velocity) {
+  est_velocity_ = est_velocity;
   if (!have_hold_) {
     hold_sp_.position = est_position;
     have_hold_ = true;
   }
+  if (braking_ && now > last_poll_us_) brake(now);
+  last_poll_us_ = now;
   std::uint8_t buf[512];
   for (;;) {
     const auto io = serial_.read(buf, sizeof buf);
@@ -112,8 +139,7 @@ void SimPx4::poll(port::Micros now, const Vec3d& est_position, const Vec3d& est_
   if (offboard_ && now - last_setpoint_us_ > kOffboardLossUs) {  // failsafe: hold where it is
     offboard_ = false;
     ++counters_.offboard_losses;
-    hold_sp_ = UavSetpoint{};
-    hold_sp_.position = est_position;
+    begin_hold(est_position);
   }
   if (now >= next_heartbeat_us_) {
     mav::Heartbeat hb;

@@ -56,6 +56,7 @@ void UavModel::step(const UavSetpoint& sp, const Vec3d& est_position, double dt)
   Vec3d acc_sp(c_.vel_p_xy * vel_err.x() + vel_int_.x() - c_.vel_d_xy * vel_dot.x(),
                c_.vel_p_xy * vel_err.y() + vel_int_.y() - c_.vel_d_xy * vel_dot.y(),
                c_.vel_p_z * vel_err.z() + vel_int_.z() - c_.vel_d_z * vel_dot.z());
+  acc_sp += sp.acceleration;  // the setpoint's acceleration feed-forward
   const double max_xy = kGravity * std::tan(c_.max_tilt_deg * M_PI / 180.0);
   const Vec3d unclamped = acc_sp;
   acc_sp = limit_xy(acc_sp, max_xy);

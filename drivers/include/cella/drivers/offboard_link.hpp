@@ -85,6 +85,11 @@ struct SetpointEnu {
   /// bits of type_mask cleared), so the autopilot's position loop does not trail the path.
   bool has_velocity_ff = false;
   Vec3 velocity_ff = Vec3::Zero();
+  /// PositionYaw with has_velocity_ff only: acceleration feed-forward (m/s^2, ENU; the
+  /// acceleration bits of type_mask cleared, type_mask 0x0800). PX4 adds it to its velocity
+  /// controller's output, so the vehicle follows a braking or turning setpoint without lag.
+  bool has_accel_ff = false;
+  Vec3 accel_ff = Vec3::Zero();
 };
 
 enum class SetpointError : std::uint8_t { None, NotFinite };

@@ -22,9 +22,10 @@ struct PlanRequest {
 
 struct PlanReply {
   Vec3d setpoint = Vec3d::Zero();
-  Vec3d velocity = Vec3d::Zero();  ///< feed-forward (UAV)
-  double yaw = 0.0;                ///< heading to hold, rad ENU
-  bool has_car_command = false;    ///< the car's speed and steering come from the navigator
+  Vec3d velocity = Vec3d::Zero();      ///< feed-forward (UAV)
+  Vec3d acceleration = Vec3d::Zero();  ///< feed-forward (UAV)
+  double yaw = 0.0;                    ///< heading to hold, rad ENU
+  bool has_car_command = false;        ///< the car's speed and steering come from the navigator
   double car_speed = 0.0, car_steer = 0.0;
   bool arrived = false;
   bool gave_up = false;     ///< no way forward: the run fails

@@ -6,8 +6,12 @@
 //   - LOCAL_POSITION_NED at 30 Hz from the vehicle's estimate (NED);
 //   - COMMAND_LONG DO_SET_MODE / SET_MODE: OFFBOARD is refused (TEMPORARILY_REJECTED) unless
 //     setpoints are streaming (one within the last 0.5 s); COMPONENT_ARM_DISARM arms/disarms;
-//   - SET_POSITION_TARGET_LOCAL_NED (LOCAL_NED): position, velocity and yaw as the type_mask says;
-//   - offboard loss (COM_OF_LOSS_T = 1 s without a setpoint): leaves OFFBOARD and holds position.
+//   - SET_POSITION_TARGET_LOCAL_NED (LOCAL_NED): position, velocity, acceleration (as feed-forward
+//     to the velocity controller's output; not as force) and yaw as the type_mask says;
+//   - offboard loss (COM_OF_LOSS_T = 1 s without a setpoint): leaves OFFBOARD and holds position;
+//   - leaving OFFBOARD (mode change or loss) the vehicle brakes to a stop and holds there, as
+//     PX4's Position mode does ("actively brake and hold"): the hold setpoint decelerates at
+//     MPC_ACC_HOR (3 m/s^2, its default) from the velocity at the switch, then stays put.
 // Host only.
 #pragma once
 
@@ -44,6 +48,8 @@ class SimPx4 {
 
  private:
   void handle(const drivers::mavlink::Frame& f, port::Micros now, const Vec3d& est_position);
+  void begin_hold(const Vec3d& est_position);
+  void brake(port::Micros now);
   void set_mode(std::uint8_t main_mode, std::uint16_t command, port::Micros now, const Vec3d& est_position,
                 bool ack);
   void ack(std::uint16_t command, std::uint8_t result);
@@ -56,7 +62,9 @@ class SimPx4 {
   drivers::mavlink::Parser parser_;
   bool offboard_ = false, armed_ = false, have_hold_ = false;
   bool have_setpoint_ = false;
-  port::Micros last_setpoint_us_ = 0, next_heartbeat_us_ = 0, next_position_us_ = 0;
+  port::Micros last_setpoint_us_ = 0, next_heartbeat_us_ = 0, next_position_us_ = 0, last_poll_us_ = 0;
+  Vec3d est_velocity_ = Vec3d::Zero();
+  bool braking_ = false;
   UavSetpoint offboard_sp_, hold_sp_;
   SimPx4Counters counters_;
 };

@@ -14,7 +14,8 @@ constexpr double kGravity = 9.80665;
 /// What an offboard position setpoint carries (PX4 SET_POSITION_TARGET_LOCAL_NED, in ENU).
 struct UavSetpoint {
   Vec3d position = Vec3d::Zero();
-  Vec3d velocity = Vec3d::Zero();  ///< feed-forward
+  Vec3d velocity = Vec3d::Zero();      ///< feed-forward
+  Vec3d acceleration = Vec3d::Zero();  ///< feed-forward, added to the velocity controller's output
   double yaw = 0.0;
 };
 
