@@ -40,8 +40,8 @@ TEST(MonteCarlo, AWorldReplaysExactlyFromItsSeed) {
   EXPECT_EQ(a.mission_time_s, b.mission_time_s);
 }
 
-// The first 20 worlds of each vehicle, run once and shared by the tests below (about 3 s on
-// the host preset, 40 s under ASan + UBSan).
+// The first 20 worlds of each vehicle, run once per process and shared by the tests below
+// (about 3 s on the host preset; ctest runs each test in its own process, so both run them).
 const std::vector<mc::WorldRun>& twenty(mc::Vehicle v) {
   static std::vector<mc::WorldRun> runs[2];
   auto& r = runs[v == mc::Vehicle::Uav ? 0 : 1];
