@@ -19,7 +19,7 @@ namespace mav = cella::drivers::mavlink;
 using sim::Vec3d;
 
 // The worlds: short missions past one obstacle, through the real links (MAVLink, CAN).
-constexpr double kUavMaxSpeed = 1.0, kCarMaxErpm = 20000.0;
+constexpr double kUavMaxSpeed = 1.0, kUavMaxAccel = 1.0, kCarMaxErpm = 20000.0;
 const char* kUavScenario = R"(name: fault_uav
 vehicle: uav
 start: [0, 0, 2]
@@ -50,7 +50,8 @@ world:
 sensor: {type: range_scanner, beams: 181, fov_deg: 270, range: 10, rate_hz: 10, noise_std: 0.02,
          dropout: 0.01, mount_height: 0.3}
 estimate: {noise_std: 0.02, drift_std: 0.01}
-car: {radius: 0.4, wheelbase: 0.5, max_steer_deg: 30, max_speed: 2.0, link: can}
+car: {radius: 0.4, wheelbase: 0.5, max_steer_deg: 30, max_speed: 2.0, link: can,
+      esc_timeout_ms: 200, esc_timeout_brake: 2.0}
 )";
 
 // When each fault acts (simulated seconds; the UAV's handshake takes about 2.5 s).
@@ -148,7 +149,8 @@ bool finite_all(const float* v, std::size_t n) {
 
 // UAV limits on every SET_POSITION_TARGET_LOCAL_NED: every field finite; position inside the
 // world's box (|x|, |y| <= 30 m, z in [-10, 0] NED: 0..10 m up); a used velocity no faster than
-// the vehicle's max_speed_xy; the position moves at most 1 m from one setpoint to the next
+// the vehicle's max_speed_xy; a used acceleration no more than the navigator's max_accel
+// (planner.max_accel, 1 m/s^2); the position moves at most 1 m from one setpoint to the next
 // (50 Hz, so 50 m/s: only a jump to garbage, not a fast flight, can do that).
 WireCheck check_tlog(const std::string& path) {
   WireCheck w;
@@ -179,6 +181,9 @@ WireCheck check_tlog(const std::string& path) {
       bool bad = std::fabs(sp.x) > 30 || std::fabs(sp.y) > 30 || sp.z > 0.0f || sp.z < -10.0f;
       if ((sp.type_mask & 0x38u) == 0) {
         bad = bad || std::sqrt(sp.vx * sp.vx + sp.vy * sp.vy) > kUavMaxSpeed + 1e-3;
+      }
+      if ((sp.type_mask & 0x1C0u) == 0) {
+        bad = bad || std::sqrt(sp.afx * sp.afx + sp.afy * sp.afy + sp.afz * sp.afz) > kUavMaxAccel + 1e-3;
       }
       if (have_prev && (sp.type_mask & 0x7u) == 0) {
         const float d =
@@ -302,7 +307,8 @@ FaultRun run_fault(Fault fault, std::uint64_t seed, const std::string& capture_d
       last = t.state;
     }
     if (t.t < kStart) out.speed_at_fault = t.speed;  // the last sample before the fault
-    if (t.t >= kStart + (fault == Fault::CanBusOff ? 2.2 : 1.0) && t.t < fault_end)
+    // From 1 s after the fault began (the car: the VESC's 0.2 s timeout plus braking from 2 m/s).
+    if (t.t >= kStart + (fault == Fault::CanBusOff ? 1.2 : 1.0) && t.t < fault_end)
       out.max_speed_during_fault = std::max(out.max_speed_during_fault, t.speed);
     if (hold_at < 0 && t.t >= kStart && t.state.rfind("hold", 0) == 0) hold_at = t.t;
     if (out.first_contact_s < 0 && t.clearance <= 0.0) out.first_contact_s = t.t;
@@ -324,7 +330,7 @@ FaultRun run_fault(Fault fault, std::uint64_t seed, const std::string& capture_d
         << out.max_speed_during_fault << " m/s one second after the switch";
       break;
     case Fault::CanBusOff:
-      b << "bus-off for 3 s: the VESC's 1 s command timeout stopped the car (speed <= "
+      b << "bus-off for 3 s: the VESC's 0.2 s command timeout braked the car to a stop (speed <= "
         << out.max_speed_during_fault << " m/s); " << (out.recovered ? "drove on and arrived" : r.outcome);
       out.held = out.max_speed_during_fault < 0.5;
       break;
