@@ -640,6 +640,33 @@ TEST(Car, ReversesOutOfADeadEndAhead) {
   EXPECT_GE(run.min_clearance, 0.2f);
 }
 
+TEST(Car, InsideTheInflationItBacksOutInsteadOfHoldingForEver) {
+  // A tracking lag can leave the car a few centimetres inside its inflation radius (cella_node's
+  // car run under load: 0.57 m from a box with 0.6 m). Every primitive swept at the full radius
+  // then starts inside an obstacle's inflation, so without recovery the car holds there for ever.
+  auto map = make_world<WallWorld>();
+  map->add_box(Vec3(1.0f, -2.0f, -1.0f), Vec3(1.4f, 2.0f, 6.0f));
+  map->fill_known();
+  cella::CarSearchConfig cfg;
+  cfg.vehicle_radius = 0.6f;
+  const Vec3 goal(0.5f, 3.0f, 1.0f);
+  for (const float yaw : {1.5708f, 0.0f}) {  // along the wall, then facing it
+    cella::CarSearch<8, 7> search;
+    const Vec3 p(0.45f, 0.0f, 1.0f);  // 0.55 m from the wall
+    ASSERT_EQ(search.reset(p, goal, cfg), cella::PlanError::None);
+    ASSERT_EQ(map->around(p, cfg.vehicle_radius), Occupancy::Occupied);
+    const auto plan = search.step(*map, p, yaw);
+    EXPECT_TRUE(plan.recovering);
+    ASSERT_FALSE(plan.path.empty()) << "yaw " << yaw << " mode " << static_cast<int>(plan.mode);
+    for (const auto& n : plan.path)
+      EXPECT_NE(map->around(n.position, cfg.vehicle_radius), Occupancy::Occupied);
+    EXPECT_LT(plan.path[0].position.x(), p.x());             // away from the wall
+    if (yaw == 0.0f) EXPECT_EQ(plan.path[0].direction, -1);  // facing it: only backing out leaves
+    const auto next = search.step(*map, plan.path.back().position, plan.path.back().theta);
+    EXPECT_FALSE(next.recovering);
+  }
+}
+
 TEST(Car, HoldBrakesAndCarStepReportsWork) {
   auto map = make_world<WallWorld>();
   map->fill_known();

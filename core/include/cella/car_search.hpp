@@ -16,8 +16,10 @@
 // 2 * SteerSamples chains per direction), so a hard turn that clears the obstacle is found
 // even when the greedy picks run into it. Once reversing, the car keeps backing
 // out for reverse_min_distance so it does not dither. The first layers - 1 picks are committed.
-// The way ahead, the sign flip with hysteresis and the unknown-space policy are those of
-// CellSearch (cell_search.hpp); primitives are checked as their chord swept by
+// The way ahead, the sign flip with hysteresis, the unknown-space policy and the recovery from
+// inside the inflation (recovery_radius: primitives leaving the car's own spot are swept by the
+// radius it still clears and must end clear at the full radius) are those of CellSearch
+// (cell_search.hpp); primitives are checked as their chord swept by
 // vehicle_radius + the arc's sagitta, so the whole arc is covered.
 // Arc geometry uses cella::fmath (deterministic on every target), never libm sin/cos/tan. The
 // parts of an arc that do not depend on the pose (turn angle, chord, sagitta) are tabulated
@@ -74,6 +76,7 @@ struct CarPlan {
   std::int8_t sign = 1;
   std::uint16_t nodes_evaluated = 0;  ///< primitives whose J was computed
   std::uint16_t map_queries = 0;
+  bool recovering = false;  ///< the car was inside the inflation; primitives leaving it backed out
   StaticVector<CarNode, MaxLayers> path;  ///< committed primitives, in order
 };
 
@@ -140,7 +143,11 @@ class CarSearch {
     }
     const Vec3 to_goal = (goal_ - p) / h;
     const float reach = cfg_.avoidance_range < h ? cfg_.avoidance_range : h;
-    plan.way_blocked = query(map, p, p + to_goal * reach, cfg_.vehicle_radius, plan) == Occupancy::Occupied;
+    from_ = p;
+    from_radius_ = recovery_radius(map, p, cfg_.vehicle_radius, plan.map_queries);
+    plan.recovering = from_radius_ < cfg_.vehicle_radius;
+    if (plan.map_queries < 0xFFFFu) ++plan.map_queries;
+    plan.way_blocked = map.along(p, p + to_goal * reach, cfg_.vehicle_radius) == Occupancy::Occupied;
     cost_.observe(plan.way_blocked);
     plan.sign = cost_.sign();
 
@@ -340,10 +347,17 @@ class CarSearch {
     }
   }
 
+  // A primitive's swept query at radius r (vehicle_radius + its sagitta). One leaving the car
+  // while it recovers is swept at from_radius_ + the sagitta and must end clear at full radius.
   template <class Map>
   Occupancy query(const Map& map, const Vec3& a, const Vec3& b, float r, Plan& plan) const {
     if (plan.map_queries < 0xFFFFu) ++plan.map_queries;
-    const Occupancy o = map.along(a, b, r);
+    const bool recover = from_radius_ < cfg_.vehicle_radius && a == from_;
+    Occupancy o = map.along(a, b, recover ? r - (cfg_.vehicle_radius - from_radius_) : r);
+    if (recover && o != Occupancy::Occupied) {
+      if (plan.map_queries < 0xFFFFu) ++plan.map_queries;
+      o = worst(o, map.around(b, cfg_.vehicle_radius));
+    }
     return (cfg_.commit_unknown && o == Occupancy::Unknown) ? Occupancy::Free : o;
   }
 
@@ -421,6 +435,8 @@ class CarSearch {
   float curvature_[SteerSamples]{};
   ArcSet arcs_[3]{};  // kFast, kForward, kReverse; filled by reset()
   Vec3 reverse_origin_ = Vec3::Zero();
+  Vec3 from_ = Vec3::Zero();  // this step's position and the radius primitives leaving it are swept by
+  float from_radius_ = 0.0f;
   bool reversing_ = false;
   bool last_known_ = true;
 };

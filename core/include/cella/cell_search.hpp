@@ -255,20 +255,8 @@ class CellSearch {
     // segments leaving the vehicle are checked with the largest radius the vehicle's own spot
     // still clears, and their end nodes with the full radius, so it can back out.
     from_ = p;
-    from_radius_ = cfg_.vehicle_radius;
-    count_query(plan);
-    if (map.around(p, cfg_.vehicle_radius) == Occupancy::Occupied) {
-      plan.recovering = true;
-      from_radius_ = 0.0f;
-      for (int k = 3; k >= 1; --k) {
-        const float r = cfg_.vehicle_radius * 0.25f * static_cast<float>(k);
-        count_query(plan);
-        if (map.around(p, r) != Occupancy::Occupied) {
-          from_radius_ = r;
-          break;
-        }
-      }
-    }
+    from_radius_ = recovery_radius(map, p, cfg_.vehicle_radius, plan.map_queries);
+    plan.recovering = from_radius_ < cfg_.vehicle_radius;
     // Progress watch for dead ends.
     if (h < best_h_ - cfg_.progress_min) {
       best_h_ = h;

@@ -13,6 +13,8 @@
 
 #include <cstdint>
 
+#include "cella/geometry.hpp"
+
 namespace cella {
 
 enum class Occupancy : std::uint8_t { Free = 0, Unknown = 1, Occupied = 2 };
@@ -20,6 +22,22 @@ enum class Occupancy : std::uint8_t { Free = 0, Unknown = 1, Occupied = 2 };
 /// The worse of two answers (Occupied > Unknown > Free). O(1).
 [[nodiscard]] constexpr Occupancy worst(Occupancy a, Occupancy b) {
   return static_cast<std::uint8_t>(a) > static_cast<std::uint8_t>(b) ? a : b;
+}
+
+/// The radius the segments leaving `p` are checked with when the vehicle is already inside the
+/// inflated obstacles (tracking overshoot, a jump of the estimate): `full` when `p` clears it,
+/// else the largest of 3/4, 1/2 and 1/4 of `full` that `p` still clears, else 0. Moving deeper
+/// in is then refused (the segment's radius) and so is ending inside (the planners check end
+/// nodes at `full`), backing out is not. `queries` counts the map queries made: one when `p`
+/// clears `full`, at most four.
+template <class Map>
+[[nodiscard]] float recovery_radius(const Map& map, const Vec3& p, float full, std::uint16_t& queries) {
+  for (int k = 4; k >= 1; --k) {
+    const float r = full * 0.25f * static_cast<float>(k);
+    if (queries < 0xFFFFu) ++queries;
+    if (map.around(p, r) != Occupancy::Occupied) return r;
+  }
+  return 0.0f;
 }
 
 }  // namespace cella
