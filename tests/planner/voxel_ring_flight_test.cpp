@@ -180,7 +180,7 @@ TEST(BodyVolume, PlanarSliceSeesTheScanPlaneOnly) {
 }
 
 // Recovery: a vehicle already inside the inflated obstacle (overshoot) gets a path that backs
-// out, every committed node clear at the full radius, instead of NoPath for ever.
+// out, every committed node clear at the full radius here, instead of NoPath for ever.
 TEST(BodyVolume, InsideTheInflationTheSearchBacksOut) {
   auto map = std::make_unique<Ring>();
   ASSERT_EQ(map->configure(0.2f, cella::MapParams{}, Vec3::Zero()), cella::MapError::None);
@@ -208,6 +208,36 @@ TEST(BodyVolume, InsideTheInflationTheSearchBacksOut) {
   // Out of the inflation, the normal check applies again.
   const auto next = search->step(*map, plan.path.back());
   EXPECT_FALSE(next.recovering);
+}
+
+// Deep inside (a side seen late: 0.2 m from the wall with a 0.65 m radius, one lattice step
+// 0.25 m) no single step reaches the full radius; each step backs out one level instead, so the
+// vehicle leaves the inflation in a few steps and never comes closer to the wall.
+TEST(BodyVolume, DeepInsideTheInflationItBacksOutALevelPerStep) {
+  auto map = std::make_unique<Ring>();
+  ASSERT_EQ(map->configure(0.1f, cella::MapParams{}, Vec3::Zero()), cella::MapError::None);
+  std::vector<Vec3> wall;
+  for (float y = -2.0f; y <= 2.0f; y += 0.05f)
+    for (float z = -1.5f; z <= 1.5f; z += 0.05f) wall.emplace_back(1.05f, y, z);
+  ASSERT_TRUE(map->insert(Vec3(0.01f, 0.01f, 0.01f), wall.data(), wall.size()).has_value());
+  cella::CellSearchConfig cfg;
+  cfg.vehicle_radius = 0.65f;
+  cfg.grid = 0.25f;
+  cfg.commit_unknown = true;
+  auto search = std::make_unique<cella::CellSearch<7>>();
+  Vec3 p(0.8f, 0.0f, 0.0f);  // 0.2 m from the wall's voxels (x >= 1.0)
+  ASSERT_EQ(search->reset(Vec3(-2.0f, 0.0f, 0.0f), Vec3(3.0f, 0.0f, 0.0f), cfg), cella::PlanError::None);
+  ASSERT_EQ(map->around(p, 0.25f * cfg.vehicle_radius * 2.0f), cella::Occupancy::Occupied);
+  int steps = 0;
+  for (; steps < 10; ++steps) {
+    const auto plan = search->step(*map, p);
+    if (!plan.recovering) break;
+    ASSERT_FALSE(plan.path.empty()) << "step " << steps << " mode " << static_cast<int>(plan.mode);
+    EXPECT_LE(plan.path[0].x(), p.x() + 1e-4f) << "step " << steps;  // never toward the wall
+    p = plan.path[0];
+  }
+  EXPECT_LT(steps, 6);
+  EXPECT_NE(map->around(p, cfg.vehicle_radius), cella::Occupancy::Occupied);
 }
 
 }  // namespace

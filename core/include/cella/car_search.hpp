@@ -18,7 +18,7 @@
 // out for reverse_min_distance so it does not dither. The first layers - 1 picks are committed.
 // The way ahead, the sign flip with hysteresis, the unknown-space policy and the recovery from
 // inside the inflation (recovery_radius: primitives leaving the car's own spot are swept by the
-// radius it still clears and must end clear at the full radius) are those of CellSearch
+// radius it still clears and must end one level further out) are those of CellSearch
 // (cell_search.hpp); primitives are checked as their chord swept by
 // vehicle_radius + the arc's sagitta, so the whole arc is covered.
 // Arc geometry uses cella::fmath (deterministic on every target), never libm sin/cos/tan. The
@@ -348,7 +348,7 @@ class CarSearch {
   }
 
   // A primitive's swept query at radius r (vehicle_radius + its sagitta). One leaving the car
-  // while it recovers is swept at from_radius_ + the sagitta and must end clear at full radius.
+  // while it recovers is swept at from_radius_ + the sagitta and must end one level further out.
   template <class Map>
   Occupancy query(const Map& map, const Vec3& a, const Vec3& b, float r, Plan& plan) const {
     if (plan.map_queries < 0xFFFFu) ++plan.map_queries;
@@ -356,7 +356,7 @@ class CarSearch {
     Occupancy o = map.along(a, b, recover ? r - (cfg_.vehicle_radius - from_radius_) : r);
     if (recover && o != Occupancy::Occupied) {
       if (plan.map_queries < 0xFFFFu) ++plan.map_queries;
-      o = worst(o, map.around(b, cfg_.vehicle_radius));
+      o = worst(o, map.around(b, recovery_exit_radius(from_radius_, cfg_.vehicle_radius)));
     }
     return (cfg_.commit_unknown && o == Occupancy::Unknown) ? Occupancy::Free : o;
   }

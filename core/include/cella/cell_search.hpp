@@ -21,9 +21,10 @@
 // round the same side instead of hesitating left/right.
 //
 // Recovery: when the vehicle is already inside the inflated obstacles (tracking overshoot,
-// estimate drift), segments leaving it are checked with the largest of 3/4, 1/2, 1/4 or 0 of
-// vehicle_radius that its own spot clears, and their end nodes with the full radius
-// (CellPlan::recovering), so the vehicle backs out instead of holding there for ever.
+// estimate drift, a side seen late), segments leaving it are checked with the largest of 3/4,
+// 1/2, 1/4 or 0 of vehicle_radius that its own spot clears, and their end nodes with the next
+// level up (recovery_exit_radius; CellPlan::recovering), so the vehicle backs out a level per
+// step instead of holding there for ever.
 //
 // Unknown space: a committed node or segment must be clear of Occupied within vehicle_radius
 // and known Free within known_radius (the body itself; default: all of vehicle_radius). Only the
@@ -357,7 +358,7 @@ class CellSearch {
   // The swept query of a segment under the unknown-space policy: Occupied when the inflated
   // capsule (vehicle_radius) touches an obstacle; else Free when the body's capsule
   // (known_radius) is known free, Unknown otherwise. A segment leaving the vehicle while it
-  // recovers uses from_radius_ for both and needs its end node clear at full radius.
+  // recovers uses from_radius_ for both and needs its end node clear one level further out.
   template <class Map>
   Occupancy query_along(const Map& map, const Vec3& a, const Vec3& b, Plan& plan) const {
     count_query(plan);
@@ -366,7 +367,7 @@ class CellSearch {
     Occupancy o = map.along(a, b, r);
     if (recover && o != Occupancy::Occupied) {
       count_query(plan);
-      o = worst(o, map.around(b, cfg_.vehicle_radius));
+      o = worst(o, map.around(b, recovery_exit_radius(from_radius_, cfg_.vehicle_radius)));
     }
     if (o != Occupancy::Unknown) return o;
     if (cfg_.commit_unknown) return Occupancy::Free;

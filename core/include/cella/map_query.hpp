@@ -25,10 +25,11 @@ enum class Occupancy : std::uint8_t { Free = 0, Unknown = 1, Occupied = 2 };
 }
 
 /// The radius the segments leaving `p` are checked with when the vehicle is already inside the
-/// inflated obstacles (tracking overshoot, a jump of the estimate): `full` when `p` clears it,
-/// else the largest of 3/4, 1/2 and 1/4 of `full` that `p` still clears, else 0. Moving deeper
-/// in is then refused (the segment's radius) and so is ending inside (the planners check end
-/// nodes at `full`), backing out is not. `queries` counts the map queries made: one when `p`
+/// inflated obstacles (tracking overshoot, a jump of the estimate, an obstacle seen late):
+/// `full` when `p` clears it, else the largest of 3/4, 1/2 and 1/4 of `full` that `p` still
+/// clears, else 0. Moving deeper in is then refused (the segment's radius), and a segment must
+/// end one level further out (recovery_exit_radius), so each step backs out by a level instead
+/// of needing the full radius at once. `queries` counts the map queries made: one when `p`
 /// clears `full`, at most four.
 template <class Map>
 [[nodiscard]] float recovery_radius(const Map& map, const Vec3& p, float full, std::uint16_t& queries) {
@@ -38,6 +39,13 @@ template <class Map>
     if (map.around(p, r) != Occupancy::Occupied) return r;
   }
   return 0.0f;
+}
+
+/// The clearance a recovering segment's end must have: one level (1/4 of `full`) beyond the
+/// start's recovery_radius `from`, at most `full`. O(1).
+[[nodiscard]] inline float recovery_exit_radius(float from, float full) {
+  const float r = from + 0.25f * full;
+  return r < full ? r : full;
 }
 
 }  // namespace cella
