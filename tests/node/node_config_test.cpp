@@ -28,6 +28,7 @@ TEST(NodeConfig, TheShippedExampleLoads) {
   EXPECT_DOUBLE_EQ(c->map_resolution_m, 0.1);
   EXPECT_DOUBLE_EQ(c->map_max_range_m, 8.0);
   EXPECT_EQ(c->cell_size, 7);
+  EXPECT_DOUBLE_EQ(c->view_half_angle_rad, 0.75);
   EXPECT_EQ(c->points_bind, "127.0.0.1");
   ASSERT_EQ(c->points_allow_from.size(), 1u);
 }
@@ -72,6 +73,8 @@ TEST(NodeConfig, ErrorsNameFileLineAndKey) {
                "t.conf:8: [map] resolution: 2 is out of range");
   expect_error(std::string(kMinimal) + "[node]\nfifo_priority = 100\n",
                "[node] fifo_priority: 100 is out of range");
+  expect_error(std::string(kMinimal) + "[vehicle]\nview_half_angle = 0\n",
+               "[vehicle] view_half_angle: 0 is out of range");
   expect_error(std::string(kMinimal) + "[planner]\ncell_size = 1\n",
                "[planner] cell_size: 1 is out of range");
   expect_error(std::string(kMinimal) + "[mavlink]\nsigning_key = 1234\n",

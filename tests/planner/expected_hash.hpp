@@ -6,6 +6,6 @@
 #include <cstdint>
 
 namespace cella::test {
-inline constexpr std::uint32_t kWallScenarioSetpointHash = 0xdda744ffu;
+inline constexpr std::uint32_t kWallScenarioSetpointHash = 0x45f8c07bu;
 inline constexpr std::uint32_t kCarScenarioSetpointHash = 0xd176b268u;
 }  // namespace cella::test

@@ -462,6 +462,44 @@ TEST(Navigator, SetpointsRespectSpeedAccelerationAndYawRate) {
   EXPECT_GT(max_yaw_rate, cfg.max_yaw_rate * 0.9f);  // it did have to turn
 }
 
+// Facing away from an open course: until the yaw setpoint has turned to within view_half_angle
+// of the course, the camera does not see where the UAV goes, so it moves at blind_speed at most.
+// Without the cap (pi) the same start runs faster while it still looks the other way.
+float fastest_blind(float view_half_angle, float& blind_speed, bool& arrived) {
+  auto cfg = uav_config();
+  cfg.max_yaw_rate = 0.5f;
+  cfg.view_half_angle = view_half_angle;
+  blind_speed = cfg.blind_speed;
+  NavRig rig(cfg);
+  rig.pose.yaw = 3.0f;
+  (void)rig.tick();
+  EXPECT_EQ(rig.nav->set_goal(Vec3(7.0f, 0.0f, 2.5f), *rig.map, rig.now), GoalError::None);
+  float fastest = 0.0f;
+  arrived = false;
+  for (int i = 0; i < 1500 && !arrived; ++i) {
+    const auto s = rig.tick();
+    follow(rig, s);
+    const Vec3& v = s.setpoint.velocity;
+    const float vxy = std::hypot(v.x(), v.y());
+    const float off = std::fabs(cella::fmath::wrap_angle(cella::fmath::atan2(v.y(), v.x()) - s.setpoint.yaw));
+    if (vxy > 0.05f && off > 0.75f + 0.05f) fastest = std::max(fastest, vxy);
+    arrived = s.state == MissionState::Arrived;
+  }
+  return fastest;
+}
+
+TEST(Navigator, OffTheCameraAxisTheUavMovesAtBlindSpeed) {
+  float blind = 0.0f;
+  bool arrived = false;
+  const float capped = fastest_blind(0.75f, blind, arrived);
+  EXPECT_TRUE(arrived);
+  EXPECT_GT(capped, 0.0f);  // it did move while turning
+  EXPECT_LE(capped, blind + 1e-4f);
+  const float uncapped = fastest_blind(cella::fmath::kPi, blind, arrived);
+  EXPECT_TRUE(arrived);
+  EXPECT_GT(uncapped, 2.0f * blind);
+}
+
 // A planner that commits straight ahead (+x) whatever the map says: it stands in for a plan
 // that runs into what the map shows (a blend of paths, a look-ahead into the unknown), so the
 // navigator's own stopping check is what keeps the vehicle off the wall.

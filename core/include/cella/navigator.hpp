@@ -241,6 +241,12 @@ struct UavNavigatorConfig {
   /// search.vehicle_radius).
   float body_radius = 0.0f;
   float yaw_min_speed = 0.2f;  ///< m/s below which the yaw is held
+  /// rad, half the depth sensor's horizontal field of view: while the horizontal course is
+  /// further than this off the yaw setpoint, the camera does not see where the vehicle goes
+  /// (the margin beside a committed segment may still be Unknown), so the horizontal speed is
+  /// capped at blind_speed until the yaw has turned. pi or more: no cap.
+  float view_half_angle = 0.75f;
+  float blind_speed = 0.3f;  ///< m/s, see view_half_angle
   /// rad/s: while it stops without a committed path (NoPath, escape search running) the UAV
   /// turns on the spot at this rate, so a forward-looking camera maps the space beside and
   /// behind it (committed segments must be known free). 0 holds the yaw; at most max_yaw_rate.
@@ -289,7 +295,8 @@ class UavNavigator : public NavigatorCore<Search, UavNavigatorConfig, UavSetpoin
     return this->adopt(config, config.max_yaw_rate > 0.0f && config.position_gain > 0.0f &&
                                    config.max_lead > 0.0f && config.takeoff_altitude >= 0.0f &&
                                    config.lookahead >= 0.0f && config.look_around_yaw_rate >= 0.0f &&
-                                   config.stop_accel_fraction > 0.0f && config.stop_accel_fraction <= 1.0f);
+                                   config.stop_accel_fraction > 0.0f && config.stop_accel_fraction <= 1.0f &&
+                                   config.view_half_angle > 0.0f && config.blind_speed >= 0.0f);
   }
 
   /// Accepts a goal (from Idle, Navigate, Arrived or Hold) or says why not; a refused goal
@@ -475,6 +482,7 @@ class UavNavigator : public NavigatorCore<Search, UavNavigatorConfig, UavSetpoin
       if (speed_cap < speed) speed = speed_cap;
       v_des = err * (speed / dist);
     }
+    cap_blind_course(v_des);
     limit_velocity_change(v_des, dt);
     advance(pose, dt);
     const float vxy2 = sp_.velocity.x() * sp_.velocity.x() + sp_.velocity.y() * sp_.velocity.y();
@@ -486,6 +494,19 @@ class UavNavigator : public NavigatorCore<Search, UavNavigatorConfig, UavSetpoin
       if (dyaw < -max_d) dyaw = -max_d;
       sp_.yaw = fmath::wrap_angle(sp_.yaw + dyaw);
     }
+  }
+
+  // Caps the horizontal part of v_des at blind_speed while its course is more than
+  // view_half_angle off the yaw setpoint (the yaw the vehicle is turning to; estimates without
+  // a yaw are common, so the setpoint's is the one always known).
+  void cap_blind_course(Vec3& v_des) const {
+    if (!(cfg_.view_half_angle < fmath::kPi)) return;
+    const float vxy = std::sqrt(v_des.x() * v_des.x() + v_des.y() * v_des.y());
+    if (!(vxy > cfg_.blind_speed)) return;
+    const float off = fmath::wrap_angle(fmath::atan2(v_des.y(), v_des.x()) - sp_.yaw);
+    if (!(std::fabs(off) > cfg_.view_half_angle)) return;
+    v_des.x() *= cfg_.blind_speed / vxy;
+    v_des.y() *= cfg_.blind_speed / vxy;
   }
 
   // The setpoint moves on by its velocity, at most max_lead ahead of the pose.

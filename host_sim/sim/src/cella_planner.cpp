@@ -145,6 +145,7 @@ class UavCellAstar final : public LocalPlanner {
     c.max_speed = static_cast<float>(s.uav.max_speed_xy);
     c.max_accel = static_cast<float>(s.planner.max_accel);
     c.max_yaw_rate = 1.5f;
+    c.view_half_angle = static_cast<float>(s.camera.fov_h_deg * M_PI / 360.0);  // the depth camera's
     c.body_radius = static_cast<float>(s.uav.radius);
     body_radius_ = body_radius(c.search.known_radius, s);
     nav_ = std::make_unique<UavNavigator<CellSearch<15>>>();

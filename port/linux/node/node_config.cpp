@@ -216,6 +216,7 @@ std::optional<NodeConfig> load_node_config(IniFile& ini, ConfigError& error) {
       r.number("vehicle", "max_speed", 0.05, 30.0, c.max_speed_mps) &&
       r.number("vehicle", "max_accel", 0.05, 30.0, c.max_accel_mps2) &&
       r.number("vehicle", "max_yaw_rate", 0.05, 10.0, c.max_yaw_rate_rps) &&
+      r.number("vehicle", "view_half_angle", 0.05, 3.15, c.view_half_angle_rad) &&
       r.number("vehicle", "wheelbase", 0.05, 5.0, c.wheelbase_m) &&
       r.number("vehicle", "max_steer", 0.01, 1.2, c.max_steer_rad) &&
       r.number("map", "resolution", 0.05, 0.5, c.map_resolution_m) &&

@@ -74,6 +74,7 @@ struct NodeConfig {
   double max_speed_mps = 2.0;
   double max_accel_mps2 = 2.0;
   double max_yaw_rate_rps = 1.0;
+  double view_half_angle_rad = 0.75;  ///< UAV: half the depth sensor's horizontal FOV; >= pi: 360
   double wheelbase_m = 0.33;
   double max_steer_rad = 0.45;
   // [map]

@@ -129,6 +129,7 @@ std::unique_ptr<NodeLoop> NodeLoop::open(const NodeConfig& c, OpenError& error, 
     nc.search.big_step = static_cast<float>(c.big_step_m);
     nc.search.cell_size = static_cast<std::uint8_t>(c.cell_size);
     nc.max_yaw_rate = static_cast<float>(c.max_yaw_rate_rps);
+    nc.view_half_angle = static_cast<float>(c.view_half_angle_rad);
     configured = n->uav_.configure(nc);
   } else {
     CarNavigatorConfig nc;
