@@ -1,8 +1,10 @@
 // bench_monte_carlo: N seeded random worlds for the UAV and N for the car (monte_carlo.hpp).
 //   bench_monte_carlo --json OUT [--worlds N] [--first-seed S] [--out-dir DIR]
 // Writes {"monte_carlo": {"uav": {worlds, success_rate, collisions, arrived, no_path_exists,
-// planner_failed, collision_seeds, no_path_seeds, planner_failed_seeds, replay}, "car": {...}}}
-// and every failed world's scenario as DIR/<vehicle>_<seed>.yaml, so that
+// planner_failed, mean_mission_time_s, mean_path_ratio, min_clearance_m (the least body
+// clearance over all worlds, truth) and min_clearance_seed, collision_seeds, no_path_seeds,
+// planner_failed_seeds, replay}, "car": {...}}} and the scenario of every failed world and of the one with
+// the least clearance as DIR/<vehicle>_<seed>.yaml, so that
 //   cella-sim run DIR/uav_17.yaml --seed 17
 // replays it exactly (the same world and the same run seed).
 #include <cstdio>
@@ -29,11 +31,13 @@ std::string run_vehicle(mc::Vehicle v, int worlds, std::uint64_t first, const st
   const char* name = v == mc::Vehicle::Uav ? "uav" : "car";
   int ok = 0, collisions = 0;
   std::vector<std::uint64_t> collided, no_path, failed;
-  double time_sum = 0, ratio_sum = 0;
+  double time_sum = 0, ratio_sum = 0, least = 1e9;
+  std::uint64_t least_seed = 0;
   for (int i = 0; i < worlds; ++i) {
     const std::uint64_t seed = first + static_cast<std::uint64_t>(i);
     const mc::WorldRun w = mc::run_world(v, seed);
     collisions += w.collisions;
+    if (w.min_clearance_m < least) least = w.min_clearance_m, least_seed = seed;
     if (w.collisions > 0) collided.push_back(seed);
     if (w.success) {
       ++ok;
@@ -47,13 +51,17 @@ std::string run_vehicle(mc::Vehicle v, int worlds, std::uint64_t first, const st
                 w.outcome.c_str(), w.collisions, w.oracle_path ? "path" : "none", w.failure.c_str());
     std::fflush(stdout);
   }
+  // The tightest world too, so its closest pass can be replayed.
+  std::ofstream(dir + "/" + name + "_" + std::to_string(least_seed) + ".yaml")
+      << mc::world_yaml(v, least_seed);
   char buf[512];
   std::snprintf(buf, sizeof buf,
                 "\"%s\": {\"worlds\": %d, \"success_rate\": %.4f, \"collisions\": %d, \"arrived\": %d, "
                 "\"no_path_exists\": %zu, \"planner_failed\": %zu, \"mean_mission_time_s\": %.2f, "
-                "\"mean_path_ratio\": %.3f, ",
+                "\"mean_path_ratio\": %.3f, \"min_clearance_m\": %.3f, \"min_clearance_seed\": %llu, ",
                 name, worlds, worlds ? static_cast<double>(ok) / worlds : 0.0, collisions, ok, no_path.size(),
-                failed.size(), ok ? time_sum / ok : 0.0, ok ? ratio_sum / ok : 0.0);
+                failed.size(), ok ? time_sum / ok : 0.0, ok ? ratio_sum / ok : 0.0, least,
+                static_cast<unsigned long long>(least_seed));
   return std::string(buf) + "\"collision_seeds\": " + list(collided) +
          ", \"no_path_seeds\": " + list(no_path) + ", \"planner_failed_seeds\": " + list(failed) +
          ", \"replay\": \"cella-sim run " + dir + "/" + name + "_<seed>.yaml --seed <seed>\"}";

@@ -103,6 +103,7 @@ WorldRun run_world(Vehicle v, std::uint64_t seed) {
   w.mission_time_s = r.mission_time_s;
   w.path_length_m = r.path_length_m;
   w.straight_line_m = r.straight_line_m;
+  w.min_clearance_m = r.min_clearance_m;
   w.oracle_path = oracle_path_exists(yaml);
   if (!w.success) w.failure = w.oracle_path ? "planner_failed" : "no_path_exists";
   return w;

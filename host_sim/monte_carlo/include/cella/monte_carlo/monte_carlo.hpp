@@ -24,6 +24,7 @@ struct WorldRun {
   bool oracle_path = false;  ///< grid A* finds a path on the known, inflated world
   std::string failure;       ///< "", "no_path_exists" or "planner_failed"
   double mission_time_s = 0.0, path_length_m = 0.0, straight_line_m = 0.0;
+  double min_clearance_m = 0.0;  ///< least body clearance of the run (truth; negative in contact)
 };
 
 /// Runs world `seed` and classifies it. O(one simulated run + one grid A*).
