@@ -211,7 +211,7 @@ bool fly(Ring& map, Sensor& sensor, const std::vector<Box>& world, const Vec3& s
     const auto t1 = Clock::now();
     const double replay = replayer->min_time(pose, map, now);
     if (s.planned && s.plan.mode == mode) {
-      out.add(t1 - t0, s.plan.nodes_evaluated, s.plan.map_queries, replay);
+      out.add(t1 - t0, s.plan.nodes_evaluated, s.plan.map_queries + s.guard_queries, replay);
     }
     hash.add(s.setpoint.position);
     hash.add(s.setpoint.velocity);
@@ -306,7 +306,8 @@ int main(int argc, char** argv) {
       const auto s = car->update(pose, *map, now);
       const auto t1 = Clock::now();
       const double replay = replayer->min_time(pose, *map, now);
-      if (s.planned) car_stats.add(t1 - t0, s.plan.nodes_evaluated, s.plan.map_queries, replay);
+      if (s.planned)
+        car_stats.add(t1 - t0, s.plan.nodes_evaluated, s.plan.map_queries + s.guard_queries, replay);
       hash.add(s.setpoint.speed);
       hash.add(s.setpoint.steer);
       hash.add(s.plan.mode);

@@ -188,7 +188,8 @@ TEST(WallFlight, ArrivesClearOfTheWallWithoutAllocating) {
 
 // The firmware's planner has a compile-time step budget (issue 9: a step within 50,000 M4
 // instructions): no step of the whole flight (escape steps included, when it runs one)
-// evaluates more nodes, or makes more map queries than 3 per node plus the step's 7 fixed ones.
+// evaluates more nodes, or makes more map queries than 3 per node plus the step's 7 fixed ones
+// plus the navigator's stopping check (kMaxGuardQueries).
 TEST(WallFlight, EveryPlanningStepStaysWithinTheNodeBudget) {
   static_assert(WallFlight::Search::kMaxNodesPerStep < WallFlight::Search::kFullStepNodes,
                 "the firmware's planner runs on a budget");
@@ -199,7 +200,8 @@ TEST(WallFlight, EveryPlanningStepStaysWithinTheNodeBudget) {
   while (!flight->finished()) {
     const cella::firmware::FlightStep s = flight->step();
     ASSERT_LE(s.nodes_evaluated, WallFlight::Search::kMaxNodesPerStep) << "step " << flight->steps();
-    ASSERT_LE(s.map_queries, 3u * s.nodes_evaluated + 7u) << "step " << flight->steps();
+    ASSERT_LE(s.map_queries, 3u * s.nodes_evaluated + 7u + WallFlight::Nav::kMaxGuardQueries)
+        << "step " << flight->steps();
     max_nodes = s.nodes_evaluated > max_nodes ? s.nodes_evaluated : max_nodes;
     escape += s.mode == cella::PlanMode::Escape ? 1 : 0;
   }

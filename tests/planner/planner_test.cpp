@@ -529,8 +529,9 @@ struct StraightAheadCar : cella::CarSearch<5, 7> {
 // Flies (drives) at the wall x = 3.3..3.7 from x = 0 with the planner above: with the stopping
 // check the vehicle ends at least body_radius from the wall, and the check reported braking;
 // without it the same vehicle reaches the wall.
+// The check's map queries are reported (Step::guard_queries), never more than kMaxGuardQueries.
 template <class Nav, class Config, class Follow>
-float closest_to_wall(Config cfg, bool guard, Follow follow_setpoint, bool& guarded) {
+float closest_to_wall(Config cfg, bool guard, Follow follow_setpoint, bool& guarded, unsigned& most_queries) {
   auto map = make_world<WallWorld>();
   map->add_box(Vec3(3.3f, -2.0f, -1.0f), Vec3(3.7f, 2.0f, 6.0f));
   map->fill_known();
@@ -545,11 +546,14 @@ float closest_to_wall(Config cfg, bool guard, Follow follow_setpoint, bool& guar
   EXPECT_EQ(nav->set_goal(Vec3(8.0f, 0.0f, 2.5f), *map, now), GoalError::None);
   float closest = 10.0f;
   guarded = false;
+  most_queries = 0;
   for (int i = 0; i < 400; ++i) {
     now += 50000;
     pose.stamp_us = now;
     const auto st = nav->update(pose, *map, now);
     guarded = guarded || st.guarded;
+    EXPECT_LE(st.guard_queries, Nav::kMaxGuardQueries);
+    most_queries = std::max(most_queries, static_cast<unsigned>(st.guard_queries));
     follow_setpoint(pose, st.setpoint);
     closest = std::min(closest, 3.3f - pose.position.x());
   }
@@ -564,11 +568,16 @@ TEST(Navigator, StoppingCheckKeepsTheUavOffAWallItsPlanRunsInto) {
     pose.position += (sp.position - pose.position) * 0.35f;
   };
   bool guarded = false;
-  const float with = closest_to_wall<cella::UavNavigator<StraightAhead>>(cfg, true, follow_uav, guarded);
+  unsigned queries = 0;
+  const float with =
+      closest_to_wall<cella::UavNavigator<StraightAhead>>(cfg, true, follow_uav, guarded, queries);
   EXPECT_TRUE(guarded);
   EXPECT_GE(with, cfg.body_radius);
-  const float without = closest_to_wall<cella::UavNavigator<StraightAhead>>(cfg, false, follow_uav, guarded);
+  EXPECT_GE(queries, 2u);  // the radius level and the stopping segment
+  const float without =
+      closest_to_wall<cella::UavNavigator<StraightAhead>>(cfg, false, follow_uav, guarded, queries);
   EXPECT_FALSE(guarded);
+  EXPECT_EQ(queries, 0u);
   EXPECT_LT(without, 0.0f) << "the stub planner alone does not fly into the wall: the test shows nothing";
 }
 
@@ -580,12 +589,16 @@ TEST(Navigator, StoppingCheckKeepsTheCarOffAWallItsPlanRunsInto) {
     pose.position.x() += sp.speed * 0.05f;  // heading +x, straight
   };
   bool guarded = false;
-  const float with = closest_to_wall<cella::CarNavigator<StraightAheadCar>>(cfg, true, follow_car, guarded);
+  unsigned queries = 0;
+  const float with =
+      closest_to_wall<cella::CarNavigator<StraightAheadCar>>(cfg, true, follow_car, guarded, queries);
   EXPECT_TRUE(guarded);
   EXPECT_GE(with, cfg.body_radius);
+  EXPECT_GE(queries, 3u);  // the radius level and both chords
   const float without =
-      closest_to_wall<cella::CarNavigator<StraightAheadCar>>(cfg, false, follow_car, guarded);
+      closest_to_wall<cella::CarNavigator<StraightAheadCar>>(cfg, false, follow_car, guarded, queries);
   EXPECT_FALSE(guarded);
+  EXPECT_EQ(queries, 0u);
   EXPECT_LT(without, 0.0f);
 }
 

@@ -86,11 +86,13 @@ void report_state(const MissionMachine& machine, std::uint32_t transitions_befor
 /// 1/3 of the way from `body` to `full`, and `body` itself, that `p` still clears: moving deeper
 /// in is then refused, backing out is not, and the stopping path never comes within `body` (the
 /// vehicle's own radius) of an obstacle. 0 when `p` is within `body` of one already (nothing to
-/// check; the planner backs out). At most four map queries.
+/// check; the planner backs out). At most four map queries, counted in `queries`.
 template <class Map>
-[[nodiscard]] float stop_check_radius(const Map& map, const Vec3& p, float full, float body) {
+[[nodiscard]] float stop_check_radius(const Map& map, const Vec3& p, float full, float body,
+                                      std::uint16_t& queries) {
   for (int k = 3; k >= 0; --k) {
     const float r = body + (full - body) * (static_cast<float>(k) / 3.0f);
+    ++queries;
     if (map.around(p, r) != Occupancy::Occupied) return r;
   }
   return 0.0f;
@@ -277,6 +279,9 @@ struct UavStep {
   /// The stopping check found an obstacle on the stopping segment and braked instead of
   /// following the path in this update.
   bool guarded = false;
+  /// Map queries of the navigator's own stopping check in this update (beside
+  /// plan.map_queries); at most UavNavigator::kMaxGuardQueries.
+  std::uint16_t guard_queries = 0;
   Plan plan{};  ///< the planner step: mode, nodes_evaluated, map_queries, path
 };
 
@@ -288,6 +293,8 @@ class UavNavigator : public NavigatorCore<Search, UavNavigatorConfig, UavSetpoin
  public:
   using Plan = typename Search::Plan;
   using Step = UavStep<Plan>;
+  /// Map queries of the stopping check per update, at most (Step::guard_queries).
+  static constexpr std::uint16_t kMaxGuardQueries = 5;
 
   /// Sets the limits; refuses non-positive limits (returns false, nothing changed). Resets to
   /// Idle. O(1).
@@ -448,7 +455,7 @@ class UavNavigator : public NavigatorCore<Search, UavNavigatorConfig, UavSetpoin
     const float room = committed - (sp_.position - pose.position).norm();
     const UavSetpoint before = sp_;
     track(carrot, pose, dt, stopping_speed(room, stop_accel(), 0.0f));
-    if (cfg_.stop_guard && !stop_clear(map, pose)) {
+    if (cfg_.stop_guard && !stop_clear(map, pose, out.guard_queries)) {
       sp_ = before;
       brake(pose, dt, false);
       out.guarded = true;
@@ -458,14 +465,18 @@ class UavNavigator : public NavigatorCore<Search, UavNavigatorConfig, UavSetpoin
   [[nodiscard]] float stop_accel() const { return cfg_.stop_accel_fraction * cfg_.max_accel; }
 
   // The stopping check: the segment from the pose to the setpoint's stopping point (braking at
-  // stop_accel) is clear of Occupied within stop_check_radius. At most five map queries.
+  // stop_accel) is clear of Occupied within stop_check_radius. At most five map queries
+  // (kMaxGuardQueries), counted in `queries`.
   template <class Map>
-  bool stop_clear(const Map& map, const PoseEstimate& pose) const {
+  bool stop_clear(const Map& map, const PoseEstimate& pose, std::uint16_t& queries) const {
     const float v = sp_.velocity.norm();
     const Vec3 stop = sp_.position + sp_.velocity * (v / (2.0f * stop_accel()));
     const float full = cfg_.search.vehicle_radius;
-    const float r = stop_check_radius(map, pose.position, full, stop_body_radius(cfg_.body_radius, full));
-    return !(r > 0.0f) || map.along(pose.position, stop, r) != Occupancy::Occupied;
+    const float r =
+        stop_check_radius(map, pose.position, full, stop_body_radius(cfg_.body_radius, full), queries);
+    if (!(r > 0.0f)) return true;
+    ++queries;
+    return map.along(pose.position, stop, r) != Occupancy::Occupied;
   }
 
   // Moves the setpoint toward `carrot` within the speed (and `speed_cap`), acceleration and
@@ -605,6 +616,9 @@ struct CarStep {
   bool transitioned = false;
   bool planned = false;
   bool guarded = false;  ///< the stopping check braked instead of following the path
+  /// Map queries of the stopping check in this update (beside plan.map_queries); at most
+  /// CarNavigator::kMaxGuardQueries.
+  std::uint16_t guard_queries = 0;
   Plan plan{};
 };
 
@@ -616,6 +630,8 @@ class CarNavigator : public NavigatorCore<Search, CarNavigatorConfig, CarSetpoin
  public:
   using Plan = typename Search::Plan;
   using Step = CarStep<Plan>;
+  /// Map queries of the stopping check per update, at most (Step::guard_queries).
+  static constexpr std::uint16_t kMaxGuardQueries = 6;
 
   /// Sets the limits; refuses non-positive ones (false, nothing changed). Resets to Idle. O(1).
   bool configure(const CarNavigatorConfig& config) {
@@ -670,7 +686,7 @@ class CarNavigator : public NavigatorCore<Search, CarNavigatorConfig, CarSetpoin
       } else {
         if (s == MissionState::Hold)
           (void)machine.go(MissionState::Navigate, TransitionReason::PathFound, now_us);
-        drive(plan, pose, map, dt, out.guarded);
+        drive(plan, pose, map, dt, out);
       }
     }
     gate_.report(out);
@@ -687,7 +703,7 @@ class CarNavigator : public NavigatorCore<Search, CarNavigatorConfig, CarSetpoin
   // passes through zero speed first. Then the stopping check: if the arc the car would stop
   // on (at the new speed and steering) is not clear, it brakes on its current arc instead.
   template <class Map>
-  void drive(const Plan& plan, const PoseEstimate& pose, const Map& map, float dt, bool& guarded) {
+  void drive(const Plan& plan, const PoseEstimate& pose, const Map& map, float dt, Step& out) {
     const CarNode& first = plan.path[0];
     const CarSetpoint before = sp_;
     steer_toward(first.steer, dt);
@@ -709,23 +725,24 @@ class CarNavigator : public NavigatorCore<Search, CarNavigatorConfig, CarSetpoin
     if (dv > max_dv) dv = max_dv;
     if (dv < -max_dv) dv = -max_dv;
     sp_.speed += dv;
-    if (cfg_.stop_guard && !stop_clear(map, pose)) {
+    if (cfg_.stop_guard && !stop_clear(map, pose, out.guard_queries)) {
       sp_ = before;
       brake(dt);
-      guarded = true;
+      out.guarded = true;
     }
   }
 
   // The stopping check: the arc the car covers from `pose` at the setpoint's speed and steering
   // while it reacts (response_time) and brakes at max_brake, as two chords each swept by the
   // stopping radius (stop_check_radius) plus its sagitta, must be clear of Occupied. At most
-  // six map queries.
+  // six map queries (kMaxGuardQueries), counted in `queries`.
   template <class Map>
-  bool stop_clear(const Map& map, const PoseEstimate& pose) const {
+  bool stop_clear(const Map& map, const PoseEstimate& pose, std::uint16_t& queries) const {
     const float v = std::fabs(sp_.speed);
     if (!(v > 0.0f)) return true;
     const float full = cfg_.search.vehicle_radius;
-    const float r = stop_check_radius(map, pose.position, full, stop_body_radius(cfg_.body_radius, full));
+    const float r =
+        stop_check_radius(map, pose.position, full, stop_body_radius(cfg_.body_radius, full), queries);
     if (!(r > 0.0f)) return true;
     const float half = 0.5f * (v * cfg_.response_time + v * v / (2.0f * cfg_.max_brake));
     float s = 0.0f, c = 1.0f;
@@ -737,8 +754,10 @@ class CarNavigator : public NavigatorCore<Search, CarNavigatorConfig, CarSetpoin
     at.theta = pose.yaw;
     const CarNode mid = search_.primitive(at, sp_.steer, d, half);
     const CarNode end = search_.primitive(mid, sp_.steer, d, half);
-    return map.along(at.position, mid.position, r + sagitta) != Occupancy::Occupied &&
-           map.along(mid.position, end.position, r + sagitta) != Occupancy::Occupied;
+    ++queries;
+    if (map.along(at.position, mid.position, r + sagitta) == Occupancy::Occupied) return false;
+    ++queries;
+    return map.along(mid.position, end.position, r + sagitta) != Occupancy::Occupied;
   }
 
   void brake(float dt) {

@@ -29,7 +29,7 @@ struct FlightStep {
   bool planned = false;
   PlanMode mode = PlanMode::NoPath;
   std::uint16_t nodes_evaluated = 0;
-  std::uint16_t map_queries = 0;  ///< the planner's map queries this period
+  std::uint16_t map_queries = 0;  ///< the planner's and the stopping check's map queries this period
   std::uint32_t time_ms = 0;      ///< logical time of the period
 };
 
@@ -112,7 +112,7 @@ class WallFlight {
     out.planned = s.planned;
     out.mode = s.plan.mode;
     out.nodes_evaluated = s.plan.nodes_evaluated;
-    out.map_queries = s.plan.map_queries;
+    out.map_queries = static_cast<std::uint16_t>(s.plan.map_queries + s.guard_queries);
     out.time_ms = static_cast<std::uint32_t>(now / 1000u);
     return out;
   }
