@@ -63,6 +63,7 @@ struct TrapRun {
   std::uint32_t escapes = 0;
   std::uint32_t legs = 0;
   std::uint16_t max_nodes = 0;
+  std::uint16_t max_follow_checks = 0;  ///< segments checked in one step following an escape path
   bool committed_into_obstacle = false;
 };
 
@@ -95,6 +96,8 @@ TrapRun run_trap(TrapWorld& map, Search& search, const cella::CellSearchConfig& 
       ++run.held;
       continue;
     }
+    if (plan.mode == PlanMode::Escape && plan.nodes_evaluated > run.max_follow_checks)
+      run.max_follow_checks = plan.nodes_evaluated;
     Vec3 from = p;
     for (const Vec3& node : plan.path) {
       if (segment_hits(map, from, node, cfg.vehicle_radius)) run.committed_into_obstacle = true;
@@ -139,6 +142,26 @@ TEST(EscapeThroughUnknown, LongWallWithAPocketArrivesInHalfTheStepsOfTheFrontier
   EXPECT_GT(old.held, 2 * run.held);
 }
 
+// A small MCU follows the escape path with a short look-ahead: at most escape_lookahead + 1
+// long segment queries per step instead of MaxCellSize + 1, and it still gets out.
+TEST(EscapeThroughUnknown, AShortLookAheadBoundsTheFollowingStepsAndStillArrives) {
+  auto map = make_trap();
+  auto search = std::make_unique<Search>();
+  const auto full = run_trap(*map, *search, grid_config(true), 600);
+  EXPECT_GT(full.max_follow_checks, 3u);  // the default does look further
+  map = make_trap();
+  search = std::make_unique<Search>();
+  auto cfg = grid_config(true);
+  cfg.escape_lookahead = 2;
+  const auto run = run_trap(*map, *search, cfg, 600);
+  std::printf("look-ahead 2: arrived %d steps %d, most checks per following step %u (default %u)\n",
+              run.arrived, run.steps, run.max_follow_checks, full.max_follow_checks);
+  EXPECT_TRUE(run.arrived);
+  EXPECT_GE(run.escapes, 1u);
+  EXPECT_FALSE(run.committed_into_obstacle);
+  EXPECT_LE(run.max_follow_checks, 3u);
+}
+
 TEST(EscapeThroughUnknown, ConfigIsChecked) {
   auto search = std::make_unique<Search>();
   cella::CellSearchConfig c = grid_config(true);
@@ -147,6 +170,8 @@ TEST(EscapeThroughUnknown, ConfigIsChecked) {
   c.escape_heuristic_weight = 1.5f;
   c.escape_search_nodes = 60000;  // more than EscapeNodes: clamped, not refused
   EXPECT_EQ(search->reset(Vec3(1.0f, 1.0f, 1.0f), Vec3(5.0f, 1.0f, 1.0f), c), cella::PlanError::None);
+  c.escape_lookahead = 8;  // beyond MaxCellSize
+  EXPECT_EQ(search->reset(Vec3(1.0f, 1.0f, 1.0f), Vec3(5.0f, 1.0f, 1.0f), c), cella::PlanError::BadConfig);
 }
 
 TEST(LearnedCost, RaisesNeverLowersAndSaturates) {

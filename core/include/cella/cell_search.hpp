@@ -128,6 +128,10 @@ struct CellSearchConfig {
   /// (through Unknown only); 0 means EscapeNodes, more is clamped to it. Smaller: shorter
   /// holds per search, more (learning) searches.
   std::uint16_t escape_search_nodes = 0;
+  /// Waypoints ahead that following an escape path tries to reach straight (string pulling),
+  /// and segments it checks per step at most, plus one; 0 means MaxCellSize, more is refused.
+  /// Each is a long swept query: a small MCU keeps this short (the firmware: 3).
+  std::uint8_t escape_lookahead = 0;
   /// Visit memory: J added per recorded entry into a candidate's lattice cell (metres per
   /// visit). 0 = off (plans exactly as without the memory); > 0 needs VisitSlots > 0.
   float visit_weight = 0.0f;
@@ -204,9 +208,10 @@ class CellSearch {
         !(config.escape_grid >= 0.0f) || !(config.w1 >= 0.0f) || !(config.w2 >= 0.0f) ||
         !(config.escape_path_weight >= 0.0f) || !(config.escape_heuristic_weight >= 1.0f) ||
         !(config.escape_heuristic_weight <= 100.0f) || !(config.known_radius >= 0.0f) ||
-        config.known_radius > config.vehicle_radius || !(config.visit_weight >= 0.0f) ||
-        !(config.visit_weight <= 1.0e6f) || (VisitSlots == 0 && config.visit_weight > 0.0f) ||
-        config.visit_cap == 0 || kMaxNodesPerStep < 1 + (config.planar ? 8u : 26u)) {
+        config.escape_lookahead > MaxCellSize || config.known_radius > config.vehicle_radius ||
+        !(config.visit_weight >= 0.0f) || !(config.visit_weight <= 1.0e6f) ||
+        (VisitSlots == 0 && config.visit_weight > 0.0f) || config.visit_cap == 0 ||
+        kMaxNodesPerStep < 1 + (config.planar ? 8u : 26u)) {
       return PlanError::BadConfig;  // (the last: a StepNodeBudget too small for one fast layer)
     }
     cfg_ = config;
@@ -733,8 +738,8 @@ class CellSearch {
       return;
     }
     std::size_t first = path_cursor_;  // 1-based position of the first waypoint to commit
-    const std::size_t look = MaxCellSize;
-    std::size_t checks = 0;  // at most MaxCellSize + 1 per step (kMaxNodesPerStep)
+    const std::size_t look = cfg_.escape_lookahead > 0 ? cfg_.escape_lookahead : MaxCellSize;
+    std::size_t checks = 0;  // at most look + 1 <= MaxCellSize + 1 per step (kMaxNodesPerStep)
     for (std::size_t j = (path_cursor_ > look ? path_cursor_ - look : 1); j < path_cursor_; ++j) {
       ++checks;
       if (query_along(map, p, escape_pos(escape_nodes_[path_[j - 1]]), plan) == Occupancy::Free) {

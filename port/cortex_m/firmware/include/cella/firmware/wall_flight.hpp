@@ -69,7 +69,8 @@ class WallFlight {
     c.search.grid = 0.3f;
     c.search.big_step = 0.6f;
     c.search.goal_tolerance = kGoalTolerance;
-    c.search.planar = true;  // the MCU window is a 1.6 m slab: fly at the start's altitude
+    c.search.planar = true;         // the MCU window is a 1.6 m slab: fly at the start's altitude
+    c.search.escape_lookahead = 3;  // at most 4 long segment queries per escape-following step
     c.max_speed = 1.0f;
     c.max_accel = 1.5f;
     c.max_yaw_rate = 1.0f;
