@@ -42,6 +42,16 @@ class GridMap {
   void fill_known() {
     for (std::size_t i = 0; i < kCount; ++i) known_[i] = truth_[i];
   }
+  /// Forgets the box [lo, hi] (every voxel whose centre is inside): Unknown again.
+  void forget_box(const Vec3& lo, const Vec3& hi) {
+    for (int z = 0; z < NZ; ++z)
+      for (int y = 0; y < NY; ++y)
+        for (int x = 0; x < NX; ++x) {
+          const Vec3 c = centre(x, y, z);
+          if ((c.array() >= lo.array()).all() && (c.array() <= hi.array()).all())
+            known_[index(x, y, z)] = Occupancy::Unknown;
+        }
+  }
   /// Answers the truth within `radius` of `p`; returns the voxels newly known.
   int reveal(const Vec3& p, float radius) {
     int lo[3], hi[3];

@@ -67,6 +67,32 @@ TEST(FloatMath, AgreesWithLibmToSinglePrecision) {
   EXPECT_NEAR(static_cast<double>(cella::fmath::atan2(-1.0f, -1.0f)), -0.75 * M_PI, 3e-7);
 }
 
+// Above a goal whose own surroundings were never seen (the wedge below a forward camera): the
+// segment to the goal is not known free, but the near side of the tolerance sphere is, and
+// reaching it arrives. Without that the UAV circles above the goal at big_step.
+TEST(CellSearch, AnUnseenGoalIsReachedAtTheNearSideOfItsTolerance) {
+  auto map = make_world<WallWorld>();
+  map->fill_known();
+  map->forget_box(Vec3(-3.0f, -6.0f, -1.0f), Vec3(10.0f, 6.0f, 1.75f));  // every voxel below z = 1.8
+  cella::CellSearchConfig cfg;
+  cfg.vehicle_radius = 0.35f;
+  cfg.grid = 0.25f;
+  cfg.big_step = 1.0f;
+  cfg.goal_tolerance = 0.4f;
+  const Vec3 goal(5.0f, 0.0f, 2.0f);
+  Vec3 p(5.05f, 0.0f, 2.7f);
+  Search search;
+  ASSERT_EQ(search.reset(Vec3(0.0f, 0.0f, 2.7f), goal, cfg), cella::PlanError::None);
+  ASSERT_EQ(map->along(p, goal, cfg.vehicle_radius), Occupancy::Unknown);
+  const auto plan = search.step(*map, p);
+  ASSERT_EQ(plan.mode, PlanMode::Fast);
+  ASSERT_EQ(plan.path.size(), 1u);
+  EXPECT_LE((plan.path[0] - goal).norm(), cfg.goal_tolerance);
+  EXPECT_EQ(map->along(p, plan.path[0], cfg.vehicle_radius), Occupancy::Free);
+  p = plan.path[0];
+  EXPECT_EQ(search.step(*map, p).mode, PlanMode::Arrived);
+}
+
 TEST(CellSearch, OpenSpaceFliesTheStraightLineAndArrives) {
   auto map = make_world<WallWorld>();
   UavNav nav;

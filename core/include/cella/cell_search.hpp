@@ -183,10 +183,10 @@ class CellSearch {
   static constexpr std::size_t kLearnSlots = LearnSlots;
   /// Upper bound of nodes_evaluated in one step (the compile-time work bound): one escape
   /// slice (26 per expansion) or escape-path check (MaxCellSize + 1), then, when the escape
-  /// ends in that step, a fast layer (26, plus the goal itself within a big step) falling back
-  /// to the full avoidance cell (26 per layer).
+  /// ends in that step, a fast layer (26, plus the goal itself and the near side of its
+  /// tolerance within a big step) falling back to the full avoidance cell (26 per layer).
   static constexpr std::size_t kFullStepNodes =
-      26 * EscapeStepExpansions + MaxCellSize + 1 + 27 + 26 * MaxCellSize;
+      26 * EscapeStepExpansions + MaxCellSize + 1 + 28 + 26 * MaxCellSize;
   static_assert(StepNodeBudget == 0 || StepNodeBudget >= MaxCellSize + 1 + 8,
                 "StepNodeBudget must hold an escape-path check and a planar lattice layer");
   /// The compile-time work bound of step(): nodes_evaluated never exceeds it.
@@ -412,15 +412,28 @@ class CellSearch {
   template <class Map>
   void plan_fast(const Map& map, const Vec3& p, Plan& plan) {
     // Within one big step of the goal: go straight to it if the segment is free (the lattice
-    // directions alone would circle it).
+    // directions alone would circle it), else to the near side of its tolerance sphere.
     const std::size_t n = direction_count();
     if (!budget_allows(plan, 1 + n)) return;
-    if ((goal_ - p).norm() <= cfg_.big_step) {
+    const float hg = (goal_ - p).norm();
+    if (hg <= cfg_.big_step) {
       bump(plan.nodes_evaluated, 1);
       if (query_along(map, p, goal_, plan) == Occupancy::Free) {
         (void)plan.path.push_back(goal_);
         plan.mode = PlanMode::Fast;
         return;
+      }
+      // The goal's own surroundings may be unseen (below a forward camera): then the near
+      // side of the tolerance sphere, which arrives as well.
+      const float near = 0.9f * cfg_.goal_tolerance;
+      if (hg > near && budget_allows(plan, 2 + n)) {
+        bump(plan.nodes_evaluated, 1);
+        const Vec3 q = goal_ + (p - goal_) * (near / hg);
+        if (query_along(map, p, q, plan) == Occupancy::Free) {
+          (void)plan.path.push_back(q);
+          plan.mode = PlanMode::Fast;
+          return;
+        }
       }
     }
     Candidate cand[26];
