@@ -6,6 +6,8 @@
 #include <vector>
 
 #include "cella/monte_carlo/monte_carlo.hpp"
+#include "cella/sim/run.hpp"
+#include "cella/sim/scenario.hpp"
 
 namespace {
 
@@ -80,6 +82,19 @@ TEST(MonteCarlo, ZeroCollisionsOverTwentyWorldsEach) {
                                  << w.outcome;
     }
   }
+}
+
+// Car world 519: greedy Cell A* sweeps to and fro in front of a gap for the whole 90 s; the
+// visit memory (planner.visit_weight, default 0.2) makes the swept cells dearer and it gets through.
+TEST(MonteCarlo, TheCarsVisitMemoryEndsTheSweepInWorld519) {
+  cella::sim::Scenario s = cella::sim::parse_scenario(mc::world_yaml(mc::Vehicle::Car, 519), "car_519.yaml");
+  EXPECT_GT(s.planner.visit_weight, 0.0);
+  const cella::sim::RunResult with = cella::sim::run_scenario(s, 519, cella::sim::RunOptions{});
+  s.planner.visit_weight = 0.0;
+  const cella::sim::RunResult without = cella::sim::run_scenario(s, 519, cella::sim::RunOptions{});
+  EXPECT_TRUE(with.success) << with.outcome;
+  EXPECT_EQ(with.collisions, 0);
+  EXPECT_FALSE(without.success) << "world 519 no longer shows the sweep: pick another";
 }
 
 }  // namespace

@@ -849,6 +849,40 @@ TEST(VisitMemory, WeightZeroGivesExactlyTheOldSetpoints) {
   EXPECT_EQ(run.hash, cella::test::kWallScenarioSetpointHash);
 }
 
+// The car's visit memory: weight 0 plans exactly as without the table (the shared car hash);
+// a weight raises J where the car has been; bad weights, or a weight without a table, are refused.
+TEST(VisitMemory, TheCarsWeightZeroIsTheOldCarAndBadWeightsAreRefused) {
+  using VisitCar = cella::CarSearch<5, 7, 256>;
+  auto map = make_world<WallWorld>();
+  auto car = std::make_unique<cella::CarNavigator<VisitCar>>();
+  const auto run = cella::test::run_car_scenario(*car, *map);
+  EXPECT_TRUE(run.arrived);
+  EXPECT_EQ(run.hash, cella::test::kCarScenarioSetpointHash);
+  map->fill_known();
+  cella::CarSearchConfig cfg;
+  const Vec3 a(0.0f, 0.0f, 1.0f), goal(7.0f, 0.0f, 1.0f);
+  VisitCar s;
+  ASSERT_EQ(s.reset(a, goal, cfg), cella::PlanError::None);
+  const auto plain = s.step(*map, a, 0.0f);
+  cfg.visit_weight = 5.0f;
+  ASSERT_EQ(s.reset(a, goal, cfg), cella::PlanError::None);
+  (void)s.step(*map, a, 0.0f);
+  (void)s.step(*map, Vec3(0.8f, 0.0f, 1.0f), 0.0f);  // the cell straight ahead is now dearer
+  const auto visited = s.step(*map, a, 0.0f);
+  ASSERT_FALSE(plain.path.empty());
+  ASSERT_FALSE(visited.path.empty());
+  EXPECT_EQ(plain.path[0].steer, 0.0f);
+  EXPECT_NE(visited.path[0].steer, 0.0f);
+  cfg.visit_weight = -1.0f;
+  EXPECT_EQ(s.reset(a, goal, cfg), cella::PlanError::BadConfig);
+  cfg.visit_weight = 0.1f;
+  cfg.visit_cap = 0;
+  EXPECT_EQ(s.reset(a, goal, cfg), cella::PlanError::BadConfig);
+  cfg.visit_cap = 255;
+  cella::CarSearch<5, 7> no_table;
+  EXPECT_EQ(no_table.reset(a, goal, cfg), cella::PlanError::BadConfig);
+}
+
 TEST(VisitMemory, CountsEntriesNotStepsAndRefusesBadWeights) {
   auto map = make_world<WallWorld>();
   map->fill_known();

@@ -28,7 +28,7 @@ world:
 sensor: {type: depth_camera, fov_deg: [90, 60], resolution: [32, 24], range: 6, rate_hz: 10,
          noise_std: 0.005, dropout: 0.01}
 estimate: {noise_std: 0.01, drift_std: 0.02}
-planner: {grid: 0.3, cell_size: 9, w1: 1, w2: 0.5}
+planner: {grid: 0.3, cell_size: 9, w1: 1, w2: 0.5, visit_weight: 0.4}
 uav: {radius: 0.3, max_speed_xy: 1.5}
 )";
 
@@ -65,6 +65,7 @@ TEST(Scenario, CompleteFileReadsEveryField) {
   EXPECT_DOUBLE_EQ(s.estimate.drift_std, 0.02);
   EXPECT_EQ(s.planner.cell_size, 9);
   EXPECT_DOUBLE_EQ(s.planner.w2, 0.5);
+  EXPECT_DOUBLE_EQ(s.planner.visit_weight, 0.4);
   EXPECT_DOUBLE_EQ(s.uav.max_speed_xy, 1.5);
   EXPECT_NEAR(*s.world.raycast(s.start, cella::sim::Vec3d(1, 0, 0), 10), 3.35, 1e-12);
 }

@@ -16,6 +16,8 @@
 // 2 * SteerSamples chains per direction), so a hard turn that clears the obstacle is found
 // even when the greedy picks run into it. Once reversing, the car keeps backing
 // out for reverse_min_distance so it does not dither. The first layers - 1 picks are committed.
+// Visit memory (VisitSlots > 0, visit_weight > 0): J is raised where the car has already been,
+// as in CellSearch (visit_memory.hpp), so it does not sweep to and fro before a gap for ever.
 // The way ahead, the sign flip with hysteresis, the unknown-space policy and the recovery from
 // inside the inflation (recovery_radius: primitives leaving the car's own spot are swept by the
 // radius it still clears and must end one level further out) are those of CellSearch
@@ -38,6 +40,7 @@
 #include "cella/geometry.hpp"
 #include "cella/map_query.hpp"
 #include "cella/static_vector.hpp"
+#include "cella/visit_memory.hpp"
 
 namespace cella {
 
@@ -58,6 +61,11 @@ struct CarSearchConfig {
   std::uint8_t clear_steps_to_restore = 5;
   float reverse_min_distance = 0.6f;  ///< once reversing, back up at least this far
   bool commit_unknown = false;        ///< treat Unknown as Free (only for fully known maps)
+  /// Visit memory (as CellSearchConfig::visit_weight, cells of step_length): J added per entry
+  /// the car made into a candidate's cell, so it stops sweeping to and fro in front of a gap it
+  /// does not take. 0 = off; > 0 needs VisitSlots > 0.
+  float visit_weight = 0.0f;
+  std::uint8_t visit_cap = 255;  ///< entries counted at most, 1..255
 };
 
 /// A node of a car path: the pose reached and the primitive that reached it.
@@ -81,8 +89,9 @@ struct CarPlan {
 };
 
 /// Cell A* planner for a car. MaxLayers: maximum avoidance layers (primitives chained per
-/// step); SteerSamples: steering angles per direction (odd, so straight ahead is one).
-template <std::size_t MaxLayers = 5, std::size_t SteerSamples = 7>
+/// step); SteerSamples: steering angles per direction (odd, so straight ahead is one);
+/// VisitSlots: slots of the visit memory (a power of two, one byte each; 0 = none).
+template <std::size_t MaxLayers = 5, std::size_t SteerSamples = 7, std::size_t VisitSlots = 0>
 class CarSearch {
   static_assert(MaxLayers >= 2 && MaxLayers <= 32, "MaxLayers must be 2..32");
   static_assert(SteerSamples >= 3 && SteerSamples % 2 == 1 && SteerSamples <= 31, "SteerSamples: odd, 3..31");
@@ -105,7 +114,9 @@ class CarSearch {
         !(config.step_length > 0.0f) || !(config.fast_length > 0.0f) || !(config.vehicle_radius >= 0.0f) ||
         !(config.goal_tolerance > 0.0f) || !(config.avoidance_range >= 0.0f) || config.layers > MaxLayers ||
         (config.layers != 0 && config.layers < 2) || !(config.w1 >= 0.0f) || !(config.w2 >= 0.0f) ||
-        !(config.wg >= 0.0f) || !(config.reverse_penalty >= 0.0f) || !(config.reverse_min_distance >= 0.0f)) {
+        !(config.wg >= 0.0f) || !(config.reverse_penalty >= 0.0f) || !(config.reverse_min_distance >= 0.0f) ||
+        !(config.visit_weight >= 0.0f) || !(config.visit_weight <= 1.0e6f) ||
+        (VisitSlots == 0 && config.visit_weight > 0.0f) || config.visit_cap == 0) {
       return PlanError::BadConfig;
     }
     cfg_ = config;
@@ -125,6 +136,7 @@ class CarSearch {
     fill_arcs(arcs_[kForward], cfg_.step_length, 1);
     fill_arcs(arcs_[kReverse], cfg_.step_length, -1);
     reversing_ = false;
+    visits_.clear();
     return PlanError::None;
   }
 
@@ -136,6 +148,7 @@ class CarSearch {
     plan.sign = cost_.sign();
     if (!all_finite(position) || !std::isfinite(theta)) return plan;
     const Vec3 p(position.x(), position.y(), plane_z_);
+    visits_.visit(p, cfg_.step_length);
     const float h = (p - goal_).norm();
     if (h <= cfg_.goal_tolerance) {
       plan.mode = PlanMode::Arrived;
@@ -373,7 +386,7 @@ class CarSearch {
     fmath::sin_cos(from.theta, s, c);
     for (std::size_t i = 0; i < SteerSamples; ++i) {
       layer.nodes[i] = advance(from, s, c, set.arc[i], steer_[i], set.d);
-      layer.j[i] = cost_(layer.nodes[i].position) + cfg_.wg * (g + gs);
+      layer.j[i] = cost_(layer.nodes[i].position) + cfg_.wg * (g + gs) + visit_cost(layer.nodes[i].position);
       layer.order[i] = static_cast<std::uint8_t>(i);
       layer.asked[i] = false;
     }
@@ -427,6 +440,13 @@ class CarSearch {
     return pick_valid(map, layer, set, g, need_known, plan, out, g_out);
   }
 
+  // The visit memory's share of J at `node` (0 without one). O(1).
+  [[nodiscard]] float visit_cost(const Vec3& node) const {
+    if (VisitSlots == 0 || !(cfg_.visit_weight > 0.0f)) return 0.0f;
+    const std::uint8_t n = visits_.count(node, cfg_.step_length);
+    return cfg_.visit_weight * static_cast<float>(n < cfg_.visit_cap ? n : cfg_.visit_cap);
+  }
+
   CarSearchConfig cfg_{};
   CellCost cost_{};
   Vec3 goal_ = Vec3::Zero();
@@ -438,6 +458,7 @@ class CarSearch {
   Vec3 from_ = Vec3::Zero();  // this step's position and the radius primitives leaving it are swept by
   float from_radius_ = 0.0f;
   bool reversing_ = false;
+  VisitMemory<VisitSlots> visits_{};  // empty when VisitSlots is 0
   bool last_known_ = true;
 };
 

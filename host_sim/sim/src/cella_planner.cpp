@@ -205,6 +205,7 @@ class CarCellAstar final : public LocalPlanner {
     c.search.w2 = static_cast<float>(s.planner.w2);
     c.search.layers = static_cast<std::uint8_t>(std::min(s.planner.cell_size, 8));
     c.search.commit_unknown = s.planner.unknown_is_free;
+    c.search.visit_weight = static_cast<float>(s.planner.visit_weight);
     c.max_speed = static_cast<float>(s.car.max_speed);
     c.max_accel = static_cast<float>(s.car.max_accel);
     c.max_brake =
@@ -212,7 +213,7 @@ class CarCellAstar final : public LocalPlanner {
     c.max_steer_rate = static_cast<float>(s.car.max_steer_rate_deg * M_PI / 180.0);
     c.body_radius = static_cast<float>(s.car.radius);
     body_radius_ = body_radius(c.search.vehicle_radius, s);
-    nav_ = std::make_unique<CarNavigator<CarSearch<8, 7>>>();
+    nav_ = std::make_unique<CarNavigator<CarSearch<8, 7, 4096>>>();
     if (!nav_->configure(c))
       throw std::runtime_error(s.file + ": the navigator refuses the planner/car limits");
   }
@@ -259,7 +260,7 @@ class CarCellAstar final : public LocalPlanner {
   float z_;
   MapFeed<Map2> feed_;
   float body_radius_ = 0.0f;
-  std::unique_ptr<CarNavigator<CarSearch<8, 7>>> nav_;
+  std::unique_ptr<CarNavigator<CarSearch<8, 7, 4096>>> nav_;
   bool goal_set_ = false;
 };
 

@@ -302,7 +302,7 @@ Scenario from_yaml(const YAML::Node& root, const std::string& file) {
     const Fields g(f.get("planner"), file, "planner");
     g.only({"kind", "rate_hz", "grid", "big_step", "cell_size", "avoidance_range", "w1", "w2",
             "map_resolution", "max_accel", "unknown_is_free", "safety_margin", "stall_steps",
-            "escape_z_levels"});
+            "escape_z_levels", "visit_weight"});
     auto& p = s.planner;
     if (g.has("kind")) {
       p.kind = g.text("kind");
@@ -325,6 +325,7 @@ Scenario from_yaml(const YAML::Node& root, const std::string& file) {
     g.integer("stall_steps", p.stall_steps, 1);
     if (p.stall_steps > 60000) g.fail(g.get("stall_steps"), "planner.stall_steps", "must be <= 60000");
     g.integer("escape_z_levels", p.escape_z_levels, 0);
+    g.num("visit_weight", p.visit_weight, 0.0);
     if (p.escape_z_levels > 8) g.fail(g.get("escape_z_levels"), "planner.escape_z_levels", "must be <= 8");
     if (g.has("unknown_is_free")) {
       const auto n = g.get("unknown_is_free");

@@ -97,7 +97,9 @@ struct PlannerConfig {
   /// slow to map and leave the vehicle far above the goal.
   int escape_z_levels = 0;
   double safety_margin = 0.3;  ///< added to the vehicle radius for the planner's inflation, m
-  double max_accel = 1.0;      ///< the navigator's setpoint acceleration limit, m/s^2
+  /// The car's visit memory: J added per entry into a cell it has been in (CarSearchConfig).
+  double visit_weight = 0.2;
+  double max_accel = 1.0;  ///< the navigator's setpoint acceleration limit, m/s^2
   /// Cell A*'s commit_unknown. false (the default, the documented policy): committed segments
   /// lie in known-free space; the vehicle's own volume is marked free every step and the UAV
   /// turns to look when it has no path. true: optimistic, Unknown counts as Free (PX4-Avoidance
