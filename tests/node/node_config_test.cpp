@@ -29,6 +29,7 @@ TEST(NodeConfig, TheShippedExampleLoads) {
   EXPECT_DOUBLE_EQ(c->map_max_range_m, 8.0);
   EXPECT_EQ(c->cell_size, 7);
   EXPECT_DOUBLE_EQ(c->view_half_angle_rad, 0.75);
+  EXPECT_DOUBLE_EQ(c->visit_weight, 0.2);
   EXPECT_EQ(c->points_bind, "127.0.0.1");
   ASSERT_EQ(c->points_allow_from.size(), 1u);
 }

@@ -226,8 +226,10 @@ std::optional<NodeConfig> load_node_config(IniFile& ini, ConfigError& error) {
       r.number("planner", "grid", 0.05, 5.0, c.grid_m) &&
       r.number("planner", "avoid_range", 0.1, 50.0, c.avoid_range_m) &&
       r.number("planner", "goal_tolerance", 0.01, 10.0, c.goal_tolerance_m) &&
-      r.integer("planner", "cell_size", 2, 15, c.cell_size) && r.number("goal", "x", -1e5, 1e5, c.goal_x) &&
-      r.number("goal", "y", -1e5, 1e5, c.goal_y) && r.number("goal", "z", -1e4, 1e4, c.goal_z);
+      r.integer("planner", "cell_size", 2, 15, c.cell_size) &&
+      r.number("planner", "visit_weight", 0.0, 100.0, c.visit_weight) &&
+      r.number("goal", "x", -1e5, 1e5, c.goal_x) && r.number("goal", "y", -1e5, 1e5, c.goal_y) &&
+      r.number("goal", "z", -1e4, 1e4, c.goal_z);
   if (!ok) return std::nullopt;
 
   if (ini.find("goal", "x") == nullptr || ini.find("goal", "y") == nullptr ||

@@ -87,7 +87,8 @@ struct NodeConfig {
   double grid_m = 0.3;
   double avoid_range_m = 3.0;
   double goal_tolerance_m = 0.3;
-  int cell_size = 7;  ///< avoidance layers (2..15)
+  int cell_size = 7;          ///< avoidance layers (2..15)
+  double visit_weight = 0.2;  ///< car: J added per entry into a cell it was in (0: off)
   // [goal] ENU, metres
   double goal_x = 0.0, goal_y = 0.0, goal_z = 0.0;
   bool goal_set = false;

@@ -139,6 +139,7 @@ std::unique_ptr<NodeLoop> NodeLoop::open(const NodeConfig& c, OpenError& error, 
     nc.search.step_length = static_cast<float>(c.grid_m);
     nc.search.fast_length = static_cast<float>(c.big_step_m);
     nc.search.layers = static_cast<std::uint8_t>(c.cell_size < 8 ? c.cell_size : 8);
+    nc.search.visit_weight = static_cast<float>(c.visit_weight);
     configured = n->car_.configure(nc);
   }
   if (!configured) return fail(ExitCode::BadConfig, "[vehicle] limits: refused by the navigator");

@@ -59,7 +59,7 @@ struct NodeCounters {
 class NodeLoop {
  public:
   using UavNav = UavNavigator<CellSearch<15>>;
-  using CarNav = CarNavigator<CarSearch<8, 7>>;
+  using CarNav = CarNavigator<CarSearch<8, 7, 4096>>;  // 4 KiB visit memory
   static constexpr std::size_t kDatagramsPerTick = 4;
   static constexpr std::size_t kTasks = 4;
 
