@@ -41,6 +41,14 @@ TEST(NodeConfig, DefaultsFillWhatIsLeftOut) {
   EXPECT_EQ(c->points_bind, "127.0.0.1");  // loopback unless configured
   EXPECT_EQ(c->autopilot, AutopilotProfile::Px4);
   EXPECT_DOUBLE_EQ(c->goal_y, 2.0);
+  // Values other than the defaults reach the config (the shipped example uses the defaults).
+  const auto set =
+      parse(std::string(kMinimal) + "[vehicle]\nview_half_angle = 1.2\n[planner]\nvisit_weight = 0.5\n", e);
+  ASSERT_TRUE(set) << e.message;
+  EXPECT_DOUBLE_EQ(set->view_half_angle_rad, 1.2);
+  EXPECT_DOUBLE_EQ(set->visit_weight, 0.5);
+  EXPECT_DOUBLE_EQ(c->view_half_angle_rad, 0.75);
+  EXPECT_DOUBLE_EQ(c->visit_weight, 0.2);
   // A section may be opened again later in the file.
   EXPECT_TRUE(parse(std::string(kMinimal) + "[mavlink]\nbaud = 57600\n", e)) << e.message;
 }

@@ -179,19 +179,32 @@ TEST(BodyVolume, PlanarSliceSeesTheScanPlaneOnly) {
   }
 }
 
+// The recovery tests' world: a ring at `resolution` with a wall of points at x = 1.05 m
+// (|y| <= half_width, |z| <= 1.5 m) seen from the origin; nullptr if the map refuses it.
+std::unique_ptr<Ring> wall_at_one_metre(float resolution, float half_width) {
+  auto map = std::make_unique<Ring>();
+  if (map->configure(resolution, cella::MapParams{}, Vec3::Zero()) != cella::MapError::None) return nullptr;
+  std::vector<Vec3> wall;
+  for (float y = -half_width; y <= half_width; y += 0.05f)
+    for (float z = -1.5f; z <= 1.5f; z += 0.05f) wall.emplace_back(1.05f, y, z);
+  if (!map->insert(Vec3(0.01f, 0.01f, 0.01f), wall.data(), wall.size()).has_value()) return nullptr;
+  return map;
+}
+
+cella::CellSearchConfig recovery_config(float vehicle_radius) {
+  cella::CellSearchConfig cfg;
+  cfg.vehicle_radius = vehicle_radius;
+  cfg.grid = 0.25f;
+  cfg.commit_unknown = true;
+  return cfg;
+}
+
 // Recovery: a vehicle already inside the inflated obstacle (overshoot) gets a path that backs
 // out, every committed node clear at the full radius here, instead of NoPath for ever.
 TEST(BodyVolume, InsideTheInflationTheSearchBacksOut) {
-  auto map = std::make_unique<Ring>();
-  ASSERT_EQ(map->configure(0.2f, cella::MapParams{}, Vec3::Zero()), cella::MapError::None);
-  std::vector<Vec3> wall;
-  for (float y = -1.5f; y <= 1.5f; y += 0.05f)
-    for (float z = -1.5f; z <= 1.5f; z += 0.05f) wall.emplace_back(1.05f, y, z);
-  ASSERT_TRUE(map->insert(Vec3(0.01f, 0.01f, 0.01f), wall.data(), wall.size()).has_value());
-  cella::CellSearchConfig cfg;
-  cfg.vehicle_radius = 0.5f;
-  cfg.grid = 0.25f;
-  cfg.commit_unknown = true;
+  auto map = wall_at_one_metre(0.2f, 1.5f);
+  ASSERT_TRUE(map);
+  const cella::CellSearchConfig cfg = recovery_config(0.5f);
   auto search = std::make_unique<cella::CellSearch<7>>();
   const Vec3 p(0.7f, 0.0f, 0.0f);  // 0.3 m from the wall's voxels
   ASSERT_EQ(search->reset(Vec3(-2.0f, 0.0f, 0.0f), Vec3(3.0f, 0.0f, 0.0f), cfg), cella::PlanError::None);
@@ -214,16 +227,9 @@ TEST(BodyVolume, InsideTheInflationTheSearchBacksOut) {
 // 0.25 m) no single step reaches the full radius; each step backs out one level instead, so the
 // vehicle leaves the inflation in a few steps and never comes closer to the wall.
 TEST(BodyVolume, DeepInsideTheInflationItBacksOutALevelPerStep) {
-  auto map = std::make_unique<Ring>();
-  ASSERT_EQ(map->configure(0.1f, cella::MapParams{}, Vec3::Zero()), cella::MapError::None);
-  std::vector<Vec3> wall;
-  for (float y = -2.0f; y <= 2.0f; y += 0.05f)
-    for (float z = -1.5f; z <= 1.5f; z += 0.05f) wall.emplace_back(1.05f, y, z);
-  ASSERT_TRUE(map->insert(Vec3(0.01f, 0.01f, 0.01f), wall.data(), wall.size()).has_value());
-  cella::CellSearchConfig cfg;
-  cfg.vehicle_radius = 0.65f;
-  cfg.grid = 0.25f;
-  cfg.commit_unknown = true;
+  auto map = wall_at_one_metre(0.1f, 2.0f);
+  ASSERT_TRUE(map);
+  const cella::CellSearchConfig cfg = recovery_config(0.65f);
   auto search = std::make_unique<cella::CellSearch<7>>();
   Vec3 p(0.8f, 0.0f, 0.0f);  // 0.2 m from the wall's voxels (x >= 1.0)
   ASSERT_EQ(search->reset(Vec3(-2.0f, 0.0f, 0.0f), Vec3(3.0f, 0.0f, 0.0f), cfg), cella::PlanError::None);

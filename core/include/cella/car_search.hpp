@@ -386,7 +386,9 @@ class CarSearch {
     fmath::sin_cos(from.theta, s, c);
     for (std::size_t i = 0; i < SteerSamples; ++i) {
       layer.nodes[i] = advance(from, s, c, set.arc[i], steer_[i], set.d);
-      layer.j[i] = cost_(layer.nodes[i].position) + cfg_.wg * (g + gs) + visit_cost(layer.nodes[i].position);
+      layer.j[i] =
+          cost_(layer.nodes[i].position) + cfg_.wg * (g + gs) +
+          visits_.penalty(layer.nodes[i].position, cfg_.step_length, cfg_.visit_weight, cfg_.visit_cap);
       layer.order[i] = static_cast<std::uint8_t>(i);
       layer.asked[i] = false;
     }
@@ -438,13 +440,6 @@ class CarSearch {
     Layer layer;
     expand(from, set, g, plan, layer);
     return pick_valid(map, layer, set, g, need_known, plan, out, g_out);
-  }
-
-  // The visit memory's share of J at `node` (0 without one). O(1).
-  [[nodiscard]] float visit_cost(const Vec3& node) const {
-    if (VisitSlots == 0 || !(cfg_.visit_weight > 0.0f)) return 0.0f;
-    const std::uint8_t n = visits_.count(node, cfg_.step_length);
-    return cfg_.visit_weight * static_cast<float>(n < cfg_.visit_cap ? n : cfg_.visit_cap);
   }
 
   CarSearchConfig cfg_{};

@@ -403,10 +403,7 @@ class CellSearch {
 
   // J of a candidate node: the paper's J, plus the visit term when the memory is on. O(1).
   [[nodiscard]] float candidate_cost(const Vec3& node) const {
-    const float j = cost_(node);
-    if (VisitSlots == 0 || !(cfg_.visit_weight > 0.0f)) return j;
-    const std::uint8_t n = visits_.count(node, cfg_.grid);
-    return j + cfg_.visit_weight * static_cast<float>(n < cfg_.visit_cap ? n : cfg_.visit_cap);
+    return cost_(node) + visits_.penalty(node, cfg_.grid, cfg_.visit_weight, cfg_.visit_cap);
   }
 
   template <class Map>

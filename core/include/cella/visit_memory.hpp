@@ -83,6 +83,14 @@ class VisitMemory {
     return count_[slot_of(key_of(p, grid))];
   }
 
+  /// The planners' visit term of J at `p`: weight x entries, counted up to `cap`; 0 when the
+  /// weight is not positive. O(1).
+  [[nodiscard]] float penalty(const Vec3& p, float grid, float weight, std::uint8_t cap) const {
+    if (!(weight > 0.0f)) return 0.0f;
+    const std::uint8_t n = count(p, grid);
+    return weight * static_cast<float>(n < cap ? n : cap);
+  }
+
  private:
   using Key = LatticeHash::Key;
   static Key key_of(const Vec3& p, float grid) { return LatticeHash::key_of(p, grid); }
@@ -102,6 +110,7 @@ class VisitMemory<0> {
   void clear() {}
   void visit(const Vec3&, float) {}
   [[nodiscard]] std::uint8_t count(const Vec3&, float) const { return 0; }
+  [[nodiscard]] float penalty(const Vec3&, float, float, std::uint8_t) const { return 0.0f; }
 };
 
 /// Learned extra cost-to-go per lattice cell for the dead-end escape search (RTAA*-style
