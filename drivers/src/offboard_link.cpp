@@ -27,6 +27,53 @@ std::uint32_t custom_mode_value(AutopilotProfile p) {
 }
 }  // namespace
 
+mavlink::SetPositionTargetLocalNed position_target_message(const SetpointEnu& sp, AutopilotProfile profile,
+                                                           std::uint32_t time_boot_ms,
+                                                           std::uint8_t target_system,
+                                                           std::uint8_t target_component) {
+  mavlink::SetPositionTargetLocalNed m;
+  m.time_boot_ms = time_boot_ms;
+  m.target_system = target_system;
+  m.target_component = target_component;
+  m.coordinate_frame = mavlink::kFrameLocalNed;
+  const Vec3 ned = enu_to_ned(sp.value);
+  std::uint16_t mask = kIgnoreAccel;
+  if (sp.kind == SetpointEnu::Kind::PositionYaw) {
+    m.x = ned.x(), m.y = ned.y(), m.z = ned.z();
+    if (sp.has_velocity_ff) {
+      const Vec3 v = enu_to_ned(sp.velocity_ff);
+      m.vx = v.x(), m.vy = v.y(), m.vz = v.z();
+      mask = static_cast<std::uint16_t>(mask | kIgnoreYawRate);
+      if (sp.has_accel_ff) {
+        const Vec3 a = enu_to_ned(sp.accel_ff);
+        m.afx = a.x(), m.afy = a.y(), m.afz = a.z();
+        mask = static_cast<std::uint16_t>(mask & ~kIgnoreAccel);
+      }
+    } else {
+      mask = static_cast<std::uint16_t>(mask | kIgnoreVelocity | kIgnoreYawRate);
+    }
+    if (sp.use_yaw) {
+      m.yaw = yaw_enu_to_ned(sp.yaw);
+    } else {
+      mask = static_cast<std::uint16_t>(mask | kIgnoreYaw);
+    }
+  } else {
+    m.vx = ned.x(), m.vy = ned.y(), m.vz = ned.z();
+    mask = static_cast<std::uint16_t>(mask | kIgnorePosition | kIgnoreYaw);
+    if (sp.use_yaw) {
+      m.yaw_rate = yaw_rate_enu_to_ned(sp.yaw_rate);
+    } else {
+      mask = static_cast<std::uint16_t>(mask | kIgnoreYawRate);
+    }
+  }
+  if (profile == AutopilotProfile::ArduRover) {
+    // Rover: 2-D, heading follows the path (ArduPilot's documented z-ignoring masks).
+    mask = static_cast<std::uint16_t>(mask | kIgnoreZ | kIgnoreVz | kIgnoreYaw | kIgnoreYawRate);
+  }
+  m.type_mask = mask;
+  return m;
+}
+
 const char* to_string(LinkState s) {
   switch (s) {
     case LinkState::WaitingForAutopilot:
@@ -334,46 +381,8 @@ bool OffboardLink::stream_setpoint(port::Micros now) {
   } else {
     return false;
   }
-  mavlink::SetPositionTargetLocalNed m;
-  m.time_boot_ms = static_cast<std::uint32_t>(now / 1000u);
-  m.target_system = target_sysid_;
-  m.target_component = target_compid_;
-  m.coordinate_frame = mavlink::kFrameLocalNed;
-  const Vec3 ned = enu_to_ned(sp.value);
-  std::uint16_t mask = kIgnoreAccel;
-  if (sp.kind == SetpointEnu::Kind::PositionYaw) {
-    m.x = ned.x(), m.y = ned.y(), m.z = ned.z();
-    if (sp.has_velocity_ff) {
-      const Vec3 v = enu_to_ned(sp.velocity_ff);
-      m.vx = v.x(), m.vy = v.y(), m.vz = v.z();
-      mask = static_cast<std::uint16_t>(mask | kIgnoreYawRate);
-      if (sp.has_accel_ff) {
-        const Vec3 a = enu_to_ned(sp.accel_ff);
-        m.afx = a.x(), m.afy = a.y(), m.afz = a.z();
-        mask = static_cast<std::uint16_t>(mask & ~kIgnoreAccel);
-      }
-    } else {
-      mask = static_cast<std::uint16_t>(mask | kIgnoreVelocity | kIgnoreYawRate);
-    }
-    if (sp.use_yaw) {
-      m.yaw = yaw_enu_to_ned(sp.yaw);
-    } else {
-      mask = static_cast<std::uint16_t>(mask | kIgnoreYaw);
-    }
-  } else {
-    m.vx = ned.x(), m.vy = ned.y(), m.vz = ned.z();
-    mask = static_cast<std::uint16_t>(mask | kIgnorePosition | kIgnoreYaw);
-    if (sp.use_yaw) {
-      m.yaw_rate = yaw_rate_enu_to_ned(sp.yaw_rate);
-    } else {
-      mask = static_cast<std::uint16_t>(mask | kIgnoreYawRate);
-    }
-  }
-  if (config_.profile == AutopilotProfile::ArduRover) {
-    // Rover: 2-D, heading follows the path (ArduPilot's documented z-ignoring masks).
-    mask = static_cast<std::uint16_t>(mask | kIgnoreZ | kIgnoreVz | kIgnoreYaw | kIgnoreYawRate);
-  }
-  m.type_mask = mask;
+  const mavlink::SetPositionTargetLocalNed m = position_target_message(
+      sp, config_.profile, static_cast<std::uint32_t>(now / 1000u), target_sysid_, target_compid_);
   send_message(m);
   ++counters_.setpoints_sent;
   return true;

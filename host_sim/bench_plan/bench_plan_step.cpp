@@ -27,15 +27,16 @@
 #include <vector>
 
 #include "cella/navigator.hpp"
+#include "cella/profiles.hpp"
 #include "cella/voxel_ring.hpp"
 
 namespace {
 
 using cella::Vec3;
+// The planners the vehicles fly (profiles.hpp) on the benchmark's own small window.
 using Ring = cella::VoxelRing<64, 64, 32>;
-using Search3 = cella::CellSearch<7, 2048, 48>;
-using Uav = cella::UavNavigator<Search3>;
-using Car = cella::CarNavigator<cella::CarSearch<5, 7>>;
+using Uav = cella::profile::Tx2Uav::Navigator;
+using Car = cella::profile::Tx2Car::Navigator;
 
 struct Box {
   Vec3 lo, hi;
@@ -283,6 +284,7 @@ int main(int argc, char** argv) {
     cc.search.wheelbase = 0.33f;
     cc.search.max_steer = 0.45f;
     cc.search.vehicle_radius = 0.3f;
+    cc.search.layers = 5;  // the shipped car scenarios' cell size
     cc.goal.max_goal_distance = 1000.0f;
     (void)car->configure(cc);
     Vec3 p(0.0f, 0.0f, 1.0f);

@@ -118,7 +118,7 @@ int main(int argc, char** argv) {
   // --- every setpoint: finite, shaped, clear of the wall ---
   WallFlight::World world;
   WallFlight::build_world(world);
-  const cella::UavNavigatorConfig cfg = WallFlight::nav_config();
+  const cella::UavNavigatorConfig cfg = WallFlight::stack_config().navigator;
   const cella::Vec3 goal_ned = cella::drivers::enu_to_ned(WallFlight::goal());
   float min_clearance = 1e9f, max_speed = 0.0f;
   unsigned bad = 0;
@@ -127,8 +127,10 @@ int main(int argc, char** argv) {
     const float f[7] = {m.x, m.y, m.z, m.vx, m.vy, m.vz, m.yaw};
     bool ok = true;
     for (float x : f) ok = ok && std::isfinite(x);
-    ok = ok && m.type_mask == cella::firmware::kPositionVelocityYawMask &&
-         m.coordinate_frame == mav::kFrameLocalNed && m.yaw >= -3.1416f && m.yaw <= 3.1416f;
+    // POSITION_TARGET_TYPEMASK 0x0800: only the yaw rate is ignored (position, velocity and
+    // acceleration feed-forward and yaw are sent, as cella_node sends them).
+    ok = ok && m.type_mask == 0x0800u && m.coordinate_frame == mav::kFrameLocalNed && m.yaw >= -3.1416f &&
+         m.yaw <= 3.1416f;
     if (i > 0) ok = ok && m.time_boot_ms == setpoints[i - 1].time_boot_ms + 50u;
     const float speed = std::sqrt(m.vx * m.vx + m.vy * m.vy + m.vz * m.vz);
     ok = ok && speed <= cfg.max_speed * 1.001f && std::fabs(m.z - goal_ned.z()) < 1e-3f;

@@ -92,16 +92,20 @@ TEST(WallFlight, IsThePlannerTestsWallScenario) {
         ASSERT_EQ(world.occupied(c), truth) << "voxel centre " << c.transpose();
       }
   EXPECT_GT(occupied, 0);
-  const cella::UavNavigatorConfig a = WallFlight::nav_config();
+  const WallFlight::Stack::Config sc = WallFlight::stack_config();
+  const cella::UavNavigatorConfig& a = sc.navigator;
   const cella::UavNavigatorConfig b = cella::test::scenario_uav_config();
-  EXPECT_EQ(a.search.vehicle_radius, b.search.vehicle_radius);
+  EXPECT_FLOAT_EQ(sc.body_radius + sc.safety_margin, b.search.vehicle_radius);  // the stack's inflation
   EXPECT_EQ(a.search.grid, b.search.grid);
   EXPECT_EQ(a.search.big_step, b.search.big_step);
   EXPECT_EQ(a.search.goal_tolerance, b.search.goal_tolerance);
   EXPECT_EQ(a.max_speed, b.max_speed);
   EXPECT_EQ(a.max_accel, b.max_accel);
   EXPECT_EQ(a.max_yaw_rate, b.max_yaw_rate);
-  EXPECT_TRUE(a.search.planar);  // the one difference: the MCU map is a 1.6 m slab
+  auto stack = std::make_unique<WallFlight::Stack>();
+  ASSERT_EQ(stack->configure(sc, WallFlight::start()), cella::StackError::None);
+  EXPECT_TRUE(stack->navigator().config().search.planar);  // the one difference: the MCU map is a 1.6 m slab
+  EXPECT_EQ(stack->navigator().config().search.escape_lookahead, 3);
 }
 
 TEST(SetpointStream, EncodesNedFramesOurParserReadsBack) {
@@ -109,6 +113,7 @@ TEST(SetpointStream, EncodesNedFramesOurParserReadsBack) {
   cella::UavSetpoint sp;
   sp.position = Vec3(1.0f, 2.0f, 3.0f);
   sp.velocity = Vec3(0.5f, -0.25f, 0.0f);
+  sp.acceleration = Vec3(0.0f, 0.0f, 0.75f);
   sp.yaw = 0.0f;  // east
   std::uint8_t buf[2 * cella::firmware::SetpointStream::kMaxFrame];
   std::size_t n = 0;
@@ -139,7 +144,8 @@ TEST(SetpointStream, EncodesNedFramesOurParserReadsBack) {
       EXPECT_FLOAT_EQ(m.vx, -0.25f);
       EXPECT_FLOAT_EQ(m.vy, 0.5f);
       EXPECT_NEAR(m.yaw, 1.5707963f, 1e-6f);  // east is +90 degrees from north
-      EXPECT_EQ(m.type_mask, cella::firmware::kPositionVelocityYawMask);
+      EXPECT_FLOAT_EQ(m.afz, -0.75f);         // up = -down
+      EXPECT_EQ(m.type_mask, 0x0800u);  // only the yaw rate ignored: position, velocity, acceleration, yaw
       EXPECT_EQ(m.coordinate_frame, mav::kFrameLocalNed);
       again.add(m);
     }

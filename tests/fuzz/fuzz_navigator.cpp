@@ -16,8 +16,12 @@ namespace {
 
 using Map = cella::VoxelRing<64, 64, 16>;
 Map map;
-cella::UavNavigator<cella::CellSearch<7>> uav;
-cella::CarNavigator<cella::CarSearch<8, 5>> car;
+cella::UavNavigator<cella::CellSearch<>> uav;
+struct FuzzCarCapacity : cella::CarSearchCapacity {
+  static constexpr std::size_t max_layers = 8;
+  static constexpr std::size_t steer_samples = 5;
+};
+cella::CarNavigator<cella::CarSearch<FuzzCarCapacity>> car;
 
 constexpr float kMaxSpeed = 2.0f, kMaxSteer = 0.45f, kPi = 3.14159265f;
 

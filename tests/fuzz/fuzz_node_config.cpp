@@ -26,7 +26,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   const cella::node::NodeConfig& c = *cfg;
   for (double v :
        {c.rate_hz, c.radius_m, c.max_speed_mps, c.max_accel_mps2, c.max_yaw_rate_rps, c.wheelbase_m,
-        c.max_steer_rad, c.big_step_m, c.grid_m, c.avoid_range_m, c.goal_tolerance_m}) {
+        c.max_steer_rad, c.big_step_m, c.grid_m, c.avoidance_range_m, c.goal_tolerance_m}) {
     if (!std::isfinite(v) || !(v > 0)) std::abort();
   }
   if (!std::isfinite(c.goal_x) || !std::isfinite(c.goal_y) || !std::isfinite(c.goal_z)) std::abort();

@@ -128,12 +128,13 @@ int main(int argc, char** argv) {
     c << "[node]\nrate_hz = " << s.planner.rate_hz << "\nfifo_priority = " << a.fifo_priority << "\n"
       << "[mavlink]\ndevice = " << slave_name << "\nbaud = " << a.baud << "\nautopilot = px4\n"
       << "[points]\nport = " << port << "\n"
-      << "[vehicle]\ntype = uav\nradius = " << s.uav.radius + s.planner.safety_margin
-      << "\nmax_speed = " << s.uav.max_speed_xy << "\nmax_accel = " << s.planner.max_accel << "\n"
+      << "[vehicle]\ntype = uav\nradius = " << s.uav.radius << "\nmax_speed = " << s.uav.max_speed_xy
+      << "\nmax_accel = " << s.planner.max_accel << "\n"
       << "[map]\nresolution = " << s.planner.map_resolution << "\nmax_range = " << s.camera.range << "\n"
       << "[planner]\nw1 = " << s.planner.w1 << "\nw2 = " << s.planner.w2
       << "\nbig_step = " << s.planner.big_step << "\ngrid = " << s.planner.grid
-      << "\navoid_range = " << s.planner.avoidance_range << "\ncell_size = " << s.planner.cell_size
+      << "\navoidance_range = " << s.planner.avoidance_range
+      << "\nsafety_margin = " << s.planner.safety_margin << "\ncell_size = " << s.planner.cell_size
       << "\ngoal_tolerance = " << s.goal_tolerance << "\n"
       << "[goal]\nx = " << s.goal.x() << "\ny = " << s.goal.y() << "\nz = " << s.goal.z() << "\n";
   }

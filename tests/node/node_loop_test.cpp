@@ -57,7 +57,8 @@ NodeConfig config_for(const Pty& pty) {
   c.mavlink_device = pty.name;
   c.points_port = 0;  // any free port (NodeLoop::point_port() says which)
   c.goal_x = 9, c.goal_y = 0, c.goal_z = 2.5, c.goal_set = true;
-  c.radius_m = 0.45;
+  c.radius_m = 0.3;  // inflated by 0.45 m in all
+  c.safety_margin_m = 0.15;
   c.max_speed_mps = 1.5;
   c.max_accel_mps2 = 1.0;
   c.map_max_range_m = 6.0;
@@ -322,7 +323,8 @@ TEST(NodeLoop, DrivesTheCarOverCanAndStopsNeutral) {
   NodeConfig c = config_for(pty);
   c.vehicle = VehicleType::Car;
   c.autopilot = AutopilotProfile::ArduPilot;
-  c.radius_m = s.car.radius + s.planner.safety_margin;
+  c.radius_m = s.car.radius;
+  c.safety_margin_m = s.planner.safety_margin;
   c.max_speed_mps = s.car.max_speed;
   c.max_accel_mps2 = s.car.max_accel;
   c.wheelbase_m = s.car.wheelbase;
@@ -330,7 +332,7 @@ TEST(NodeLoop, DrivesTheCarOverCanAndStopsNeutral) {
   c.grid_m = s.planner.grid;
   c.big_step_m = s.planner.big_step;
   c.cell_size = s.planner.cell_size;
-  c.avoid_range_m = s.planner.avoidance_range;
+  c.avoidance_range_m = s.planner.avoidance_range;
   c.goal_tolerance_m = s.goal_tolerance;
   c.map_max_range_m = s.scanner.range;
   c.goal_x = s.goal.x(), c.goal_y = s.goal.y(), c.goal_z = s.scanner.mount_height;

@@ -12,6 +12,7 @@
 #include "cella/cell_search.hpp"
 #include "cella/float_math.hpp"
 #include "cella/navigator.hpp"
+#include "cella/profiles.hpp"
 #include "grid_map.hpp"
 #include "scenario.hpp"
 
@@ -21,7 +22,7 @@ using cella::CarNode;
 using cella::PlanMode;
 using cella::Vec3;
 using cella::test::WallWorld;
-using Car = cella::CarSearch<5, 7>;
+using Car = cella::CarSearch<>;
 
 template <class T>
 std::unique_ptr<T> make_world() {
@@ -136,8 +137,12 @@ TEST(CarArcs, CommittedPathsAreChainsOfPrimitivesWithinTheNodeBound) {
 
 // The Cortex-M firmware's planner (port/cortex_m/firmware wall_flight.hpp): 3 escape
 // expansions per step and at most 24 nodes per step; the same without the budget.
-using Budgeted = cella::CellSearch<7, 256, 3, 0, 0, 24>;
-using Unbudgeted = cella::CellSearch<7, 256, 16>;
+using Budgeted = cella::profile::McuUav::Search;  // the firmware's
+struct UnbudgetedCapacity : cella::CellSearchCapacity {
+  static constexpr std::size_t escape_nodes = 256;
+  static constexpr std::size_t escape_step_expansions = 16;
+};
+using Unbudgeted = cella::CellSearch<UnbudgetedCapacity>;
 static_assert(Budgeted::kMaxNodesPerStep == 24, "the budget is the bound");
 static_assert(Budgeted::max_nodes_per_step() == 24, "and so is the function");
 static_assert(Unbudgeted::kMaxNodesPerStep == Unbudgeted::kFullStepNodes, "no budget: the full bound");

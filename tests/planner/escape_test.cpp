@@ -21,7 +21,11 @@ using cella::Vec3;
 
 // 40 m x 30 m at 0.5 m, one layer of voxels above and below the plane z = 1.
 using TrapWorld = cella::test::GridMap<80, 60, 4>;
-using Search = cella::CellSearch<7, 2048, 48, 0, 4096>;
+// The default capacities with a learned cost-to-go.
+struct LearningCapacity : cella::CellSearchCapacity {
+  static constexpr std::size_t learn_slots = 4096;
+};
+using Search = cella::CellSearch<LearningCapacity>;
 
 constexpr float kRes = 0.5f;
 constexpr float kSensor = 2.6f;  // about five cells, as in the Moving AI benchmark

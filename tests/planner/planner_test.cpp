@@ -27,9 +27,12 @@ using cella::TransitionReason;
 using cella::Vec3;
 using cella::test::WallWorld;
 
-using Search = cella::CellSearch<7, 2048, 48>;
+using Search = cella::CellSearch<>;
 using UavNav = cella::UavNavigator<Search>;
-using CarNav = cella::CarNavigator<cella::CarSearch<5, 7>>;
+using CarNav = cella::CarNavigator<cella::CarSearch<>>;
+struct EightLayers : cella::CarSearchCapacity {
+  static constexpr std::size_t max_layers = 8;
+};
 
 // Big objects live on the heap of the test (not of the code under test), created before any guard.
 template <class T>
@@ -539,7 +542,7 @@ struct StraightAhead : Search {
     return plan;
   }
 };
-struct StraightAheadCar : cella::CarSearch<5, 7> {
+struct StraightAheadCar : cella::CarSearch<> {
   template <class Map>
   Plan step(const Map&, const Vec3& p, float yaw) const {
     Plan plan;
@@ -728,7 +731,7 @@ TEST(Car, InsideTheInflationItBacksOutInsteadOfHoldingForEver) {
   cfg.vehicle_radius = 0.6f;
   const Vec3 goal(0.5f, 3.0f, 1.0f);
   for (const float yaw : {1.5708f, 0.0f}) {  // along the wall, then facing it
-    cella::CarSearch<8, 7> search;
+    cella::CarSearch<EightLayers> search;
     const Vec3 p(0.45f, 0.0f, 1.0f);  // 0.55 m from the wall
     ASSERT_EQ(search.reset(p, goal, cfg), cella::PlanError::None);
     ASSERT_EQ(map->around(p, cfg.vehicle_radius), Occupancy::Occupied);
@@ -763,7 +766,7 @@ TEST(Car, HoldBrakesAndCarStepReportsWork) {
     pose.position.x() += s.setpoint.speed * 0.05f;
     EXPECT_TRUE(s.planned);
     EXPECT_GT(s.plan.nodes_evaluated, 0u);
-    EXPECT_LE(s.plan.nodes_evaluated, (cella::CarSearch<5, 7>::kMaxNodesPerStep));
+    EXPECT_LE(s.plan.nodes_evaluated, (cella::CarSearch<>::kMaxNodesPerStep));
   }
   EXPECT_GT(s.setpoint.speed, 0.5f);
   pose.yaw = std::nanf("");
@@ -782,7 +785,13 @@ TEST(Car, HoldBrakesAndCarStepReportsWork) {
 
 // --- Visit memory ---
 
-using VisitSearch = cella::CellSearch<7, 2048, 48, 8192>;
+struct VisitCapacity : cella::CellSearchCapacity {
+  static constexpr std::size_t visit_slots = 8192;
+};
+using VisitSearch = cella::CellSearch<VisitCapacity>;
+struct CarVisitCapacity : cella::CarSearchCapacity {
+  static constexpr std::size_t visit_slots = 256;
+};
 
 struct PocketRun {
   bool arrived = false;
@@ -852,7 +861,7 @@ TEST(VisitMemory, WeightZeroGivesExactlyTheOldSetpoints) {
 // The car's visit memory: weight 0 plans exactly as without the table (the shared car hash);
 // a weight raises J where the car has been; bad weights, or a weight without a table, are refused.
 TEST(VisitMemory, TheCarsWeightZeroIsTheOldCarAndBadWeightsAreRefused) {
-  using VisitCar = cella::CarSearch<5, 7, 256>;
+  using VisitCar = cella::CarSearch<CarVisitCapacity>;
   auto map = make_world<WallWorld>();
   auto car = std::make_unique<cella::CarNavigator<VisitCar>>();
   const auto run = cella::test::run_car_scenario(*car, *map);
@@ -879,7 +888,7 @@ TEST(VisitMemory, TheCarsWeightZeroIsTheOldCarAndBadWeightsAreRefused) {
   cfg.visit_cap = 0;
   EXPECT_EQ(s.reset(a, goal, cfg), cella::PlanError::BadConfig);
   cfg.visit_cap = 255;
-  cella::CarSearch<5, 7> no_table;
+  cella::CarSearch<> no_table;
   EXPECT_EQ(no_table.reset(a, goal, cfg), cella::PlanError::BadConfig);
 }
 

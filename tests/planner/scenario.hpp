@@ -186,8 +186,8 @@ CarRun drive(Nav& nav, Map& map, const Vec3& start, float yaw, const Vec3& goal,
 }
 
 /// The planner types of the fixed scenarios (the benchmark's sizes).
-using ScenarioSearch = CellSearch<7, 2048, 48>;
-using ScenarioCarSearch = CarSearch<5, 7>;
+using ScenarioSearch = CellSearch<>;
+using ScenarioCarSearch = CarSearch<>;
 
 inline UavNavigatorConfig scenario_uav_config() {
   UavNavigatorConfig c;

@@ -205,11 +205,11 @@ TEST(BodyVolume, InsideTheInflationTheSearchBacksOut) {
   auto map = wall_at_one_metre(0.2f, 1.5f);
   ASSERT_TRUE(map);
   const cella::CellSearchConfig cfg = recovery_config(0.5f);
-  auto search = std::make_unique<cella::CellSearch<7>>();
+  auto search = std::make_unique<cella::CellSearch<>>();
   const Vec3 p(0.7f, 0.0f, 0.0f);  // 0.3 m from the wall's voxels
   ASSERT_EQ(search->reset(Vec3(-2.0f, 0.0f, 0.0f), Vec3(3.0f, 0.0f, 0.0f), cfg), cella::PlanError::None);
   ASSERT_EQ(map->around(p, cfg.vehicle_radius), cella::Occupancy::Occupied);
-  cella::CellSearch<7>::Plan plan;
+  cella::CellSearch<>::Plan plan;
   {
     cella::test::AllocationGuard guard("CellSearch::step");
     plan = search->step(*map, p);
@@ -230,7 +230,7 @@ TEST(BodyVolume, DeepInsideTheInflationItBacksOutALevelPerStep) {
   auto map = wall_at_one_metre(0.1f, 2.0f);
   ASSERT_TRUE(map);
   const cella::CellSearchConfig cfg = recovery_config(0.65f);
-  auto search = std::make_unique<cella::CellSearch<7>>();
+  auto search = std::make_unique<cella::CellSearch<>>();
   Vec3 p(0.8f, 0.0f, 0.0f);  // 0.2 m from the wall's voxels (x >= 1.0)
   ASSERT_EQ(search->reset(Vec3(-2.0f, 0.0f, 0.0f), Vec3(3.0f, 0.0f, 0.0f), cfg), cella::PlanError::None);
   ASSERT_EQ(map->around(p, 0.25f * cfg.vehicle_radius * 2.0f), cella::Occupancy::Occupied);

@@ -88,13 +88,25 @@ struct CarPlan {
   StaticVector<CarNode, MaxLayers> path;  ///< committed primitives, in order
 };
 
-/// Cell A* planner for a car. MaxLayers: maximum avoidance layers (primitives chained per
-/// step); SteerSamples: steering angles per direction (odd, so straight ahead is one);
-/// VisitSlots: slots of the visit memory (a power of two, one byte each; 0 = none).
-template <std::size_t MaxLayers = 5, std::size_t SteerSamples = 7, std::size_t VisitSlots = 0>
+/// The compile-time capacities of a CarSearch, named (profiles.hpp holds the shipped ones).
+struct CarSearchCapacity {
+  /// Avoidance layers at most (primitives chained per step). 2..32.
+  static constexpr std::size_t max_layers = 5;
+  /// Steering angles per direction (odd, so straight ahead is one). 3..31.
+  static constexpr std::size_t steer_samples = 7;
+  /// Slots of the visit memory (a power of two, one byte each); 0: the type has no memory.
+  static constexpr std::size_t visit_slots = 0;
+};
+
+/// Cell A* planner for a car, with the capacities of `Capacity` (CarSearchCapacity).
+template <class Capacity = CarSearchCapacity>
 class CarSearch {
-  static_assert(MaxLayers >= 2 && MaxLayers <= 32, "MaxLayers must be 2..32");
-  static_assert(SteerSamples >= 3 && SteerSamples % 2 == 1 && SteerSamples <= 31, "SteerSamples: odd, 3..31");
+  static constexpr std::size_t MaxLayers = Capacity::max_layers;
+  static constexpr std::size_t SteerSamples = Capacity::steer_samples;
+  static constexpr std::size_t VisitSlots = Capacity::visit_slots;
+  static_assert(MaxLayers >= 2 && MaxLayers <= 32, "max_layers must be 2..32");
+  static_assert(SteerSamples >= 3 && SteerSamples % 2 == 1 && SteerSamples <= 31,
+                "steer_samples: odd, 3..31");
 
  public:
   using Plan = CarPlan<MaxLayers>;

@@ -156,24 +156,45 @@ struct CellPlan {
   StaticVector<Vec3, MaxCellSize> path;
 };
 
-/// Cell A* planner state. MaxCellSize: maximum avoidance layers (the paper's cell size; 7 in
-/// the benchmark). EscapeNodes: node budget of the dead-end escape search.
-/// EscapeStepExpansions: escape nodes expanded per step (bounds a step's work).
-/// VisitSlots: slots of the visit memory (a power of two, one byte each; 0 = none, no storage).
-/// LearnSlots: slots of the escape's learned cost-to-go (a power of two, two bytes each; 0 =
-/// no learning, no storage).
-/// StepNodeBudget: nodes one step may evaluate (0 = kFullStepNodes, so nothing is ever cut).
-/// A smaller budget bounds the step's time on a slow target: the escape slice stops expanding
-/// and the avoidance cell stops growing (committing the picks it has) when the next expansion
-/// or layer would exceed it, and a fast layer that no longer fits is not tried (NoPath: the
-/// vehicle holds one period). Map queries: at most 3 per evaluated node, plus 7 (the recovery
-/// and way-ahead checks).
-template <std::size_t MaxCellSize = 7, std::size_t EscapeNodes = 2048, std::size_t EscapeStepExpansions = 48,
-          std::size_t VisitSlots = 0, std::size_t LearnSlots = 0, std::size_t StepNodeBudget = 0>
+/// Marks a capacity whose bound is the whole step (CellSearchCapacity::step_node_budget).
+inline constexpr std::size_t kWholeStep = ~std::size_t{0};
+
+/// The compile-time capacities of a CellSearch, named (a profile derives from this and
+/// overrides what it changes; profiles.hpp holds the shipped ones). Every count is a capacity:
+/// storage and the work bound of a step follow from it.
+struct CellSearchCapacity {
+  /// Avoidance layers at most (the paper's cell size; 7 in its benchmark). 2..32.
+  static constexpr std::size_t max_cell_size = 7;
+  /// Nodes of the dead-end escape search (about 24 bytes each). 8..32767.
+  static constexpr std::size_t escape_nodes = 2048;
+  /// Escape nodes expanded per step (bounds a searching step's work). >= 1.
+  static constexpr std::size_t escape_step_expansions = 48;
+  /// Slots of the visit memory (a power of two, one byte each); 0: the type has no memory.
+  static constexpr std::size_t visit_slots = 0;
+  /// Slots of the escape's learned cost-to-go (a power of two, two bytes each); 0: none.
+  static constexpr std::size_t learn_slots = 0;
+  /// Nodes one step may evaluate; kWholeStep: the whole step's bound (nothing is ever cut).
+  /// A smaller budget bounds the step's time on a slow target: the escape slice stops
+  /// expanding and the avoidance cell stops growing (committing the picks it has) when the
+  /// next expansion or layer would exceed it, and a fast layer that no longer fits is not
+  /// tried (NoPath: the vehicle holds one period).
+  static constexpr std::size_t step_node_budget = kWholeStep;
+};
+
+/// Cell A* planner state, with the capacities of `Capacity` (CellSearchCapacity). Map queries
+/// per step: at most 3 per evaluated node, plus 7 (the recovery and way-ahead checks).
+template <class Capacity = CellSearchCapacity>
 class CellSearch {
-  static_assert(MaxCellSize >= 2 && MaxCellSize <= 32, "MaxCellSize must be 2..32");
-  static_assert(EscapeNodes >= 8 && EscapeNodes < 32768, "EscapeNodes must be 8..32767");
-  static_assert(EscapeStepExpansions >= 1, "EscapeStepExpansions must be positive");
+  static constexpr std::size_t MaxCellSize = Capacity::max_cell_size;
+  static constexpr std::size_t EscapeNodes = Capacity::escape_nodes;
+  static constexpr std::size_t EscapeStepExpansions = Capacity::escape_step_expansions;
+  static constexpr std::size_t VisitSlots = Capacity::visit_slots;
+  static constexpr std::size_t LearnSlots = Capacity::learn_slots;
+  static constexpr std::size_t StepNodeBudget = Capacity::step_node_budget;
+  static_assert(MaxCellSize >= 2 && MaxCellSize <= 32, "max_cell_size must be 2..32");
+  static_assert(EscapeNodes >= 8 && EscapeNodes < 32768, "escape_nodes must be 8..32767");
+  static_assert(EscapeStepExpansions >= 1, "escape_step_expansions must be positive");
+  static_assert(StepNodeBudget >= 1, "step_node_budget must be positive (kWholeStep: no cut)");
 
  public:
   using Plan = CellPlan<MaxCellSize>;
@@ -187,11 +208,11 @@ class CellSearch {
   /// tolerance within a big step) falling back to the full avoidance cell (26 per layer).
   static constexpr std::size_t kFullStepNodes =
       26 * EscapeStepExpansions + MaxCellSize + 1 + 28 + 26 * MaxCellSize;
-  static_assert(StepNodeBudget == 0 || StepNodeBudget >= MaxCellSize + 1 + 8,
-                "StepNodeBudget must hold an escape-path check and a planar lattice layer");
+  static_assert(StepNodeBudget >= MaxCellSize + 1 + 8,
+                "step_node_budget must hold an escape-path check and a planar lattice layer");
   /// The compile-time work bound of step(): nodes_evaluated never exceeds it.
   static constexpr std::size_t kMaxNodesPerStep =
-      StepNodeBudget == 0 || StepNodeBudget > kFullStepNodes ? kFullStepNodes : StepNodeBudget;
+      StepNodeBudget > kFullStepNodes ? kFullStepNodes : StepNodeBudget;
   /// kMaxNodesPerStep as a function (for generic code). O(1).
   static constexpr std::size_t max_nodes_per_step() { return kMaxNodesPerStep; }
 

@@ -33,7 +33,7 @@
 //
 // Usage (UAV; the car is the same with CarNavigator / CarSetpoint):
 //
-//   static cella::UavNavigator<cella::CellSearch<7>> nav;   // ~50 KB: static storage, not the stack
+//   static cella::UavNavigator<cella::CellSearch<>> nav;    // ~50 KB: static storage, not the stack
 //   cella::UavNavigatorConfig cfg;                           // limits, planner tuning, pose watchdog
 //   cfg.search.vehicle_radius = 0.35f;
 //   nav.configure(cfg);

@@ -13,6 +13,7 @@ CellSearchConfig CellAStarPlanner::grid_config(float resolution, bool planar) {
   c.avoidance_range = 3.0f * resolution;
   c.goal_tolerance = 0.5f * resolution;
   c.planar = planar;
+  c.cell_size = 7;  // the paper's benchmark cell size (the profile holds up to 15)
   c.escape_grid = resolution;
   c.progress_min = 0.5f * resolution;
   c.stall_steps = 12;

@@ -9,6 +9,8 @@
 #include <set>
 #include <sstream>
 
+#include "cella/profiles.hpp"
+
 namespace cella::sim {
 
 ScenarioError::ScenarioError(std::string f, int l, std::string fld, const std::string& message)
@@ -19,6 +21,13 @@ ScenarioError::ScenarioError(std::string f, int l, std::string fld, const std::s
       line(l) {}
 
 namespace {
+
+// The avoidance layers a profile's planner holds: the limit of planner.cell_size.
+std::size_t profile_max_cell_size(const std::string& name) {
+  if (name == profile::McuUav::kName) return profile::McuUav::Search::kMaxCellSize;
+  if (name == profile::Tx2Car::kName) return profile::Tx2Car::Search::kMaxLayers;
+  return profile::Tx2Uav::Search::kMaxCellSize;
+}
 
 // Reads typed fields from one YAML map, naming file, line and dotted field in every error.
 class Fields {
@@ -298,9 +307,10 @@ Scenario from_yaml(const YAML::Node& root, const std::string& file) {
     g.num("noise_std", s.estimate.noise_std, 0.0);
     g.num("drift_std", s.estimate.drift_std, 0.0);
   }
+  s.planner.profile = s.vehicle == VehicleKind::Uav ? profile::Tx2Uav::kName : profile::Tx2Car::kName;
   if (f.has("planner")) {
     const Fields g(f.get("planner"), file, "planner");
-    g.only({"kind", "rate_hz", "grid", "big_step", "cell_size", "avoidance_range", "w1", "w2",
+    g.only({"kind", "profile", "rate_hz", "grid", "big_step", "cell_size", "avoidance_range", "w1", "w2",
             "map_resolution", "max_accel", "unknown_is_free", "safety_margin", "stall_steps",
             "escape_z_levels", "visit_weight"});
     auto& p = s.planner;
@@ -313,9 +323,23 @@ Scenario from_yaml(const YAML::Node& root, const std::string& file) {
     g.num("rate_hz", p.rate_hz, 0.0, true);
     g.num("grid", p.grid, 0.0, true);
     g.num("big_step", p.big_step, 0.0, true);
+    if (g.has("profile")) {
+      p.profile = g.text("profile");
+      const bool known = s.vehicle == VehicleKind::Uav
+                             ? p.profile == profile::Tx2Uav::kName || p.profile == profile::McuUav::kName
+                             : p.profile == profile::Tx2Car::kName;
+      if (!known) {
+        g.fail(
+            g.get("profile"), "planner.profile",
+            s.vehicle == VehicleKind::Uav ? "a uav flies 'tx2_uav' or 'mcu_uav'" : "a car drives 'tx2_car'");
+      }
+    }
     g.integer("cell_size", p.cell_size, 3);
-    if (p.cell_size > 15)
-      g.fail(g.get("cell_size"), "planner.cell_size", "must be <= 15 (the sim's CellSearch<15>)");
+    const std::size_t max_cell = profile_max_cell_size(p.profile);
+    if (static_cast<std::size_t>(p.cell_size) > max_cell) {
+      g.fail(g.get("cell_size"), "planner.cell_size",
+             "must be <= " + std::to_string(max_cell) + " (the " + p.profile + " profile's capacity)");
+    }
     g.num("avoidance_range", p.avoidance_range, 0.0, true);
     g.num("w1", p.w1, 0.0);
     g.num("w2", p.w2, 0.0);

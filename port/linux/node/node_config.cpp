@@ -6,6 +6,8 @@
 #include <fstream>
 #include <sstream>
 
+#include "cella/profiles.hpp"
+
 namespace cella::node {
 namespace {
 
@@ -185,6 +187,11 @@ std::vector<std::string> IniFile::unused() const {
   return out;
 }
 
+std::size_t max_cell_size(VehicleType vehicle) {
+  return vehicle == VehicleType::Uav ? profile::Tx2Uav::Search::kMaxCellSize
+                                     : profile::Tx2Car::Search::kMaxLayers;
+}
+
 std::optional<NodeConfig> load_node_config(IniFile& ini, ConfigError& error) {
   NodeConfig c;
   Reader r(ini, error);
@@ -224,9 +231,10 @@ std::optional<NodeConfig> load_node_config(IniFile& ini, ConfigError& error) {
       r.number("planner", "w1", 0.0, 100.0, c.w1) && r.number("planner", "w2", 0.0, 100.0, c.w2) &&
       r.number("planner", "big_step", 0.05, 10.0, c.big_step_m) &&
       r.number("planner", "grid", 0.05, 5.0, c.grid_m) &&
-      r.number("planner", "avoid_range", 0.1, 50.0, c.avoid_range_m) &&
+      r.number("planner", "avoidance_range", 0.1, 50.0, c.avoidance_range_m) &&
       r.number("planner", "goal_tolerance", 0.01, 10.0, c.goal_tolerance_m) &&
-      r.integer("planner", "cell_size", 2, 15, c.cell_size) &&
+      r.number("planner", "safety_margin", 0.0, 5.0, c.safety_margin_m) &&
+      r.integer("planner", "cell_size", 2, static_cast<int>(max_cell_size(c.vehicle)), c.cell_size) &&
       r.number("planner", "visit_weight", 0.0, 100.0, c.visit_weight) &&
       r.number("goal", "x", -1e5, 1e5, c.goal_x) && r.number("goal", "y", -1e5, 1e5, c.goal_y) &&
       r.number("goal", "z", -1e4, 1e4, c.goal_z);

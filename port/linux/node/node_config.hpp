@@ -3,6 +3,7 @@
 // The format, every key, its unit and default are documented in example.conf beside this file.
 #pragma once
 
+#include <cstddef>
 #include <cstdint>
 #include <map>
 #include <optional>
@@ -70,7 +71,7 @@ struct NodeConfig {
   std::vector<std::string> points_allow_from = {"127.0.0.1"};
   // [vehicle]
   VehicleType vehicle = VehicleType::Uav;
-  double radius_m = 0.3;
+  double radius_m = 0.3;  ///< the vehicle's own radius; obstacles are inflated by radius + safety_margin
   double max_speed_mps = 2.0;
   double max_accel_mps2 = 2.0;
   double max_yaw_rate_rps = 1.0;
@@ -85,14 +86,19 @@ struct NodeConfig {
   double w2 = 0.5;
   double big_step_m = 1.0;
   double grid_m = 0.3;
-  double avoid_range_m = 3.0;
+  double avoidance_range_m = 3.0;
   double goal_tolerance_m = 0.3;
-  int cell_size = 7;          ///< avoidance layers (2..15)
-  double visit_weight = 0.2;  ///< car: J added per entry into a cell it was in (0: off)
+  double safety_margin_m = 0.3;  ///< added to [vehicle] radius for the planner's inflation
+  int cell_size = 7;             ///< avoidance layers (2 .. the profile's capacity)
+  double visit_weight = 0.2;     ///< car: J added per entry into a cell it was in (0: off)
   // [goal] ENU, metres
   double goal_x = 0.0, goal_y = 0.0, goal_z = 0.0;
   bool goal_set = false;
 };
+
+/// The avoidance layers the vehicle's profile holds (profiles.hpp: tx2_uav, tx2_car): the
+/// limit of [planner] cell_size.
+std::size_t max_cell_size(VehicleType vehicle);
 
 /// Parses and validates a configuration. Every value is range-checked; unknown keys, missing
 /// required keys ([goal] x/y/z, at least one of [mavlink] device or [can] interface) and

@@ -9,6 +9,7 @@
 #include <cstring>
 #include <ctime>
 
+#include "cella/drivers/vehicle_output.hpp"
 #include "obstacle_distance.hpp"
 
 namespace cella::node {
@@ -67,22 +68,36 @@ float yaw_of(const drivers::Quat& q) {
   return std::atan2(2.0f * (q.w * q.z + q.x * q.y), 1.0f - 2.0f * (q.y * q.y + q.z * q.z));
 }
 
-// The keys both navigators take the same way.
-template <class NavConfig>
-void set_shared_limits(const NodeConfig& c, NavConfig& nc) {
-  nc.search.vehicle_radius = static_cast<float>(c.radius_m);
-  nc.search.avoidance_range = static_cast<float>(c.avoid_range_m);
+// The keys both vehicles take the same way (the same names and meanings as a scenario's).
+template <class Stack>
+typename Stack::Config stack_config(const NodeConfig& c) {
+  typename Stack::Config sc;
+  sc.body_radius = static_cast<float>(c.radius_m);
+  sc.safety_margin = static_cast<float>(c.safety_margin_m);
+  sc.map_resolution = static_cast<float>(c.map_resolution_m);
+  sc.map.max_range = static_cast<float>(c.map_max_range_m);
+  auto& nc = sc.navigator;
+  nc.search.avoidance_range = static_cast<float>(c.avoidance_range_m);
   nc.search.goal_tolerance = static_cast<float>(c.goal_tolerance_m);
   nc.search.w1 = static_cast<float>(c.w1);
   nc.search.w2 = static_cast<float>(c.w2);
-  // A forward camera never sees the space beside and under the vehicle (see the simulator).
-  nc.search.commit_unknown = true;
   nc.max_speed = static_cast<float>(c.max_speed_mps);
   nc.max_accel = static_cast<float>(c.max_accel_mps2);
+  return sc;
 }
 
-float clamp_unit(float v) {
-  return v > 1.0f ? 1.0f : (v < -1.0f ? -1.0f : v);
+const char* stack_error_text(StackError e) {
+  switch (e) {
+    case StackError::None:
+      return "ok";
+    case StackError::BadMap:
+      return "[map] resolution / max_range: refused by the map";
+    case StackError::BadNavigator:
+      return "[vehicle] / [planner] limits: refused by the navigator";
+    case StackError::BadGeometry:
+      return "[vehicle] radius / [planner] safety_margin: refused by the stack";
+  }
+  return "?";
 }
 
 }  // namespace
@@ -114,35 +129,29 @@ std::unique_ptr<NodeLoop> NodeLoop::open(const NodeConfig& c, OpenError& error, 
   const bool signing = c.signing_key.has_value();
   if (signing) n->signing_key_ = *c.signing_key;
 
-  // Map first (it cannot fail on a validated config, but say so if it does).
-  MapParams mp;
-  mp.max_range = static_cast<float>(c.map_max_range_m);
-  if (n->map_.configure(static_cast<float>(c.map_resolution_m), mp, Vec3::Zero()) != MapError::None)
-    return fail(ExitCode::BadConfig, "[map] resolution / max_range: refused by the map");
-
-  // Navigator.
-  bool configured = false;
+  // The vehicle's stack (it cannot refuse a validated config, but say so if it does).
+  StackError stack_error = StackError::None;
   if (uav) {
-    UavNavigatorConfig nc;
-    set_shared_limits(c, nc);
-    nc.search.grid = static_cast<float>(c.grid_m);
-    nc.search.big_step = static_cast<float>(c.big_step_m);
-    nc.search.cell_size = static_cast<std::uint8_t>(c.cell_size);
-    nc.max_yaw_rate = static_cast<float>(c.max_yaw_rate_rps);
-    nc.view_half_angle = static_cast<float>(c.view_half_angle_rad);
-    configured = n->uav_.configure(nc);
+    auto sc = stack_config<UavStack>(c);
+    sc.navigator.search.grid = static_cast<float>(c.grid_m);
+    sc.navigator.search.big_step = static_cast<float>(c.big_step_m);
+    sc.navigator.search.cell_size = static_cast<std::uint8_t>(c.cell_size);
+    sc.navigator.max_yaw_rate = static_cast<float>(c.max_yaw_rate_rps);
+    sc.navigator.view_half_angle = static_cast<float>(c.view_half_angle_rad);
+    n->uav_ = std::make_unique<UavStack>();
+    stack_error = n->uav_->configure(sc, Vec3::Zero());
   } else {
-    CarNavigatorConfig nc;
-    set_shared_limits(c, nc);
-    nc.search.wheelbase = static_cast<float>(c.wheelbase_m);
-    nc.search.max_steer = static_cast<float>(c.max_steer_rad);
-    nc.search.step_length = static_cast<float>(c.grid_m);
-    nc.search.fast_length = static_cast<float>(c.big_step_m);
-    nc.search.layers = static_cast<std::uint8_t>(c.cell_size < 8 ? c.cell_size : 8);
-    nc.search.visit_weight = static_cast<float>(c.visit_weight);
-    configured = n->car_.configure(nc);
+    auto sc = stack_config<CarStack>(c);
+    sc.navigator.search.wheelbase = static_cast<float>(c.wheelbase_m);
+    sc.navigator.search.max_steer = static_cast<float>(c.max_steer_rad);
+    sc.navigator.search.step_length = static_cast<float>(c.grid_m);
+    sc.navigator.search.fast_length = static_cast<float>(c.big_step_m);
+    sc.navigator.search.layers = static_cast<std::uint8_t>(c.cell_size);
+    sc.navigator.search.visit_weight = static_cast<float>(c.visit_weight);
+    n->car_ = std::make_unique<CarStack>();
+    stack_error = n->car_->configure(sc, Vec3::Zero());
   }
-  if (!configured) return fail(ExitCode::BadConfig, "[vehicle] limits: refused by the navigator");
+  if (stack_error != StackError::None) return fail(ExitCode::BadConfig, stack_error_text(stack_error));
 
   // Serial link to the autopilot (the pose comes from it for both vehicles).
   const auto se = n->serial_.open(c.mavlink_device.c_str(), c.mavlink_baud);
@@ -280,21 +289,11 @@ void NodeLoop::on_obstacle_distance(const drivers::mavlink::ObstacleDistance& m)
 }
 
 void NodeLoop::integrate_points() {
-  PoseEstimate p;
-  const bool have_pose = pose(p);
-  const bool car = config_.vehicle == VehicleType::Car;
-  auto insert = [&](Vec3 origin, Vec3* pts, std::size_t count) {
-    if (car) {  // the car's map is the plane at its own height
-      const float z = have_pose ? p.position.z() : origin.z();
-      origin.z() = z;
-      for (std::size_t i = 0; i < count; ++i) pts[i].z() = z;
-    }
-    (void)map_.recentre(have_pose ? p.position : origin);
-    if (map_.insert(origin, pts, count).has_value()) {
-      return true;
-    }
-    ++counters_.map_errors;
-    return false;
+  auto insert = [&](const Vec3& origin, Vec3* pts, std::size_t count) {
+    const bool ok =
+        uav_ ? uav_->sense(origin, pts, count).has_value() : car_->sense(origin, pts, count).has_value();
+    if (!ok) ++counters_.map_errors;
+    return ok;
   };
   for (std::size_t k = 0; k < kDatagramsPerTick; ++k) {
     drivers::PointBatchHeader h;
@@ -306,7 +305,8 @@ void NodeLoop::integrate_points() {
       counters_.points += h.count;
     }
   }
-  if (obstacle_pending_ && have_pose) {
+  PoseEstimate p;
+  if (obstacle_pending_ && pose(p)) {
     obstacle_pending_ = false;
     if (obstacle_count_ == 0 || insert(p.position, obstacle_points_, obstacle_count_))
       ++counters_.obstacle_messages;
@@ -326,51 +326,47 @@ void NodeLoop::plan() {
   PoseEstimate p;
   if (!pose(p)) return;  // nothing to plan from until the autopilot reports a pose
   ++counters_.plan_steps;
-  const Vec3 goal(static_cast<float>(config_.goal_x), static_cast<float>(config_.goal_y),
-                  static_cast<float>(config_.goal_z));
   // The UAV's mission starts once the autopilot follows us (OFFBOARD / GUIDED and armed).
   const bool may_start = config_.vehicle == VehicleType::Car || link_->state() == LinkState::Active;
+  if (!goal_requested_ && may_start) {
+    const Vec3 goal(static_cast<float>(config_.goal_x), static_cast<float>(config_.goal_y),
+                    static_cast<float>(config_.goal_z));
+    if (uav_) uav_->request_goal(goal);
+    if (car_) car_->request_goal(goal);
+    goal_requested_ = true;
+  }
+  auto report_goal = [&](bool accepted, GoalError e) {
+    if (accepted) {
+      log_line("goal (%.2f, %.2f, %.2f) accepted", config_.goal_x, config_.goal_y, config_.goal_z);
+    } else if (e != GoalError::None && counters_.goal_refusals++ == 0) {
+      log_line("goal refused: %s (retrying every period)", to_string(e));
+    }
+  };
   MissionState state = MissionState::Idle;
   TransitionReason reason = TransitionReason::None;
   bool transitioned = false;
-  auto try_goal = [&](auto& nav) {
-    if (goal_accepted_ || !may_start) return false;
-    const GoalError e = nav.set_goal(goal, map_, now);
-    if (e == GoalError::None) {
-      goal_accepted_ = true;
-      log_line("goal (%.2f, %.2f, %.2f) accepted", static_cast<double>(goal.x()),
-               static_cast<double>(goal.y()), static_cast<double>(goal.z()));
-      return true;
-    }
-    if (counters_.goal_refusals++ == 0) log_line("goal refused: %s (retrying every period)", to_string(e));
-    return false;
-  };
-  if (config_.vehicle == VehicleType::Uav) {
-    auto step = uav_.update(p, map_, now);
-    if (try_goal(uav_)) step = uav_.update(p, map_, now);
-    drivers::SetpointEnu sp;
-    sp.kind = drivers::SetpointEnu::Kind::PositionYaw;
-    sp.value = step.setpoint.position;
-    sp.yaw = step.setpoint.yaw;
-    if (link_->set_setpoint(sp) != drivers::SetpointError::None) ++counters_.setpoints_refused;
-    state = step.state, reason = uav_.last_transition().reason, transitioned = step.transitioned;
+  if (uav_) {
+    const auto u = uav_->update(p, now);
+    report_goal(u.goal_accepted, u.goal_error);
+    if (link_->set_setpoint(drivers::uav_link_setpoint(u.step.setpoint)) != drivers::SetpointError::None)
+      ++counters_.setpoints_refused;
+    state = u.step.state, reason = uav_->navigator().last_transition().reason,
+    transitioned = u.step.transitioned;
   } else {
-    auto step = car_.update(p, map_, now);
-    if (try_goal(car_)) step = car_.update(p, map_, now);
-    const float speed = step.setpoint.speed, steer = step.setpoint.steer;
+    const auto u = car_->update(p, now);
+    report_goal(u.goal_accepted, u.goal_error);
     if (actuation_) {
-      if (actuation_->command(clamp_unit(speed / static_cast<float>(config_.max_speed_mps)),
-                              clamp_unit(steer / static_cast<float>(config_.max_steer_rad))) !=
-          drivers::ActuationError::None)
+      const drivers::UnitCommand cmd =
+          drivers::car_unit_command(u.step.setpoint, static_cast<float>(config_.max_speed_mps),
+                                    static_cast<float>(config_.max_steer_rad));
+      if (actuation_->command(cmd.throttle, cmd.steering) != drivers::ActuationError::None)
         ++counters_.setpoints_refused;
-    } else {  // ArduRover GUIDED: velocity along the heading the steering turns to
-      drivers::SetpointEnu sp;
-      sp.kind = drivers::SetpointEnu::Kind::VelocityYawRate;
-      sp.value = Vec3(speed * std::cos(last_yaw_ + steer), speed * std::sin(last_yaw_ + steer), 0.0f);
-      sp.use_yaw = false;
-      if (link_->set_setpoint(sp) != drivers::SetpointError::None) ++counters_.setpoints_refused;
+    } else if (link_->set_setpoint(drivers::rover_link_setpoint(u.step.setpoint, last_yaw_)) !=
+               drivers::SetpointError::None) {
+      ++counters_.setpoints_refused;
     }
-    state = step.state, reason = car_.last_transition().reason, transitioned = step.transitioned;
+    state = u.step.state, reason = car_->navigator().last_transition().reason,
+    transitioned = u.step.transitioned;
   }
   if (transitioned || state != last_state_) {
     log_line("mission %s -> %s (%s) at (%.2f, %.2f, %.2f)", to_string(last_state_), to_string(state),
@@ -381,7 +377,7 @@ void NodeLoop::plan() {
 }
 
 MissionState NodeLoop::mission_state() const {
-  return config_.vehicle == VehicleType::Uav ? uav_.state() : car_.state();
+  return uav_ ? uav_->navigator().state() : car_->navigator().state();
 }
 
 void NodeLoop::status() {
@@ -408,7 +404,7 @@ void NodeLoop::shutdown() {
   drivers::SetpointEnu hold;
   if (config_.vehicle == VehicleType::Uav) {
     hold.kind = drivers::SetpointEnu::Kind::PositionYaw;  // hover where it is now
-    hold.value = have_pose ? p.position : uav_.setpoint().position;
+    hold.value = have_pose ? p.position : uav_->navigator().setpoint().position;
     hold.use_yaw = false;
     log_line("stopping: holding position at (%.2f, %.2f, %.2f)", static_cast<double>(hold.value.x()),
              static_cast<double>(hold.value.y()), static_cast<double>(hold.value.z()));

@@ -1,14 +1,16 @@
-// cella_node's composition: the devices a configuration names, the map, the navigator and
-// the scheduler table that runs them. main.cpp only parses the command line, installs the
-// signal handlers and calls open(), run() and shutdown(); everything here is testable
-// in-process.
+// cella_node's platform part: the devices a configuration names around the vehicle's
+// VehicleStack (the tx2_uav or tx2_car profile, vehicle_stack.hpp: map, navigator and the
+// per-period policy), and the scheduler table that runs them. main.cpp only parses the command
+// line, installs the signal handlers and calls open(), run() and shutdown(); everything here is
+// testable in-process.
 //
 // Task table (base tick = the plan period split into ticks of at most 10 ms):
 //   link    every tick       OffboardLink::poll (MAVLink in/out) and CarActuation::poll (CAN)
 //   points  every tick       up to kDatagramsPerTick UDP point batches + OBSTACLE_DISTANCE -> map
 //   plan    1 / rate_hz      navigator update -> setpoint to the link / actuators
 //   status  1 s              one log line (states, counters)
-// open() allocates (the object holds the map: ~4 MiB); after it the tasks never allocate.
+// open() allocates (the stack holds the map: ~7 MiB for the UAV); after it the tasks never
+// allocate.
 #pragma once
 
 #include <csignal>
@@ -24,7 +26,9 @@
 #include "cella/port/linux/posix_clock.hpp"
 #include "cella/port/linux/socket_can.hpp"
 #include "cella/port/linux/termios_serial.hpp"
+#include "cella/profiles.hpp"
 #include "cella/scheduler.hpp"
+#include "cella/vehicle_stack.hpp"
 #include "cella/voxel_ring.hpp"
 #include "node_config.hpp"
 #include "udp_point_source.hpp"
@@ -58,8 +62,8 @@ struct NodeCounters {
 
 class NodeLoop {
  public:
-  using UavNav = UavNavigator<CellSearch<15>>;
-  using CarNav = CarNavigator<CarSearch<8, 7, 4096>>;  // 4 KiB visit memory
+  using UavStack = VehicleStack<profile::Tx2Uav>;
+  using CarStack = VehicleStack<profile::Tx2Car>;
   static constexpr std::size_t kDatagramsPerTick = 4;
   static constexpr std::size_t kTasks = 4;
 
@@ -85,7 +89,9 @@ class NodeLoop {
   [[nodiscard]] const NodeCounters& counters() const { return counters_; }
   [[nodiscard]] const UdpPointCounters& point_counters() const { return points_->counters(); }
   [[nodiscard]] std::uint16_t point_port() const { return points_->port(); }
-  [[nodiscard]] const Tx2VoxelRing& map() const { return map_; }
+  /// The UAV's map (type = uav only; a car's is car_map()).
+  [[nodiscard]] const UavStack::Map& map() const { return uav_->map(); }
+  [[nodiscard]] const CarStack::Map& car_map() const { return car_->map(); }
   [[nodiscard]] MissionState mission_state() const;
   [[nodiscard]] const drivers::OffboardLink* link() const { return link_.get(); }
   [[nodiscard]] const drivers::CarActuation* actuation() const { return actuation_.get(); }
@@ -126,10 +132,9 @@ class NodeLoop {
   std::unique_ptr<drivers::CarActuation> actuation_;
   std::unique_ptr<UdpPointSource> points_;
 
-  Tx2VoxelRing map_;
-  UavNav uav_;
-  CarNav car_;
-  bool goal_accepted_ = false;
+  std::unique_ptr<UavStack> uav_;  ///< the one of the two that the vehicle type names
+  std::unique_ptr<CarStack> car_;
+  bool goal_requested_ = false;
   float last_yaw_ = 0.0f;
   bool have_yaw_ = false;
   MissionState last_state_ = MissionState::Idle;

@@ -94,6 +94,14 @@ struct SetpointEnu {
 
 enum class SetpointError : std::uint8_t { None, NotFinite };
 
+/// The SET_POSITION_TARGET_LOCAL_NED that carries `sp` to an autopilot of `profile` (ENU
+/// becomes NED here; type_mask says which fields count). The one encoding of a setpoint: the
+/// offboard link and the firmware's stream both send it. O(1).
+mavlink::SetPositionTargetLocalNed position_target_message(const SetpointEnu& sp, AutopilotProfile profile,
+                                                           std::uint32_t time_boot_ms,
+                                                           std::uint8_t target_system,
+                                                           std::uint8_t target_component);
+
 /// The vehicle's state as the autopilot reports it, converted to ENU / FLU.
 struct VehiclePose {
   bool valid = false;

@@ -8,6 +8,7 @@
 
 #include "cella/baselines/online.hpp"
 #include "cella/cell_search.hpp"
+#include "cella/profiles.hpp"
 
 namespace cella::baselines {
 
@@ -15,7 +16,7 @@ class CellAStarPlanner final : public OnlinePlanner {
  public:
   /// 8192 visit slots (8 KiB): well above the cells one benchmark problem visits; 8192 slots
   /// of learned escape cost (16 KiB).
-  using Search = CellSearch<7, 2048, 48, 8192, 8192>;
+  using Search = profile::Tx2Uav::Search;  // the planner the TX2 UAV flies
   /// Visit-memory weight used on grids, in cells per recorded visit (CellSearchConfig::visit_weight).
   static constexpr float kVisitWeightCells = 0.5f;
   /// The configuration used on grids of `resolution` metres per cell (2-D planar or 3-D). The

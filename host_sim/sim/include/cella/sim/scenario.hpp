@@ -83,11 +83,14 @@ struct CarConfig {
 
 /// The sim's side of the planner: its rate and the Cell A* parameters it passes on.
 struct PlannerConfig {
-  std::string kind = "cell_astar";  ///< cell_astar (the firmware's) or direct (no avoidance, a reference)
+  std::string kind = "cell_astar";  ///< cell_astar (the vehicle stack) or direct (no avoidance, a reference)
+  /// The vehicle stack's profile (core/include/cella/profiles.hpp): tx2_uav or mcu_uav for a
+  /// UAV, tx2_car for a car. Empty in the file: the TX2 profile of the scenario's vehicle.
+  std::string profile;
   double rate_hz = 10.0;
   double grid = 0.25;            ///< lattice spacing g, m
   double big_step = 1.0;         ///< fast-mode step, m
-  int cell_size = 7;             ///< maximum layers in avoidance mode
+  int cell_size = 7;             ///< maximum layers in avoidance mode (at most the profile's capacity)
   double avoidance_range = 3.0;  ///< m
   double w1 = 1.0, w2 = 0.6;     ///< J = w1*H + s*w2*L
   double map_resolution = 0.2;   ///< VoxelRing voxel edge, m

@@ -1,7 +1,7 @@
 // The firmware's output: each UAV setpoint as one MAVLink 2 SET_POSITION_TARGET_LOCAL_NED
-// frame (position + velocity feed-forward + yaw; acceleration and yaw rate ignored), plus a
-// HEARTBEAT, encoded with the project's driver (drivers/mavlink). ENU becomes NED here, through
-// drivers/ned_enu, nowhere else.
+// frame (position + yaw with velocity and acceleration feed-forward, as cella_node sends), plus a
+// HEARTBEAT, encoded with the project's driver (drivers/mavlink; ENU becomes NED in
+// drivers::position_target_message, nowhere else).
 //
 // SetpointHash is the cross-target fingerprint of a run: FNV-1a over the bits of every
 // setpoint message's x, y, z, vx, vy, vz and yaw, in order. The firmware computes it from the
@@ -15,30 +15,18 @@
 
 #include "cella/drivers/mavlink.hpp"
 #include "cella/drivers/mavlink_messages.hpp"
-#include "cella/drivers/ned_enu.hpp"
+#include "cella/drivers/vehicle_output.hpp"
 #include "cella/navigator.hpp"
 
 namespace cella::firmware {
 
-/// POSITION_TARGET_TYPEMASK: ignore acceleration (bits 7-9) and yaw rate (bit 12).
-inline constexpr std::uint16_t kPositionVelocityYawMask = 0x01C0u | 0x0800u;
-
-/// The message for one setpoint at `time_ms`. O(1).
+/// The message for one setpoint at `time_ms`: the offboard link's encoding of the navigator's
+/// setpoint (drivers/vehicle_output.hpp), so the firmware sends what cella_node sends. O(1).
 inline drivers::mavlink::SetPositionTargetLocalNed to_message(const UavSetpoint& sp, std::uint32_t time_ms,
                                                               std::uint8_t target_system,
                                                               std::uint8_t target_component) {
-  drivers::mavlink::SetPositionTargetLocalNed m;
-  m.time_boot_ms = time_ms;
-  m.target_system = target_system;
-  m.target_component = target_component;
-  m.coordinate_frame = drivers::mavlink::kFrameLocalNed;
-  m.type_mask = kPositionVelocityYawMask;
-  const Vec3 p = drivers::enu_to_ned(sp.position);
-  const Vec3 v = drivers::enu_to_ned(sp.velocity);
-  m.x = p.x(), m.y = p.y(), m.z = p.z();
-  m.vx = v.x(), m.vy = v.y(), m.vz = v.z();
-  m.yaw = drivers::yaw_enu_to_ned(sp.yaw);
-  return m;
+  return drivers::position_target_message(drivers::uav_link_setpoint(sp), drivers::AutopilotProfile::Px4,
+                                          time_ms, target_system, target_component);
 }
 
 /// FNV-1a over the bits of the setpoint fields of a message sequence.

@@ -1,8 +1,8 @@
 // The firmware's built-in scenario: the paper's wall test (Hao et al., fig. 6; the same wall,
-// start, goal, planner tuning and vehicle lag as tests/planner/scenario.hpp), flown on the MCU
-// map. Every period the vehicle's simulated range fan scans the compiled-in BoxWorld, the
-// points go into a McuVoxelRing that follows the vehicle, the UavNavigator plans on that map,
-// and the simulated vehicle moves 35 % of the way to the position setpoint.
+// start, goal, planner tuning and vehicle lag as tests/planner/scenario.hpp), flown by the
+// mcu_uav profile's VehicleStack (profiles.hpp). Every period the vehicle's simulated range fan
+// scans the compiled-in BoxWorld into the stack's map, the stack plans, and the simulated
+// vehicle moves 35 % of the way to the position setpoint.
 //
 // Time is logical (period k is at 1 s + k * 50 ms), never read from a clock, so the setpoint
 // sequence depends only on the code and the float arithmetic: the host, the TX2 and both
@@ -10,7 +10,7 @@
 // step() from its scheduler; a late or skipped scheduler tick delays a period but never
 // changes what it computes.
 //
-// No heap; sizeof(WallFlight) is the whole cost (about 70 KB: place it in static storage).
+// No heap; sizeof(WallFlight) is the whole cost (about 80 KB: place it in static storage).
 #pragma once
 
 #include <cstddef>
@@ -18,6 +18,8 @@
 
 #include "cella/firmware/box_world.hpp"
 #include "cella/navigator.hpp"
+#include "cella/profiles.hpp"
+#include "cella/vehicle_stack.hpp"
 #include "cella/voxel_ring.hpp"
 
 namespace cella::firmware {
@@ -35,14 +37,11 @@ struct FlightStep {
 
 class WallFlight {
  public:
-  using Map = McuVoxelRing;
-  /// The benchmark's cell size with a small escape budget (keeps the navigator at a few KB)
-  /// and a step budget for the M4's 50,000 instructions per planning step (issue 9): at most
-  /// 24 nodes per step (about 1,600 instructions each for a short segment query, 5,300 for
-  /// the escape's longest look-ahead, measured in this flight), the escape search expanding 3
-  /// nodes (24 neighbours) per step.
-  using Search = CellSearch<7, 256, 3, 0, 0, 24>;
-  using Nav = UavNavigator<Search>;
+  using Profile = profile::McuUav;
+  using Stack = VehicleStack<Profile>;
+  using Map = Stack::Map;
+  using Search = Stack::Search;
+  using Nav = Stack::Navigator;
   using Fan = RangeFan<72, 9>;
   using World = BoxWorld<4>;
 
@@ -52,6 +51,7 @@ class WallFlight {
   static constexpr float kResolution = 0.2f;         ///< m per voxel: 12.8 x 12.8 x 1.6 m window
   static constexpr float kVehicleLag = 0.35f;        ///< share of the setpoint error closed per period
   static constexpr float kGoalTolerance = 0.2f;      ///< the planner's (CellSearchConfig default)
+  static constexpr float kFanRange = 4.0f;           ///< m, the range fan's reach
 
   static Vec3 start() { return Vec3(0.0f, 0.0f, 2.5f); }
   static Vec3 goal() { return Vec3(7.0f, 0.0f, 2.5f); }
@@ -62,38 +62,39 @@ class WallFlight {
     (void)w.add_box(Vec3(3.3f, -2.0f, -1.0f), Vec3(3.7f, 2.0f, 6.0f));
   }
 
-  /// The planner and shaping limits (tests/planner's scenario_uav_config()), planar.
-  static UavNavigatorConfig nav_config() {
-    UavNavigatorConfig c;
-    c.search.vehicle_radius = 0.35f;
+  /// The stack's configuration: the planner and shaping limits of tests/planner's
+  /// scenario_uav_config() (an inflation of 0.35 m); the mcu_uav profile makes it planar with
+  /// a short escape look-ahead.
+  static Stack::Config stack_config() {
+    Stack::Config sc;
+    sc.body_radius = 0.2f;
+    sc.safety_margin = 0.15f;
+    sc.map_resolution = kResolution;
+    sc.map.max_range = kFanRange;
+    UavNavigatorConfig& c = sc.navigator;
     c.search.grid = 0.3f;
     c.search.big_step = 0.6f;
     c.search.goal_tolerance = kGoalTolerance;
-    c.search.planar = true;         // the MCU window is a 1.6 m slab: fly at the start's altitude
-    c.search.escape_lookahead = 3;  // at most 4 long segment queries per escape-following step
     c.max_speed = 1.0f;
     c.max_accel = 1.5f;
     c.max_yaw_rate = 1.0f;
-    return c;
+    return sc;
   }
 
   /// Builds the world, configures map, fan and navigator at the start pose, takes the first
   /// scan and sets the goal. False if any part refused (nothing flies then). O(map size).
   bool begin() {
     build_world(world_);
-    fan_.configure(4.0f, 1.3f);
-    MapParams mp;
-    mp.max_range = fan_.max_range();
-    if (map_.configure(kResolution, mp, start()) != MapError::None) return false;
-    if (!nav_.configure(nav_config())) return false;
+    fan_.configure(kFanRange, 1.3f);
+    if (stack_.configure(stack_config(), start()) != StackError::None) return false;
     position_ = start();
     steps_ = 0;
     arrived_ = false;
     min_clearance_ = world_.clearance(position_, 2.0f);
     scan();
     const std::uint64_t now = time_us();
-    (void)nav_.update(pose(now), map_, now);
-    return nav_.set_goal(goal(), map_, now) == GoalError::None;
+    stack_.request_goal(goal());
+    return stack_.update(pose(now), now).goal_accepted;
   }
 
   /// Sensing part of a period: on every kSenseEvery-th period the map follows the vehicle and
@@ -106,7 +107,7 @@ class WallFlight {
   /// planner step (Search::kMaxNodesPerStep) plus O(path).
   FlightStep plan() {
     const std::uint64_t now = time_us() + kPeriodUs;
-    const auto s = nav_.update(pose(now), map_, now);
+    const auto s = stack_.update(pose(now), now).step;
     FlightStep out;
     out.setpoint = s.setpoint;
     out.state = s.state;
@@ -143,8 +144,8 @@ class WallFlight {
   /// Smallest distance of the simulated vehicle to the wall so far (the collision oracle).
   [[nodiscard]] float min_clearance() const { return min_clearance_; }
   [[nodiscard]] const InsertStats& last_insert() const { return last_insert_; }
-  [[nodiscard]] const Map& map() const { return map_; }
-  [[nodiscard]] const Nav& navigator() const { return nav_; }
+  [[nodiscard]] const Map& map() const { return stack_.map(); }
+  [[nodiscard]] const Nav& navigator() const { return stack_.navigator(); }
 
  private:
   [[nodiscard]] std::uint64_t time_us() const { return 1000000u + kPeriodUs * steps_; }
@@ -155,16 +156,14 @@ class WallFlight {
     return p;
   }
   void scan() {
-    (void)map_.recentre(position_);
     const std::size_t n = fan_.scan(world_, position_, points_);
-    const auto r = map_.insert(position_, points_, n);
+    const auto r = stack_.sense(position_, points_, n);
     if (r) last_insert_ = r.value();
   }
 
   World world_;
   Fan fan_;
-  Map map_;
-  Nav nav_;
+  Stack stack_;
   Vec3 points_[Fan::kRays] = {};
   Vec3 position_ = Vec3::Zero();
   std::uint32_t steps_ = 0;

@@ -1,0 +1,104 @@
+// The shipped profiles: every capacity a vehicle flies with, named in one place. A profile
+// is a type (capacities are compile-time); the tuning within its limits comes from the
+// vehicle's configuration file (cella_node's INI, a scenario's YAML), checked against the
+// profile's limits at start-up. The simulator, the benchmarks, cella_node and the firmware all
+// build VehicleStack<Profile> (vehicle_stack.hpp) from one of these.
+//
+//   profile      vehicle  map window (voxels)  planner                         for
+//   mcu_uav      UAV      64 x 64 x 8          Cell A*, small escape, budget    Cortex-M4/M7 firmware
+//   tx2_uav      UAV      256 x 256 x 64       Cell A*, escape + visit + learn  cella_node (TX2), simulator
+//   tx2_car      car      256 x 256 x 4        car Cell A*, visit memory        cella_node (TX2), simulator
+//
+// Each profile names: kName (as reports and configuration files spell it), kVehicle, Map,
+// Search (the planner type), Navigator, and the two policies its capacities imply (the stack
+// applies them whatever the configuration says): kPlanar (a UAV flies at its start altitude:
+// the window is too shallow for climbing) and kEscapeLookahead (escape waypoints a following
+// step tries; each is a long swept query, so a small MCU keeps it short). Additions beyond the paper that a
+// profile's type carries (visit memory, learned cost-to-go, the escape's node store) only act when its
+// configuration turns them on (visit_weight > 0, escape_enabled).
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+
+#include "cella/car_search.hpp"
+#include "cella/cell_search.hpp"
+#include "cella/navigator.hpp"
+#include "cella/voxel_ring.hpp"
+
+namespace cella {
+
+enum class VehicleKind : std::uint8_t { Uav, Car };
+
+namespace profile {
+
+template <class Search>
+constexpr std::uint8_t max_cell_size_of() {
+  return static_cast<std::uint8_t>(Search::kMaxCellSize);
+}
+
+/// The firmware's UAV: the MCU map (12.8 x 12.8 x 1.6 m at 0.2 m, so it flies planar), the
+/// paper's cell size, a 256-node escape expanding 3 nodes per step and a budget of 24 nodes per
+/// step, so the Cortex-M4's worst planning step stays under 50,000 instructions (about 1,600
+/// instructions per short segment query, 5,300 for the escape's longest look-ahead).
+struct McuUav {
+  static constexpr const char* kName = "mcu_uav";
+  static constexpr VehicleKind kVehicle = VehicleKind::Uav;
+  struct SearchCapacity : CellSearchCapacity {
+    static constexpr std::size_t max_cell_size = 7;
+    static constexpr std::size_t escape_nodes = 256;
+    static constexpr std::size_t escape_step_expansions = 3;
+    static constexpr std::size_t step_node_budget = 24;
+  };
+  using Map = VoxelRing<64, 64, 8>;
+  using Search = CellSearch<SearchCapacity>;
+  using Navigator = UavNavigator<Search>;
+  static constexpr bool kPlanar = true;                // the window is a 1.6 m slab
+  static constexpr std::uint8_t kEscapeLookahead = 3;  // at most 4 long segment queries per step
+};
+
+/// The TX2's UAV: a 256 x 256 x 64 window (25.6 x 25.6 x 6.4 m at 0.1 m), up to 15 avoidance
+/// layers, a 2,048-node escape with 8,192 slots each of visit memory and learned cost-to-go.
+struct Tx2Uav {
+  static constexpr const char* kName = "tx2_uav";
+  static constexpr VehicleKind kVehicle = VehicleKind::Uav;
+  struct SearchCapacity : CellSearchCapacity {
+    static constexpr std::size_t max_cell_size = 15;
+    static constexpr std::size_t escape_nodes = 2048;
+    static constexpr std::size_t escape_step_expansions = 48;
+    static constexpr std::size_t visit_slots = 8192;
+    static constexpr std::size_t learn_slots = 8192;
+  };
+  using Map = VoxelRing<256, 256, 64>;
+  using Search = CellSearch<SearchCapacity>;
+  using Navigator = UavNavigator<Search>;
+  static constexpr bool kPlanar = false;
+  static constexpr std::uint8_t kEscapeLookahead = max_cell_size_of<Search>();
+};
+
+/// The TX2's car: its plane in a 256 x 256 x 4 window, chains of up to 8 primitives over 7
+/// steering angles, 4,096 slots of visit memory.
+struct Tx2Car {
+  static constexpr const char* kName = "tx2_car";
+  static constexpr VehicleKind kVehicle = VehicleKind::Car;
+  struct SearchCapacity : CarSearchCapacity {
+    static constexpr std::size_t max_layers = 8;
+    static constexpr std::size_t steer_samples = 7;
+    static constexpr std::size_t visit_slots = 4096;
+  };
+  using Map = VoxelRing<256, 256, 4>;
+  using Search = CarSearch<SearchCapacity>;
+  using Navigator = CarNavigator<Search>;
+  static constexpr bool kPlanar = true;                // a car's map is its plane
+  static constexpr std::uint8_t kEscapeLookahead = 0;  // the car has no escape
+};
+
+/// What a Cortex-M4 image may spend on the stack's state (the MPS2-AN386 has 4 MiB of SRAM, a
+/// typical flight controller's MCU 256 KiB; the firmware's budget is 128 KiB of RAM in all).
+inline constexpr std::size_t kMcuStateBudgetBytes = std::size_t{112} * 1024u;
+static_assert(sizeof(McuUav::Map) + sizeof(McuUav::Navigator) <= kMcuStateBudgetBytes,
+              "mcu_uav's map and navigator must fit the MCU's RAM budget");
+static_assert(McuUav::Search::kMaxNodesPerStep == 24, "mcu_uav's step budget bounds the planner");
+
+}  // namespace profile
+}  // namespace cella

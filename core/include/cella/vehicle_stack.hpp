@@ -1,0 +1,209 @@
+// VehicleStack<Profile>: the one composition every entry point flies (the simulator, Monte
+// Carlo and fault runs, cella_node on the TX2, the Cortex-M firmware, the benchmarks). It owns
+// the profile's map and navigator and the per-period policy around them:
+//
+//   sense()   a batch of points from one sensor origin into the map; the window follows the
+//             sensor; a car's points, origin and pose are projected onto its plane (plane_z)
+//   update()  the vehicle's own volume is marked free in the map (no sensor sees it, nothing
+//             else can be there; at the first pose the start spot, start_clear_radius), then
+//             one navigator period; a requested goal is handed to the navigator as soon as it
+//             has a pose, retried every period until accepted
+//
+// What the stack does not do is I/O: each platform's main reads its sensors and links and
+// writes the setpoint out (drivers/vehicle_output.hpp turns the navigator's setpoint into the
+// link's). The configuration's meaning is the same everywhere: body_radius is the vehicle's
+// own radius, obstacles are inflated by body_radius + safety_margin, and only the body's own
+// capsule must be known free for a committed segment (the margin may reach into Unknown).
+//
+// Memory: the map and the navigator live in the object (sizeof(VehicleStack) is the whole
+// cost: static storage or one allocation at start-up). No heap, no exceptions.
+#pragma once
+
+#include <cmath>
+#include <cstddef>
+#include <cstdint>
+#include <type_traits>
+
+#include "cella/car_search.hpp"
+#include "cella/geometry.hpp"
+#include "cella/mission.hpp"
+#include "cella/navigator.hpp"
+#include "cella/profiles.hpp"
+#include "cella/result.hpp"
+#include "cella/voxel_ring.hpp"
+
+namespace cella {
+
+/// Why VehicleStack::configure() refused a configuration.
+enum class StackError : std::uint8_t {
+  None = 0,
+  BadMap = 1,        ///< the map refuses map_resolution / map (range, log-odds)
+  BadNavigator = 2,  ///< the navigator refuses its limits
+  BadGeometry = 3,   ///< a radius negative or not finite, or plane_z not finite
+};
+
+/// The navigator configuration of a profile's vehicle kind.
+template <VehicleKind Kind>
+using NavigatorConfigOf =
+    std::conditional_t<Kind == VehicleKind::Uav, UavNavigatorConfig, CarNavigatorConfig>;
+
+template <class Profile>
+class VehicleStack {
+ public:
+  using Map = typename Profile::Map;
+  using Navigator = typename Profile::Navigator;
+  using Search = typename Profile::Search;
+  using NavigatorConfig = NavigatorConfigOf<Profile::kVehicle>;
+  using Step = typename Navigator::Step;
+  static constexpr bool kCar = Profile::kVehicle == VehicleKind::Car;
+
+  struct Config {
+    /// Limits and planner tuning. configure() sets its inflation (search.vehicle_radius), the
+    /// known-free body (search.known_radius, UAV) and the stopping check's body (body_radius)
+    /// from the two radii below, and the profile's kPlanar and kEscapeLookahead (a UAV's
+    /// search.planar is forced on, escape_lookahead capped); every other field is used as given.
+    NavigatorConfig navigator{};
+    float body_radius = 0.3f;    ///< m, the vehicle's own radius
+    float safety_margin = 0.3f;  ///< m, added to body_radius for the planner's inflation
+    float map_resolution = 0.2f;
+    MapParams map{};
+    float plane_z = 0.0f;  ///< car: height of its plane (the scan plane) in the map frame
+    /// m: the start spot, kept clear before the vehicle starts (the take-off area, where the
+    /// car is set down). At the first good pose its unknown voxels become free (known ones stay
+    /// as they are). A forward camera never sees the band just above and below the body: a
+    /// point r above the course is in view only from r / tan(half vertical FOV) behind it (0.7 m
+    /// for a 0.39 m body capsule and a 58 degree field), so without the start spot the first
+    /// metre could never be known free. 0: twice body_radius + safety_margin.
+    float start_clear_radius = 0.0f;
+  };
+
+  /// What one update() did: the navigator's step, and what became of a requested goal.
+  struct Update {
+    Step step{};
+    bool goal_accepted = false;              ///< the requested goal was accepted in this update
+    GoalError goal_error = GoalError::None;  ///< why it was refused in this update (retried)
+  };
+
+  /// Takes the configuration, centres the map window on `centre` (all unknown) and resets the
+  /// navigator (Idle, no goal). On error nothing is kept usable: configure again. O(map size).
+  StackError configure(const Config& config, const Vec3& centre) {
+    if (!(config.body_radius >= 0.0f) || !(config.safety_margin >= 0.0f) || !(config.body_radius < 1.0e3f) ||
+        !(config.safety_margin < 1.0e3f) || !std::isfinite(config.plane_z) || !all_finite(centre) ||
+        !(config.start_clear_radius >= 0.0f) || !(config.start_clear_radius < 1.0e2f)) {
+      return StackError::BadGeometry;
+    }
+    cfg_ = config;
+    NavigatorConfig& n = cfg_.navigator;
+    n.search.vehicle_radius = config.body_radius + config.safety_margin;
+    n.body_radius = config.body_radius;
+    if constexpr (!kCar) {
+      n.search.known_radius = config.body_radius;
+      n.search.planar = n.search.planar || Profile::kPlanar;
+      if (n.search.escape_lookahead == 0 || n.search.escape_lookahead > Profile::kEscapeLookahead) {
+        n.search.escape_lookahead = Profile::kEscapeLookahead;
+      }
+    }
+    if (map_.configure(config.map_resolution, config.map, on_plane(centre)) != MapError::None) {
+      return StackError::BadMap;
+    }
+    if (!nav_.configure(cfg_.navigator)) return StackError::BadNavigator;
+    // The body volume marked free: what must be known free around the vehicle (the body's
+    // capsule; a car's primitives need all of the inflation) plus half a voxel diagonal, since
+    // the queries count every voxel whose cube comes within their radius.
+    body_free_radius_ = (kCar ? n.search.vehicle_radius : config.body_radius) + 0.87f * config.map_resolution;
+    start_clear_radius_ =
+        (config.start_clear_radius > 0.0f ? config.start_clear_radius : 2.0f * n.search.vehicle_radius) +
+        0.87f * config.map_resolution;
+    started_ = false;
+    goal_pending_ = false;
+    return StackError::None;
+  }
+
+  /// Integrates `count` points seen from `origin` (map frame, ENU): the window first moves so
+  /// that `origin` is at its centre. A car's origin and points are projected onto its plane
+  /// (the points in place, so `points` is written). Cost: VoxelRing::recentre + insert.
+  Result<InsertStats, MapError> sense(const Vec3& origin, Vec3* points, std::size_t count) {
+    const Vec3 o = on_plane(origin);
+    if constexpr (kCar) {
+      if (points != nullptr) {
+        for (std::size_t i = 0; i < count; ++i) points[i].z() = cfg_.plane_z;
+      }
+    }
+    (void)map_.recentre(o);
+    return map_.insert(o, points, count);
+  }
+
+  /// Asks for `goal` (ENU; a car's z is its plane's): handed to the navigator in the next
+  /// update() with a good pose, and in every later one until it is accepted. O(1).
+  void request_goal(const Vec3& goal) {
+    goal_ = on_plane(goal);
+    goal_pending_ = true;
+  }
+
+  /// Drops the goal (pending or accepted): the navigator goes Idle. O(1).
+  void cancel(std::uint64_t now_us) {
+    goal_pending_ = false;
+    nav_.cancel(now_us);
+  }
+
+  /// One control period from the latest pose estimate at `now_us` (the caller's clock). Marks
+  /// the body's volume free, runs the navigator and, with a goal pending, offers it (after a
+  /// first good pose) and runs the navigator again at the same time so the goal's first plan
+  /// is this period's. Cost: VoxelRing::mark_free (O((2 * body_free_radius / resolution)^3))
+  /// plus one or two navigator updates (each one planner step, Search::kMaxNodesPerStep, plus
+  /// the stopping check's map queries). No heap.
+  Update update(const PoseEstimate& pose, std::uint64_t now_us) {
+    PoseEstimate p = pose;
+    p.position = on_plane(pose.position);
+    if (!started_ && all_finite(p.position)) {
+      (void)map_.mark_free(p.position, start_clear_radius_);
+      started_ = true;
+    }
+    (void)map_.mark_free(p.position, body_free_radius_);
+    Update out;
+    out.step = run(p, now_us);
+    if (goal_pending_) {
+      out.goal_error = offer_goal(now_us);
+      if (out.goal_error == GoalError::None) {
+        goal_pending_ = false;
+        out.goal_accepted = true;
+        out.step = run(p, now_us);
+      }
+    }
+    return out;
+  }
+
+  [[nodiscard]] const Map& map() const { return map_; }
+  [[nodiscard]] const Navigator& navigator() const { return nav_; }
+  [[nodiscard]] const Config& config() const { return cfg_; }
+  [[nodiscard]] bool goal_pending() const { return goal_pending_; }
+  /// The radius marked free around the pose every update (m).
+  [[nodiscard]] float body_free_radius() const { return body_free_radius_; }
+
+ private:
+  [[nodiscard]] Vec3 on_plane(const Vec3& p) const {
+    if constexpr (kCar) return Vec3(p.x(), p.y(), cfg_.plane_z);
+    return p;
+  }
+
+  Step run(const PoseEstimate& pose, std::uint64_t now_us) {
+    if constexpr (kCar) return nav_.update(pose, PlanarSlice<Map>(map_), now_us);
+    return nav_.update(pose, map_, now_us);
+  }
+
+  GoalError offer_goal(std::uint64_t now_us) {
+    if constexpr (kCar) return nav_.set_goal(goal_, PlanarSlice<Map>(map_), now_us);
+    return nav_.set_goal(goal_, map_, now_us);
+  }
+
+  Config cfg_{};
+  Map map_{};
+  Navigator nav_{};
+  float body_free_radius_ = 0.0f;
+  float start_clear_radius_ = 0.0f;
+  bool started_ = false;
+  Vec3 goal_ = Vec3::Zero();
+  bool goal_pending_ = false;
+};
+
+}  // namespace cella
