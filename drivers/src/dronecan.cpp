@@ -269,6 +269,94 @@ bool EscStatus::decode(const std::uint8_t* in, std::size_t n, EscStatus& out) {
   return true;
 }
 
+namespace {
+bool name_char(char c) {
+  return (c >= 'a' && c <= 'z') || (c >= '0' && c <= '9') || c == '.' || c == '-' || c == '_';
+}
+}  // namespace
+
+bool valid_node_name(const char* text) {
+  if (text == nullptr) return false;
+  std::size_t n = 0;
+  for (; text[n] != '\0'; ++n) {
+    if (n == GetNodeInfoResponse::kMaxName) return false;
+    if (!name_char(text[n])) return false;
+  }
+  return n > 0;
+}
+
+bool GetNodeInfoResponse::set_name(const char* text) {
+  if (!valid_node_name(text)) return false;
+  std::size_t n = 0;
+  for (; text[n] != '\0'; ++n) name[n] = text[n];
+  name_len = static_cast<std::uint8_t>(n);
+  return true;
+}
+
+std::size_t GetNodeInfoResponse::encode(std::uint8_t* out, std::size_t cap) const {
+  if (name_len == 0 || name_len > kMaxName || cap < kFixedBytes + name_len) return 0;
+  for (std::size_t i = 0; i < name_len; ++i) {
+    if (!name_char(name[i])) return 0;
+  }
+  if (status.encode(out, cap) != NodeStatus::kMaxPayload) return 0;
+  BitWriter w(out + NodeStatus::kMaxPayload, cap - NodeStatus::kMaxPayload);
+  const SoftwareVersion& sw = software_version;
+  const HardwareVersion& hw = hardware_version;
+  bool ok = w.write(sw.major, 8) && w.write(sw.minor, 8) && w.write(sw.optional_field_flags, 8) &&
+            w.write(sw.vcs_commit, 32) && w.write(sw.image_crc, 64) && w.write(hw.major, 8) &&
+            w.write(hw.minor, 8);
+  for (std::uint8_t b : hw.unique_id) ok = ok && w.write(b, 8);
+  ok = ok && w.write(0, 8);  // certificate_of_authenticity: uint8[<=255], length prefix 0
+  for (std::size_t i = 0; i < name_len; ++i) ok = ok && w.write(static_cast<std::uint8_t>(name[i]), 8);
+  return ok ? NodeStatus::kMaxPayload + w.byte_length() : 0;
+}
+
+TransferMeta response_meta(const TransferMeta& request, std::uint8_t local_node_id) {
+  TransferMeta m;
+  m.kind = TransferKind::Response;
+  m.data_type_id = request.data_type_id;
+  m.priority = request.priority;
+  m.source_node_id = local_node_id;
+  m.dest_node_id = request.source_node_id;
+  m.transfer_id = request.transfer_id;
+  return m;
+}
+
+bool NodeInfoServer::accept(const TransferMeta& t, const NodeStatus& status) {
+  if (t.kind != TransferKind::Request || t.data_type_id != kGetNodeInfoId || t.dest_node_id != local_node_id_)
+    return false;
+  ++counters_.requests;
+  if (pending()) {
+    ++counters_.busy;
+    return false;
+  }
+  info_.status = status;
+  std::uint8_t payload[GetNodeInfoResponse::kMaxPayload];
+  const std::size_t n = info_.encode(payload, sizeof payload);
+  count_ = n == 0 ? 0
+                  : encode_transfer(response_meta(t, local_node_id_), kGetNodeInfoSignature, payload, n,
+                                    frames_, kMaxFrames);
+  next_ = 0;
+  if (count_ == 0) ++counters_.tx_failed;
+  return count_ > 0;
+}
+
+void NodeInfoServer::flush(port::CanBus& bus) {
+  while (next_ < count_) {
+    const port::CanResult r = bus.send(frames_[next_]);
+    if (r == port::CanResult::WouldBlock) return;
+    if (r != port::CanResult::Ok) {
+      ++counters_.tx_failed;  // the requester drops the incomplete transfer and asks again
+      next_ = count_ = 0;
+      return;
+    }
+    if (++next_ == count_) {
+      ++counters_.responses;
+      next_ = count_ = 0;
+    }
+  }
+}
+
 std::size_t encode_param_getset_read(std::uint16_t index, std::uint8_t* out, std::size_t cap) {
   if (index > 8191) return 0;
   BitWriter w(out, cap);

@@ -20,8 +20,11 @@ cella_add_gtest(drivers_link_test
   LIBS cella_drivers LABELS "drivers")
 
 cella_add_gtest(drivers_can_test
-  SOURCES car_actuation_test.cpp dronecan_receiver_test.cpp
+  SOURCES car_actuation_test.cpp dronecan_receiver_test.cpp can_node_test.cpp
   LIBS cella_drivers LABELS "drivers")
+# The default software version in GetNodeInfo is checked against the project's version.
+target_compile_definitions(drivers_can_test PRIVATE CELLA_VERSION_MAJOR=${PROJECT_VERSION_MAJOR}
+  CELLA_VERSION_MINOR=${PROJECT_VERSION_MINOR})
 
 cella_add_gtest(drivers_garbage_test
   SOURCES parser_garbage_test.cpp

@@ -1,9 +1,10 @@
 // DroneCAN (UAVCAN v0) over classic CAN: bit-exact DSDL serialization (libcanard's
 // canardEncodeScalar bit order), single- and multi-frame transfers with the transfer CRC
 // seeded by the data type signature, a bounded reassembler with per-session toggle and
-// transfer-id checks, and the data types cella sends (esc.RawCommand,
-// actuator.ArrayCommand, NodeStatus) and reads (esc.Status). No heap: every buffer has a
-// compile-time capacity.
+// transfer-id checks, the data types cella sends (esc.RawCommand, actuator.ArrayCommand,
+// NodeStatus) and reads (esc.Status), and a GetNodeInfo server (NodeInfoServer) so that the
+// DroneCAN GUI tool and ArduPilot's node verification can identify the node. No heap: every
+// buffer has a compile-time capacity.
 #pragma once
 
 #include <cstddef>
@@ -205,6 +206,22 @@ struct ArrayCommand {
   static bool decode(const std::uint8_t* in, std::size_t n, ArrayCommand& out);
 };
 
+/// uavcan.protocol.NodeStatus health (uint2).
+enum class Health : std::uint8_t { Ok = 0, Warning = 1, Error = 2, Critical = 3 };
+/// uavcan.protocol.NodeStatus mode (uint3); 4..6 are reserved.
+enum class Mode : std::uint8_t {
+  Operational = 0,
+  Initialization = 1,
+  Maintenance = 2,
+  SoftwareUpdate = 3,
+  Offline = 7
+};
+
+/// The worse of two health values. O(1).
+constexpr Health worse(Health a, Health b) {
+  return static_cast<std::uint8_t>(a) >= static_cast<std::uint8_t>(b) ? a : b;
+}
+
 struct NodeStatus {
   static constexpr std::uint16_t kId = 341;
   static constexpr std::uint64_t kSignature = 0x0F0868D0C1A7C6F1ull;
@@ -240,6 +257,94 @@ struct EscStatus {
 std::size_t encode_param_getset_read(std::uint16_t index, std::uint8_t* out, std::size_t cap);
 constexpr std::uint16_t kGetNodeInfoId = 1;
 constexpr std::uint64_t kGetNodeInfoSignature = 0xEE468A8121C46A9Eull;
+
+/// uavcan.protocol.SoftwareVersion.
+struct SoftwareVersion {
+  static constexpr std::uint8_t kFlagVcsCommit = 1, kFlagImageCrc = 2;
+  std::uint8_t major = 0;
+  std::uint8_t minor = 0;
+  std::uint8_t optional_field_flags = 0;  ///< which of vcs_commit / image_crc are set
+  std::uint32_t vcs_commit = 0;
+  std::uint64_t image_crc = 0;
+};
+
+/// uavcan.protocol.HardwareVersion. The certificate of authenticity is always sent empty.
+struct HardwareVersion {
+  std::uint8_t major = 0;
+  std::uint8_t minor = 0;
+  std::uint8_t unique_id[16] = {};  ///< all zero means "undefined" (DSDL)
+};
+
+/// uavcan.protocol.GetNodeInfo response (service 1; the request is empty). Every field is
+/// byte-aligned: NodeStatus (7 bytes), SoftwareVersion major, minor, optional_field_flags,
+/// u32 vcs_commit, u64 image_crc (15), HardwareVersion major, minor, unique_id[16], the
+/// certificate's uint8 length (0) (19), then name without a length prefix (the last field:
+/// tail array optimisation).
+struct GetNodeInfoResponse {
+  static constexpr std::uint16_t kId = kGetNodeInfoId;
+  static constexpr std::uint64_t kSignature = kGetNodeInfoSignature;
+  static constexpr std::size_t kMaxName = 80;
+  static constexpr std::size_t kFixedBytes = 7 + 15 + 19;
+  static constexpr std::size_t kMaxPayload = kFixedBytes + kMaxName;  // 121 with an empty certificate
+  NodeStatus status;
+  SoftwareVersion software_version;
+  HardwareVersion hardware_version;
+  char name[kMaxName] = {};  ///< not terminated; name_len bytes
+  std::uint8_t name_len = 0;
+  /// Copies a valid node name (valid_node_name); false and unchanged otherwise. O(80).
+  bool set_name(const char* text);
+  /// Returns bytes, 0 when the name is invalid, a status field is out of range or cap is short.
+  std::size_t encode(std::uint8_t* out, std::size_t cap) const;
+};
+
+/// A DSDL node name: 1..80 characters of a-z, 0-9, '.', '-', '_' (a reversed domain name,
+/// e.g. "org.cella.planner"). Null is invalid. O(80).
+bool valid_node_name(const char* text);
+
+/// The addressing of the response to `request` from `local_node_id`: same data type and
+/// priority, destination = the requester, the request's transfer id echoed. O(1).
+TransferMeta response_meta(const TransferMeta& request, std::uint8_t local_node_id);
+
+/// Answers GetNodeInfo requests with a fixed identity and the caller's current NodeStatus.
+/// The response (up to frames_for(121) = 18 frames) is held here and handed to the bus by
+/// flush(), which resumes where a full transmit queue stopped it; a request that arrives while
+/// a response is still going out is counted and dropped (the requester asks again).
+class NodeInfoServer {
+ public:
+  static constexpr std::size_t kMaxFrames = frames_for(GetNodeInfoResponse::kMaxPayload);
+  /// The receiver table entry for the (empty) request.
+  static constexpr DataTypeEntry kRequestType{TransferKind::Request, kGetNodeInfoId, kGetNodeInfoSignature,
+                                              0};
+
+  struct Counters {
+    std::uint32_t requests = 0;   ///< GetNodeInfo requests to this node
+    std::uint32_t responses = 0;  ///< responses whose every frame the bus took
+    std::uint32_t busy = 0;       ///< requests dropped while a response was still going out
+    std::uint32_t tx_failed = 0;  ///< responses abandoned because the bus refused a frame for good
+  };
+
+  /// `identity`'s status is ignored: each response carries the status given to accept().
+  NodeInfoServer(const GetNodeInfoResponse& identity, std::uint8_t local_node_id)
+      : info_(identity), local_node_id_(local_node_id) {}
+
+  /// Takes a completed transfer. A GetNodeInfo request to this node is encoded into the
+  /// pending response; anything else is ignored (false). Cost: O(121) bytes encoded plus the
+  /// transfer CRC over them, no heap.
+  bool accept(const TransferMeta& transfer, const NodeStatus& status);
+  /// Sends pending response frames until the bus refuses one. WouldBlock keeps the rest for
+  /// the next call; any other refusal abandons the response. O(kMaxFrames).
+  void flush(port::CanBus& bus);
+  [[nodiscard]] bool pending() const { return next_ < count_; }
+  [[nodiscard]] const Counters& counters() const { return counters_; }
+
+ private:
+  GetNodeInfoResponse info_;
+  std::uint8_t local_node_id_;
+  port::CanFrame frames_[kMaxFrames];
+  std::size_t count_ = 0;
+  std::size_t next_ = 0;
+  Counters counters_;
+};
 constexpr std::uint16_t kParamGetSetId = 11;
 constexpr std::uint64_t kParamGetSetSignature = 0xA7B622F939D1A4D5ull;
 

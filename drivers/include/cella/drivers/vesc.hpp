@@ -14,6 +14,7 @@
 #include <cstdint>
 
 #include "cella/port/can_bus.hpp"
+#include "cella/port/clock.hpp"
 #include "cella/result.hpp"
 
 namespace cella::drivers::vesc {
@@ -36,7 +37,16 @@ enum class PacketId : std::uint8_t {
   Status6 = 58,
 };
 
+/// Commands to this id reach every VESC on the bus (comm_can.c decode_msg: id == 255).
 constexpr std::uint8_t kBroadcastId = 255;
+
+/// Whether a VESC can have `id` as its own controller id: app_configuration.controller_id is
+/// a uint8_t (datatypes.h) and 255 is the broadcast id, so 0..254. An unconfigured VESC takes
+/// an id from its UUID (hw.c hw_id_from_uuid: crc32c & 0x7F, skipping 1, 2, 3, 4, 10, 11),
+/// so the id to use is the one VESC Tool shows (App Settings > General > VESC ID). O(1).
+constexpr bool valid_controller_id(std::uint8_t id) {
+  return id != kBroadcastId;
+}
 
 enum class Rounding : std::uint8_t { Nearest, TowardZeroLikeFirmware };
 
@@ -106,6 +116,45 @@ struct Telemetry {
   std::uint32_t frames = 0;
   /// Merges `frame` when it is a status of `controller_id`; false otherwise (left intact).
   bool update(const port::CanFrame& frame, std::uint8_t controller_id);
+};
+
+/// Whether a VESC's status stream is arriving. The firmware sends no STATUS frame until the
+/// user selects some (appconf_default.h: APPCONF_CAN_STATUS_MSGS_R1 = R2 = 0, at rates
+/// APPCONF_CAN_STATUS_RATE_1 = 50 Hz and _2 = 5 Hz once selected), and only in CAN_MODE_VESC,
+/// so silence is reported, never assumed away. timeout_us = 0 expects nothing (never missing).
+/// Every call O(1).
+class StatusWatch {
+ public:
+  StatusWatch(port::Micros timeout_us, port::Micros start_us)
+      : timeout_us_(timeout_us), since_us_(start_us) {}
+  /// A STATUS frame of the watched controller arrived at `now`; clears missing().
+  void on_frame(port::Micros now) {
+    since_us_ = now;
+    ++frames_;
+    missing_ = false;
+  }
+  /// Re-evaluates at `now`: missing() once no frame came for longer than the timeout (counted
+  /// from the start when none ever came). Returns missing().
+  bool update(port::Micros now) {
+    const bool silent = timeout_us_ != 0 && now - since_us_ > timeout_us_;
+    if (silent && !missing_) ++lapses_;
+    missing_ = silent;
+    return missing_;
+  }
+  [[nodiscard]] bool missing() const { return missing_; }
+  /// Time since the last frame (since the start when none came). Wraps never: now >= start.
+  [[nodiscard]] port::Micros silence_us(port::Micros now) const { return now - since_us_; }
+  [[nodiscard]] std::uint32_t frames() const { return frames_; }
+  /// How many times the stream went missing (each false -> true change).
+  [[nodiscard]] std::uint32_t lapses() const { return lapses_; }
+  [[nodiscard]] port::Micros timeout_us() const { return timeout_us_; }
+
+ private:
+  port::Micros timeout_us_;
+  port::Micros since_us_;
+  std::uint32_t frames_ = 0;
+  std::uint32_t lapses_ = 0;
+  bool missing_ = false;
 };
 
 /// VESC UART packet (comm/packet.c) for payloads of up to 255 bytes: 0x02, len, payload,
