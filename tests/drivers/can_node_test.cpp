@@ -227,4 +227,285 @@ TEST(GetNodeInfo, TheVectorRequestGetsAResponseThatMatchesTheDsdlLayout) {
   EXPECT_EQ(rig.car->node_info_counters().responses, 1u);
 }
 
+// A request with the vector's layout, to another node id or from a given requester.
+CanFrame getnodeinfo_request(std::uint8_t from, std::uint8_t to, std::uint8_t tid, std::uint8_t prio = 24) {
+  CanFrame f;
+  f.extended = true;
+  f.id = (std::uint32_t{prio} << 24) | (1u << 16) | (1u << 15) | (std::uint32_t{to} << 8) | 0x80u | from;
+  f.dlc = 1;
+  f.data[0] = static_cast<std::uint8_t>(0xC0u | tid);
+  return f;
+}
+
+TEST(GetNodeInfo, DefaultIdentityAndARequestForAnotherNodeIsNotAnswered) {
+  CarActuationConfig cfg;  // node 100, "org.cella.planner", the project's version
+  Rig rig(cfg);
+  rig.bus->inject(getnodeinfo_request(10, 99, 1));         // not us
+  rig.bus->inject(getnodeinfo_request(127, 100, 30, 30));  // the GUI tool's usual node id
+  rig.poll_once();
+  EXPECT_TRUE(rig.sent_with_id(response_id(24, 10, 100)).empty());
+  EXPECT_TRUE(rig.sent_with_id(response_id(24, 10, 99)).empty());
+  const auto frames = rig.sent_with_id(response_id(30, 127, 100));
+  const Reassembled r = reassemble(frames, 30, dc::kGetNodeInfoSignature);
+  ASSERT_TRUE(r.ok) << r.why;
+  const NodeInfoFields f = parse_node_info(r.payload);
+  EXPECT_EQ(f.name, "org.cella.planner");
+  EXPECT_EQ(f.sw_major, static_cast<unsigned>(CELLA_VERSION_MAJOR));
+  EXPECT_EQ(f.sw_minor, static_cast<unsigned>(CELLA_VERSION_MINOR));
+  EXPECT_EQ(f.flags, 0u);  // no vcs commit configured: the field is flagged absent
+  EXPECT_EQ(f.uid, std::vector<std::uint8_t>(16, 0));
+  EXPECT_EQ(f.health, 0u);  // first poll at t=0: the VESC status watch has not timed out yet
+  EXPECT_EQ(r.frames, 9u);  // 58 bytes + CRC = 60 = 8 x 7 + 4
+  EXPECT_EQ(rig.car->node_info_counters().requests, 1u);
+}
+
+TEST(GetNodeInfo, AFullTransmitQueueDelaysTheResponseWithoutBreakingIt) {
+  CarActuationConfig cfg;
+  cfg.drive = DriveBackend::DroneCanEsc;
+  Rig rig(cfg);
+  rig.poll_once();  // the first period goes out
+  const std::size_t before = rig.bus->sent_count;
+  rig.bus->inject(getnodeinfo_request(10, 100, 5));
+  rig.bus->refuse_after(before + 3);  // the queue takes 3 more frames, then is full
+  rig.clock.now += 1000;              // no command due: only the response is sending
+  rig.poll_once();
+  EXPECT_EQ(rig.bus->sent_count, before + 3);
+  rig.bus->inject(getnodeinfo_request(11, 100, 6));  // arrives while the first still goes out
+  rig.poll_once();
+  EXPECT_EQ(rig.car->node_info_counters().busy, 1u);
+  rig.bus->refuse_after(0);  // drained
+  rig.poll_once();
+  const Reassembled r = reassemble(rig.sent_with_id(response_id(24, 10, 100)), 5, dc::kGetNodeInfoSignature);
+  ASSERT_TRUE(r.ok) << r.why;
+  EXPECT_EQ(parse_node_info(r.payload).name, "org.cella.planner");
+  EXPECT_TRUE(rig.sent_with_id(response_id(24, 11, 100)).empty());
+  EXPECT_EQ(rig.car->node_info_counters().responses, 1u);
+  EXPECT_EQ(rig.car->node_info_counters().tx_failed, 0u);
+}
+
+TEST(GetNodeInfo, ResponseEncoderRefusesBadNames) {
+  dc::GetNodeInfoResponse info;
+  std::uint8_t buf[dc::GetNodeInfoResponse::kMaxPayload];
+  EXPECT_EQ(info.encode(buf, sizeof buf), 0u);  // no name: "empty string is not a valid node name"
+  EXPECT_FALSE(info.set_name("Org.Cella"));
+  EXPECT_FALSE(info.set_name("org cella"));
+  EXPECT_FALSE(info.set_name(""));
+  EXPECT_FALSE(info.set_name(nullptr));
+  EXPECT_FALSE(info.set_name(std::string(81, 'a').c_str()));
+  EXPECT_TRUE(info.set_name(std::string(80, 'a').c_str()));
+  EXPECT_EQ(info.encode(buf, sizeof buf), 121u);
+  EXPECT_EQ(info.encode(buf, 120), 0u);  // short buffer
+  EXPECT_TRUE(info.set_name("a-b_c.9"));
+  EXPECT_EQ(info.encode(buf, sizeof buf), 48u);
+}
+
+// ---- NodeStatus ---------------------------------------------------------------------------
+
+TEST(NodeStatusHealth, FollowsTheStackAndKeepsTheWorseOfStackAndDriver) {
+  CarActuationConfig cfg;
+  cfg.vesc_status_timeout_us = 0;  // no VESC status expected: the driver's own health stays Ok
+  Rig rig(cfg);
+  rig.run_for(10000);
+  auto ns = rig.node_statuses();
+  ASSERT_EQ(ns.size(), 1u);
+  EXPECT_EQ(ns[0][4], 0x00);  // health Ok, mode Operational: ArduPilot's pre-arm needs both
+  EXPECT_TRUE(rig.car->set_health(dc::Health::Warning, dc::Mode::Maintenance));
+  rig.run_for(1000000);
+  ns = rig.node_statuses();
+  ASSERT_EQ(ns.size(), 2u);
+  EXPECT_EQ(ns[1][4] >> 6, 1);        // Warning
+  EXPECT_EQ((ns[1][4] >> 3) & 7, 2);  // Maintenance
+  EXPECT_EQ(ns[1][0], 1);             // uptime 1 s
+  EXPECT_TRUE(rig.car->set_health(dc::Health::Critical, dc::Mode::Initialization));
+  rig.run_for(1000000);
+  ns = rig.node_statuses();
+  EXPECT_EQ(ns.back()[4], (3 << 6) | (1 << 3));
+  // Reserved modes and out-of-range values are refused and change nothing.
+  EXPECT_FALSE(rig.car->set_health(dc::Health::Ok, static_cast<dc::Mode>(5)));
+  EXPECT_FALSE(rig.car->set_health(static_cast<dc::Health>(4), dc::Mode::Operational));
+  EXPECT_EQ(rig.car->node_status().health, 3u);
+  EXPECT_EQ(rig.car->node_status().mode, 1u);
+  EXPECT_TRUE(rig.car->set_health(dc::Health::Ok, dc::Mode::Offline));
+  EXPECT_EQ(rig.car->node_status().mode, 7u);
+}
+
+TEST(NodeStatusHealth, MissingVescStatusIsAWarningTheStackCannotHide) {
+  CarActuationConfig cfg;  // VESC drive, status expected within 500 ms
+  Rig rig(cfg);
+  EXPECT_TRUE(rig.car->set_health(dc::Health::Ok, dc::Mode::Operational));
+  rig.run_for(1100000);  // NodeStatus at 0 s and 1 s
+  const auto ns = rig.node_statuses();
+  ASSERT_EQ(ns.size(), 2u);
+  EXPECT_EQ(ns[0][4] >> 6, 0);  // at 0 s nothing was late yet
+  EXPECT_EQ(ns[1][4] >> 6, 1);  // at 1 s: Warning
+  EXPECT_EQ(ns[1][5] | (ns[1][6] << 8), CarActuation::kStatusVescStatusMissing);
+  EXPECT_TRUE(rig.car->set_health(dc::Health::Error, dc::Mode::Operational));
+  EXPECT_EQ(rig.car->node_status().health, 2u);  // the worse of the two
+}
+
+// ---- VESC status expectation ----------------------------------------------------------------
+
+TEST(VescStatusWatch, MissingAfterTheTimeoutClearedByAFrame) {
+  CarActuationConfig cfg;
+  cfg.vesc_controller_id = 42;
+  cfg.vesc_status_timeout_us = 200000;
+  Rig rig(cfg);
+  rig.run_for(200000);  // polls at 0..195 ms: never longer than 200 ms silent
+  EXPECT_FALSE(rig.car->vesc_status_missing());
+  rig.run_for(10000);  // 200 and 205 ms
+  EXPECT_TRUE(rig.car->vesc_status_missing());
+  EXPECT_EQ(rig.car->vesc_status_watch().lapses(), 1u);
+  EXPECT_EQ(rig.car->vesc_status_watch().silence_us(rig.clock.now), 210000u);
+  // Another VESC's status does not count; its id is kept for the log.
+  rig.bus->inject(status1(7));
+  rig.run_for(5000);
+  EXPECT_TRUE(rig.car->vesc_status_missing());
+  EXPECT_EQ(rig.car->counters().vesc_status_other_id, 1u);
+  EXPECT_EQ(rig.car->other_vesc_id(), 7u);
+  // Ours clears it, and NodeStatus health with it.
+  rig.bus->inject(status1(42));
+  rig.run_for(5000);
+  EXPECT_FALSE(rig.car->vesc_status_missing());
+  EXPECT_EQ(rig.car->node_status().health, 0u);
+  EXPECT_EQ(rig.car->node_status().vendor_specific_status_code, 0u);
+  EXPECT_EQ(rig.car->vesc_status_watch().frames(), 1u);
+  // Silence again: a second lapse.
+  rig.run_for(300000);
+  EXPECT_TRUE(rig.car->vesc_status_missing());
+  EXPECT_EQ(rig.car->vesc_status_watch().lapses(), 2u);
+}
+
+TEST(VescStatusWatch, NoExpectationWhenDisabledOrWithoutAVesc) {
+  CarActuationConfig off;
+  off.vesc_status_timeout_us = 0;
+  Rig a(off);
+  a.run_for(5000000, 50000);
+  EXPECT_FALSE(a.car->vesc_status_missing());
+  CarActuationConfig dronecan_drive;
+  dronecan_drive.drive = DriveBackend::DroneCanEsc;
+  Rig b(dronecan_drive);
+  b.run_for(5000000, 50000);
+  EXPECT_FALSE(b.car->vesc_status_missing());
+  EXPECT_EQ(b.car->node_status().health, 0u);
+}
+
+TEST(VescStatusWatch, BoundaryIsStrictlyLongerThanTheTimeout) {
+  cella::drivers::vesc::StatusWatch w(1000, 5000);
+  EXPECT_FALSE(w.update(6000));  // exactly the timeout
+  EXPECT_TRUE(w.update(6001));
+  EXPECT_TRUE(w.update(7000));
+  EXPECT_EQ(w.lapses(), 1u);  // one lapse, however long
+  w.on_frame(7000);
+  EXPECT_FALSE(w.missing());
+  EXPECT_FALSE(w.update(8000));
+  EXPECT_TRUE(w.update(8001));
+  EXPECT_EQ(w.lapses(), 2u);
+}
+
+// ---- configuration -------------------------------------------------------------------------
+
+TEST(CanConfig, DefaultsTalkToADefaultApPeriphAndPassTheChecks) {
+  CarActuationConfig cfg;
+  EXPECT_EQ(check(cfg), ConfigError::None);
+  EXPECT_EQ(validate(cfg), ActuationError::None);
+  Rig rig(cfg);
+  rig.car->command(0.0f, 0.5f);
+  rig.run_for(20000);
+  // The steering ArrayCommand (id 1010) from node 100 to actuator 1 = SERVO1 on AP_Periph.
+  bool seen = false;
+  for (std::size_t i = 0; i < rig.bus->sent_count; ++i) {
+    const CanFrame& f = rig.bus->sent[i];
+    if (((f.id >> 8) & 0xFFFFu) == 1010u && (f.id & 0x80u) == 0) {
+      EXPECT_EQ(f.id & 0x7Fu, 100u);
+      EXPECT_EQ(f.data[0], 1u);  // actuator_id, the first byte of the single Command
+      EXPECT_EQ(f.data[1], 0u);  // COMMAND_TYPE_UNITLESS
+      seen = true;
+    }
+  }
+  EXPECT_TRUE(seen);
+}
+
+TEST(CanConfig, VescIdsTheVescCannotHaveAreRefused) {
+  CarActuationConfig cfg;
+  cfg.vesc_controller_id = 255;
+  EXPECT_EQ(check(cfg), ConfigError::VescControllerId);
+  EXPECT_EQ(validate(cfg), ActuationError::BadConfig);
+  EXPECT_NE(std::string(describe(ConfigError::VescControllerId)).find("255"), std::string::npos);
+  Rig rig(cfg);
+  EXPECT_EQ(rig.car->config_check(), ConfigError::VescControllerId);
+  EXPECT_EQ(rig.car->command(0.1f, 0.1f), ActuationError::BadConfig);
+  rig.bus->inject(getnodeinfo_request(10, cfg.node_id, 1));
+  rig.run_for(100000);
+  EXPECT_EQ(rig.bus->sent_count, 0u);  // not even NodeStatus or a GetNodeInfo answer
+  for (int id : {0, 1, 127, 128, 254}) {
+    cfg.vesc_controller_id = static_cast<std::uint8_t>(id);
+    EXPECT_EQ(check(cfg), ConfigError::None) << id;
+  }
+  EXPECT_FALSE(cella::drivers::vesc::valid_controller_id(255));
+  EXPECT_TRUE(cella::drivers::vesc::valid_controller_id(0));
+}
+
+TEST(CanConfig, ActuatorIdsAreOneBasedForApPeriph) {
+  CarActuationConfig cfg;
+  for (int id : {0, 17, 255}) {
+    cfg.steering_actuator_id = static_cast<std::uint8_t>(id);
+    EXPECT_EQ(check(cfg), ConfigError::SteeringActuatorId) << id;
+    EXPECT_EQ(validate(cfg), ActuationError::BadConfig) << id;
+  }
+  for (int id : {1, 2, 16}) {
+    cfg.steering_actuator_id = static_cast<std::uint8_t>(id);
+    EXPECT_EQ(check(cfg), ConfigError::None) << id;
+  }
+  EXPECT_NE(std::string(describe(ConfigError::SteeringActuatorId)).find("1..16"), std::string::npos);
+  cfg.steering_actuator_id = 0;
+  Rig rig(cfg);
+  rig.run_for(100000);
+  EXPECT_EQ(rig.bus->sent_count, 0u);
+}
+
+TEST(CanConfig, NodeIdNameAndStatusTimeoutAreChecked) {
+  CarActuationConfig cfg;
+  for (int id : {0, 126, 127}) {
+    cfg.node_id = static_cast<std::uint8_t>(id);
+    EXPECT_EQ(check(cfg), ConfigError::NodeId) << id;
+  }
+  cfg.node_id = 125;
+  EXPECT_EQ(check(cfg), ConfigError::None);
+  cfg.node_name = "Cella";
+  EXPECT_EQ(check(cfg), ConfigError::NodeName);
+  cfg.node_name = nullptr;
+  EXPECT_EQ(check(cfg), ConfigError::NodeName);
+  cfg.node_name = "com.example.rover-2";
+  EXPECT_EQ(check(cfg), ConfigError::None);
+  cfg.vesc_status_timeout_us = 999;
+  EXPECT_EQ(check(cfg), ConfigError::VescStatusTimeout);
+  cfg.vesc_status_timeout_us = 60000001;
+  EXPECT_EQ(check(cfg), ConfigError::VescStatusTimeout);
+  cfg.vesc_status_timeout_us = 0;
+  EXPECT_EQ(check(cfg), ConfigError::None);
+  // The previous refusals keep their own reasons.
+  cfg.command_period_us = 100000;
+  EXPECT_EQ(check(cfg), ConfigError::CommandPeriod);
+  // Every error has its own line.
+  std::vector<std::string> lines;
+  for (int e = 0; e <= static_cast<int>(ConfigError::NodeName); ++e)
+    lines.emplace_back(describe(static_cast<ConfigError>(e)));
+  for (std::size_t i = 0; i < lines.size(); ++i)
+    for (std::size_t j = i + 1; j < lines.size(); ++j) EXPECT_NE(lines[i], lines[j]);
+}
+
+TEST(CanConfig, TheNodeNameIsCopiedAtConstruction) {
+  CarActuationConfig cfg;
+  std::string name = "org.example.short";
+  cfg.node_name = name.c_str();
+  Rig rig(cfg);
+  name.assign("xxxxxxxxxxxxxxxxx");  // the caller's buffer changes afterwards
+  rig.bus->inject(getnodeinfo_request(10, cfg.node_id, 2));
+  rig.poll_once();
+  const Reassembled r =
+      reassemble(rig.sent_with_id(response_id(24, 10, cfg.node_id)), 2, dc::kGetNodeInfoSignature);
+  ASSERT_TRUE(r.ok) << r.why;
+  EXPECT_EQ(parse_node_info(r.payload).name, "org.example.short");
+}
+
 }  // namespace
