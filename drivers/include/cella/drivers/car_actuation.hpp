@@ -46,9 +46,10 @@ enum class VescDriveMode : std::uint8_t { Duty, Current, Rpm };
 
 struct CarActuationConfig {
   DriveBackend drive = DriveBackend::Vesc;
-  // VESC drive: throttle [-1, 1] scales the chosen quantity's maximum. The bus runs at the
-  // VESC's default 500 kbit/s (APPCONF_CAN_BAUD_RATE = CAN_BAUD_500K); the bitrate is the CAN
-  // interface's setting, not the driver's.
+  // VESC drive: throttle [-1, 1] scales the chosen quantity's maximum. The bitrate is the CAN
+  // interface's setting, not the driver's: a default VESC runs at 500 kbit/s
+  // (APPCONF_CAN_BAUD_RATE = CAN_BAUD_500K), a default AP_Periph at 1 Mbit/s (CAN_BAUDRATE), so
+  // on one bus one of them must change (drivers/README.md).
   std::uint8_t vesc_controller_id = 1;  ///< 0..254, the VESC's own id (App Settings > General > VESC ID)
   VescDriveMode vesc_mode = VescDriveMode::Duty;
   float vesc_max_duty = 0.3f;

@@ -293,7 +293,8 @@ struct GetNodeInfoResponse {
   std::uint8_t name_len = 0;
   /// Copies a valid node name (valid_node_name); false and unchanged otherwise. O(80).
   bool set_name(const char* text);
-  /// Returns bytes, 0 when the name is invalid, a status field is out of range or cap is short.
+  /// Returns bytes (41 + name_len), 0 when the name is invalid, a status field is out of range
+  /// or cap is short. O(kMaxPayload).
   std::size_t encode(std::uint8_t* out, std::size_t cap) const;
 };
 
