@@ -47,6 +47,11 @@ const Json& vector_named(const std::string& name) {
   std::abort();
 }
 
+// The GetNodeInfo data type signature as the vectors give it (not the driver's constant).
+std::uint64_t vector_signature() {
+  return std::stoull(vector_named("service_getnodeinfo_request")["data_type_signature"].str(), nullptr, 16);
+}
+
 CanFrame frame_from_vector(const Json& v) {
   const Json& f = v["expected"]["frames"][0];
   CanFrame out;
@@ -246,7 +251,7 @@ TEST(GetNodeInfo, DefaultIdentityAndARequestForAnotherNodeIsNotAnswered) {
   EXPECT_TRUE(rig.sent_with_id(response_id(24, 10, 100)).empty());
   EXPECT_TRUE(rig.sent_with_id(response_id(24, 10, 99)).empty());
   const auto frames = rig.sent_with_id(response_id(30, 127, 100));
-  const Reassembled r = reassemble(frames, 30, dc::kGetNodeInfoSignature);
+  const Reassembled r = reassemble(frames, 30, vector_signature());
   ASSERT_TRUE(r.ok) << r.why;
   const NodeInfoFields f = parse_node_info(r.payload);
   EXPECT_EQ(f.name, "org.cella.planner");
@@ -275,7 +280,7 @@ TEST(GetNodeInfo, AFullTransmitQueueDelaysTheResponseWithoutBreakingIt) {
   EXPECT_EQ(rig.car->node_info_counters().busy, 1u);
   rig.bus->refuse_after(0);  // drained
   rig.poll_once();
-  const Reassembled r = reassemble(rig.sent_with_id(response_id(24, 10, 100)), 5, dc::kGetNodeInfoSignature);
+  const Reassembled r = reassemble(rig.sent_with_id(response_id(24, 10, 100)), 5, vector_signature());
   ASSERT_TRUE(r.ok) << r.why;
   EXPECT_EQ(parse_node_info(r.payload).name, "org.cella.planner");
   EXPECT_TRUE(rig.sent_with_id(response_id(24, 11, 100)).empty());
@@ -502,8 +507,7 @@ TEST(CanConfig, TheNodeNameIsCopiedAtConstruction) {
   name.assign("xxxxxxxxxxxxxxxxx");  // the caller's buffer changes afterwards
   rig.bus->inject(getnodeinfo_request(10, cfg.node_id, 2));
   rig.poll_once();
-  const Reassembled r =
-      reassemble(rig.sent_with_id(response_id(24, 10, cfg.node_id)), 2, dc::kGetNodeInfoSignature);
+  const Reassembled r = reassemble(rig.sent_with_id(response_id(24, 10, cfg.node_id)), 2, vector_signature());
   ASSERT_TRUE(r.ok) << r.why;
   EXPECT_EQ(parse_node_info(r.payload).name, "org.example.short");
 }
