@@ -76,12 +76,10 @@ const char* describe(ConfigError e) {
     case ConfigError::VescLimits:
       return "VESC maxima must be positive and finite, duty at most 1";
     case ConfigError::VescControllerId:
-      return "VESC controller id must be 0..254: 255 is the broadcast id and would drive every VESC on the "
-             "bus";
+      return "VESC controller id must be 0..254: 255 is the broadcast id, it would drive every VESC";
     case ConfigError::SteeringActuatorId:
-      return "steering actuator id must be 1..16: AP_Periph maps id k to SERVOn with function RCIN<k>, id 1 "
-             "= "
-             "SERVO1 by default, and id 0 drives nothing";
+      return "steering actuator id must be 1..16: AP_Periph drives SERVOn with function RCIN<id>, "
+             "id 1 = SERVO1 by default, id 0 drives nothing";
     case ConfigError::VescStatusTimeout:
       return "VESC status timeout must be 0 (no status expected) or 1 ms..60 s";
     case ConfigError::NodeName:
