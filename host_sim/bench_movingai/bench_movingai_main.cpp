@@ -12,6 +12,9 @@
 //   --full (or CELLA_BENCH_FULL=1 in the environment, as `CELLA_BENCH_FULL=1 make bench`): every 2-D
 //   problem in the oracle (44,542, about 40 min), 3-D stride 20, 10 problems per map online.
 //   Later options override --full's values.
+// Ends with one "goal missed: ..." line per goal below that the run misses (or "every goal checked
+// is met"); a goal whose suite or planners were not run is not checked. Exit status 0 either way;
+// 1 when a dataset cannot be read or the results cannot be written, 2 a bad command line.
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
@@ -29,6 +32,55 @@ using namespace cella::baselines;
 using namespace cella::bench;
 
 namespace {
+
+// The goals, for Cell A* (planner cell_astar) against the baselines of the same run.
+struct SuccessGoal {
+  const char* suite;
+  double rate;
+};
+constexpr SuccessGoal kSuccessGoals[] = {
+    {"random", 0.99}, {"street", 0.99}, {"dao", 0.97}, {"rooms", 0.97}, {"mazes", 0.97}};
+constexpr double kLengthRatioGoal = 1.15;  // walked / optimal, mean over the successes, every suite
+constexpr double kStepRatioGoal = 10.0;    // D* Lite's step p99 over Cell A*'s, every suite
+constexpr std::size_t kOracleMismatchGoal = 0;
+
+// Prints one "goal missed:" line per goal the online summaries and the oracle miss; returns how many.
+int print_missed_goals(const std::vector<OnlineSummary>& online, bool oracle_ran, std::size_t mismatches) {
+  int missed = 0;
+  auto find = [&](const std::string& suite, const char* planner) -> const OnlineSummary* {
+    for (const auto& o : online)
+      if (o.suite == suite && o.planner == planner) return &o;
+    return nullptr;
+  };
+  for (const auto& o : online) {
+    if (o.planner != "cell_astar") continue;
+    for (const SuccessGoal& g : kSuccessGoals) {
+      if (o.suite == g.suite && o.success_rate < g.rate) {
+        std::printf("goal missed: Moving AI %s success %.1f %% < %.0f %% (%zu of %zu reachable)\n", g.suite,
+                    100.0 * o.success_rate, 100.0 * g.rate, o.successes, o.reachable);
+        ++missed;
+      }
+    }
+    if (o.length_ratio_mean > kLengthRatioGoal) {
+      std::printf("goal missed: Moving AI %s walked/optimal mean %.3f > %.2f\n", o.suite.c_str(),
+                  o.length_ratio_mean, kLengthRatioGoal);
+      ++missed;
+    }
+    if (const OnlineSummary* d = find(o.suite, "dstar_lite")) {
+      const double ratio = o.step_us_p99 > 0.0 ? d->step_us_p99 / o.step_us_p99 : 0.0;
+      if (ratio < kStepRatioGoal) {
+        std::printf("goal missed: Moving AI %s D* Lite p99 / Cell A* p99 %.1fx < %.0fx (%.1f / %.1f us)\n",
+                    o.suite.c_str(), ratio, kStepRatioGoal, d->step_us_p99, o.step_us_p99);
+        ++missed;
+      }
+    }
+  }
+  if (oracle_ran && mismatches > kOracleMismatchGoal) {
+    std::printf("goal missed: A* oracle %zu mismatches > %zu\n", mismatches, kOracleMismatchGoal);
+    ++missed;
+  }
+  return missed;
+}
 
 std::vector<std::string> split(const std::string& s) {
   std::vector<std::string> out;
@@ -123,11 +175,19 @@ int main(int argc, char** argv) {
 
   // --- astar_oracle
   std::string oracle_json = "{\"skipped\": true}";
+  std::size_t oracle_mismatches = 0;
   if (oracle_mode != "none") {
     std::vector<std::string> files;
     for (const auto& f : list_scenarios(shared)) {
       const bool is3d = f.size() > 7 && f.compare(f.size() - 7, 7, ".3dscen") == 0;
       if (!is3d || oracle_mode == "full") files.push_back(f);
+    }
+    if (files.empty()) {
+      std::fprintf(
+          stderr,
+          "bench_movingai: no Moving AI scenario files under %s/datasets: the oracle has nothing to check\n",
+          shared.c_str());
+      return 1;
     }
     std::size_t total = 0;
     for (const auto& f : files) {
@@ -170,6 +230,7 @@ int main(int argc, char** argv) {
          << fmt("%.1e", r.max_rel_error) << " | " << fmt("%.1f", r.seconds) << " |\n";
     }
     bar.finish();
+    oracle_mismatches = mismatches;
     oracle_json =
         "{\"problems\": " + std::to_string(problems) + ", \"mismatches\": " + std::to_string(mismatches) +
         ", \"unreachable\": " + std::to_string(unreachable) +
@@ -216,6 +277,7 @@ int main(int argc, char** argv) {
   ProgressBar bar("online", total);
   std::size_t done = 0;
   std::string online_json = "[";
+  std::vector<OnlineSummary> summaries;
   md << "### Online navigation (sensor radius " << options.sensor_radius << " cells, " << per_map
      << " problems per map)\n\n"
         "| suite | planner | problems | success | walked/optimal mean (median) | step p50 us | step p99 us | "
@@ -239,6 +301,7 @@ int main(int argc, char** argv) {
     for (std::size_t k = 0; k < planners.size(); ++k) {
       if (runs[k].empty()) continue;  // the planner does not run on this suite (hybrid_astar: 2-D only)
       const OnlineSummary sum = summarize(s->name, planners[k], runs[k]);
+      summaries.push_back(sum);
       online_json += (online_json.size() > 1 ? ", " : "") + summary_json(sum, options.sensor_radius);
       md << "| " << s->name << " | " << planners[k] << " | " << sum.problems << " | "
          << fmt("%.1f%%", 100.0 * sum.success_rate) << " | " << fmt("%.3f", sum.length_ratio_mean) << " ("
@@ -296,5 +359,7 @@ int main(int argc, char** argv) {
     mo << text;
     std::fprintf(stderr, "bench_movingai: wrote %s and %s\n", json.c_str(), markdown.c_str());
   }
+  if (print_missed_goals(summaries, oracle_mode != "none", oracle_mismatches) == 0)
+    std::printf("bench_movingai: every goal checked is met\n");
   return 0;
 }

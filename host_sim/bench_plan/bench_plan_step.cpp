@@ -16,6 +16,9 @@
 // "decisions": an FNV-1a hash over the bits of every setpoint of all runs. A pure speed change
 // (map queries, planner bookkeeping) must leave it unchanged; any other change of it is a change
 // of behaviour.
+// Ends with one "goal missed: ..." line per goal missed (a scenario's single-run us_p99 above
+// kStepP99GoalUs, a flight that does not arrive), or "every goal met". Exit status 0 either way;
+// 1 when OUT cannot be written, 2 a bad command line.
 #include <time.h>
 #include <algorithm>
 #include <cmath>
@@ -30,6 +33,9 @@
 #include "cella/voxel_ring.hpp"
 
 namespace {
+
+// The goal: every scenario's planning step p99 (single run, thread CPU time) within this.
+constexpr double kStepP99GoalUs = 20.0;
 
 using cella::Vec3;
 using Ring = cella::VoxelRing<64, 64, 32>;
@@ -333,9 +339,27 @@ int main(int argc, char** argv) {
                      ", \"all_arrived\": " + ((ok && car_arrived == 1) ? "true" : "false") +
                      ", \"decisions\": " + decisions + "}}\n";
   std::FILE* f = std::fopen(out_path, "w");
-  if (f == nullptr) return 1;
-  std::fputs(json.c_str(), f);
-  std::fclose(f);
+  if (f == nullptr || std::fputs(json.c_str(), f) < 0 || std::fclose(f) != 0) {
+    std::fprintf(stderr, "bench_plan_step: cannot write %s\n", out_path);
+    return 1;
+  }
   std::fputs(json.c_str(), stdout);
-  return (ok && car_arrived == 1) ? 0 : 1;
+  int missed = 0;
+  const struct {
+    const char* name;
+    const Stats& stats;
+  } scenarios[] = {{"fast_3d", fast_large}, {"avoid_3d", avoid}, {"car_2d", car_stats}};
+  for (const auto& s : scenarios) {
+    const double p99 = Stats::quantile(s.stats.us, 0.99);
+    if (!s.stats.us.empty() && p99 > kStepP99GoalUs) {
+      std::printf("goal missed: plan_step %s p99 %.1f us > %.1f us\n", s.name, p99, kStepP99GoalUs);
+      ++missed;
+    }
+  }
+  if (!(ok && car_arrived == 1)) {
+    std::printf("goal missed: plan_step flights did not all arrive (their step figures are partial)\n");
+    ++missed;
+  }
+  if (missed == 0) std::printf("bench_plan_step: every goal met (step p99 <= %.1f us)\n", kStepP99GoalUs);
+  return 0;
 }

@@ -15,6 +15,9 @@
 //                                       build/cortex-m7 has the image (it is not built here)
 // and writes {"targets": {...}} with the goals (RAM = data + bss + stack <= 128 KiB, flash =
 // text + data <= 256 KiB, a planning step <= 50 000 instructions) and whether each is met.
+// Ends with one "goal missed: ..." line per goal missed (a flight that does not arrive is one:
+// its step figures would not be the wall flight's), or "every goal met". Exit status 0 either
+// way; 1 when it cannot measure (no toolchain, image, QEMU or SUMMARY line).
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
@@ -28,9 +31,10 @@
 namespace {
 
 const std::string kSource = CELLA_SOURCE_DIR;
+// The M4 image's goals.
 constexpr long kRamGoal = 128 * 1024;
 constexpr long kFlashGoal = 256 * 1024;
-constexpr long kStepGoal = 50000;
+constexpr long kStepGoal = 50000;                  // instructions, the worst planning step
 constexpr long kInstructionsPerCount = 1000 / 25;  // -icount shift=0: 1000 per us; SysTick: 25 per us
 
 [[noreturn]] void fail(const std::string& why) {
@@ -189,5 +193,17 @@ int main(int argc, char** argv) {
       "queries), map update p50 %ld / max %ld\n",
       flash, text, data, ram, data, bss, stack, p50, max, kStepGoal, worst_step, worst_mode_name, worst_nodes,
       nodes_bound, worst_queries, sense_p50, sense_max);
+  int missed = 0;
+  auto miss = [&missed](const std::string& what) {
+    std::printf("goal missed: %s\n", what.c_str());
+    ++missed;
+  };
+  if (ram > kRamGoal) miss("M4 RAM " + std::to_string(ram) + " B > " + std::to_string(kRamGoal) + " B");
+  if (flash > kFlashGoal)
+    miss("M4 flash " + std::to_string(flash) + " B > " + std::to_string(kFlashGoal) + " B");
+  if (max > kStepGoal)
+    miss("M4 planning step max " + std::to_string(max) + " > " + std::to_string(kStepGoal) + " instructions");
+  if (!arrived) miss("the M4 wall flight did not arrive (" + std::to_string(steps) + " steps)");
+  if (missed == 0) std::printf("bench_targets: every goal met\n");
   return 0;
 }

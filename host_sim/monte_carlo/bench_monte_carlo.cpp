@@ -7,6 +7,8 @@
 // the least clearance as DIR/<vehicle>_<seed>.yaml, so that
 //   cella-sim run DIR/uav_17.yaml --seed 17
 // replays it exactly (the same world and the same run seed).
+// Ends with one "goal missed: ..." line per goal below that a vehicle misses (or "every goal
+// met"); exit status 0 either way, 1 only when the results cannot be written, 2 a bad command line.
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -21,13 +23,23 @@ namespace mc = cella::monte_carlo;
 
 namespace {
 
+// The goals, per vehicle: arrive in at least this share of the worlds, and never collide.
+constexpr double kSuccessGoal = 0.995;
+constexpr int kCollisionsGoal = 0;
+
+struct VehicleResult {
+  std::string json;
+  double success_rate = 0.0;
+  int arrived = 0, worlds = 0, collisions = 0;
+};
+
 std::string list(const std::vector<std::uint64_t>& v) {
   std::string s = "[";
   for (std::size_t i = 0; i < v.size(); ++i) s += (i ? ", " : "") + std::to_string(v[i]);
   return s + "]";
 }
 
-std::string run_vehicle(mc::Vehicle v, int worlds, std::uint64_t first, const std::string& dir) {
+VehicleResult run_vehicle(mc::Vehicle v, int worlds, std::uint64_t first, const std::string& dir) {
   const char* name = v == mc::Vehicle::Uav ? "uav" : "car";
   int ok = 0, collisions = 0;
   std::vector<std::uint64_t> collided, no_path, failed;
@@ -54,17 +66,35 @@ std::string run_vehicle(mc::Vehicle v, int worlds, std::uint64_t first, const st
   // The tightest world too, so its closest pass can be replayed.
   std::ofstream(dir + "/" + name + "_" + std::to_string(least_seed) + ".yaml")
       << mc::world_yaml(v, least_seed);
+  const double success_rate = worlds ? static_cast<double>(ok) / worlds : 0.0;
   char buf[512];
   std::snprintf(buf, sizeof buf,
                 "\"%s\": {\"worlds\": %d, \"success_rate\": %.4f, \"collisions\": %d, \"arrived\": %d, "
                 "\"no_path_exists\": %zu, \"planner_failed\": %zu, \"mean_mission_time_s\": %.2f, "
                 "\"mean_path_ratio\": %.3f, \"min_clearance_m\": %.3f, \"min_clearance_seed\": %llu, ",
-                name, worlds, worlds ? static_cast<double>(ok) / worlds : 0.0, collisions, ok, no_path.size(),
-                failed.size(), ok ? time_sum / ok : 0.0, ok ? ratio_sum / ok : 0.0, least,
+                name, worlds, success_rate, collisions, ok, no_path.size(), failed.size(),
+                ok ? time_sum / ok : 0.0, ok ? ratio_sum / ok : 0.0, least,
                 static_cast<unsigned long long>(least_seed));
-  return std::string(buf) + "\"collision_seeds\": " + list(collided) +
-         ", \"no_path_seeds\": " + list(no_path) + ", \"planner_failed_seeds\": " + list(failed) +
-         ", \"replay\": \"cella-sim run " + dir + "/" + name + "_<seed>.yaml --seed <seed>\"}";
+  const std::string json = std::string(buf) + "\"collision_seeds\": " + list(collided) +
+                           ", \"no_path_seeds\": " + list(no_path) +
+                           ", \"planner_failed_seeds\": " + list(failed) + ", \"replay\": \"cella-sim run " +
+                           dir + "/" + name + "_<seed>.yaml --seed <seed>\"}";
+  return {json, success_rate, ok, worlds, collisions};
+}
+
+// Prints one "goal missed:" line per goal the vehicle misses; returns how many.
+int print_missed_goals(const char* vehicle, const VehicleResult& r) {
+  int missed = 0;
+  if (r.success_rate < kSuccessGoal) {
+    std::printf("goal missed: %s success %.3f < %.3f (%d of %d worlds)\n", vehicle, r.success_rate,
+                kSuccessGoal, r.arrived, r.worlds);
+    ++missed;
+  }
+  if (r.collisions > kCollisionsGoal) {
+    std::printf("goal missed: %s collisions %d > %d\n", vehicle, r.collisions, kCollisionsGoal);
+    ++missed;
+  }
+  return missed;
 }
 
 }  // namespace
@@ -92,9 +122,23 @@ int main(int argc, char** argv) {
     std::cerr << "usage: bench_monte_carlo --json OUT [--worlds N] [--first-seed S] [--out-dir DIR]\n";
     return 2;
   }
+  std::ofstream out(json_path);  // opened first: an unwritable OUT fails before the long run
+  if (!out) {
+    std::cerr << "bench_monte_carlo: cannot write " << json_path << "\n";
+    return 1;
+  }
   std::filesystem::create_directories(dir);
-  const std::string uav = run_vehicle(mc::Vehicle::Uav, worlds, first, dir);
-  const std::string car = run_vehicle(mc::Vehicle::Car, worlds, first, dir);
-  std::ofstream(json_path) << "{\"monte_carlo\": {" << uav << ",\n  " << car << "}}\n";
+  const VehicleResult uav = run_vehicle(mc::Vehicle::Uav, worlds, first, dir);
+  const VehicleResult car = run_vehicle(mc::Vehicle::Car, worlds, first, dir);
+  out << "{\"monte_carlo\": {" << uav.json << ",\n  " << car.json << "}}\n";
+  out.close();
+  if (!out) {
+    std::cerr << "bench_monte_carlo: cannot write " << json_path << "\n";
+    return 1;
+  }
+  const int missed = print_missed_goals("UAV", uav) + print_missed_goals("car", car);
+  if (missed == 0)
+    std::printf("bench_monte_carlo: every goal met (success >= %.3f, collisions <= %d per vehicle)\n",
+                kSuccessGoal, kCollisionsGoal);
   return 0;
 }
