@@ -1,5 +1,6 @@
 #include "bench_suite.hpp"
 
+#include "cella/baselines/cell_astar_planner.hpp"
 #include "cella/baselines/hybrid_astar_planner.hpp"
 
 #include <chrono>
@@ -163,9 +164,12 @@ std::string json_number(double v) {
 
 std::string summary_json(const OnlineSummary& s, double sensor_radius) {
   std::ostringstream o;
+  // Cell A* runs the TX2 UAV's planner type; the baselines have no profile.
+  const std::string profile = s.planner == "cell_astar" ? CellAStarPlanner::kProfile : "baseline";
   o << "{\"suite\": " << json_string(s.suite) << ", \"planner\": " << json_string(s.planner)
-    << ", \"problems\": " << s.problems << ", \"reachable\": " << s.reachable
-    << ", \"successes\": " << s.successes << ", \"success_rate\": " << json_number(s.success_rate)
+    << ", \"profile\": " << json_string(profile) << ", \"problems\": " << s.problems
+    << ", \"reachable\": " << s.reachable << ", \"successes\": " << s.successes
+    << ", \"success_rate\": " << json_number(s.success_rate)
     << ", \"length_ratio_mean\": " << json_number(s.length_ratio_mean)
     << ", \"length_ratio_median\": " << json_number(s.length_ratio_median)
     << ", \"step_us_p50\": " << json_number(s.step_us_p50)

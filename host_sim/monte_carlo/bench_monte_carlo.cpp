@@ -45,10 +45,12 @@ VehicleResult run_vehicle(mc::Vehicle v, int worlds, std::uint64_t first, const 
   std::vector<std::uint64_t> collided, no_path, failed;
   double time_sum = 0, ratio_sum = 0, least = 1e9;
   std::uint64_t least_seed = 0;
+  std::string profile;
   for (int i = 0; i < worlds; ++i) {
     const std::uint64_t seed = first + static_cast<std::uint64_t>(i);
     const mc::WorldRun w = mc::run_world(v, seed);
     collisions += w.collisions;
+    profile = w.profile;
     if (w.min_clearance_m < least) least = w.min_clearance_m, least_seed = seed;
     if (w.collisions > 0) collided.push_back(seed);
     if (w.success) {
@@ -69,10 +71,11 @@ VehicleResult run_vehicle(mc::Vehicle v, int worlds, std::uint64_t first, const 
   const double success_rate = worlds ? static_cast<double>(ok) / worlds : 0.0;
   char buf[512];
   std::snprintf(buf, sizeof buf,
-                "\"%s\": {\"worlds\": %d, \"success_rate\": %.4f, \"collisions\": %d, \"arrived\": %d, "
+                "\"%s\": {\"profile\": \"%s\", \"worlds\": %d, \"success_rate\": %.4f, \"collisions\": %d, "
+                "\"arrived\": %d, "
                 "\"no_path_exists\": %zu, \"planner_failed\": %zu, \"mean_mission_time_s\": %.2f, "
                 "\"mean_path_ratio\": %.3f, \"min_clearance_m\": %.3f, \"min_clearance_seed\": %llu, ",
-                name, worlds, success_rate, collisions, ok, no_path.size(), failed.size(),
+                name, profile.c_str(), worlds, success_rate, collisions, ok, no_path.size(), failed.size(),
                 ok ? time_sum / ok : 0.0, ok ? ratio_sum / ok : 0.0, least,
                 static_cast<unsigned long long>(least_seed));
   const std::string json = std::string(buf) + "\"collision_seeds\": " + list(collided) +

@@ -97,6 +97,7 @@ WorldRun run_world(Vehicle v, std::uint64_t seed) {
   const sim::RunResult r = sim::run_scenario(s, seed, sim::RunOptions{});
   WorldRun w;
   w.seed = seed;
+  w.profile = s.planner.profile;
   w.outcome = r.outcome;
   w.success = r.success;
   w.collisions = r.collisions;

@@ -12,6 +12,7 @@ std::int32_t be32(const std::uint8_t* p) {
                                    (static_cast<std::uint32_t>(p[2]) << 8) | p[3]);
 }
 constexpr std::uint8_t kVescId = 1;
+constexpr std::uint8_t kSteeringActuatorId = 1;  // AP_Periph's SERVO1, the driver's default
 }  // namespace
 
 SimCarCan::SimCarCan(port::CanBus& bus, const CarConfig& car, double erpm_at_max_speed,
@@ -53,7 +54,7 @@ void SimCarCan::poll(port::Micros now) {
       dc::ArrayCommand a;
       if (t.meta.data_type_id == dc::ArrayCommand::kId && dc::ArrayCommand::decode(t.payload, t.len, a)) {
         for (const auto& c : a.commands) {
-          if (c.actuator_id == 0 && c.command_type == dc::ActuatorCommand::kUnitless) {
+          if (c.actuator_id == kSteeringActuatorId && c.command_type == dc::ActuatorCommand::kUnitless) {
             const double u = std::fmax(-1.0, std::fmin(1.0, static_cast<double>(c.command_value)));
             cmd_.steer = u * car_.max_steer_deg * M_PI / 180.0;
             ++counters_.servo_commands;

@@ -213,7 +213,7 @@ std::optional<NodeConfig> load_node_config(IniFile& ini, ConfigError& error) {
                                                    {"dronecan", CarActuation::DroneCanBoth}},
                c.actuation) &&
       r.integer("can", "vesc_id", 0, 255, c.vesc_id) &&
-      r.integer("can", "servo_actuator_id", 0, 255, c.servo_actuator_id) &&
+      r.integer("can", "servo_actuator_id", 1, 16, c.servo_actuator_id) &&
       r.integer("can", "node_id", 1, 125, c.dronecan_node_id) && r.text("points", "bind", c.points_bind) &&
       r.integer("points", "port", 1, 65535, c.points_port) && r.text("points", "allow_from", allow) &&
       r.choice("vehicle", "type",

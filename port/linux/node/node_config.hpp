@@ -63,7 +63,7 @@ struct NodeConfig {
   std::string can_interface;  ///< SocketCAN interface to the ESC and servo; empty: none
   CarActuation actuation = CarActuation::VescAndDroneCanServo;
   std::uint8_t vesc_id = 1;
-  std::uint8_t servo_actuator_id = 0;
+  std::uint8_t servo_actuator_id = 1;  ///< AP_Periph counts actuators from 1 (SERVO1)
   std::uint8_t dronecan_node_id = 100;
   // [points]
   std::string points_bind = "127.0.0.1";

@@ -190,9 +190,9 @@ std::unique_ptr<NodeLoop> NodeLoop::open(const NodeConfig& c, OpenError& error, 
     ac.vesc_controller_id = c.vesc_id;
     ac.steering_actuator_id = c.servo_actuator_id;
     ac.node_id = c.dronecan_node_id;
-    if (drivers::validate(ac) != drivers::ActuationError::None)
-      return fail(ExitCode::BadConfig,
-                  "[can] vesc_id / servo_actuator_id / node_id: refused by the actuation driver");
+    const drivers::ConfigError ce = drivers::check(ac);
+    if (ce != drivers::ConfigError::None)
+      return fail(ExitCode::BadConfig, std::string("[can] ") + drivers::describe(ce));
     n->actuation_ = std::make_unique<drivers::CarActuation>(*can, n->clock_, ac);
   }
 

@@ -17,6 +17,7 @@ class CellAStarPlanner final : public OnlinePlanner {
   /// 8192 visit slots (8 KiB): well above the cells one benchmark problem visits; 8192 slots
   /// of learned escape cost (16 KiB).
   using Search = profile::Tx2Uav::Search;  // the planner the TX2 UAV flies
+  static constexpr const char* kProfile = profile::Tx2Uav::kName;
   /// Visit-memory weight used on grids, in cells per recorded visit (CellSearchConfig::visit_weight).
   static constexpr float kVisitWeightCells = 0.5f;
   /// The configuration used on grids of `resolution` metres per cell (2-D planar or 3-D). The

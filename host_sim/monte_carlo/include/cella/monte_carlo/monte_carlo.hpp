@@ -18,6 +18,7 @@ std::string world_yaml(Vehicle v, std::uint64_t seed);
 
 struct WorldRun {
   std::uint64_t seed = 0;
+  std::string profile;  ///< the vehicle stack's profile it flew (profiles.hpp)
   std::string outcome;  ///< arrived, timeout, gave_up
   bool success = false;
   int collisions = 0;
