@@ -47,6 +47,38 @@ template <VehicleKind Kind>
 using NavigatorConfigOf =
     std::conditional_t<Kind == VehicleKind::Uav, UavNavigatorConfig, CarNavigatorConfig>;
 
+/// The tuning a vehicle's configuration file carries (cella_node's INI, a scenario's YAML),
+/// with one meaning everywhere, in SI units; stack_config() turns it into a stack's Config.
+struct VehicleSettings {
+  float body_radius = 0.3f;    ///< m, the vehicle's own radius
+  float safety_margin = 0.3f;  ///< m, added to body_radius for the inflation
+  float map_resolution = 0.2f;
+  float sensor_range = 8.0f;  ///< m, the map's max_range: longer rays clear free space and mark nothing
+  float grid = 0.25f;         ///< m, the avoidance lattice (UAV) or primitive length (car)
+  float big_step = 1.0f;      ///< m, the fast-mode step (UAV) or primitive length (car)
+  int cell_size = 7;          ///< avoidance layers (UAV) or chained primitives (car)
+  float avoidance_range = 3.0f;
+  float goal_tolerance = 0.3f;
+  float w1 = 1.0f, w2 = 0.6f;
+  float max_speed = 1.0f;        ///< m/s (UAV: horizontal)
+  float max_accel = 1.0f;        ///< m/s^2
+  bool unknown_is_free = false;  ///< commit into Unknown (fully known maps only)
+  /// Car: J per entry into a cell it was in, so it does not sweep to and fro before a gap (0:
+  /// off). The UAV's dead ends are the escape's.
+  float visit_weight = 0.2f;
+  // UAV
+  float max_yaw_rate = 1.5f;       ///< rad/s
+  float view_half_angle = 0.75f;   ///< rad, half the depth camera's horizontal field
+  std::uint16_t stall_steps = 40;  ///< steps without progress before the dead-end escape
+  std::uint8_t escape_z_levels = 0;
+  // car
+  float wheelbase = 0.33f;
+  float max_steer = 0.45f;      ///< rad
+  float max_steer_rate = 1.5f;  ///< rad/s
+  float max_brake = 3.0f;       ///< m/s^2, what the car really brakes at
+  float plane_z = 0.0f;         ///< m, the car's scan plane in the map frame
+};
+
 template <class Profile>
 class VehicleStack {
  public:
@@ -205,5 +237,46 @@ class VehicleStack {
   Vec3 goal_ = Vec3::Zero();
   bool goal_pending_ = false;
 };
+
+/// `settings` as the configuration of a VehicleStack<Profile> (Stack): the one mapping of the
+/// configuration files' keys onto the stack, the navigator and the planner. O(1).
+template <class Stack>
+typename Stack::Config stack_config(const VehicleSettings& v) {
+  typename Stack::Config sc;
+  sc.body_radius = v.body_radius;
+  sc.safety_margin = v.safety_margin;
+  sc.map_resolution = v.map_resolution;
+  sc.map.max_range = v.sensor_range;
+  sc.plane_z = v.plane_z;
+  auto& c = sc.navigator;
+  c.search.avoidance_range = v.avoidance_range;
+  c.search.goal_tolerance = v.goal_tolerance;
+  c.search.w1 = v.w1;
+  c.search.w2 = v.w2;
+  c.search.commit_unknown = v.unknown_is_free;
+  c.max_speed = v.max_speed;
+  c.max_accel = v.max_accel;
+  const auto layers =
+      static_cast<std::uint8_t>(v.cell_size < 0 ? 0 : (v.cell_size > 255 ? 255 : v.cell_size));
+  if constexpr (Stack::kCar) {
+    c.search.wheelbase = v.wheelbase;
+    c.search.max_steer = v.max_steer;
+    c.search.step_length = v.grid;
+    c.search.fast_length = v.big_step;
+    c.search.layers = layers;
+    c.search.visit_weight = v.visit_weight;
+    c.max_brake = v.max_brake;
+    c.max_steer_rate = v.max_steer_rate;
+  } else {
+    c.search.grid = v.grid;
+    c.search.big_step = v.big_step;
+    c.search.cell_size = layers;
+    c.search.stall_steps = v.stall_steps;
+    c.search.escape_z_levels = v.escape_z_levels;
+    c.max_yaw_rate = v.max_yaw_rate;
+    c.view_half_angle = v.view_half_angle;
+  }
+  return sc;
+}
 
 }  // namespace cella

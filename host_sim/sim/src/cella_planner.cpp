@@ -67,47 +67,36 @@ const char* goal_error_name(GoalError e) {
   return "?";
 }
 
-// The scenario's planner, vehicle and sensor keys as the stack's configuration (the same
-// meanings as cella_node's INI keys: radius is the body's, safety_margin is added to it).
-template <class Stack>
-typename Stack::Config stack_config(const Scenario& s) {
-  typename Stack::Config sc;
+// The scenario's planner, vehicle and sensor keys as the settings every configuration file
+// carries (the same meanings as cella_node's INI keys).
+VehicleSettings settings_of(const Scenario& s) {
+  VehicleSettings v;
   const bool uav = s.vehicle == VehicleKind::Uav;
-  sc.body_radius = static_cast<float>(uav ? s.uav.radius : s.car.radius);
-  sc.safety_margin = static_cast<float>(s.planner.safety_margin);
-  sc.map_resolution = static_cast<float>(s.planner.map_resolution);
-  sc.map.max_range = static_cast<float>(uav ? s.camera.range : s.scanner.range);
-  sc.plane_z = static_cast<float>(s.scanner.mount_height);
-  auto& c = sc.navigator;
-  c.search.avoidance_range = static_cast<float>(s.planner.avoidance_range);
-  c.search.goal_tolerance = static_cast<float>(s.goal_tolerance);
-  c.search.w1 = static_cast<float>(s.planner.w1);
-  c.search.w2 = static_cast<float>(s.planner.w2);
-  c.search.commit_unknown = s.planner.unknown_is_free;
-  if constexpr (Stack::kCar) {
-    c.search.wheelbase = static_cast<float>(s.car.wheelbase);
-    c.search.max_steer = static_cast<float>(s.car.max_steer_deg * M_PI / 180.0);
-    c.search.step_length = static_cast<float>(s.planner.grid);
-    c.search.fast_length = static_cast<float>(s.planner.big_step);
-    c.search.layers = static_cast<std::uint8_t>(s.planner.cell_size);
-    c.search.visit_weight = static_cast<float>(s.planner.visit_weight);
-    c.max_speed = static_cast<float>(s.car.max_speed);
-    c.max_accel = static_cast<float>(s.car.max_accel);
-    c.max_brake =
-        static_cast<float>(s.car.max_accel);  // the bicycle model brakes no harder than it accelerates
-    c.max_steer_rate = static_cast<float>(s.car.max_steer_rate_deg * M_PI / 180.0);
-  } else {
-    c.search.grid = static_cast<float>(s.planner.grid);
-    c.search.big_step = static_cast<float>(s.planner.big_step);
-    c.search.cell_size = static_cast<std::uint8_t>(s.planner.cell_size);
-    c.search.stall_steps = static_cast<std::uint16_t>(s.planner.stall_steps);
-    c.search.escape_z_levels = static_cast<std::uint8_t>(s.planner.escape_z_levels);
-    c.max_speed = static_cast<float>(s.uav.max_speed_xy);
-    c.max_accel = static_cast<float>(s.planner.max_accel);
-    c.max_yaw_rate = 1.5f;
-    c.view_half_angle = static_cast<float>(s.camera.fov_h_deg * M_PI / 360.0);  // the depth camera's
-  }
-  return sc;
+  v.body_radius = static_cast<float>(uav ? s.uav.radius : s.car.radius);
+  v.safety_margin = static_cast<float>(s.planner.safety_margin);
+  v.map_resolution = static_cast<float>(s.planner.map_resolution);
+  v.sensor_range = static_cast<float>(uav ? s.camera.range : s.scanner.range);
+  v.grid = static_cast<float>(s.planner.grid);
+  v.big_step = static_cast<float>(s.planner.big_step);
+  v.cell_size = s.planner.cell_size;
+  v.avoidance_range = static_cast<float>(s.planner.avoidance_range);
+  v.goal_tolerance = static_cast<float>(s.goal_tolerance);
+  v.w1 = static_cast<float>(s.planner.w1);
+  v.w2 = static_cast<float>(s.planner.w2);
+  v.unknown_is_free = s.planner.unknown_is_free;
+  v.visit_weight = static_cast<float>(s.planner.visit_weight);
+  v.stall_steps = static_cast<std::uint16_t>(s.planner.stall_steps);
+  v.escape_z_levels = static_cast<std::uint8_t>(s.planner.escape_z_levels);
+  v.view_half_angle = static_cast<float>(s.camera.fov_h_deg * M_PI / 360.0);  // the depth camera's
+  v.wheelbase = static_cast<float>(s.car.wheelbase);
+  v.max_steer = static_cast<float>(s.car.max_steer_deg * M_PI / 180.0);
+  v.max_steer_rate = static_cast<float>(s.car.max_steer_rate_deg * M_PI / 180.0);
+  v.max_brake =
+      static_cast<float>(s.car.max_accel);  // the bicycle model brakes no harder than it accelerates
+  v.plane_z = static_cast<float>(s.scanner.mount_height);
+  v.max_speed = static_cast<float>(uav ? s.uav.max_speed_xy : s.car.max_speed);
+  v.max_accel = static_cast<float>(uav ? s.planner.max_accel : s.car.max_accel);
+  return v;
 }
 
 // The vehicle stack of profile P in the simulator's loop: sensor batches in, setpoints out.
@@ -119,7 +108,7 @@ class StackPlanner final : public LocalPlanner {
   explicit StackPlanner(const Scenario& s) : s_(s), stack_(std::make_unique<Stack>()) {
     const bool uav = s.vehicle == VehicleKind::Uav;
     Vec3 centre = f(s.start);
-    const StackError e = stack_->configure(stack_config<Stack>(s), centre);
+    const StackError e = stack_->configure(stack_config<Stack>(settings_of(s)), centre);
     if (e == StackError::BadMap)
       throw std::runtime_error(s.file + ": the map refuses planner.map_resolution / the sensor range");
     if (e != StackError::None)

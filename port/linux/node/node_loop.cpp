@@ -68,22 +68,29 @@ float yaw_of(const drivers::Quat& q) {
   return std::atan2(2.0f * (q.w * q.z + q.x * q.y), 1.0f - 2.0f * (q.y * q.y + q.z * q.z));
 }
 
-// The keys both vehicles take the same way (the same names and meanings as a scenario's).
-template <class Stack>
-typename Stack::Config stack_config(const NodeConfig& c) {
-  typename Stack::Config sc;
-  sc.body_radius = static_cast<float>(c.radius_m);
-  sc.safety_margin = static_cast<float>(c.safety_margin_m);
-  sc.map_resolution = static_cast<float>(c.map_resolution_m);
-  sc.map.max_range = static_cast<float>(c.map_max_range_m);
-  auto& nc = sc.navigator;
-  nc.search.avoidance_range = static_cast<float>(c.avoidance_range_m);
-  nc.search.goal_tolerance = static_cast<float>(c.goal_tolerance_m);
-  nc.search.w1 = static_cast<float>(c.w1);
-  nc.search.w2 = static_cast<float>(c.w2);
-  nc.max_speed = static_cast<float>(c.max_speed_mps);
-  nc.max_accel = static_cast<float>(c.max_accel_mps2);
-  return sc;
+// The configuration's keys as the settings every configuration file carries (the same
+// meanings as a scenario's YAML keys).
+VehicleSettings settings_of(const NodeConfig& c) {
+  VehicleSettings v;
+  v.body_radius = static_cast<float>(c.radius_m);
+  v.safety_margin = static_cast<float>(c.safety_margin_m);
+  v.map_resolution = static_cast<float>(c.map_resolution_m);
+  v.sensor_range = static_cast<float>(c.map_max_range_m);
+  v.grid = static_cast<float>(c.grid_m);
+  v.big_step = static_cast<float>(c.big_step_m);
+  v.cell_size = c.cell_size;
+  v.avoidance_range = static_cast<float>(c.avoidance_range_m);
+  v.goal_tolerance = static_cast<float>(c.goal_tolerance_m);
+  v.w1 = static_cast<float>(c.w1);
+  v.w2 = static_cast<float>(c.w2);
+  v.visit_weight = static_cast<float>(c.visit_weight);
+  v.max_speed = static_cast<float>(c.max_speed_mps);
+  v.max_accel = static_cast<float>(c.max_accel_mps2);
+  v.max_yaw_rate = static_cast<float>(c.max_yaw_rate_rps);
+  v.view_half_angle = static_cast<float>(c.view_half_angle_rad);
+  v.wheelbase = static_cast<float>(c.wheelbase_m);
+  v.max_steer = static_cast<float>(c.max_steer_rad);
+  return v;
 }
 
 const char* stack_error_text(StackError e) {
@@ -132,24 +139,11 @@ std::unique_ptr<NodeLoop> NodeLoop::open(const NodeConfig& c, OpenError& error, 
   // The vehicle's stack (it cannot refuse a validated config, but say so if it does).
   StackError stack_error = StackError::None;
   if (uav) {
-    auto sc = stack_config<UavStack>(c);
-    sc.navigator.search.grid = static_cast<float>(c.grid_m);
-    sc.navigator.search.big_step = static_cast<float>(c.big_step_m);
-    sc.navigator.search.cell_size = static_cast<std::uint8_t>(c.cell_size);
-    sc.navigator.max_yaw_rate = static_cast<float>(c.max_yaw_rate_rps);
-    sc.navigator.view_half_angle = static_cast<float>(c.view_half_angle_rad);
     n->uav_ = std::make_unique<UavStack>();
-    stack_error = n->uav_->configure(sc, Vec3::Zero());
+    stack_error = n->uav_->configure(stack_config<UavStack>(settings_of(c)), Vec3::Zero());
   } else {
-    auto sc = stack_config<CarStack>(c);
-    sc.navigator.search.wheelbase = static_cast<float>(c.wheelbase_m);
-    sc.navigator.search.max_steer = static_cast<float>(c.max_steer_rad);
-    sc.navigator.search.step_length = static_cast<float>(c.grid_m);
-    sc.navigator.search.fast_length = static_cast<float>(c.big_step_m);
-    sc.navigator.search.layers = static_cast<std::uint8_t>(c.cell_size);
-    sc.navigator.search.visit_weight = static_cast<float>(c.visit_weight);
     n->car_ = std::make_unique<CarStack>();
-    stack_error = n->car_->configure(sc, Vec3::Zero());
+    stack_error = n->car_->configure(stack_config<CarStack>(settings_of(c)), Vec3::Zero());
   }
   if (stack_error != StackError::None) return fail(ExitCode::BadConfig, stack_error_text(stack_error));
 
