@@ -1,9 +1,11 @@
 // bench_map_update --json OUT [--reps N]
 // One synthetic 320 x 240 depth frame (tests/map/synthetic_depth_frame.hpp), 4.5 m range,
-// 0.10 m voxels, integrated into a fresh cella::Tx2VoxelRing and into a fresh OctoMap OcTree
-// (insertPointCloud) alternately in the same process; reports medians (wall clock,
-// steady_clock), the voxel counts of both, the one-voxel recentre of the TX2 window and the
-// planner queries on the resulting map. Writes {"map_update": {...}} to OUT.
+// 0.10 m voxels, integrated into a fresh cella::Tx2VoxelRing and into fresh OctoMap OcTrees
+// (insertPointCloud with discretize on, OctoMap's own option for dense clouds, and plain)
+// alternately in the same process; reports medians of thread CPU time (wall clock beside),
+// the speed-ups against both, ns per traversed and per distinct voxel, the voxel counts, the
+// one-voxel recentre of the TX2 window and the planner queries on the resulting map. Writes
+// {"map_update": {...}} to OUT.
 #include <octomap/OcTree.h>
 
 #include <algorithm>
@@ -73,9 +75,11 @@ int main(int argc, char** argv) {
   cella::MapParams params;
   params.max_range = max_range;
 
-  std::vector<double> cella_ms, octo_ms, cella_wall_ms, octo_wall_ms;
+  std::vector<double> cella_ms, cella_wall_ms;
+  // OctoMap twice: [0] insertPointCloud(..., discretize = true), [1] plain.
+  std::vector<double> octo_ms[2], octo_wall_ms[2];
   cella::InsertStats st{};
-  std::size_t octo_occ = 0, octo_free = 0;
+  std::size_t octo_occ[2] = {0, 0}, octo_free[2] = {0, 0};
   for (int r = 0; r < reps; ++r) {
     // cella: a fresh map each time (the reset is not timed), several frames per OctoMap one.
     for (int k = 0; k < 5; ++k) {
@@ -88,21 +92,23 @@ int main(int argc, char** argv) {
       if (!result.has_value()) return 1;
       st = result.value();
     }
-    auto tree = std::make_unique<octomap::OcTree>(static_cast<double>(res));
-    tree->setProbHit(0.7);
-    tree->setProbMiss(0.4);
-    tree->setClampingThresMin(0.1192);
-    tree->setClampingThresMax(0.971);
-    tree->setOccupancyThres(0.5);
-    const auto t0 = Clock::now();
-    const double c0 = thread_cpu_seconds();
-    tree->insertPointCloud(cloud, o, static_cast<double>(max_range));
-    octo_ms.push_back(1e3 * (thread_cpu_seconds() - c0));
-    octo_wall_ms.push_back(1e3 * seconds_since(t0));
-    if (r == 0) {
-      tree->expand();
-      for (auto it = tree->begin_leafs(), end = tree->end_leafs(); it != end; ++it) {
-        (tree->isNodeOccupied(*it) ? octo_occ : octo_free)++;
+    for (int v = 0; v < 2; ++v) {
+      auto tree = std::make_unique<octomap::OcTree>(static_cast<double>(res));
+      tree->setProbHit(0.7);
+      tree->setProbMiss(0.4);
+      tree->setClampingThresMin(0.1192);
+      tree->setClampingThresMax(0.971);
+      tree->setOccupancyThres(0.5);
+      const auto t0 = Clock::now();
+      const double c0 = thread_cpu_seconds();
+      tree->insertPointCloud(cloud, o, static_cast<double>(max_range), false, /*discretize=*/v == 0);
+      octo_ms[v].push_back(1e3 * (thread_cpu_seconds() - c0));
+      octo_wall_ms[v].push_back(1e3 * seconds_since(t0));
+      if (r == 0) {
+        tree->expand();
+        for (auto it = tree->begin_leafs(), end = tree->end_leafs(); it != end; ++it) {
+          (tree->isNodeOccupied(*it) ? octo_occ[v] : octo_free[v])++;
+        }
       }
     }
   }
@@ -161,36 +167,45 @@ int main(int argc, char** argv) {
   }
   const std::uint32_t known_after = g_map.count(Occupancy::Occupied) + g_map.count(Occupancy::Free);
 
-  const double c50 = median(cella_ms), o50 = median(octo_ms);
+  const double c50 = median(cella_ms), od50 = median(octo_ms[0]), op50 = median(octo_ms[1]);
   double load1 = -1.0;
   if (FILE* la = std::fopen("/proc/loadavg", "r")) {
     if (std::fscanf(la, "%lf", &load1) != 1) load1 = -1.0;
     std::fclose(la);
   }
-  const double ns_per_voxel = 1e6 * c50 / static_cast<double>(st.voxels_traversed);
+  // Distinct voxels: the ones the frame changes, each updated once.
+  const std::uint32_t distinct = st.free_updates + st.occupied_updates;
   char buf[4096];
   std::snprintf(
       buf, sizeof buf,
       "{\"map_update\": {\"frame\": \"synthetic 320x240, 4.5 m range, 0.10 m voxels\", \"points\": %u, "
       "\"repetitions_cella\": %zu, \"repetitions_octomap\": %zu, "
       "\"cella_ms_p50\": %.4f, \"cella_ms_p90\": %.4f, \"cella_steady_ms_p50\": %.4f, "
-      "\"octomap_ms_p50\": %.3f, \"speedup\": %.2f, \"cella_wall_ms_p50\": %.4f, "
-      "\"octomap_wall_ms_p50\": %.3f, \"timing\": \"thread CPU time, medians; wall-clock medians beside\", "
-      "\"load_average_1min\": %.2f, \"ns_per_voxel\": %.3f, "
-      "\"rays_cast\": %u, \"voxels_traversed\": %u, "
-      "\"occupied_voxels_cella\": %u, \"occupied_voxels_octomap\": %zu, "
-      "\"free_voxels_cella\": %u, \"free_voxels_octomap\": %zu, "
+      "\"octomap_discretize_ms_p50\": %.3f, \"octomap_plain_ms_p50\": %.3f, "
+      "\"speedup_vs_octomap_discretize\": %.2f, \"speedup_vs_octomap_plain\": %.2f, "
+      "\"octomap_plain_over_discretize\": %.2f, "
+      "\"cella_wall_ms_p50\": %.4f, \"octomap_discretize_wall_ms_p50\": %.3f, "
+      "\"octomap_plain_wall_ms_p50\": %.3f, \"timing\": \"thread CPU time, medians; wall-clock medians "
+      "beside\", "
+      "\"load_average_1min\": %.2f, \"ns_per_traversed_voxel\": %.3f, \"ns_per_distinct_voxel\": %.3f, "
+      "\"rays_cast\": %u, \"voxels_traversed\": %u, \"distinct_voxels\": %u, "
+      "\"occupied_voxels_cella\": %u, \"occupied_voxels_octomap_discretize\": %zu, "
+      "\"occupied_voxels_octomap_plain\": %zu, "
+      "\"free_voxels_cella\": %u, \"free_voxels_octomap_discretize\": %zu, \"free_voxels_octomap_plain\": "
+      "%zu, "
       "\"recentre_us_p50\": %.3f, \"recentre_slots_cleared\": %u, "
       "\"recentre_observed_slab_us_p50\": %.3f, \"recentre_observed_slab_us_max\": %.3f, "
       "\"recentre_observed_known_voxels_cleared\": %u, "
       "\"around_ns_p50\": %.1f, \"around_ns_p99\": %.1f, \"along_ns_p50\": %.1f, \"along_ns_p99\": %.1f, "
       "\"storage_bytes_tx2\": %zu, \"storage_bytes_mcu\": %zu}}\n",
-      st.points, cella_ms.size(), octo_ms.size(), c50, percentile(cella_ms, 0.9), median(steady_ms), o50,
-      o50 / c50, median(cella_wall_ms), median(octo_wall_ms), load1, ns_per_voxel, st.rays_cast,
-      st.voxels_traversed, occ, octo_occ, fr, octo_free, median(recentre_us), cleared, median(observed_us),
-      *std::max_element(observed_us.begin(), observed_us.end()), known_before - known_after,
-      median(around_ns), percentile(around_ns, 0.99), median(along_ns), percentile(along_ns, 0.99),
-      sizeof(cella::Tx2VoxelRing), sizeof(cella::McuVoxelRing));
+      st.points, cella_ms.size(), octo_ms[0].size(), c50, percentile(cella_ms, 0.9), median(steady_ms), od50,
+      op50, od50 / c50, op50 / c50, op50 / od50, median(cella_wall_ms), median(octo_wall_ms[0]),
+      median(octo_wall_ms[1]), load1, 1e6 * c50 / static_cast<double>(st.voxels_traversed),
+      1e6 * c50 / static_cast<double>(distinct), st.rays_cast, st.voxels_traversed, distinct, occ,
+      octo_occ[0], octo_occ[1], fr, octo_free[0], octo_free[1], median(recentre_us), cleared,
+      median(observed_us), *std::max_element(observed_us.begin(), observed_us.end()),
+      known_before - known_after, median(around_ns), percentile(around_ns, 0.99), median(along_ns),
+      percentile(along_ns, 0.99), sizeof(cella::Tx2VoxelRing), sizeof(cella::McuVoxelRing));
   std::fputs(buf, stdout);
   std::fprintf(stdout, "(queries answering Occupied: %d of 40000)\n", blocked);
   if (!json_path.empty()) {

@@ -4,6 +4,10 @@
 // beyond range, duplicate end voxels, origins outside the window); after every step every
 // voxel of the window must hold the same quantised log-odds in both.
 //
+// Dense depth frames (the benchmark's 320 x 240 frame from several poses, clipped by the
+// window) are compared the same way, voxel by voxel after every insert, in a 128 x 128 x 32
+// window and in the MCU's 64 x 64 x 8 one.
+//
 // The reference shares only cella::traverse_ray (the Amanatides-Woo walk, tested on its own
 // in voxel_ring_test.cpp); keys, windowing, clipping, de-duplication, "occupied wins", the
 // log-odds arithmetic and the recentre bookkeeping are re-implemented from the documentation.
@@ -19,6 +23,7 @@
 #include "alloc_guard.hpp"
 #include "cella/voxel_ring.hpp"
 #include "query_oracle.hpp"
+#include "synthetic_depth_frame.hpp"
 
 namespace {
 
@@ -31,6 +36,7 @@ int g_queries[3] = {};  // answers of compare_queries() so far: free, unknown, o
 using Ring = cella::VoxelRing<kNx, kNy, kNz>;
 
 struct Reference {
+  int nx = kNx, ny = kNy, nz = kNz;  // window size in voxels
   float res = 0.25f;
   float inv = 1.0f / 0.25f;
   float max_range = 2.5f;
@@ -42,13 +48,13 @@ struct Reference {
   static int fl(float v) { return static_cast<int>(std::floor(v)); }
   Key key(const Vec3& p) const { return Key{fl(p.x() * inv), fl(p.y() * inv), fl(p.z() * inv)}; }
   bool in_window(const Key& k) const {
-    return std::get<0>(k) >= std::get<0>(origin) && std::get<0>(k) < std::get<0>(origin) + kNx &&
-           std::get<1>(k) >= std::get<1>(origin) && std::get<1>(k) < std::get<1>(origin) + kNy &&
-           std::get<2>(k) >= std::get<2>(origin) && std::get<2>(k) < std::get<2>(origin) + kNz;
+    return std::get<0>(k) >= std::get<0>(origin) && std::get<0>(k) < std::get<0>(origin) + nx &&
+           std::get<1>(k) >= std::get<1>(origin) && std::get<1>(k) < std::get<1>(origin) + ny &&
+           std::get<2>(k) >= std::get<2>(origin) && std::get<2>(k) < std::get<2>(origin) + nz;
   }
   void recentre(const Vec3& p) {
     const Key c = key(p);
-    origin = Key{std::get<0>(c) - kNx / 2, std::get<1>(c) - kNy / 2, std::get<2>(c) - kNz / 2};
+    origin = Key{std::get<0>(c) - nx / 2, std::get<1>(c) - ny / 2, std::get<2>(c) - nz / 2};
     for (auto it = cells.begin(); it != cells.end();)
       it = in_window(it->first) ? std::next(it) : cells.erase(it);
   }
@@ -97,14 +103,15 @@ struct Reference {
 
 // Compares every voxel of the window, its log-odds and its bits in the brick masks the queries
 // read; returns the number of mismatches (reports the first few).
-int compare(const Ring& m, const Reference& ref, int step) {
+template <class AnyRing>
+int compare(const AnyRing& m, const Reference& ref, int step) {
   int bad = 0;
   const VoxelKey o = m.window_origin();
   EXPECT_EQ((Key{o.x, o.y, o.z}), ref.origin) << "step " << step;
   unsigned occ = 0, fr = 0;
-  for (int x = 0; x < kNx; ++x)
-    for (int y = 0; y < kNy; ++y)
-      for (int z = 0; z < kNz; ++z) {
+  for (int x = 0; x < ref.nx; ++x)
+    for (int y = 0; y < ref.ny; ++y)
+      for (int z = 0; z < ref.nz; ++z) {
         const Key k{o.x + x, o.y + y, o.z + z};
         auto it = ref.cells.find(k);
         const int expect = it == ref.cells.end() ? cella::kUnknownLogOdds : it->second;
@@ -115,7 +122,7 @@ int compare(const Ring& m, const Reference& ref, int step) {
                         << "): cella " << got << " reference " << expect;
         }
         const VoxelKey vk{o.x + x, o.y + y, o.z + z};
-        const Ring::BrickMasks masks = m.brick_masks(vk);
+        const auto masks = m.brick_masks(vk);
         const unsigned bit = static_cast<unsigned>(((vk.x & 3) << 4) | ((vk.y & 3) << 2) | (vk.z & 3));
         const bool mask_occ = ((masks.occupied >> bit) & 1u) != 0;
         const bool mask_free = ((masks.free >> bit) & 1u) != 0;
@@ -249,6 +256,71 @@ TEST(VoxelRingProperty, MatchesNaiveReferenceAtTenCentimetres) {
 }
 TEST(VoxelRingProperty, MatchesNaiveReferenceAtOddResolution) {
   run(3, 2000, 0.137f);
+}
+
+// The benchmark's depth frame seen from `o`, turned by `yaw` about the vertical through o,
+// each point moved by up to `jitter` m per axis.
+std::vector<Vec3> posed_frame(const Vec3& o, float yaw, float jitter, std::mt19937& rng) {
+  std::uniform_real_distribution<float> u(-1.0f, 1.0f);
+  std::vector<Vec3> pts = cella::test::synthetic_depth_frame(o);
+  const float c = std::cos(yaw), s = std::sin(yaw);
+  for (Vec3& p : pts) {
+    const Vec3 d = p - o;
+    p = o + Vec3(c * d.x() - s * d.y(), s * d.x() + c * d.y(), d.z()) + Vec3(u(rng), u(rng), u(rng)) * jitter;
+  }
+  return pts;
+}
+
+template <class AnyRing>
+void run_dense(AnyRing& ring, float res, unsigned seed, int frames) {
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<float> u(-1.0f, 1.0f);
+  Reference ref;
+  ref.nx = static_cast<int>(AnyRing::size_x());
+  ref.ny = static_cast<int>(AnyRing::size_y());
+  ref.nz = static_cast<int>(AnyRing::size_z());
+  ref.res = res;
+  ref.inv = 1.0f / res;
+  ref.max_range = 4.5f;
+  cella::MapParams params;
+  params.max_range = ref.max_range;
+  Vec3 pos(-1.3f, 2.9f, -0.4f);
+  ASSERT_EQ(ring.configure(res, params, pos), cella::MapError::None);
+  ref.recentre(pos);
+  int mismatches = 0;
+  unsigned clipped = 0, cast = 0;
+  for (int f = 0; f < frames && mismatches == 0; ++f) {
+    // Drift with some turns; the camera sits near the window's vertical centre.
+    pos += Vec3(u(rng), u(rng), 0.2f * u(rng)) * (4.0f * res);
+    ASSERT_TRUE(ring.recentre(pos).has_value());
+    ref.recentre(pos);
+    const Vec3 o = pos + Vec3(u(rng), u(rng), u(rng)) * (0.5f * res);
+    const float jitter = f % 3 == 0 ? 0.0f : 0.02f;
+    const std::vector<Vec3> pts = posed_frame(o, 0.7f * static_cast<float>(f), jitter, rng);
+    unsigned ref_rays = 0, ref_rejected = 0;
+    ASSERT_TRUE(ref.insert(o, pts, ref_rays, ref_rejected));
+    auto r = ring.insert(o, pts.data(), pts.size());
+    ASSERT_TRUE(r.has_value());
+    EXPECT_EQ(r.value().rays_cast, ref_rays) << "frame " << f;
+    clipped += r.value().rays_clipped;
+    cast += r.value().rays_cast;
+    mismatches += compare(ring, ref, f);
+  }
+  EXPECT_EQ(mismatches, 0);
+  EXPECT_GT(clipped, cast / 20);  // the window cuts many rays, or the clipping goes untested
+}
+
+cella::VoxelRing<128, 128, 32> g_wide_ring;
+cella::McuVoxelRing g_mcu_ring;
+
+TEST(VoxelRingProperty, DenseFramesMatchPerRayReference) {
+  run_dense(g_wide_ring, 0.1f, 4, 8);
+}
+TEST(VoxelRingProperty, DenseFramesMatchPerRayReferenceOddResolution) {
+  run_dense(g_wide_ring, 0.073f, 5, 6);
+}
+TEST(VoxelRingProperty, DenseFramesMatchPerRayReferenceInMcuWindow) {
+  run_dense(g_mcu_ring, 0.1f, 6, 8);
 }
 
 }  // namespace

@@ -13,6 +13,16 @@
 // is cast per distinct end voxel (the first point to reach it), which is what makes a depth
 // frame cheap: a 320 x 240 frame has tens of thousands of points but a few thousand end voxels.
 //
+// A batch works in three passes over per-brick bitmaps, so no voxel is updated twice and no
+// set is kept. The points, in the order given (a depth image's rows), are reduced to rays:
+// a point that ends in the same voxel as the one before it costs two comparisons per axis
+// against that voxel's bounds, and an end voxel that already cast its ray is found in a
+// bitmap. Each ray is walked as traverse_ray() walks it (the same float operations) with the
+// window clipped once per ray, not tested per voxel: every voxel it passes sets its bit in
+// the batch's free bitmap, a voxel that several rays pass costs one bit-or per pass and
+// nothing more. Finally the bricks of the key box within max_range of the origin are scanned
+// once and each marked voxel is updated once, occupied before free.
+//
 // Every 4 x 4 x 4 brick of slots keeps two 64-bit masks, its occupied and its free voxels,
 // updated with every cell write. The planner's around()/along() queries read only the masks
 // of the bricks in reach: all-free bricks cost one word read, and inside the others only the
@@ -351,9 +361,10 @@ class VoxelRing {
   /// space up to max_range along their direction and mark nothing; rays stop where they leave
   /// the window; one ray per distinct in-window end voxel. The origin must be inside the
   /// window (error OriginOutsideWindow otherwise, and nothing changes).
-  /// Cost: O(count) for the points + O(voxels traversed) for the rays + O(NX*NY*NZ / 64) to
-  /// find the touched bricks (three words per brick, read in order) + O(touched voxels) to
-  /// apply (each updated once). Never allocates.
+  /// Cost: O(count) for the points (a floor per axis only when a point leaves the voxel of
+  /// the one before it) + O(voxels traversed) for the rays (one bit-or each) + O(bricks of
+  /// the window within max_range of the origin, three words each) to find the touched bricks
+  /// + O(touched voxels) to apply (each updated once). Never allocates.
   Result<InsertStats, MapError> insert(const Vec3& origin, const Vec3* points, std::size_t count) {
     if (count > 0 && points == nullptr) return Result<InsertStats, MapError>::fail(MapError::BadBatch);
     if (count > (std::size_t{1} << 31)) return Result<InsertStats, MapError>::fail(MapError::BadBatch);
@@ -368,10 +379,17 @@ class VoxelRing {
     const float ox = origin.x();
     const float oy = origin.y();
     const float oz = origin.z();
-    // Neighbouring pixels mostly end in the same voxel: remember the last in-window end voxel.
+    const float inv = inv_resolution_;
+    // Neighbouring pixels mostly end in the same voxel: remember the last in-window end voxel,
+    // also as the float bounds of its cube in key units, [k, k + 1) per axis. While the keys
+    // stay below 2^22 those bounds are exact, so k <= p / res < k + 1 is the same test as
+    // key(p) == k at two comparisons per axis instead of a floor.
     VoxelKey last_end{};
     bool last_valid = false;
     bool last_hit = false;
+    float last_lo[3] = {0.0f, 0.0f, 0.0f};
+    float last_hi[3] = {-1.0f, -1.0f, -1.0f};  // empty until an end voxel qualifies
+    constexpr std::int32_t kExactKey = 1 << 22;
     for (std::size_t i = 0; i < count; ++i) {
       const Vec3& p = points[i];
       const float dx = p.x() - ox;
@@ -389,19 +407,37 @@ class VoxelRing {
         const float s = params_.max_range / std::sqrt(len2);
         e = Vec3(ox + dx * s, oy + dy * s, oz + dz * s);
       }
-      VoxelKey ke;
-      if (!voxel_key(e, inv_resolution_, ke)) {  // a far end at a tiny resolution overflows the key
-        if (!hit) --st.beyond_range;             // counted once, as rejected (found by fuzz_voxel_ring)
+      const float sx = e.x() * inv;
+      const float sy = e.y() * inv;
+      const float sz = e.z() * inv;
+      if (sx >= last_lo[0] && sx < last_hi[0] && sy >= last_lo[1] && sy < last_hi[1] && sz >= last_lo[2] &&
+          sz < last_hi[2] && (last_hit || !hit)) {  // nothing new: same as the last
+        ++st.duplicate_ends;
+        continue;
+      }
+      // voxel_key(e), from the products above.
+      if (!(std::fabs(sx) < kMaxKeyMagnitude && std::fabs(sy) < kMaxKeyMagnitude &&
+            std::fabs(sz) < kMaxKeyMagnitude)) {  // a far end at a tiny resolution overflows the key
+        if (!hit) --st.beyond_range;              // counted once, as rejected (found by fuzz_voxel_ring)
         ++st.rejected;
         continue;
       }
-      if (last_valid && ke == last_end && (last_hit || !hit)) {  // nothing new: same as the last
+      const VoxelKey ke{floor_to_int(sx), floor_to_int(sy), floor_to_int(sz)};
+      if (last_valid && ke == last_end && (last_hit || !hit)) {  // same as the last (keys >= 2^22)
         ++st.duplicate_ends;
         continue;
       }
       last_valid = key_in_window(ke);  // out-of-window ends are not de-duplicated
       last_end = ke;
       last_hit = hit;
+      const bool exact = last_valid && ke.x > -kExactKey && ke.x < kExactKey && ke.y > -kExactKey &&
+                         ke.y < kExactKey && ke.z > -kExactKey && ke.z < kExactKey;
+      last_lo[0] = static_cast<float>(ke.x);
+      last_lo[1] = static_cast<float>(ke.y);
+      last_lo[2] = static_cast<float>(ke.z);
+      last_hi[0] = exact ? static_cast<float>(ke.x + 1) : -std::numeric_limits<float>::infinity();
+      last_hi[1] = static_cast<float>(ke.y + 1);
+      last_hi[2] = static_cast<float>(ke.z + 1);
       if (last_valid) {
         const std::uint32_t b = brick_of(ke);
         const std::uint64_t bit = std::uint64_t{1} << local_of(ke);
@@ -412,24 +448,10 @@ class VoxelRing {
         }
         ray_bits_[b] |= bit;
       }
-      bool clipped = false;
-      st.voxels_traversed += traverse_ray(origin, e, resolution_, [&](const VoxelKey& k) {
-        if (!key_in_window(k)) {
-          clipped = true;
-          return false;
-        }
-        // No per-brick bookkeeping here: apply_batch() finds the touched bricks by scanning,
-        // which is cheaper than a data-dependent branch on every step.
-        free_bits_[brick_of(k)] |= std::uint64_t{1} << local_of(k);
-        return true;
-      });
-      if (clipped) {
-        --st.voxels_traversed;  // the first voxel outside was visited but not traversed
-        ++st.rays_clipped;
-      }
+      st.voxels_traversed += cast_ray(origin, e, st);
       ++st.rays_cast;
     }
-    apply_batch(st);
+    apply_batch(origin, st);
     return Result<InsertStats, MapError>::ok(st);
   }
 
@@ -590,28 +612,170 @@ class VoxelRing {
     set_cell(brick, idx, static_cast<std::int8_t>(n));
   }
 
-  // Applies the batch bitmaps (occupied wins over free) and clears them. O(bricks) for the
-  // scan (three words per brick, read in order) + O(touched voxels).
-  void apply_batch(InsertStats& st) {
-    for (std::uint32_t b = 0; b < kBricks; ++b) {
-      if ((occ_bits_[b] | free_bits_[b] | ray_bits_[b]) == 0) continue;
-      {
-        std::uint64_t occ = occ_bits_[b];
-        std::uint64_t fr = free_bits_[b] & ~occ;
-        occ_bits_[b] = 0;
-        free_bits_[b] = 0;
-        ray_bits_[b] = 0;
-        while (occ != 0) {
-          const auto l = static_cast<std::uint32_t>(__builtin_ctzll(occ));
-          occ &= occ - 1;
-          update_cell(b, (b << 6) | l, hit_q_);
-          ++st.occupied_updates;
-        }
-        while (fr != 0) {
-          const auto l = static_cast<std::uint32_t>(__builtin_ctzll(fr));
-          fr &= fr - 1;
-          update_cell(b, (b << 6) | l, miss_q_);
-          ++st.free_updates;
+  // Slot index of key k split by axis: idx = index_of(k) = x | y | z with the bits of each
+  // axis in its own positions (kAxisMask), so one axis steps with a carry through the others'
+  // bits: ((v | ~M) + 1) & M up, (v - 1) & M down (the ring wraps by itself).
+  static constexpr std::uint32_t kAxisMask[3] = {(3u << 4) | ((kBx - 1) << (6 + kLogBy + kLogBz)),
+                                                 (3u << 2) | ((kBy - 1) << (6 + kLogBz)),
+                                                 3u | ((kBz - 1) << 6)};
+
+  // Walks the ray a -> b as traverse_ray() does (the same float operations, so the same
+  // voxels) and marks in free_bits_ every voxel it visits inside the window; stops where the
+  // ray leaves the window. Returns the voxels marked. O(voxels visited).
+  std::uint32_t cast_ray(const Vec3& a, const Vec3& b, InsertStats& st) {
+    const float res = resolution_;
+    const float inv = 1.0f / res;
+    VoxelKey ka;
+    VoxelKey kb;
+    if (!voxel_key(a, inv, ka) || !voxel_key(b, inv, kb)) return 0;
+    const std::int32_t k[3] = {ka.x, ka.y, ka.z};
+    const std::int32_t end[3] = {kb.x, kb.y, kb.z};
+    const std::int32_t lo[3] = {origin_.x, origin_.y, origin_.z};
+    const std::int32_t n[3] = {static_cast<std::int32_t>(NX), static_cast<std::int32_t>(NY),
+                               static_cast<std::int32_t>(NZ)};
+    constexpr float kInf = std::numeric_limits<float>::infinity();
+    Walk w{};
+    std::uint32_t room[3];  // steps on the axis that stay inside the window
+    std::uint32_t total = 0;
+    bool may_leave = false;
+    for (int i = 0; i < 3; ++i) {
+      if (end[i] == k[i]) {
+        room[i] = 0;
+        w.t[i] = kInf;
+        w.dt[i] = kInf;
+        continue;
+      }
+      // Different keys imply a(i) != b(i), so d != 0 and its sign matches the step.
+      const float d = b(i) - a(i);
+      const bool up = end[i] > k[i];
+      w.left[i] = static_cast<std::uint32_t>(up ? end[i] - k[i] : k[i] - end[i]);
+      room[i] = static_cast<std::uint32_t>(up ? lo[i] + n[i] - 1 - k[i] : k[i] - lo[i]);
+      may_leave = may_leave || w.left[i] > room[i];
+      w.add[i] = up ? ~kAxisMask[i] : 0u;
+      w.inc[i] = up ? 1u : ~0u;
+      const float border = static_cast<float>(up ? k[i] + 1 : k[i]) * res;
+      w.t[i] = (border - a(i)) / d;
+      w.dt[i] = res / std::fabs(d);
+      total += w.left[i];
+    }
+    if (total == 0) return 0;
+    const std::uint32_t start = index_of(ka);
+    for (int i = 0; i < 3; ++i) w.v[i] = start & kAxisMask[i];
+    mark_free(start);
+    if (!may_leave) return walk<false>(w, total, room);
+    const std::uint32_t marked = walk<true>(w, total, room);
+    if (marked < total) ++st.rays_clipped;
+    return marked;
+  }
+
+  // One ray's walk state after its first voxel (see cast_ray()): per axis the ray parameter
+  // of the next voxel border, its increment, the steps left, and the slot index bits with the
+  // constants that step them.
+  struct Walk {
+    float t[3];
+    float dt[3];
+    std::uint32_t left[3];
+    std::uint32_t add[3];
+    std::uint32_t inc[3];
+    std::uint32_t v[3];
+  };
+
+  // Steps w until `total` voxels are marked or, with Clip, until it leaves the window (an
+  // axis steps more than room[] times). Returns the voxels marked, the first one included.
+  template <bool Clip>
+  std::uint32_t walk(const Walk& w, std::uint32_t total, const std::uint32_t room[3]) {
+    constexpr float kInf = std::numeric_limits<float>::infinity();
+    float tx = w.t[0], ty = w.t[1], tz = w.t[2];
+    const float dtx = w.dt[0], dty = w.dt[1], dtz = w.dt[2];
+    std::uint32_t lx = w.left[0], ly = w.left[1], lz = w.left[2];
+    std::uint32_t vx = w.v[0], vy = w.v[1], vz = w.v[2];
+    const std::uint32_t ax = w.add[0], ay = w.add[1], az = w.add[2];
+    const std::uint32_t ix = w.inc[0], iy = w.inc[1], iz = w.inc[2];
+    // On an axis where the ray leaves the window, its counter runs out at the step that leaves.
+    std::uint32_t rx = 0, ry = 0, rz = 0;
+    if (Clip) {
+      rx = w.left[0] > room[0] ? room[0] + 1 : ~0u;
+      ry = w.left[1] > room[1] ? room[1] + 1 : ~0u;
+      rz = w.left[2] > room[2] ? room[2] + 1 : ~0u;
+    }
+    std::uint32_t s = 1;
+    for (; s < total; ++s) {
+      const bool x_first = tx < ty;  // tie x/y: y, tie with z: z (OctoMap's order)
+      const bool bx = x_first && tx < tz;
+      const bool by = !x_first && ty < tz;
+      const bool bz = !bx && !by;
+      vx = bx ? ((vx | ax) + ix) & kAxisMask[0] : vx;
+      vy = by ? ((vy | ay) + iy) & kAxisMask[1] : vy;
+      vz = bz ? ((vz | az) + iz) & kAxisMask[2] : vz;
+      lx -= bx ? 1u : 0u;
+      ly -= by ? 1u : 0u;
+      lz -= bz ? 1u : 0u;
+      tx = bx ? (lx == 0 ? kInf : tx + dtx) : tx;
+      ty = by ? (ly == 0 ? kInf : ty + dty) : ty;
+      tz = bz ? (lz == 0 ? kInf : tz + dtz) : tz;
+      if (Clip) {
+        rx -= bx ? 1u : 0u;
+        ry -= by ? 1u : 0u;
+        rz -= bz ? 1u : 0u;
+        if ((rx == 0) | (ry == 0) | (rz == 0)) break;
+      }
+      mark_free(vx | vy | vz);
+    }
+    return s;
+  }
+
+  void mark_free(std::uint32_t idx) { free_bits_[idx >> 6] |= std::uint64_t{1} << (idx & 63u); }
+
+  // Applies the batch bitmaps (occupied wins over free) and clears them. Every voxel a batch
+  // marks lies within max_range of the origin `o`, so only the bricks of that ball's key box
+  // (clipped to the window) are read. O(bricks in the box, three words each) + O(touched
+  // voxels).
+  void apply_batch(const Vec3& o, InsertStats& st) {
+    const float inv = inv_resolution_;
+    const float so[3] = {o.x() * inv, o.y() * inv, o.z() * inv};
+    // The ball's radius in keys, with room for the rounding of every product and sum (a
+    // relative 2^-20 of the largest key magnitude, and two voxels).
+    const float reach = params_.max_range * inv * 1.001f + 2.0f +
+                        (std::fabs(so[0]) + std::fabs(so[1]) + std::fabs(so[2]) + params_.max_range * inv) *
+                            (1.0f / 1048576.0f);
+    const std::int32_t wlo[3] = {origin_.x, origin_.y, origin_.z};
+    const std::int64_t n[3] = {NX, NY, NZ};
+    std::int32_t blo[3];
+    std::int32_t bhi[3];
+    for (int i = 0; i < 3; ++i) {
+      std::int64_t lo_k = wlo[i];
+      std::int64_t hi_k = wlo[i] + n[i] - 1;
+      if (reach < static_cast<float>(n[i])) {
+        const std::int64_t c = floor_to_int(so[i]);
+        const std::int64_t r = static_cast<std::int64_t>(reach) + 1;
+        lo_k = c - r > lo_k ? c - r : lo_k;
+        hi_k = c + r < hi_k ? c + r : hi_k;
+      }
+      blo[i] = static_cast<std::int32_t>(lo_k >> 2);  // bricks are aligned in key space
+      bhi[i] = static_cast<std::int32_t>(hi_k >> 2);
+    }
+    for (std::int32_t bx = blo[0]; bx <= bhi[0]; ++bx) {
+      for (std::int32_t by = blo[1]; by <= bhi[1]; ++by) {
+        for (std::int32_t bz = blo[2]; bz <= bhi[2]; ++bz) {
+          const std::uint32_t b = brick_of(VoxelKey{bx * 4, by * 4, bz * 4});
+          if ((occ_bits_[b] | free_bits_[b] | ray_bits_[b]) == 0) continue;
+          std::uint64_t occ = occ_bits_[b];
+          std::uint64_t fr = free_bits_[b] & ~occ;
+          occ_bits_[b] = 0;
+          free_bits_[b] = 0;
+          ray_bits_[b] = 0;
+          while (occ != 0) {
+            const auto l = static_cast<std::uint32_t>(__builtin_ctzll(occ));
+            occ &= occ - 1;
+            update_cell(b, (b << 6) | l, hit_q_);
+            ++st.occupied_updates;
+          }
+          while (fr != 0) {
+            const auto l = static_cast<std::uint32_t>(__builtin_ctzll(fr));
+            fr &= fr - 1;
+            update_cell(b, (b << 6) | l, miss_q_);
+            ++st.free_updates;
+          }
         }
       }
     }
