@@ -5,3 +5,4 @@
 template class cella::VoxelRing<64, 64, 8>;
 template class cella::VoxelRing<256, 256, 64>;
 template class cella::VoxelRing<16, 16, 8>;
+template class cella::VoxelRing<64, 64, 8, !cella::kVoxelRingLanes>;  // the other ray walk

@@ -142,7 +142,8 @@ int compare(const AnyRing& m, const Reference& ref, int step) {
 // Random around()/along() queries near `pos` against the brute-force oracle (which reads the
 // cells, not the masks): after inserts, evictions and window shifts the masks must still give
 // the documented answers, also where a query's box is clipped by the window edge.
-int compare_queries(const Ring& m, const Vec3& pos, std::mt19937& rng, int step) {
+template <class AnyRing>
+int compare_queries(const AnyRing& m, const Vec3& pos, std::mt19937& rng, int step) {
   std::uniform_real_distribution<float> u(-1.0f, 1.0f);
   std::uniform_real_distribution<float> ur(0.0f, 3.0f);
   const float res = m.resolution();
@@ -168,8 +169,10 @@ int compare_queries(const Ring& m, const Vec3& pos, std::mt19937& rng, int step)
 }
 
 Ring g_ring;
+cella::VoxelRing<kNx, kNy, kNz, false> g_ring_one_lane;  // rays walked one at a time
 
-void run(unsigned seed, int steps, float res) {
+template <class AnyRing>
+void run(AnyRing& g_ring, unsigned seed, int steps, float res) {
   std::mt19937 rng(seed);
   std::uniform_real_distribution<float> u(-1.0f, 1.0f);
   std::uniform_int_distribution<int> pick(0, 99);
@@ -249,13 +252,16 @@ void run(unsigned seed, int steps, float res) {
 }
 
 TEST(VoxelRingProperty, MatchesNaiveReferenceAtQuarterMetre) {
-  run(1, 4000, 0.25f);
+  run(g_ring, 1, 4000, 0.25f);
 }
 TEST(VoxelRingProperty, MatchesNaiveReferenceAtTenCentimetres) {
-  run(2, 4000, 0.1f);
+  run(g_ring, 2, 4000, 0.1f);
 }
 TEST(VoxelRingProperty, MatchesNaiveReferenceAtOddResolution) {
-  run(3, 2000, 0.137f);
+  run(g_ring, 3, 2000, 0.137f);
+}
+TEST(VoxelRingProperty, MatchesNaiveReferenceWalkingOneRayAtATime) {
+  run(g_ring_one_lane, 7, 3000, 0.1f);
 }
 
 // The benchmark's depth frame seen from `o`, turned by `yaw` about the vertical through o,
@@ -311,7 +317,8 @@ void run_dense(AnyRing& ring, float res, unsigned seed, int frames) {
 }
 
 cella::VoxelRing<128, 128, 32> g_wide_ring;
-cella::McuVoxelRing g_mcu_ring;
+cella::VoxelRing<64, 64, 8, true> g_mcu_ring;       // the MCU window, four rays at a time
+cella::VoxelRing<64, 64, 8, false> g_mcu_ring_one;  // and one at a time, as on the MCU
 
 TEST(VoxelRingProperty, DenseFramesMatchPerRayReference) {
   run_dense(g_wide_ring, 0.1f, 4, 8);
@@ -321,6 +328,9 @@ TEST(VoxelRingProperty, DenseFramesMatchPerRayReferenceOddResolution) {
 }
 TEST(VoxelRingProperty, DenseFramesMatchPerRayReferenceInMcuWindow) {
   run_dense(g_mcu_ring, 0.1f, 6, 8);
+}
+TEST(VoxelRingProperty, DenseFramesMatchPerRayReferenceInMcuWindowOneRayAtATime) {
+  run_dense(g_mcu_ring_one, 0.1f, 6, 8);
 }
 
 }  // namespace

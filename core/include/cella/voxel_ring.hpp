@@ -18,10 +18,11 @@
 // a point that ends in the same voxel as the one before it costs two comparisons per axis
 // against that voxel's bounds, and an end voxel that already cast its ray is found in a
 // bitmap. Each ray is walked as traverse_ray() walks it (the same float operations) with the
-// window clipped once per ray, not tested per voxel: every voxel it passes sets its bit in
-// the batch's free bitmap, a voxel that several rays pass costs one bit-or per pass and
-// nothing more. Finally the bricks of the key box within max_range of the origin are scanned
-// once and each marked voxel is updated once, occupied before free.
+// window clipped once per ray, not tested per voxel, and, where the target has 128-bit
+// vectors, four rays at a time, one per lane, so the unpredictable choice of axis is a mask
+// and not a branch: every voxel a ray passes sets its bit in the batch's free bitmap, a voxel
+// that several rays pass costs one bit-or per pass and nothing more. Finally the bricks of the key box within
+// max_range of the origin are scanned once and each marked voxel is updated once, occupied before free.
 //
 // Every 4 x 4 x 4 brick of slots keeps two 64-bit masks, its occupied and its free voxels,
 // updated with every cell write. The planner's around()/along() queries read only the masks
@@ -40,6 +41,14 @@
 #include "cella/result.hpp"
 
 namespace cella {
+
+/// Whether a VoxelRing walks rays four at a time in vector lanes by default: where the target
+/// has 128-bit vectors (SSE2, NEON); elsewhere one at a time. The map is the same either way.
+#if defined(__SSE2__) || defined(__ARM_NEON)
+inline constexpr bool kVoxelRingLanes = true;
+#else
+inline constexpr bool kVoxelRingLanes = false;
+#endif
 
 /// Global integer voxel coordinates.
 struct VoxelKey {
@@ -186,11 +195,12 @@ struct InsertStats {
   std::uint32_t free_updates = 0;      ///< voxels given a miss
 };
 
-/// The rolling window. NX, NY, NZ: voxels per axis, powers of two, at least 4. The resolution
+/// The rolling window. NX, NY, NZ: voxels per axis, powers of two, at least 4; Lanes: walk
+/// rays four at a time in vector lanes (same map, see kVoxelRingLanes). The resolution
 /// is a run-time value (configure()). Construction leaves every voxel unknown, at resolution
 /// 0.10 m, default MapParams, window centred on the world origin; it touches the whole storage
 /// once (O(NX*NY*NZ)), so place large windows in static storage, not on the stack.
-template <std::uint32_t NX, std::uint32_t NY, std::uint32_t NZ>
+template <std::uint32_t NX, std::uint32_t NY, std::uint32_t NZ, bool Lanes = kVoxelRingLanes>
 class VoxelRing {
   static constexpr bool is_pow2(std::uint32_t n) { return n >= 4 && (n & (n - 1)) == 0; }
   static_assert(is_pow2(NX) && is_pow2(NY) && is_pow2(NZ), "voxels per axis: powers of two, >= 4");
@@ -448,9 +458,10 @@ class VoxelRing {
         }
         ray_bits_[b] |= bit;
       }
-      st.voxels_traversed += cast_ray(origin, e, st);
+      cast_ray(origin, e, st);
       ++st.rays_cast;
     }
+    if constexpr (Lanes) walk_queued(st);
     apply_batch(origin, st);
     return Result<InsertStats, MapError>::ok(st);
   }
@@ -622,12 +633,12 @@ class VoxelRing {
   // Walks the ray a -> b as traverse_ray() does (the same float operations, so the same
   // voxels) and marks in free_bits_ every voxel it visits inside the window; stops where the
   // ray leaves the window. Returns the voxels marked. O(voxels visited).
-  std::uint32_t cast_ray(const Vec3& a, const Vec3& b, InsertStats& st) {
+  void cast_ray(const Vec3& a, const Vec3& b, InsertStats& st) {
     const float res = resolution_;
     const float inv = 1.0f / res;
     VoxelKey ka;
     VoxelKey kb;
-    if (!voxel_key(a, inv, ka) || !voxel_key(b, inv, kb)) return 0;
+    if (!voxel_key(a, inv, ka) || !voxel_key(b, inv, kb)) return;
     const std::int32_t k[3] = {ka.x, ka.y, ka.z};
     const std::int32_t end[3] = {kb.x, kb.y, kb.z};
     const std::int32_t lo[3] = {origin_.x, origin_.y, origin_.z};
@@ -658,14 +669,24 @@ class VoxelRing {
       w.dt[i] = res / std::fabs(d);
       total += w.left[i];
     }
-    if (total == 0) return 0;
+    if (total == 0) return;
     const std::uint32_t start = index_of(ka);
-    for (int i = 0; i < 3; ++i) w.v[i] = start & kAxisMask[i];
+    for (int i = 0; i < 3; ++i) {
+      w.v[i] = start & kAxisMask[i];
+      // On an axis where the ray leaves the window, its budget runs out at the step that leaves.
+      w.budget[i] = w.left[i] > room[i] ? room[i] + 1 : ~0u;
+    }
+    w.total = total;
+    w.may_leave = may_leave;
     mark_free(start);
-    if (!may_leave) return walk<false>(w, total, room);
-    const std::uint32_t marked = walk<true>(w, total, room);
+    if constexpr (Lanes) {
+      queue_[queued_] = w;
+      if (++queued_ == kLanes) walk_queued(st);
+      return;
+    }
+    const std::uint32_t marked = may_leave ? walk<true>(w) : walk<false>(w);
+    st.voxels_traversed += marked;
     if (marked < total) ++st.rays_clipped;
-    return marked;
   }
 
   // One ray's walk state after its first voxel (see cast_ray()): per axis the ray parameter
@@ -678,12 +699,16 @@ class VoxelRing {
     std::uint32_t add[3];
     std::uint32_t inc[3];
     std::uint32_t v[3];
+    std::uint32_t budget[3];  // steps on the axis until the walk leaves the window (~0: never)
+    std::uint32_t total;      // voxels to visit when nothing leaves the window
+    bool may_leave;
   };
 
   // Steps w until `total` voxels are marked or, with Clip, until it leaves the window (an
   // axis steps more than room[] times). Returns the voxels marked, the first one included.
   template <bool Clip>
-  std::uint32_t walk(const Walk& w, std::uint32_t total, const std::uint32_t room[3]) {
+  std::uint32_t walk(const Walk& w) {
+    const std::uint32_t total = w.total;
     constexpr float kInf = std::numeric_limits<float>::infinity();
     float tx = w.t[0], ty = w.t[1], tz = w.t[2];
     const float dtx = w.dt[0], dty = w.dt[1], dtz = w.dt[2];
@@ -691,13 +716,7 @@ class VoxelRing {
     std::uint32_t vx = w.v[0], vy = w.v[1], vz = w.v[2];
     const std::uint32_t ax = w.add[0], ay = w.add[1], az = w.add[2];
     const std::uint32_t ix = w.inc[0], iy = w.inc[1], iz = w.inc[2];
-    // On an axis where the ray leaves the window, its counter runs out at the step that leaves.
-    std::uint32_t rx = 0, ry = 0, rz = 0;
-    if (Clip) {
-      rx = w.left[0] > room[0] ? room[0] + 1 : ~0u;
-      ry = w.left[1] > room[1] ? room[1] + 1 : ~0u;
-      rz = w.left[2] > room[2] ? room[2] + 1 : ~0u;
-    }
+    std::uint32_t rx = w.budget[0], ry = w.budget[1], rz = w.budget[2];
     std::uint32_t s = 1;
     for (; s < total; ++s) {
       const bool x_first = tx < ty;  // tie x/y: y, tie with z: z (OctoMap's order)
@@ -725,6 +744,98 @@ class VoxelRing {
   }
 
   void mark_free(std::uint32_t idx) { free_bits_[idx >> 6] |= std::uint64_t{1} << (idx & 63u); }
+
+  // Four rays at once, one per vector lane, each lane exactly the scalar walk() (the same
+  // float operations, compared and selected per lane): the axis choice becomes masks instead
+  // of mispredicted branches, and four walks overlap. A lane that is done or has left the
+  // window stops moving and marks its last voxel again, which changes nothing. Per lane and
+  // axis: t, dt; a counter that runs out at the axis's last step (then t = +inf) or, with
+  // kLeaves set, at the step that leaves the window; the slot index bits with the other
+  // axes' bits set, so a step is one add (an axis that walks down keeps its bits inverted).
+  static constexpr int kLanes = 4;
+  typedef float F4 __attribute__((vector_size(16)));
+  typedef std::uint32_t U4 __attribute__((vector_size(16)));
+  static constexpr std::uint32_t kLeaves = 0x80000000u;
+
+  void walk_queued(InsertStats& st) {
+    if (queued_ == 0) return;
+    bool clip = false;
+    for (int j = 0; j < queued_; ++j) clip = clip || queue_[j].may_leave;
+    if (clip) {
+      walk_lanes<true>(st);
+    } else {
+      walk_lanes<false>(st);
+    }
+    queued_ = 0;
+  }
+
+  template <bool Clip>
+  void walk_lanes(InsertStats& st) {
+    F4 t[3], dt[3];
+    U4 c[3], w[3], flip = {0u, 0u, 0u, 0u}, steps;
+    std::uint32_t longest = 0;
+    for (int j = 0; j < kLanes; ++j) {
+      const Walk& r = queue_[j < queued_ ? j : 0];
+      for (int i = 0; i < 3; ++i) {
+        t[i][j] = r.t[i];
+        dt[i][j] = r.dt[i];
+        c[i][j] = r.budget[i] != ~0u ? r.budget[i] | kLeaves : r.left[i];
+        const bool down = r.inc[i] != 1u;
+        w[i][j] = (down ? ~r.v[i] : r.v[i]) | ~kAxisMask[i];
+        flip[j] |= down ? kAxisMask[i] : 0u;
+      }
+      steps[j] = j < queued_ ? r.total - 1 : 0u;
+      longest = steps[j] > longest ? steps[j] : longest;
+    }
+    const U4 zero = {0u, 0u, 0u, 0u};
+    const U4 leaves = {kLeaves, kLeaves, kLeaves, kLeaves};
+    constexpr float kInf = std::numeric_limits<float>::infinity();
+    const F4 inf = {kInf, kInf, kInf, kInf};
+    const U4 m0 = {kAxisMask[0], kAxisMask[0], kAxisMask[0], kAxisMask[0]};
+    const U4 m1 = {kAxisMask[1], kAxisMask[1], kAxisMask[1], kAxisMask[1]};
+    const U4 m2 = {kAxisMask[2], kAxisMask[2], kAxisMask[2], kAxisMask[2]};
+    bool left_window[kLanes] = {false, false, false, false};
+    for (std::uint32_t n = 0; n < longest; ++n) {
+      const U4 moving = ~reinterpret_cast<U4>(steps == zero);
+      const U4 x_first = reinterpret_cast<U4>(t[0] < t[1]);  // tie x/y: y, tie with z: z
+      U4 b0 = x_first & reinterpret_cast<U4>(t[0] < t[2]);
+      U4 b1 = ~x_first & reinterpret_cast<U4>(t[1] < t[2]);
+      U4 b2 = moving & ~(b0 | b1);
+      b0 &= moving;
+      b1 &= moving;
+      c[0] += b0;  // a mask is all ones (-1) where the axis steps
+      c[1] += b1;
+      c[2] += b2;
+      if (Clip) {
+        const U4 out = reinterpret_cast<U4>(c[0] == leaves) | reinterpret_cast<U4>(c[1] == leaves) |
+                       reinterpret_cast<U4>(c[2] == leaves);
+        if ((out[0] | out[1] | out[2] | out[3]) != 0) {
+          for (int j = 0; j < queued_; ++j) {
+            if (out[j] == 0 || left_window[j]) continue;
+            left_window[j] = true;
+            st.voxels_traversed += queue_[j].total - steps[j];
+            ++st.rays_clipped;
+          }
+          steps &= ~out;
+          b0 &= ~out;
+          b1 &= ~out;
+          b2 &= ~out;
+        }
+      }
+      w[0] = (w[0] - b0) | ~m0;
+      w[1] = (w[1] - b1) | ~m1;
+      w[2] = (w[2] - b2) | ~m2;
+      t[0] = c[0] == zero ? inf : t[0] + reinterpret_cast<F4>(reinterpret_cast<U4>(dt[0]) & b0);
+      t[1] = c[1] == zero ? inf : t[1] + reinterpret_cast<F4>(reinterpret_cast<U4>(dt[1]) & b1);
+      t[2] = c[2] == zero ? inf : t[2] + reinterpret_cast<F4>(reinterpret_cast<U4>(dt[2]) & b2);
+      steps += b0 | b1 | b2;
+      const U4 idx = ((w[0] & m0) | (w[1] & m1) | (w[2] & m2)) ^ flip;
+      for (int j = 0; j < kLanes; ++j) mark_free(idx[j]);
+    }
+    for (int j = 0; j < queued_; ++j) {
+      if (!left_window[j]) st.voxels_traversed += queue_[j].total;
+    }
+  }
 
   // Applies the batch bitmaps (occupied wins over free) and clears them. Every voxel a batch
   // marks lies within max_range of the origin `o`, so only the bricks of that ball's key box
@@ -1092,6 +1203,8 @@ class VoxelRing {
   std::uint64_t occ_bits_[kBricks];   // end voxels of this batch (hits)
   std::uint64_t free_bits_[kBricks];  // voxels some ray of this batch passed
   std::uint64_t ray_bits_[kBricks];   // end voxels that already cast their ray
+  Walk queue_[4];                     // rays waiting for walk_queued() (Lanes)
+  int queued_ = 0;
 };
 
 /// Microcontroller window: 64 x 64 x 8 voxels (6.4 x 6.4 x 0.8 m at 0.10 m, 12.8 x 12.8 x 1.6 m
