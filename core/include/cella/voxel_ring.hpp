@@ -624,15 +624,17 @@ class VoxelRing {
   }
 
   // Slot index of key k split by axis: idx = index_of(k) = x | y | z with the bits of each
-  // axis in its own positions (kAxisMask), so one axis steps with a carry through the others'
-  // bits: ((v | ~M) + 1) & M up, (v - 1) & M down (the ring wraps by itself).
+  // axis in its own positions (kAxisMask), so one axis steps up with a carry through the
+  // others' bits, ((v | ~M) + 1) & M, and the ring wraps by itself (step_bits()).
   static constexpr std::uint32_t kAxisMask[3] = {(3u << 4) | ((kBx - 1) << (6 + kLogBy + kLogBz)),
                                                  (3u << 2) | ((kBy - 1) << (6 + kLogBz)),
                                                  3u | ((kBz - 1) << 6)};
 
   // Walks the ray a -> b as traverse_ray() does (the same float operations, so the same
   // voxels) and marks in free_bits_ every voxel it visits inside the window; stops where the
-  // ray leaves the window. Returns the voxels marked. O(voxels visited).
+  // ray leaves the window. Counts the voxels marked and the clipped ray in st; with Lanes the
+  // walk waits in queue_ until four rays are there or the batch ends (walk_queued()).
+  // O(voxels visited).
   void cast_ray(const Vec3& a, const Vec3& b, InsertStats& st) {
     const float res = resolution_;
     const float inv = 1.0f / res;
@@ -646,36 +648,36 @@ class VoxelRing {
                                static_cast<std::int32_t>(NZ)};
     constexpr float kInf = std::numeric_limits<float>::infinity();
     Walk w{};
-    std::uint32_t room[3];  // steps on the axis that stay inside the window
     std::uint32_t total = 0;
     bool may_leave = false;
+    const std::uint32_t start = index_of(ka);
     for (int i = 0; i < 3; ++i) {
+      const std::uint32_t v = start & kAxisMask[i];
+      w.u[i] = v;
       if (end[i] == k[i]) {
-        room[i] = 0;
         w.t[i] = kInf;
         w.dt[i] = kInf;
-        continue;
+        continue;  // c = 0: the axis never steps
       }
       // Different keys imply a(i) != b(i), so d != 0 and its sign matches the step.
       const float d = b(i) - a(i);
       const bool up = end[i] > k[i];
-      w.left[i] = static_cast<std::uint32_t>(up ? end[i] - k[i] : k[i] - end[i]);
-      room[i] = static_cast<std::uint32_t>(up ? lo[i] + n[i] - 1 - k[i] : k[i] - lo[i]);
-      may_leave = may_leave || w.left[i] > room[i];
-      w.add[i] = up ? ~kAxisMask[i] : 0u;
-      w.inc[i] = up ? 1u : ~0u;
+      const auto left = static_cast<std::uint32_t>(up ? end[i] - k[i] : k[i] - end[i]);
+      const auto room = static_cast<std::uint32_t>(up ? lo[i] + n[i] - 1 - k[i] : k[i] - lo[i]);
+      // On an axis where the ray leaves the window, the counter runs down to kLeaves at the
+      // step that leaves; elsewhere to 0 at the axis's last step.
+      w.c[i] = left > room ? (room + 1) | kLeaves : left;
+      may_leave = may_leave || left > room;
+      if (!up) {  // walk down as up on the inverted bits
+        w.u[i] = ~v & kAxisMask[i];
+        w.flip |= kAxisMask[i];
+      }
       const float border = static_cast<float>(up ? k[i] + 1 : k[i]) * res;
       w.t[i] = (border - a(i)) / d;
       w.dt[i] = res / std::fabs(d);
-      total += w.left[i];
+      total += left;
     }
     if (total == 0) return;
-    const std::uint32_t start = index_of(ka);
-    for (int i = 0; i < 3; ++i) {
-      w.v[i] = start & kAxisMask[i];
-      // On an axis where the ray leaves the window, its budget runs out at the step that leaves.
-      w.budget[i] = w.left[i] > room[i] ? room[i] + 1 : ~0u;
-    }
     w.total = total;
     w.may_leave = may_leave;
     mark_free(start);
@@ -689,56 +691,51 @@ class VoxelRing {
     if (marked < total) ++st.rays_clipped;
   }
 
-  // One ray's walk state after its first voxel (see cast_ray()): per axis the ray parameter
-  // of the next voxel border, its increment, the steps left, and the slot index bits with the
-  // constants that step them.
+  // One ray's walk state after its first voxel (see cast_ray()). Per axis: the ray parameter
+  // t of the next voxel border and its increment dt; a counter c of the steps left (0: t is
+  // +inf from then on) or, on an axis where the ray leaves the window, of the steps until it
+  // does, plus kLeaves; the axis's slot index bits u, inverted (flip) on an axis that walks
+  // down, so that every step is an increment with a carry through the other axes' bits.
+  static constexpr std::uint32_t kLeaves = 0x80000000u;
   struct Walk {
     float t[3];
     float dt[3];
-    std::uint32_t left[3];
-    std::uint32_t add[3];
-    std::uint32_t inc[3];
-    std::uint32_t v[3];
-    std::uint32_t budget[3];  // steps on the axis until the walk leaves the window (~0: never)
-    std::uint32_t total;      // voxels to visit when nothing leaves the window
+    std::uint32_t c[3];
+    std::uint32_t u[3];
+    std::uint32_t flip;   // slot index = (u[0] | u[1] | u[2]) ^ flip
+    std::uint32_t total;  // voxels to visit when nothing leaves the window
     bool may_leave;
   };
 
-  // Steps w until `total` voxels are marked or, with Clip, until it leaves the window (an
-  // axis steps more than room[] times). Returns the voxels marked, the first one included.
+  // The next slot index bits of an axis (mask m) after one step. O(1).
+  static std::uint32_t step_bits(std::uint32_t u, std::uint32_t m) { return ((u | ~m) + 1u) & m; }
+
+  // Steps w until w.total voxels are marked or, with Clip, until it leaves the window.
+  // Returns the voxels marked, the first one included.
   template <bool Clip>
   std::uint32_t walk(const Walk& w) {
     const std::uint32_t total = w.total;
     constexpr float kInf = std::numeric_limits<float>::infinity();
     float tx = w.t[0], ty = w.t[1], tz = w.t[2];
-    const float dtx = w.dt[0], dty = w.dt[1], dtz = w.dt[2];
-    std::uint32_t lx = w.left[0], ly = w.left[1], lz = w.left[2];
-    std::uint32_t vx = w.v[0], vy = w.v[1], vz = w.v[2];
-    const std::uint32_t ax = w.add[0], ay = w.add[1], az = w.add[2];
-    const std::uint32_t ix = w.inc[0], iy = w.inc[1], iz = w.inc[2];
-    std::uint32_t rx = w.budget[0], ry = w.budget[1], rz = w.budget[2];
+    std::uint32_t cx = w.c[0], cy = w.c[1], cz = w.c[2];
+    std::uint32_t ux = w.u[0], uy = w.u[1], uz = w.u[2];
     std::uint32_t s = 1;
     for (; s < total; ++s) {
       const bool x_first = tx < ty;  // tie x/y: y, tie with z: z (OctoMap's order)
-      const bool bx = x_first && tx < tz;
-      const bool by = !x_first && ty < tz;
-      const bool bz = !bx && !by;
-      vx = bx ? ((vx | ax) + ix) & kAxisMask[0] : vx;
-      vy = by ? ((vy | ay) + iy) & kAxisMask[1] : vy;
-      vz = bz ? ((vz | az) + iz) & kAxisMask[2] : vz;
-      lx -= bx ? 1u : 0u;
-      ly -= by ? 1u : 0u;
-      lz -= bz ? 1u : 0u;
-      tx = bx ? (lx == 0 ? kInf : tx + dtx) : tx;
-      ty = by ? (ly == 0 ? kInf : ty + dty) : ty;
-      tz = bz ? (lz == 0 ? kInf : tz + dtz) : tz;
-      if (Clip) {
-        rx -= bx ? 1u : 0u;
-        ry -= by ? 1u : 0u;
-        rz -= bz ? 1u : 0u;
-        if ((rx == 0) | (ry == 0) | (rz == 0)) break;
+      if (x_first && tx < tz) {
+        ux = step_bits(ux, kAxisMask[0]);
+        tx = --cx == 0 ? kInf : tx + w.dt[0];
+        if (Clip && cx == kLeaves) break;
+      } else if (!x_first && ty < tz) {
+        uy = step_bits(uy, kAxisMask[1]);
+        ty = --cy == 0 ? kInf : ty + w.dt[1];
+        if (Clip && cy == kLeaves) break;
+      } else {
+        uz = step_bits(uz, kAxisMask[2]);
+        tz = --cz == 0 ? kInf : tz + w.dt[2];
+        if (Clip && cz == kLeaves) break;
       }
-      mark_free(vx | vy | vz);
+      mark_free((ux | uy | uz) ^ w.flip);
     }
     return s;
   }
@@ -748,14 +745,12 @@ class VoxelRing {
   // Four rays at once, one per vector lane, each lane exactly the scalar walk() (the same
   // float operations, compared and selected per lane): the axis choice becomes masks instead
   // of mispredicted branches, and four walks overlap. A lane that is done or has left the
-  // window stops moving and marks its last voxel again, which changes nothing. Per lane and
-  // axis: t, dt; a counter that runs out at the axis's last step (then t = +inf) or, with
-  // kLeaves set, at the step that leaves the window; the slot index bits with the other
-  // axes' bits set, so a step is one add (an axis that walks down keeps its bits inverted).
+  // window stops moving and marks its last voxel again, which changes nothing. The lanes hold
+  // the Walk fields, the slot index bits with the other axes' bits set so that a step is one
+  // add.
   static constexpr int kLanes = 4;
   typedef float F4 __attribute__((vector_size(16)));
   typedef std::uint32_t U4 __attribute__((vector_size(16)));
-  static constexpr std::uint32_t kLeaves = 0x80000000u;
 
   void walk_queued(InsertStats& st) {
     if (queued_ == 0) return;
@@ -772,18 +767,17 @@ class VoxelRing {
   template <bool Clip>
   void walk_lanes(InsertStats& st) {
     F4 t[3], dt[3];
-    U4 c[3], w[3], flip = {0u, 0u, 0u, 0u}, steps;
+    U4 c[3], w[3], flip, steps;
     std::uint32_t longest = 0;
     for (int j = 0; j < kLanes; ++j) {
       const Walk& r = queue_[j < queued_ ? j : 0];
       for (int i = 0; i < 3; ++i) {
         t[i][j] = r.t[i];
         dt[i][j] = r.dt[i];
-        c[i][j] = r.budget[i] != ~0u ? r.budget[i] | kLeaves : r.left[i];
-        const bool down = r.inc[i] != 1u;
-        w[i][j] = (down ? ~r.v[i] : r.v[i]) | ~kAxisMask[i];
-        flip[j] |= down ? kAxisMask[i] : 0u;
+        c[i][j] = r.c[i];
+        w[i][j] = r.u[i] | ~kAxisMask[i];
       }
+      flip[j] = r.flip;
       steps[j] = j < queued_ ? r.total - 1 : 0u;
       longest = steps[j] > longest ? steps[j] : longest;
     }
@@ -807,11 +801,11 @@ class VoxelRing {
       c[1] += b1;
       c[2] += b2;
       if (Clip) {
-        const U4 out = reinterpret_cast<U4>(c[0] == leaves) | reinterpret_cast<U4>(c[1] == leaves) |
-                       reinterpret_cast<U4>(c[2] == leaves);
+        const U4 out = moving & (reinterpret_cast<U4>(c[0] == leaves) | reinterpret_cast<U4>(c[1] == leaves) |
+                                 reinterpret_cast<U4>(c[2] == leaves));
         if ((out[0] | out[1] | out[2] | out[3]) != 0) {
           for (int j = 0; j < queued_; ++j) {
-            if (out[j] == 0 || left_window[j]) continue;
+            if (out[j] == 0) continue;
             left_window[j] = true;
             st.voxels_traversed += queue_[j].total - steps[j];
             ++st.rays_clipped;
@@ -866,9 +860,11 @@ class VoxelRing {
       bhi[i] = static_cast<std::int32_t>(hi_k >> 2);
     }
     for (std::int32_t bx = blo[0]; bx <= bhi[0]; ++bx) {
+      const std::uint32_t row_x = (static_cast<std::uint32_t>(bx) & (kBx - 1)) << (kLogBy + kLogBz);
       for (std::int32_t by = blo[1]; by <= bhi[1]; ++by) {
+        const std::uint32_t row = row_x | (static_cast<std::uint32_t>(by) & (kBy - 1)) << kLogBz;
         for (std::int32_t bz = blo[2]; bz <= bhi[2]; ++bz) {
-          const std::uint32_t b = brick_of(VoxelKey{bx * 4, by * 4, bz * 4});
+          const std::uint32_t b = row | (static_cast<std::uint32_t>(bz) & (kBz - 1));
           if ((occ_bits_[b] | free_bits_[b] | ray_bits_[b]) == 0) continue;
           std::uint64_t occ = occ_bits_[b];
           std::uint64_t fr = free_bits_[b] & ~occ;
@@ -1203,7 +1199,7 @@ class VoxelRing {
   std::uint64_t occ_bits_[kBricks];   // end voxels of this batch (hits)
   std::uint64_t free_bits_[kBricks];  // voxels some ray of this batch passed
   std::uint64_t ray_bits_[kBricks];   // end voxels that already cast their ray
-  Walk queue_[4];                     // rays waiting for walk_queued() (Lanes)
+  Walk queue_[Lanes ? 4 : 1];         // rays waiting for walk_queued() (Lanes)
   int queued_ = 0;
 };
 
