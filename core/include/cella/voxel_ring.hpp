@@ -386,9 +386,12 @@ class VoxelRing {
 
     InsertStats st;
     st.points = static_cast<std::uint32_t>(count);
+    InsertStats walked;  // the walks' counts, apart so that st's stay in registers
     const float ox = origin.x();
     const float oy = origin.y();
     const float oz = origin.z();
+    const float o[3] = {ox, oy, oz};
+    const std::uint32_t start = index_of(ko);
     const float inv = inv_resolution_;
     // Neighbouring pixels mostly end in the same voxel: remember the last in-window end voxel,
     // also as the float bounds of its cube in key units, [k, k + 1) per axis. While the keys
@@ -410,16 +413,18 @@ class VoxelRing {
         ++st.rejected;
         continue;
       }
-      Vec3 e = p;
+      float e[3] = {p.x(), p.y(), p.z()};
       const bool hit = len2 <= max_range2_;
       if (!hit) {
         ++st.beyond_range;
         const float s = params_.max_range / std::sqrt(len2);
-        e = Vec3(ox + dx * s, oy + dy * s, oz + dz * s);
+        e[0] = ox + dx * s;
+        e[1] = oy + dy * s;
+        e[2] = oz + dz * s;
       }
-      const float sx = e.x() * inv;
-      const float sy = e.y() * inv;
-      const float sz = e.z() * inv;
+      const float sx = e[0] * inv;
+      const float sy = e[1] * inv;
+      const float sz = e[2] * inv;
       if (sx >= last_lo[0] && sx < last_hi[0] && sy >= last_lo[1] && sy < last_hi[1] && sz >= last_lo[2] &&
           sz < last_hi[2] && (last_hit || !hit)) {  // nothing new: same as the last
         ++st.duplicate_ends;
@@ -458,10 +463,12 @@ class VoxelRing {
         }
         ray_bits_[b] |= bit;
       }
-      cast_ray(origin, e, st);
+      cast_ray(o, e, ko, ke, start, walked);
       ++st.rays_cast;
     }
-    if constexpr (Lanes) walk_queued(st);
+    if constexpr (Lanes) walk_queued(walked);
+    st.voxels_traversed = walked.voxels_traversed;
+    st.rays_clipped = walked.rays_clipped;
     apply_batch(origin, st);
     return Result<InsertStats, MapError>::ok(st);
   }
@@ -635,12 +642,10 @@ class VoxelRing {
   // ray leaves the window. Counts the voxels marked and the clipped ray in st; with Lanes the
   // walk waits in queue_ until four rays are there or the batch ends (walk_queued()).
   // O(voxels visited).
-  void cast_ray(const Vec3& a, const Vec3& b, InsertStats& st) {
+  // ka, kb: the keys of a and b, start: index_of(ka).
+  void cast_ray(const float a[3], const float b[3], const VoxelKey& ka, const VoxelKey& kb,
+                std::uint32_t start, InsertStats& st) {
     const float res = resolution_;
-    const float inv = 1.0f / res;
-    VoxelKey ka;
-    VoxelKey kb;
-    if (!voxel_key(a, inv, ka) || !voxel_key(b, inv, kb)) return;
     const std::int32_t k[3] = {ka.x, ka.y, ka.z};
     const std::int32_t end[3] = {kb.x, kb.y, kb.z};
     const std::int32_t lo[3] = {origin_.x, origin_.y, origin_.z};
@@ -650,7 +655,6 @@ class VoxelRing {
     Walk w{};
     std::uint32_t total = 0;
     bool may_leave = false;
-    const std::uint32_t start = index_of(ka);
     for (int i = 0; i < 3; ++i) {
       const std::uint32_t v = start & kAxisMask[i];
       w.u[i] = v;
@@ -660,7 +664,7 @@ class VoxelRing {
         continue;  // c = 0: the axis never steps
       }
       // Different keys imply a(i) != b(i), so d != 0 and its sign matches the step.
-      const float d = b(i) - a(i);
+      const float d = b[i] - a[i];
       const bool up = end[i] > k[i];
       const auto left = static_cast<std::uint32_t>(up ? end[i] - k[i] : k[i] - end[i]);
       const auto room = static_cast<std::uint32_t>(up ? lo[i] + n[i] - 1 - k[i] : k[i] - lo[i]);
@@ -673,7 +677,7 @@ class VoxelRing {
         w.flip |= kAxisMask[i];
       }
       const float border = static_cast<float>(up ? k[i] + 1 : k[i]) * res;
-      w.t[i] = (border - a(i)) / d;
+      w.t[i] = (border - a[i]) / d;
       w.dt[i] = res / std::fabs(d);
       total += left;
     }
