@@ -13,16 +13,17 @@
 // is cast per distinct end voxel (the first point to reach it), which is what makes a depth
 // frame cheap: a 320 x 240 frame has tens of thousands of points but a few thousand end voxels.
 //
-// A batch works in three passes over per-brick bitmaps, so no voxel is updated twice and no
-// set is kept. The points, in the order given (a depth image's rows), are reduced to rays:
+// A batch is integrated on per-brick bitmaps, so no voxel is updated twice and no set is
+// kept. The points, in the order given (a depth image's rows), are reduced to rays:
 // a point that ends in the same voxel as the one before it costs two comparisons per axis
 // against that voxel's bounds, and an end voxel that already cast its ray is found in a
 // bitmap. Each ray is walked as traverse_ray() walks it (the same float operations) with the
 // window clipped once per ray, not tested per voxel, and, where the target has 128-bit
 // vectors, four rays at a time, one per lane, so the unpredictable choice of axis is a mask
 // and not a branch: every voxel a ray passes sets its bit in the batch's free bitmap, a voxel
-// that several rays pass costs one bit-or per pass and nothing more. Finally the bricks of the key box within
-// max_range of the origin are scanned once and each marked voxel is updated once, occupied before free.
+// that several rays pass costs one bit-or per pass and nothing more. Finally the bricks of
+// the key box within max_range of the origin are scanned once and each marked voxel is
+// updated once, occupied before free.
 //
 // Every 4 x 4 x 4 brick of slots keeps two 64-bit masks, its occupied and its free voxels,
 // updated with every cell write. The planner's around()/along() queries read only the masks
