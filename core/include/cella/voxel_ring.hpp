@@ -13,6 +13,18 @@
 // is cast per distinct end voxel (the first point to reach it), which is what makes a depth
 // frame cheap: a 320 x 240 frame has tens of thousands of points but a few thousand end voxels.
 //
+// A batch is integrated on per-brick bitmaps, so no voxel is updated twice and no set is
+// kept. The points, in the order given (a depth image's rows), are reduced to rays:
+// a point that ends in the same voxel as the one before it costs two comparisons per axis
+// against that voxel's bounds, and an end voxel that already cast its ray is found in a
+// bitmap. Each ray is walked as traverse_ray() walks it (the same float operations) with the
+// window clipped once per ray, not tested per voxel, and, where the target has 128-bit
+// vectors, four rays at a time, one per lane, so the unpredictable choice of axis is a mask
+// and not a branch: every voxel a ray passes sets its bit in the batch's free bitmap, a voxel
+// that several rays pass costs one bit-or per pass and nothing more. Finally the bricks of
+// the key box within max_range of the origin are scanned once and each marked voxel is
+// updated once, occupied before free.
+//
 // Every 4 x 4 x 4 brick of slots keeps two 64-bit masks, its occupied and its free voxels,
 // updated with every cell write. The planner's around()/along() queries read only the masks
 // of the bricks in reach: all-free bricks cost one word read, and inside the others only the
@@ -30,6 +42,14 @@
 #include "cella/result.hpp"
 
 namespace cella {
+
+/// Whether a VoxelRing walks rays four at a time in vector lanes by default: where the target
+/// has 128-bit vectors (SSE2, NEON); elsewhere one at a time. The map is the same either way.
+#if defined(__SSE2__) || defined(__ARM_NEON)
+inline constexpr bool kVoxelRingLanes = true;
+#else
+inline constexpr bool kVoxelRingLanes = false;
+#endif
 
 /// Global integer voxel coordinates.
 struct VoxelKey {
@@ -176,11 +196,12 @@ struct InsertStats {
   std::uint32_t free_updates = 0;      ///< voxels given a miss
 };
 
-/// The rolling window. NX, NY, NZ: voxels per axis, powers of two, at least 4. The resolution
+/// The rolling window. NX, NY, NZ: voxels per axis, powers of two, at least 4; Lanes: walk
+/// rays four at a time in vector lanes (same map, see kVoxelRingLanes). The resolution
 /// is a run-time value (configure()). Construction leaves every voxel unknown, at resolution
 /// 0.10 m, default MapParams, window centred on the world origin; it touches the whole storage
 /// once (O(NX*NY*NZ)), so place large windows in static storage, not on the stack.
-template <std::uint32_t NX, std::uint32_t NY, std::uint32_t NZ>
+template <std::uint32_t NX, std::uint32_t NY, std::uint32_t NZ, bool Lanes = kVoxelRingLanes>
 class VoxelRing {
   static constexpr bool is_pow2(std::uint32_t n) { return n >= 4 && (n & (n - 1)) == 0; }
   static_assert(is_pow2(NX) && is_pow2(NY) && is_pow2(NZ), "voxels per axis: powers of two, >= 4");
@@ -351,9 +372,10 @@ class VoxelRing {
   /// space up to max_range along their direction and mark nothing; rays stop where they leave
   /// the window; one ray per distinct in-window end voxel. The origin must be inside the
   /// window (error OriginOutsideWindow otherwise, and nothing changes).
-  /// Cost: O(count) for the points + O(voxels traversed) for the rays + O(NX*NY*NZ / 64) to
-  /// find the touched bricks (three words per brick, read in order) + O(touched voxels) to
-  /// apply (each updated once). Never allocates.
+  /// Cost: O(count) for the points (a floor per axis only when a point leaves the voxel of
+  /// the one before it) + O(voxels traversed) for the rays (one bit-or each) + O(bricks of
+  /// the window within max_range of the origin, three words each) to find the touched bricks
+  /// + O(touched voxels) to apply (each updated once). Never allocates.
   Result<InsertStats, MapError> insert(const Vec3& origin, const Vec3* points, std::size_t count) {
     if (count > 0 && points == nullptr) return Result<InsertStats, MapError>::fail(MapError::BadBatch);
     if (count > (std::size_t{1} << 31)) return Result<InsertStats, MapError>::fail(MapError::BadBatch);
@@ -365,13 +387,23 @@ class VoxelRing {
 
     InsertStats st;
     st.points = static_cast<std::uint32_t>(count);
+    InsertStats walked;  // the walks' counts, apart so that st's stay in registers
     const float ox = origin.x();
     const float oy = origin.y();
     const float oz = origin.z();
-    // Neighbouring pixels mostly end in the same voxel: remember the last in-window end voxel.
+    const float o[3] = {ox, oy, oz};
+    const std::uint32_t start = index_of(ko);
+    const float inv = inv_resolution_;
+    // Neighbouring pixels mostly end in the same voxel: remember the last in-window end voxel,
+    // also as the float bounds of its cube in key units, [k, k + 1) per axis. While the keys
+    // stay below 2^22 those bounds are exact, so k <= p / res < k + 1 is the same test as
+    // key(p) == k at two comparisons per axis instead of a floor.
     VoxelKey last_end{};
     bool last_valid = false;
     bool last_hit = false;
+    float last_lo[3] = {0.0f, 0.0f, 0.0f};
+    float last_hi[3] = {-1.0f, -1.0f, -1.0f};  // empty until an end voxel qualifies
+    constexpr std::int32_t kExactKey = 1 << 22;
     for (std::size_t i = 0; i < count; ++i) {
       const Vec3& p = points[i];
       const float dx = p.x() - ox;
@@ -382,26 +414,46 @@ class VoxelRing {
         ++st.rejected;
         continue;
       }
-      Vec3 e = p;
+      float e[3] = {p.x(), p.y(), p.z()};
       const bool hit = len2 <= max_range2_;
       if (!hit) {
         ++st.beyond_range;
         const float s = params_.max_range / std::sqrt(len2);
-        e = Vec3(ox + dx * s, oy + dy * s, oz + dz * s);
+        e[0] = ox + dx * s;
+        e[1] = oy + dy * s;
+        e[2] = oz + dz * s;
       }
-      VoxelKey ke;
-      if (!voxel_key(e, inv_resolution_, ke)) {  // a far end at a tiny resolution overflows the key
-        if (!hit) --st.beyond_range;             // counted once, as rejected (found by fuzz_voxel_ring)
+      const float sx = e[0] * inv;
+      const float sy = e[1] * inv;
+      const float sz = e[2] * inv;
+      if (sx >= last_lo[0] && sx < last_hi[0] && sy >= last_lo[1] && sy < last_hi[1] && sz >= last_lo[2] &&
+          sz < last_hi[2] && (last_hit || !hit)) {  // nothing new: same as the last
+        ++st.duplicate_ends;
+        continue;
+      }
+      // voxel_key(e), from the products above.
+      if (!(std::fabs(sx) < kMaxKeyMagnitude && std::fabs(sy) < kMaxKeyMagnitude &&
+            std::fabs(sz) < kMaxKeyMagnitude)) {  // a far end at a tiny resolution overflows the key
+        if (!hit) --st.beyond_range;              // counted once, as rejected (found by fuzz_voxel_ring)
         ++st.rejected;
         continue;
       }
-      if (last_valid && ke == last_end && (last_hit || !hit)) {  // nothing new: same as the last
+      const VoxelKey ke{floor_to_int(sx), floor_to_int(sy), floor_to_int(sz)};
+      if (last_valid && ke == last_end && (last_hit || !hit)) {  // same as the last (keys >= 2^22)
         ++st.duplicate_ends;
         continue;
       }
       last_valid = key_in_window(ke);  // out-of-window ends are not de-duplicated
       last_end = ke;
       last_hit = hit;
+      const bool exact = last_valid && ke.x > -kExactKey && ke.x < kExactKey && ke.y > -kExactKey &&
+                         ke.y < kExactKey && ke.z > -kExactKey && ke.z < kExactKey;
+      last_lo[0] = static_cast<float>(ke.x);
+      last_lo[1] = static_cast<float>(ke.y);
+      last_lo[2] = static_cast<float>(ke.z);
+      last_hi[0] = exact ? static_cast<float>(ke.x + 1) : -std::numeric_limits<float>::infinity();
+      last_hi[1] = static_cast<float>(ke.y + 1);
+      last_hi[2] = static_cast<float>(ke.z + 1);
       if (last_valid) {
         const std::uint32_t b = brick_of(ke);
         const std::uint64_t bit = std::uint64_t{1} << local_of(ke);
@@ -412,24 +464,13 @@ class VoxelRing {
         }
         ray_bits_[b] |= bit;
       }
-      bool clipped = false;
-      st.voxels_traversed += traverse_ray(origin, e, resolution_, [&](const VoxelKey& k) {
-        if (!key_in_window(k)) {
-          clipped = true;
-          return false;
-        }
-        // No per-brick bookkeeping here: apply_batch() finds the touched bricks by scanning,
-        // which is cheaper than a data-dependent branch on every step.
-        free_bits_[brick_of(k)] |= std::uint64_t{1} << local_of(k);
-        return true;
-      });
-      if (clipped) {
-        --st.voxels_traversed;  // the first voxel outside was visited but not traversed
-        ++st.rays_clipped;
-      }
+      cast_ray(o, e, ko, ke, start, walked);
       ++st.rays_cast;
     }
-    apply_batch(st);
+    if constexpr (Lanes) walk_queued(walked);
+    st.voxels_traversed = walked.voxels_traversed;
+    st.rays_clipped = walked.rays_clipped;
+    apply_batch(origin, st);
     return Result<InsertStats, MapError>::ok(st);
   }
 
@@ -590,28 +631,263 @@ class VoxelRing {
     set_cell(brick, idx, static_cast<std::int8_t>(n));
   }
 
-  // Applies the batch bitmaps (occupied wins over free) and clears them. O(bricks) for the
-  // scan (three words per brick, read in order) + O(touched voxels).
-  void apply_batch(InsertStats& st) {
-    for (std::uint32_t b = 0; b < kBricks; ++b) {
-      if ((occ_bits_[b] | free_bits_[b] | ray_bits_[b]) == 0) continue;
-      {
-        std::uint64_t occ = occ_bits_[b];
-        std::uint64_t fr = free_bits_[b] & ~occ;
-        occ_bits_[b] = 0;
-        free_bits_[b] = 0;
-        ray_bits_[b] = 0;
-        while (occ != 0) {
-          const auto l = static_cast<std::uint32_t>(__builtin_ctzll(occ));
-          occ &= occ - 1;
-          update_cell(b, (b << 6) | l, hit_q_);
-          ++st.occupied_updates;
+  // Slot index of key k split by axis: idx = index_of(k) = x | y | z with the bits of each
+  // axis in its own positions (kAxisMask), so one axis steps up with a carry through the
+  // others' bits, ((v | ~M) + 1) & M, and the ring wraps by itself (step_bits()).
+  static constexpr std::uint32_t kAxisMask[3] = {(3u << 4) | ((kBx - 1) << (6 + kLogBy + kLogBz)),
+                                                 (3u << 2) | ((kBy - 1) << (6 + kLogBz)),
+                                                 3u | ((kBz - 1) << 6)};
+
+  // Walks the ray a -> b as traverse_ray() does (the same float operations, so the same
+  // voxels) and marks in free_bits_ every voxel it visits inside the window; stops where the
+  // ray leaves the window. Counts the voxels marked and the clipped ray in st; with Lanes the
+  // walk waits in queue_ until four rays are there or the batch ends (walk_queued()).
+  // O(voxels visited).
+  // ka, kb: the keys of a and b, start: index_of(ka).
+  void cast_ray(const float a[3], const float b[3], const VoxelKey& ka, const VoxelKey& kb,
+                std::uint32_t start, InsertStats& st) {
+    const float res = resolution_;
+    const std::int32_t k[3] = {ka.x, ka.y, ka.z};
+    const std::int32_t end[3] = {kb.x, kb.y, kb.z};
+    const std::int32_t lo[3] = {origin_.x, origin_.y, origin_.z};
+    const std::int32_t n[3] = {static_cast<std::int32_t>(NX), static_cast<std::int32_t>(NY),
+                               static_cast<std::int32_t>(NZ)};
+    constexpr float kInf = std::numeric_limits<float>::infinity();
+    Walk w{};
+    std::uint32_t total = 0;
+    bool may_leave = false;
+    for (int i = 0; i < 3; ++i) {
+      const std::uint32_t v = start & kAxisMask[i];
+      w.u[i] = v;
+      if (end[i] == k[i]) {
+        w.t[i] = kInf;
+        w.dt[i] = kInf;
+        continue;  // c = 0: the axis never steps
+      }
+      // Different keys imply a(i) != b(i), so d != 0 and its sign matches the step.
+      const float d = b[i] - a[i];
+      const bool up = end[i] > k[i];
+      const auto left = static_cast<std::uint32_t>(up ? end[i] - k[i] : k[i] - end[i]);
+      const auto room = static_cast<std::uint32_t>(up ? lo[i] + n[i] - 1 - k[i] : k[i] - lo[i]);
+      // On an axis where the ray leaves the window, the counter runs down to kLeaves at the
+      // step that leaves; elsewhere to 0 at the axis's last step.
+      w.c[i] = left > room ? (room + 1) | kLeaves : left;
+      may_leave = may_leave || left > room;
+      if (!up) {  // walk down as up on the inverted bits
+        w.u[i] = ~v & kAxisMask[i];
+        w.flip |= kAxisMask[i];
+      }
+      const float border = static_cast<float>(up ? k[i] + 1 : k[i]) * res;
+      w.t[i] = (border - a[i]) / d;
+      w.dt[i] = res / std::fabs(d);
+      total += left;
+    }
+    if (total == 0) return;
+    w.total = total;
+    w.may_leave = may_leave;
+    mark_free(start);
+    if constexpr (Lanes) {
+      queue_[queued_] = w;
+      if (++queued_ == kLanes) walk_queued(st);
+      return;
+    }
+    const std::uint32_t marked = may_leave ? walk<true>(w) : walk<false>(w);
+    st.voxels_traversed += marked;
+    if (marked < total) ++st.rays_clipped;
+  }
+
+  // One ray's walk state after its first voxel (see cast_ray()). Per axis: the ray parameter
+  // t of the next voxel border and its increment dt; a counter c of the steps left (0: t is
+  // +inf from then on) or, on an axis where the ray leaves the window, of the steps until it
+  // does, plus kLeaves; the axis's slot index bits u, inverted (flip) on an axis that walks
+  // down, so that every step is an increment with a carry through the other axes' bits.
+  static constexpr std::uint32_t kLeaves = 0x80000000u;
+  struct Walk {
+    float t[3];
+    float dt[3];
+    std::uint32_t c[3];
+    std::uint32_t u[3];
+    std::uint32_t flip;   // slot index = (u[0] | u[1] | u[2]) ^ flip
+    std::uint32_t total;  // voxels to visit when nothing leaves the window
+    bool may_leave;
+  };
+
+  // The next slot index bits of an axis (mask m) after one step. O(1).
+  static std::uint32_t step_bits(std::uint32_t u, std::uint32_t m) { return ((u | ~m) + 1u) & m; }
+
+  // Steps w until w.total voxels are marked or, with Clip, until it leaves the window.
+  // Returns the voxels marked, the first one included.
+  template <bool Clip>
+  std::uint32_t walk(const Walk& w) {
+    const std::uint32_t total = w.total;
+    constexpr float kInf = std::numeric_limits<float>::infinity();
+    float tx = w.t[0], ty = w.t[1], tz = w.t[2];
+    std::uint32_t cx = w.c[0], cy = w.c[1], cz = w.c[2];
+    std::uint32_t ux = w.u[0], uy = w.u[1], uz = w.u[2];
+    std::uint32_t s = 1;
+    for (; s < total; ++s) {
+      const bool x_first = tx < ty;  // tie x/y: y, tie with z: z (OctoMap's order)
+      if (x_first && tx < tz) {
+        ux = step_bits(ux, kAxisMask[0]);
+        tx = --cx == 0 ? kInf : tx + w.dt[0];
+        if (Clip && cx == kLeaves) break;
+      } else if (!x_first && ty < tz) {
+        uy = step_bits(uy, kAxisMask[1]);
+        ty = --cy == 0 ? kInf : ty + w.dt[1];
+        if (Clip && cy == kLeaves) break;
+      } else {
+        uz = step_bits(uz, kAxisMask[2]);
+        tz = --cz == 0 ? kInf : tz + w.dt[2];
+        if (Clip && cz == kLeaves) break;
+      }
+      mark_free((ux | uy | uz) ^ w.flip);
+    }
+    return s;
+  }
+
+  void mark_free(std::uint32_t idx) { free_bits_[idx >> 6] |= std::uint64_t{1} << (idx & 63u); }
+
+  // Four rays at once, one per vector lane, each lane exactly the scalar walk() (the same
+  // float operations, compared and selected per lane): the axis choice becomes masks instead
+  // of mispredicted branches, and four walks overlap. A lane that is done or has left the
+  // window stops moving and marks its last voxel again, which changes nothing. The lanes hold
+  // the Walk fields, the slot index bits with the other axes' bits set so that a step is one
+  // add.
+  static constexpr int kLanes = 4;
+  typedef float F4 __attribute__((vector_size(16)));
+  typedef std::uint32_t U4 __attribute__((vector_size(16)));
+
+  void walk_queued(InsertStats& st) {
+    if (queued_ == 0) return;
+    bool clip = false;
+    for (int j = 0; j < queued_; ++j) clip = clip || queue_[j].may_leave;
+    if (clip) {
+      walk_lanes<true>(st);
+    } else {
+      walk_lanes<false>(st);
+    }
+    queued_ = 0;
+  }
+
+  template <bool Clip>
+  void walk_lanes(InsertStats& st) {
+    F4 t[3], dt[3];
+    U4 c[3], w[3], flip, steps;
+    std::uint32_t longest = 0;
+    for (int j = 0; j < kLanes; ++j) {
+      const Walk& r = queue_[j < queued_ ? j : 0];
+      for (int i = 0; i < 3; ++i) {
+        t[i][j] = r.t[i];
+        dt[i][j] = r.dt[i];
+        c[i][j] = r.c[i];
+        w[i][j] = r.u[i] | ~kAxisMask[i];
+      }
+      flip[j] = r.flip;
+      steps[j] = j < queued_ ? r.total - 1 : 0u;
+      longest = steps[j] > longest ? steps[j] : longest;
+    }
+    const U4 zero = {0u, 0u, 0u, 0u};
+    const U4 leaves = {kLeaves, kLeaves, kLeaves, kLeaves};
+    constexpr float kInf = std::numeric_limits<float>::infinity();
+    const F4 inf = {kInf, kInf, kInf, kInf};
+    const U4 m0 = {kAxisMask[0], kAxisMask[0], kAxisMask[0], kAxisMask[0]};
+    const U4 m1 = {kAxisMask[1], kAxisMask[1], kAxisMask[1], kAxisMask[1]};
+    const U4 m2 = {kAxisMask[2], kAxisMask[2], kAxisMask[2], kAxisMask[2]};
+    bool left_window[kLanes] = {false, false, false, false};
+    for (std::uint32_t n = 0; n < longest; ++n) {
+      const U4 moving = ~reinterpret_cast<U4>(steps == zero);
+      const U4 x_first = reinterpret_cast<U4>(t[0] < t[1]);  // tie x/y: y, tie with z: z
+      U4 b0 = x_first & reinterpret_cast<U4>(t[0] < t[2]);
+      U4 b1 = ~x_first & reinterpret_cast<U4>(t[1] < t[2]);
+      U4 b2 = moving & ~(b0 | b1);
+      b0 &= moving;
+      b1 &= moving;
+      c[0] += b0;  // a mask is all ones (-1) where the axis steps
+      c[1] += b1;
+      c[2] += b2;
+      if (Clip) {
+        const U4 out = moving & (reinterpret_cast<U4>(c[0] == leaves) | reinterpret_cast<U4>(c[1] == leaves) |
+                                 reinterpret_cast<U4>(c[2] == leaves));
+        if ((out[0] | out[1] | out[2] | out[3]) != 0) {
+          for (int j = 0; j < queued_; ++j) {
+            if (out[j] == 0) continue;
+            left_window[j] = true;
+            st.voxels_traversed += queue_[j].total - steps[j];
+            ++st.rays_clipped;
+          }
+          steps &= ~out;
+          b0 &= ~out;
+          b1 &= ~out;
+          b2 &= ~out;
         }
-        while (fr != 0) {
-          const auto l = static_cast<std::uint32_t>(__builtin_ctzll(fr));
-          fr &= fr - 1;
-          update_cell(b, (b << 6) | l, miss_q_);
-          ++st.free_updates;
+      }
+      w[0] = (w[0] - b0) | ~m0;
+      w[1] = (w[1] - b1) | ~m1;
+      w[2] = (w[2] - b2) | ~m2;
+      t[0] = c[0] == zero ? inf : t[0] + reinterpret_cast<F4>(reinterpret_cast<U4>(dt[0]) & b0);
+      t[1] = c[1] == zero ? inf : t[1] + reinterpret_cast<F4>(reinterpret_cast<U4>(dt[1]) & b1);
+      t[2] = c[2] == zero ? inf : t[2] + reinterpret_cast<F4>(reinterpret_cast<U4>(dt[2]) & b2);
+      steps += b0 | b1 | b2;
+      const U4 idx = ((w[0] & m0) | (w[1] & m1) | (w[2] & m2)) ^ flip;
+      for (int j = 0; j < kLanes; ++j) mark_free(idx[j]);
+    }
+    for (int j = 0; j < queued_; ++j) {
+      if (!left_window[j]) st.voxels_traversed += queue_[j].total;
+    }
+  }
+
+  // Applies the batch bitmaps (occupied wins over free) and clears them. Every voxel a batch
+  // marks lies within max_range of the origin `o`, so only the bricks of that ball's key box
+  // (clipped to the window) are read. O(bricks in the box, three words each) + O(touched
+  // voxels).
+  void apply_batch(const Vec3& o, InsertStats& st) {
+    const float inv = inv_resolution_;
+    const float so[3] = {o.x() * inv, o.y() * inv, o.z() * inv};
+    // The ball's radius in keys, with room for the rounding of every product and sum (a
+    // relative 2^-20 of the largest key magnitude, and two voxels).
+    const float reach = params_.max_range * inv * 1.001f + 2.0f +
+                        (std::fabs(so[0]) + std::fabs(so[1]) + std::fabs(so[2]) + params_.max_range * inv) *
+                            (1.0f / 1048576.0f);
+    const std::int32_t wlo[3] = {origin_.x, origin_.y, origin_.z};
+    const std::int64_t n[3] = {NX, NY, NZ};
+    std::int32_t blo[3];
+    std::int32_t bhi[3];
+    for (int i = 0; i < 3; ++i) {
+      std::int64_t lo_k = wlo[i];
+      std::int64_t hi_k = wlo[i] + n[i] - 1;
+      if (reach < static_cast<float>(n[i])) {
+        const std::int64_t c = floor_to_int(so[i]);
+        const std::int64_t r = static_cast<std::int64_t>(reach) + 1;
+        lo_k = c - r > lo_k ? c - r : lo_k;
+        hi_k = c + r < hi_k ? c + r : hi_k;
+      }
+      blo[i] = static_cast<std::int32_t>(lo_k >> 2);  // bricks are aligned in key space
+      bhi[i] = static_cast<std::int32_t>(hi_k >> 2);
+    }
+    for (std::int32_t bx = blo[0]; bx <= bhi[0]; ++bx) {
+      const std::uint32_t row_x = (static_cast<std::uint32_t>(bx) & (kBx - 1)) << (kLogBy + kLogBz);
+      for (std::int32_t by = blo[1]; by <= bhi[1]; ++by) {
+        const std::uint32_t row = row_x | (static_cast<std::uint32_t>(by) & (kBy - 1)) << kLogBz;
+        for (std::int32_t bz = blo[2]; bz <= bhi[2]; ++bz) {
+          const std::uint32_t b = row | (static_cast<std::uint32_t>(bz) & (kBz - 1));
+          if ((occ_bits_[b] | free_bits_[b] | ray_bits_[b]) == 0) continue;
+          std::uint64_t occ = occ_bits_[b];
+          std::uint64_t fr = free_bits_[b] & ~occ;
+          occ_bits_[b] = 0;
+          free_bits_[b] = 0;
+          ray_bits_[b] = 0;
+          while (occ != 0) {
+            const auto l = static_cast<std::uint32_t>(__builtin_ctzll(occ));
+            occ &= occ - 1;
+            update_cell(b, (b << 6) | l, hit_q_);
+            ++st.occupied_updates;
+          }
+          while (fr != 0) {
+            const auto l = static_cast<std::uint32_t>(__builtin_ctzll(fr));
+            fr &= fr - 1;
+            update_cell(b, (b << 6) | l, miss_q_);
+            ++st.free_updates;
+          }
         }
       }
     }
@@ -928,6 +1204,8 @@ class VoxelRing {
   std::uint64_t occ_bits_[kBricks];   // end voxels of this batch (hits)
   std::uint64_t free_bits_[kBricks];  // voxels some ray of this batch passed
   std::uint64_t ray_bits_[kBricks];   // end voxels that already cast their ray
+  Walk queue_[Lanes ? 4 : 1];         // rays waiting for walk_queued() (Lanes)
+  int queued_ = 0;
 };
 
 /// Microcontroller window: 64 x 64 x 8 voxels (6.4 x 6.4 x 0.8 m at 0.10 m, 12.8 x 12.8 x 1.6 m
