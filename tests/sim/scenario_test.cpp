@@ -125,11 +125,11 @@ TEST(Scenario, GoalOrStartInsideAnObstacleIsRefused) {
 }
 
 TEST(Scenario, TheReadmeExampleIsAValidScenario) {
-  std::ifstream f(std::string(CELLA_SOURCE_DIR) + "/README.md");
+  std::ifstream f(std::string(CELLA_SOURCE_DIR) + "/host_sim/README.md");
   std::stringstream ss;
   ss << f.rdbuf();
   const std::string readme = ss.str();
-  const auto section = readme.find("### Scenario format");
+  const auto section = readme.find("## Scenario format");
   ASSERT_NE(section, std::string::npos);
   const auto begin = readme.find("```yaml\n", section);
   ASSERT_NE(begin, std::string::npos);
