@@ -1,5 +1,5 @@
 # cella-bench (run any Moving AI map + scenario with any planner) and bench_movingai (the
-# `make bench` part of issue 8: astar_oracle, online, paper_tables). The paper tables' car and
+# Moving AI part of `make bench`: astar_oracle, online, paper_tables). The paper tables' car and
 # drone runs go through the simulator (cella_sim), which is host code with exceptions on.
 add_library(cella_bench_suite STATIC bench_suite.cpp paper_tables.cpp sim_hybrid_car.cpp)
 target_include_directories(cella_bench_suite PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})

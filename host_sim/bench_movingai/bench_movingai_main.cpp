@@ -1,4 +1,4 @@
-// bench_movingai: the issue-8 part of `make bench`. Writes ONE JSON object with the keys
+// bench_movingai: the Moving AI part of `make bench`. Writes ONE JSON object with the keys
 //   astar_oracle  {problems, mismatches, unreachable, ...}: A* vs every scenario length
 //   online        [{suite, planner, problems, success_rate, length_ratio_mean, step_us_p50,
 //                   step_us_p99, memory_bytes, revisits_mean, ...}]

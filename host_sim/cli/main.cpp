@@ -43,7 +43,7 @@ int main(int argc, char** argv) {
       "cella-sim: fly (or drive) scenario files through the closed-loop simulator.\n"
       "The world, sensors, pose estimate and vehicle are simulated; the planning stack is the\n"
       "firmware's own, on a virtual clock, so a run is deterministic for its seed and runs much\n"
-      "faster than real time. Scenario format: README.md, section \"Simulator\".\n\n"
+      "faster than real time. Scenario format: host_sim/README.md, section \"Scenario format\".\n\n"
       "Examples:\n"
       "  cella-sim run host_sim/scenarios/wall.yaml --out out/wall\n"
       "  cella-sim run host_sim/scenarios/*.yaml --out out/demo --seed 7\n"

@@ -1,4 +1,4 @@
-# Board support for the QEMU MPS2 Cortex-M boards, and the helper that turns sources into a
+# Board support for the QEMU MPS2 Cortex-M boards, and the function that turns sources into a
 # bare-metal image with a no-heap check.
 # The board's console is the port's CmsdkUart (one UART implementation for both).
 add_library(cella_board_cortex_m OBJECT startup.c board.cpp)

@@ -224,10 +224,10 @@ TEST(CellAStarInHarness, NoIllegalMovesAndConstantMemory) {
 
 namespace {
 
-// The dead-end escape on shipped Moving AI problems that the known-free frontier escape (the
-// planner before escape_through_unknown) loses to stalls: a diagonal wall across a Boston street
-// (BENCHMARKS.md "Findings", line 902) and a den520d corridor. Through Unknown, with learning,
-// Cell A* arrives within the benchmark's 10x step budget; with the old escape it runs out.
+// The dead-end escape on shipped Moving AI problems that the known-free frontier escape
+// (escape_through_unknown off) loses to stalls: a diagonal wall across a Boston street and a
+// den520d corridor. Through Unknown, with learning, Cell A* arrives within the benchmark's 10x
+// step budget; with the frontier escape it runs out.
 TEST(CellAStarEscape, ShippedStallsArriveThroughUnknownAndNotWithTheFrontierEscape) {
   struct Case {
     const char* map;

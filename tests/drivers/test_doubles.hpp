@@ -1,5 +1,5 @@
-// Small in-memory test doubles for the port interfaces (the real port/sim is another
-// helper's; these are enough for the drivers' own tests). No allocation after construction,
+// Small in-memory test doubles for the port interfaces (port/sim holds the simulator's; these
+// are enough for the drivers' own tests). No allocation after construction,
 // so a driver call that writes into them can run under the allocation guard.
 #pragma once
 

@@ -192,7 +192,7 @@ TEST(WallFlight, ArrivesClearOfTheWallWithoutAllocating) {
 
 }  // namespace
 
-// The firmware's planner has a compile-time step budget (issue 9: a step within 50,000 M4
+// The firmware's planner has a compile-time step budget (a step within 50,000 M4
 // instructions): no step of the whole flight (escape steps included, when it runs one)
 // evaluates more nodes, or makes more map queries than 3 per node plus the step's 7 fixed ones
 // plus the navigator's stopping check (kMaxGuardQueries).

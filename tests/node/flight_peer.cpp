@@ -58,7 +58,7 @@ void FlightPeer::on_bytes(port::Micros t, port::Direction dir, const std::uint8_
     SetpointSeen sp;
     sp.t_s = static_cast<double>(t) * 1e-6;
     sp.type_mask = m.type_mask;
-    sp.position = sim::Vec3d(m.y, m.x, -m.z);  // NED -> ENU, independently of the driver's helper
+    sp.position = sim::Vec3d(m.y, m.x, -m.z);  // NED -> ENU, independently of the driver's conversion
     setpoints_.push_back(sp);
   });
 }
@@ -86,7 +86,7 @@ void FlightPeer::step(port::Micros now, double dt) {
   const sim::SensorPose pose{uav_.position(), uav_.yaw()};
   camera_.capture(s_.world, pose, pose, rng_, batch_);
   // Rays without a return go just past the range: the node's map clears free space up to its
-  // max_range along them and marks nothing (README, CPF1).
+  // max_range along them and marks nothing (port/README.md, CPF1).
   std::vector<Vec3> pts;
   for (std::size_t i = 0; i < batch_.end.size(); ++i) {
     sim::Vec3d p = batch_.end[i];

@@ -1,5 +1,5 @@
-// Work bounds of one planning step (issue 4 "maximum work per step is a compile-time bound",
-// issue 9 "a planning step <= 50,000 instructions on the M4"), and the tabulated car arcs.
+// Work bounds of one planning step (the maximum work per step is a compile-time bound; a
+// planning step takes at most 50,000 instructions on the M4), and the tabulated car arcs.
 #include <gtest/gtest.h>
 
 #include <cmath>

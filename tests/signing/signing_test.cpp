@@ -14,7 +14,7 @@ namespace {
 
 using namespace cella::drivers;
 
-// The hex helpers of the driver tests' JSON reader.
+// The hex functions of the driver tests' JSON reader.
 std::string hex(const std::uint8_t* p, std::size_t n) {
   return cella::test::to_hex(p, n);
 }

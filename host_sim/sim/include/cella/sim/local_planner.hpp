@@ -63,7 +63,7 @@ class DirectPlanner final : public LocalPlanner {
 std::unique_ptr<LocalPlanner> make_cell_astar(const Scenario& s);
 
 /// The planner the scenario asks for (planner.kind). Throws std::runtime_error when the kind is
-/// not available in this build (the firmware planner not yet merged).
+/// not available in this build.
 std::unique_ptr<LocalPlanner> make_planner(const Scenario& s);
 
 }  // namespace cella::sim

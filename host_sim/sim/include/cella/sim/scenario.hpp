@@ -1,5 +1,5 @@
 // Scenario files (YAML): vehicle, start, goal, world, sensor, pose estimate, planner and
-// vehicle parameters, seed. The format is documented in README.md ("## Simulator").
+// vehicle parameters, seed. The format is documented in host_sim/README.md ("## Scenario format").
 #pragma once
 
 #include <cstdint>
