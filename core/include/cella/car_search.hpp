@@ -3,8 +3,12 @@
 // SteerSamples steering angles evenly spread over [-max_steer, +max_steer], direction
 // d = +1 (forward) or -1 (reverse).
 //
-//   J = w1 * H + s * w2 * L + wg * g      g: path length from the local start (this step's
-//                                          pose), reverse primitives counted reverse_penalty x
+//   J = w1 * H + s * w2 * L
+//
+// (The paper's car cost adds wg * g, g the local path length. Here every candidate of one
+// layer has the same g, and chains are compared by depth, so that term never changes a pick;
+// the planner leaves it out. Reverse is chosen by depth alone: a reverse chain wins when it
+// grows deeper than the forward one.)
 //
 // Fast mode (way ahead clear): one layer of forward primitives of length fast_length; the
 // valid one of least J is committed. Avoidance mode: a chain of up to `layers` successive
@@ -55,8 +59,6 @@ struct CarSearchConfig {
   float goal_tolerance = 0.3f;   ///< Arrived when H is below this
   float w1 = 1.0f;               ///< weight of H
   float w2 = 0.6f;               ///< weight of L
-  float wg = 0.1f;               ///< weight of the local path length g
-  float reverse_penalty = 2.0f;  ///< g multiplier of reverse primitives
   std::uint8_t layers = 0;       ///< avoidance layers; 0 means MaxLayers
   std::uint8_t clear_steps_to_restore = 5;
   float reverse_min_distance = 0.6f;  ///< once reversing, back up at least this far
@@ -126,9 +128,9 @@ class CarSearch {
         !(config.step_length > 0.0f) || !(config.fast_length > 0.0f) || !(config.vehicle_radius >= 0.0f) ||
         !(config.goal_tolerance > 0.0f) || !(config.avoidance_range >= 0.0f) || config.layers > MaxLayers ||
         (config.layers != 0 && config.layers < 2) || !(config.w1 >= 0.0f) || !(config.w2 >= 0.0f) ||
-        !(config.wg >= 0.0f) || !(config.reverse_penalty >= 0.0f) || !(config.reverse_min_distance >= 0.0f) ||
-        !(config.visit_weight >= 0.0f) || !(config.visit_weight <= 1.0e6f) ||
-        (VisitSlots == 0 && config.visit_weight > 0.0f) || config.visit_cap == 0) {
+        !(config.reverse_min_distance >= 0.0f) || !(config.visit_weight >= 0.0f) ||
+        !(config.visit_weight <= 1.0e6f) || (VisitSlots == 0 && config.visit_weight > 0.0f) ||
+        config.visit_cap == 0) {
       return PlanError::BadConfig;
     }
     cfg_ = config;
@@ -181,8 +183,7 @@ class CarSearch {
     start.theta = fmath::wrap_angle(theta);
     if (cost_.sign() > 0 && !reversing_) {
       CarNode pick;
-      float g = 0.0f;
-      if (best_successor(map, start, arcs_[kFast], 0.0f, true, plan, pick, g)) {
+      if (best_successor(map, start, arcs_[kFast], true, plan, pick)) {
         (void)plan.path.push_back(pick);
         plan.mode = PlanMode::Fast;
         return plan;
@@ -311,33 +312,30 @@ class CarSearch {
     chain.count = 0;
     used_rank = SteerSamples;
     CarNode prev;
-    float g = 0.0f;
     std::size_t steer_index = SteerSamples;
     for (std::size_t k = 1; k <= layers; ++k) {
       const bool outer = k == layers;
       CarNode pick;
-      float g_next = g;
       bool ok = false;
       if (k == 1) {
-        ok = pick_valid(map, first, set, g, !outer, plan, pick, g_next, first_rank, &used_rank, &steer_index);
+        ok = pick_valid(map, first, set, !outer, plan, pick, first_rank, &used_rank, &steer_index);
       } else if (hold_steer) {
-        ok = fixed_successor(map, prev, set, g, !outer, steer_index, plan, pick, g_next);
+        ok = fixed_successor(map, prev, set, !outer, steer_index, plan, pick);
       } else {
-        ok = best_successor(map, prev, set, g, !outer, plan, pick, g_next);
+        ok = best_successor(map, prev, set, !outer, plan, pick);
       }
       if (!ok) return;
       chain.picks[chain.count] = pick;
       chain.known[chain.count] = last_known_;
       ++chain.count;
       prev = pick;
-      g = g_next;
     }
   }
 
   // The successor of `from` with steering sample `i`, if valid.
   template <class Map>
-  bool fixed_successor(const Map& map, const CarNode& from, const ArcSet& set, float g, bool need_known,
-                       std::size_t i, Plan& plan, CarNode& out, float& g_out) {
+  bool fixed_successor(const Map& map, const CarNode& from, const ArcSet& set, bool need_known, std::size_t i,
+                       Plan& plan, CarNode& out) {
     if (plan.nodes_evaluated < 0xFFFFu) ++plan.nodes_evaluated;
     float s = 0.0f, c = 0.0f;
     fmath::sin_cos(from.theta, s, c);
@@ -345,7 +343,6 @@ class CarSearch {
     const Occupancy o = query(map, from.position, n.position, cfg_.vehicle_radius + set.arc[i].sagitta, plan);
     if (!(o == Occupancy::Free || (!need_known && o == Occupancy::Unknown))) return false;
     out = n;
-    g_out = g + g_step(set);
     last_known_ = o == Occupancy::Free;
     return true;
   }
@@ -358,7 +355,7 @@ class CarSearch {
     best.count = 0;
     Chain chain;
     Layer first;
-    expand(start, set, 0.0f, plan, first);
+    expand(start, set, plan, first);
     std::size_t rank = 0;
     while (rank < SteerSamples) {
       std::size_t used = SteerSamples;
@@ -386,21 +383,15 @@ class CarSearch {
     return (cfg_.commit_unknown && o == Occupancy::Unknown) ? Occupancy::Free : o;
   }
 
-  [[nodiscard]] float g_step(const ArcSet& set) const {
-    return set.d > 0 ? set.l : set.l * cfg_.reverse_penalty;
-  }
-
-  // The successors of `from` (path length g so far) for every steering sample, their J and
-  // J order; nothing asked of the map yet. O(SteerSamples^2) (the sort; SteerSamples <= 31).
-  void expand(const CarNode& from, const ArcSet& set, float g, Plan& plan, Layer& layer) const {
-    const float gs = g_step(set);
+  // The successors of `from` for every steering sample, their J and J order; nothing asked of
+  // the map yet. O(SteerSamples^2) (the sort; SteerSamples <= 31).
+  void expand(const CarNode& from, const ArcSet& set, Plan& plan, Layer& layer) const {
     float s = 0.0f, c = 0.0f;
     fmath::sin_cos(from.theta, s, c);
     for (std::size_t i = 0; i < SteerSamples; ++i) {
       layer.nodes[i] = advance(from, s, c, set.arc[i], steer_[i], set.d);
-      layer.j[i] =
-          cost_(layer.nodes[i].position) + cfg_.wg * (g + gs) +
-          visits_.penalty(layer.nodes[i].position, cfg_.step_length, cfg_.visit_weight, cfg_.visit_cap);
+      layer.j[i] = cost_(layer.nodes[i].position) + visits_.penalty(layer.nodes[i].position, cfg_.step_length,
+                                                                    cfg_.visit_weight, cfg_.visit_cap);
       layer.order[i] = static_cast<std::uint8_t>(i);
       layer.asked[i] = false;
     }
@@ -422,8 +413,8 @@ class CarSearch {
   // The valid successor of least J rank >= from_rank in `layer`; the map is asked about each
   // sample at most once per layer. need_known: Unknown is not acceptable.
   template <class Map>
-  bool pick_valid(const Map& map, Layer& layer, const ArcSet& set, float g, bool need_known, Plan& plan,
-                  CarNode& out, float& g_out, std::size_t from_rank = 0, std::size_t* used_rank = nullptr,
+  bool pick_valid(const Map& map, Layer& layer, const ArcSet& set, bool need_known, Plan& plan, CarNode& out,
+                  std::size_t from_rank = 0, std::size_t* used_rank = nullptr,
                   std::size_t* used_steer = nullptr) {
     for (std::size_t i = from_rank; i < SteerSamples; ++i) {
       const std::size_t n = layer.order[i];
@@ -435,7 +426,6 @@ class CarSearch {
       const Occupancy o = layer.occ[n];
       if (o == Occupancy::Free || (!need_known && o == Occupancy::Unknown)) {
         out = layer.nodes[n];
-        g_out = g + g_step(set);
         last_known_ = o == Occupancy::Free;
         if (used_rank != nullptr) *used_rank = i;
         if (used_steer != nullptr) *used_steer = n;
@@ -447,11 +437,11 @@ class CarSearch {
 
   // Least-J valid successor of `from`. need_known: Unknown is not acceptable.
   template <class Map>
-  bool best_successor(const Map& map, const CarNode& from, const ArcSet& set, float g, bool need_known,
-                      Plan& plan, CarNode& out, float& g_out) {
+  bool best_successor(const Map& map, const CarNode& from, const ArcSet& set, bool need_known, Plan& plan,
+                      CarNode& out) {
     Layer layer;
-    expand(from, set, g, plan, layer);
-    return pick_valid(map, layer, set, g, need_known, plan, out, g_out);
+    expand(from, set, plan, layer);
+    return pick_valid(map, layer, set, need_known, plan, out);
   }
 
   CarSearchConfig cfg_{};
