@@ -22,10 +22,11 @@
 // out for reverse_min_distance so it does not dither. The first layers - 1 picks are committed.
 // Visit memory (VisitSlots > 0, visit_weight > 0): J is raised where the car has already been,
 // as in CellSearch (visit_memory.hpp), so it does not sweep to and fro before a gap for ever.
-// The way ahead, the sign flip with hysteresis, the unknown-space policy and the recovery from
-// inside the inflation (recovery_radius: primitives leaving the car's own spot are swept by the
-// radius it still clears and must end one level further out) are those of CellSearch
-// (cell_search.hpp); primitives are checked as their chord swept by
+// The step prologue (NaN pose, Arrived, the recovery from inside the inflation: primitives
+// leaving the car's own spot are swept by the radius it still clears and must end one level
+// further out), the way ahead and the sign flip with hysteresis are shared with CellSearch
+// (planner_base.hpp); the unknown-space policy is CellSearch's (cell_search.hpp) with
+// known_radius = vehicle_radius. Primitives are checked as their chord swept by
 // vehicle_radius + the arc's sagitta, so the whole arc is covered.
 // Arc geometry uses cella::fmath (deterministic on every target), never libm sin/cos/tan. The
 // parts of an arc that do not depend on the pose (turn angle, chord, sagitta) are tabulated
@@ -35,14 +36,15 @@
 // every chain of one direction) is computed and checked against the map once per step.
 #pragma once
 
+#include <cmath>
 #include <cstddef>
 #include <cstdint>
 
 #include "cella/cell_cost.hpp"
-#include "cella/cell_search.hpp"
 #include "cella/float_math.hpp"
 #include "cella/geometry.hpp"
 #include "cella/map_query.hpp"
+#include "cella/planner_base.hpp"
 #include "cella/static_vector.hpp"
 #include "cella/visit_memory.hpp"
 
@@ -80,13 +82,7 @@ struct CarNode {
 
 /// The result of one CarSearch::step.
 template <std::size_t MaxLayers>
-struct CarPlan {
-  PlanMode mode = PlanMode::NoPath;
-  bool way_blocked = false;
-  std::int8_t sign = 1;
-  std::uint16_t nodes_evaluated = 0;  ///< primitives whose J was computed
-  std::uint16_t map_queries = 0;
-  bool recovering = false;  ///< the car was inside the inflation; primitives leaving it backed out
+struct CarPlan : PlanStats {
   StaticVector<CarNode, MaxLayers> path;  ///< committed primitives, in order
 };
 
@@ -102,13 +98,17 @@ struct CarSearchCapacity {
 
 /// Cell A* planner for a car, with the capacities of `Capacity` (CarSearchCapacity).
 template <class Capacity = CarSearchCapacity>
-class CarSearch {
+class CarSearch : public PlannerBase<Capacity::visit_slots> {
   static constexpr std::size_t MaxLayers = Capacity::max_layers;
   static constexpr std::size_t SteerSamples = Capacity::steer_samples;
   static constexpr std::size_t VisitSlots = Capacity::visit_slots;
   static_assert(MaxLayers >= 2 && MaxLayers <= 32, "max_layers must be 2..32");
   static_assert(SteerSamples >= 3 && SteerSamples % 2 == 1 && SteerSamples <= 31,
                 "steer_samples: odd, 3..31");
+  using Base = PlannerBase<Capacity::visit_slots>;
+  using Base::cost_;
+  using Base::goal_;
+  using Base::visits_;
 
  public:
   using Plan = CarPlan<MaxLayers>;
@@ -124,13 +124,11 @@ class CarSearch {
   PlanError reset(const Vec3& start, const Vec3& goal, const CarSearchConfig& config = CarSearchConfig{}) {
     static_assert(kFast == 0 && kForward == 1 && kReverse == 2, "arc set order");
     if (!all_finite(start) || !all_finite(goal)) return PlanError::NotFinite;
-    if (!(config.wheelbase > 0.0f) || !(config.max_steer > 0.0f) || !(config.max_steer < 1.5f) ||
-        !(config.step_length > 0.0f) || !(config.fast_length > 0.0f) || !(config.vehicle_radius >= 0.0f) ||
-        !(config.goal_tolerance > 0.0f) || !(config.avoidance_range >= 0.0f) || config.layers > MaxLayers ||
-        (config.layers != 0 && config.layers < 2) || !(config.w1 >= 0.0f) || !(config.w2 >= 0.0f) ||
-        !(config.reverse_min_distance >= 0.0f) || !(config.visit_weight >= 0.0f) ||
-        !(config.visit_weight <= 1.0e6f) || (VisitSlots == 0 && config.visit_weight > 0.0f) ||
-        config.visit_cap == 0) {
+    if (!common_config_ok(config.vehicle_radius, config.avoidance_range, config.goal_tolerance, config.w1,
+                          config.w2, config.visit_weight, config.visit_cap, VisitSlots > 0) ||
+        !(config.wheelbase > 0.0f) || !(config.max_steer > 0.0f) || !(config.max_steer < 1.5f) ||
+        !(config.step_length > 0.0f) || !(config.fast_length > 0.0f) || config.layers > MaxLayers ||
+        (config.layers != 0 && config.layers < 2) || !(config.reverse_min_distance >= 0.0f)) {
       return PlanError::BadConfig;
     }
     cfg_ = config;
@@ -159,24 +157,17 @@ class CarSearch {
   template <class Map>
   Plan step(const Map& map, const Vec3& position, float theta) {
     Plan plan;
-    plan.sign = cost_.sign();
-    if (!all_finite(position) || !std::isfinite(theta)) return plan;
     const Vec3 p(position.x(), position.y(), plane_z_);
-    visits_.visit(p, cfg_.step_length);
-    const float h = (p - goal_).norm();
-    if (h <= cfg_.goal_tolerance) {
-      plan.mode = PlanMode::Arrived;
+    float h = 0.0f;
+    // NaN/Inf: NoPath (never plan from a broken estimate); Arrived; the recovery radius.
+    if (!this->begin_step(map, all_finite(position) && std::isfinite(theta), p, cfg_.step_length,
+                          cfg_.vehicle_radius, cfg_.goal_tolerance, plan, h))
       return plan;
-    }
+    // Way ahead (swept at the full radius), and the sign flip with hysteresis.
     const Vec3 to_goal = (goal_ - p) / h;
     const float reach = cfg_.avoidance_range < h ? cfg_.avoidance_range : h;
-    from_ = p;
-    from_radius_ = recovery_radius(map, p, cfg_.vehicle_radius, plan.map_queries);
-    plan.recovering = from_radius_ < cfg_.vehicle_radius;
-    if (plan.map_queries < 0xFFFFu) ++plan.map_queries;
-    plan.way_blocked = map.along(p, p + to_goal * reach, cfg_.vehicle_radius) == Occupancy::Occupied;
-    cost_.observe(plan.way_blocked);
-    plan.sign = cost_.sign();
+    bump(plan.map_queries, 1);
+    this->observe_way(map.along(p, p + to_goal * reach, cfg_.vehicle_radius) == Occupancy::Occupied, plan);
 
     CarNode start;
     start.position = p;
@@ -225,9 +216,8 @@ class CarSearch {
     return advance(from, s, c, arc, steer, d);
   }
 
+  /// The config in use (layers resolved). O(1).
   [[nodiscard]] const CarSearchConfig& config() const { return cfg_; }
-  [[nodiscard]] const Vec3& goal() const { return goal_; }
-  [[nodiscard]] std::int8_t sign() const { return cost_.sign(); }
   /// Steering angle of sample i (i < SteerSamples). O(1).
   [[nodiscard]] float steer_sample(std::size_t i) const { return steer_[i]; }
 
@@ -336,7 +326,7 @@ class CarSearch {
   template <class Map>
   bool fixed_successor(const Map& map, const CarNode& from, const ArcSet& set, bool need_known, std::size_t i,
                        Plan& plan, CarNode& out) {
-    if (plan.nodes_evaluated < 0xFFFFu) ++plan.nodes_evaluated;
+    bump(plan.nodes_evaluated, 1);
     float s = 0.0f, c = 0.0f;
     fmath::sin_cos(from.theta, s, c);
     const CarNode n = advance(from, s, c, set.arc[i], steer_[i], set.d);
@@ -373,12 +363,13 @@ class CarSearch {
   // while it recovers is swept at from_radius_ + the sagitta and must end one level further out.
   template <class Map>
   Occupancy query(const Map& map, const Vec3& a, const Vec3& b, float r, Plan& plan) const {
-    if (plan.map_queries < 0xFFFFu) ++plan.map_queries;
-    const bool recover = from_radius_ < cfg_.vehicle_radius && a == from_;
-    Occupancy o = map.along(a, b, recover ? r - (cfg_.vehicle_radius - from_radius_) : r);
+    bump(plan.map_queries, 1);
+    const bool recover = this->leaves_recovering(a, cfg_.vehicle_radius);
+    const float from_radius = this->from_radius_;
+    Occupancy o = map.along(a, b, recover ? r - (cfg_.vehicle_radius - from_radius) : r);
     if (recover && o != Occupancy::Occupied) {
-      if (plan.map_queries < 0xFFFFu) ++plan.map_queries;
-      o = worst(o, map.around(b, recovery_exit_radius(from_radius_, cfg_.vehicle_radius)));
+      bump(plan.map_queries, 1);
+      o = worst(o, map.around(b, recovery_exit_radius(from_radius, cfg_.vehicle_radius)));
     }
     return (cfg_.commit_unknown && o == Occupancy::Unknown) ? Occupancy::Free : o;
   }
@@ -396,8 +387,7 @@ class CarSearch {
       layer.asked[i] = false;
     }
     layer.from = from.position;
-    const std::size_t v = plan.nodes_evaluated + SteerSamples;
-    plan.nodes_evaluated = static_cast<std::uint16_t>(v > 0xFFFFu ? 0xFFFFu : v);
+    bump(plan.nodes_evaluated, SteerSamples);
     // Insertion sort of the order by J; ties keep the sample order (deterministic).
     for (std::size_t i = 1; i < SteerSamples; ++i) {
       const std::uint8_t key = layer.order[i];
@@ -445,17 +435,12 @@ class CarSearch {
   }
 
   CarSearchConfig cfg_{};
-  CellCost cost_{};
-  Vec3 goal_ = Vec3::Zero();
   float plane_z_ = 0.0f;
   float steer_[SteerSamples]{};
   float curvature_[SteerSamples]{};
   ArcSet arcs_[3]{};  // kFast, kForward, kReverse; filled by reset()
   Vec3 reverse_origin_ = Vec3::Zero();
-  Vec3 from_ = Vec3::Zero();  // this step's position and the radius primitives leaving it are swept by
-  float from_radius_ = 0.0f;
   bool reversing_ = false;
-  VisitMemory<VisitSlots> visits_{};  // empty when VisitSlots is 0
   bool last_known_ = true;
 };
 

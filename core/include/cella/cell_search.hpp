@@ -31,28 +31,11 @@
 // outermost, never-committed pick may touch Unknown, as a look-ahead into unseen space. With
 // `commit_unknown` (known maps, e.g. baselines on a complete grid) Unknown counts as Free.
 //
-// Dead ends (beyond the paper): when the best distance to the goal has not dropped by
-// `progress_min` for `stall_steps` steps, an escape search starts: best-first (priority
-// g + escape_heuristic_weight * h) over the lattice around the vehicle (spacing escape_grid,
-// escape_z_levels layers up and down, at most EscapeNodes nodes, EscapeStepExpansions
-// expansions per step so a step stays bounded; the vehicle holds while it runs). Its target is
-// the first expanded node that makes real progress (H < best H - progress_min).
-//  - With `escape_through_unknown` (the default) the search crosses Unknown space as if it were
-//    free (D* Lite's free-space assumption), so its path heads round the obstacle toward the
-//    goal, not to the nearest frontier. When its node budget (escape_search_nodes) is spent
-//    first, the target is its most promising open node, and every node it expanded learns
-//    h >= (f* - g) / weight (RTAA*; kept in a bounded LearnedCost table of LearnSlots cells,
-//    visit_memory.hpp, h = H + learned), so the next search from there does not lead back into
-//    the same pocket and a big dead end is escaped by a chain of searches instead of a cycle.
-//    Only the prefix of the path whose segments are known free is ever committed; when the next
-//    segment is not free (newly seen obstacle, still unknown) it searches again from there.
-//  - Without it, the search stays on the known-free lattice; failing a progress node (search
-//    space exhausted), the target is the frontier node (next to Unknown or the window's edge)
-//    of least H + escape_path_weight * g, skipping the last 16 frontier targets already reached.
-// The vehicle follows the path; at a target that is not real progress it searches again from
-// there (the navigator turns to look while a search runs, so the unknown there becomes known),
-// keeping the best H of the dead end. At real progress Cell A* takes over again with the
-// start-goal line re-anchored at that node (so L no longer pulls back into the trap).
+// Dead ends (beyond the paper, dead_end_escape.hpp): when the best distance to the goal has
+// not dropped by `progress_min` for `stall_steps` steps, a bounded best-first escape search
+// runs (the vehicle holds while it searches, then follows its path). At real progress Cell A*
+// takes over again with the start-goal line re-anchored at that node (so L no longer pulls
+// back into the trap).
 //
 // Visit memory (beyond the paper, visit_memory.hpp): with VisitSlots > 0 and visit_weight > 0,
 // every candidate's J gets visit_weight * (entries the vehicle made into its lattice cell), so
@@ -68,28 +51,15 @@
 #include <cstdint>
 
 #include "cella/cell_cost.hpp"
+#include "cella/dead_end_escape.hpp"
 #include "cella/geometry.hpp"
+#include "cella/lattice.hpp"
 #include "cella/map_query.hpp"
+#include "cella/planner_base.hpp"
 #include "cella/static_vector.hpp"
 #include "cella/visit_memory.hpp"
 
 namespace cella {
-
-/// What a planning step did.
-enum class PlanMode : std::uint8_t {
-  Fast = 0,     ///< one layer at big_step, the way ahead is clear
-  Avoid = 1,    ///< layered cell, the way ahead is blocked (or hysteresis still holds)
-  Escape = 2,   ///< dead-end escape: searching (empty path: hold) or following its path
-  Arrived = 3,  ///< within goal_tolerance; empty path
-  NoPath = 4,   ///< no valid committed node this step; empty path (hold and retry)
-};
-
-/// Why reset() refused a start/goal.
-enum class PlanError : std::uint8_t {
-  None = 0,
-  NotFinite = 1,  ///< start or goal has NaN/Inf
-  BadConfig = 2,  ///< a config value is out of range (non-positive step, cell_size > MaxCellSize, ...)
-};
 
 /// Tuning of a CellSearch. Lengths in metres.
 struct CellSearchConfig {
@@ -142,15 +112,7 @@ struct CellSearchConfig {
 
 /// The result of one CellSearch::step.
 template <std::size_t MaxCellSize>
-struct CellPlan {
-  PlanMode mode = PlanMode::NoPath;
-  bool way_blocked = false;           ///< the way-ahead query hit an obstacle this step
-  std::int8_t sign = 1;               ///< s used in J this step (+1 or -1)
-  std::uint16_t nodes_evaluated = 0;  ///< lattice nodes whose J or validity was computed
-  std::uint16_t map_queries = 0;      ///< swept queries into the map (along)
-  /// The vehicle was inside the inflated obstacles (overshoot, estimate drift): the segments
-  /// leaving it were checked with a shrunken radius, their end nodes with the full one.
-  bool recovering = false;
+struct CellPlan : PlanStats {
   /// Committed nodes, in order, the first one step from the vehicle (the vehicle's own
   /// position is not included). Empty for Arrived, NoPath and a running escape search.
   StaticVector<Vec3, MaxCellSize> path;
@@ -184,7 +146,7 @@ struct CellSearchCapacity {
 /// Cell A* planner state, with the capacities of `Capacity` (CellSearchCapacity). Map queries
 /// per step: at most 3 per evaluated node, plus 7 (the recovery and way-ahead checks).
 template <class Capacity = CellSearchCapacity>
-class CellSearch {
+class CellSearch : public PlannerBase<Capacity::visit_slots> {
   static constexpr std::size_t MaxCellSize = Capacity::max_cell_size;
   static constexpr std::size_t EscapeNodes = Capacity::escape_nodes;
   static constexpr std::size_t EscapeStepExpansions = Capacity::escape_step_expansions;
@@ -194,6 +156,12 @@ class CellSearch {
   static_assert(MaxCellSize >= 2 && MaxCellSize <= 32, "max_cell_size must be 2..32");
   static_assert(EscapeNodes >= 8 && EscapeNodes < 32768, "escape_nodes must be 8..32767");
   static_assert(EscapeStepExpansions >= 1, "escape_step_expansions must be positive");
+  using Base = PlannerBase<Capacity::visit_slots>;
+  using Base::cost_;
+  using Base::from_;
+  using Base::from_radius_;
+  using Base::goal_;
+  using Base::visits_;
   static_assert(StepNodeBudget >= 1, "step_node_budget must be positive (kWholeStep: no cut)");
 
  public:
@@ -223,15 +191,13 @@ class CellSearch {
   /// cleared lazily). On error the previous mission is left untouched.
   PlanError reset(const Vec3& start, const Vec3& goal, const CellSearchConfig& config = CellSearchConfig{}) {
     if (!all_finite(start) || !all_finite(goal)) return PlanError::NotFinite;
-    if (!(config.grid > 0.0f) || !(config.big_step > 0.0f) || !(config.vehicle_radius >= 0.0f) ||
-        !(config.avoidance_range >= 0.0f) || !(config.goal_tolerance > 0.0f) ||
-        config.cell_size > MaxCellSize || (config.cell_size != 0 && config.cell_size < 2) ||
-        !(config.escape_grid >= 0.0f) || !(config.w1 >= 0.0f) || !(config.w2 >= 0.0f) ||
+    if (!common_config_ok(config.vehicle_radius, config.avoidance_range, config.goal_tolerance, config.w1,
+                          config.w2, config.visit_weight, config.visit_cap, VisitSlots > 0) ||
+        !(config.grid > 0.0f) || !(config.big_step > 0.0f) || config.cell_size > MaxCellSize ||
+        (config.cell_size != 0 && config.cell_size < 2) || !(config.escape_grid >= 0.0f) ||
         !(config.escape_path_weight >= 0.0f) || !(config.escape_heuristic_weight >= 1.0f) ||
         !(config.escape_heuristic_weight <= 100.0f) || !(config.known_radius >= 0.0f) ||
         config.escape_lookahead > MaxCellSize || config.known_radius > config.vehicle_radius ||
-        !(config.visit_weight >= 0.0f) || !(config.visit_weight <= 1.0e6f) ||
-        (VisitSlots == 0 && config.visit_weight > 0.0f) || config.visit_cap == 0 ||
         kMaxNodesPerStep < 1 + (config.planar ? 8u : 26u)) {
       return PlanError::BadConfig;  // (the last: a StepNodeBudget too small for one fast layer)
     }
@@ -245,12 +211,20 @@ class CellSearch {
     cost_.reset(start, goal_, cfg_.w1, cfg_.w2, cfg_.clear_steps_to_restore);
     best_h_ = (start - goal_).norm();
     stall_count_ = 0;
-    escape_ = EscapeState::Off;
-    escapes_started_ = 0;
-    escape_legs_ = 0;
-    visited_count_ = 0;
+    EscapeSettings e;
+    e.grid = cfg_.escape_grid;
+    e.z_levels = cfg_.escape_z_levels;
+    e.planar = cfg_.planar;
+    e.progress_min = cfg_.progress_min;
+    e.path_weight = cfg_.escape_path_weight;
+    e.through_unknown = cfg_.escape_through_unknown;
+    e.heuristic_weight = cfg_.escape_heuristic_weight;
+    e.search_nodes = cfg_.escape_search_nodes == 0 || cfg_.escape_search_nodes > EscapeNodes
+                         ? EscapeNodes
+                         : cfg_.escape_search_nodes;
+    e.lookahead = cfg_.escape_lookahead > 0 ? cfg_.escape_lookahead : MaxCellSize;
+    escape_.clear(e);
     visits_.clear();
-    learned_.clear();
     return PlanError::None;
   }
 
@@ -268,22 +242,13 @@ class CellSearch {
   template <class Map>
   Plan step(const Map& map, const Vec3& position) {
     Plan plan;
-    plan.sign = cost_.sign();
-    if (!all_finite(position)) return plan;  // NoPath: never plan from a broken estimate
     Vec3 p = position;
     if (cfg_.planar) p.z() = start_.z();
-    visits_.visit(p, cfg_.grid);
-    const float h = (p - goal_).norm();
-    if (h <= cfg_.goal_tolerance) {
-      plan.mode = PlanMode::Arrived;
+    float h = 0.0f;
+    // NaN/Inf: NoPath (never plan from a broken estimate); Arrived; the recovery radius.
+    if (!this->begin_step(map, all_finite(position), p, cfg_.grid, cfg_.vehicle_radius, cfg_.goal_tolerance,
+                          plan, h))
       return plan;
-    }
-    // Inside the inflated obstacles already (tracking overshoot, a jump of the estimate)? Then
-    // segments leaving the vehicle are checked with the largest radius the vehicle's own spot
-    // still clears, and their end nodes with the full radius, so it can back out.
-    from_ = p;
-    from_radius_ = recovery_radius(map, p, cfg_.vehicle_radius, plan.map_queries);
-    plan.recovering = from_radius_ < cfg_.vehicle_radius;
     // Progress watch for dead ends.
     if (h < best_h_ - cfg_.progress_min) {
       best_h_ = h;
@@ -291,21 +256,13 @@ class CellSearch {
     } else if (stall_count_ < 0xFFFFu) {
       ++stall_count_;
     }
-    if (escape_ == EscapeState::Off && cfg_.escape_enabled && stall_count_ >= cfg_.stall_steps) {
-      begin_escape(p);
-    }
-    if (escape_ != EscapeState::Off) {
-      escape_step(map, p, plan);
-      if (plan.mode == PlanMode::Escape) return plan;
-      // The escape finished or was abandoned: plan normally this step.
-    }
+    if (!escape_.active() && cfg_.escape_enabled && stall_count_ >= cfg_.stall_steps) escape_.begin(p, goal_);
+    if (escape_.active() && run_escape(map, p, plan)) return plan;
 
     // Way ahead, and the sign flip with hysteresis.
     const Vec3 to_goal = (goal_ - p) / h;
     const float reach = cfg_.avoidance_range < h ? cfg_.avoidance_range : h;
-    plan.way_blocked = query_along(map, p, p + to_goal * reach, plan) == Occupancy::Occupied;
-    cost_.observe(plan.way_blocked);
-    plan.sign = cost_.sign();
+    this->observe_way(query_along(map, p, p + to_goal * reach, plan) == Occupancy::Occupied, plan);
 
     if (cost_.sign() > 0) {
       plan_fast(map, p, plan);
@@ -317,18 +274,16 @@ class CellSearch {
 
   // --- Introspection (O(1)) ---
   [[nodiscard]] const CellSearchConfig& config() const { return cfg_; }
-  [[nodiscard]] const Vec3& goal() const { return goal_; }
   /// Start of the start-goal line (the mission start, or the last escape target).
   [[nodiscard]] const Vec3& line_start() const { return cost_.line_start(); }
-  [[nodiscard]] std::int8_t sign() const { return cost_.sign(); }
   /// Unit vector from the line toward the side kept while s = -1; zero when none is chosen.
   [[nodiscard]] const Vec3& side() const { return cost_.side(); }
-  [[nodiscard]] bool escaping() const { return escape_ != EscapeState::Off; }
+  [[nodiscard]] bool escaping() const { return escape_.active(); }
   /// Escapes started since reset() (one per detected dead end).
-  [[nodiscard]] std::uint32_t escapes_started() const { return escapes_started_; }
+  [[nodiscard]] std::uint32_t escapes_started() const { return escape_.started(); }
   /// Escape searches run since reset(): an escape searches again from every frontier it
   /// reaches until a node that makes progress is reachable.
-  [[nodiscard]] std::uint32_t escape_legs() const { return escape_legs_; }
+  [[nodiscard]] std::uint32_t escape_legs() const { return escape_.legs(); }
   /// J of `p` with the current sign and side (for tests and tools). O(1).
   [[nodiscard]] float cost(const Vec3& p) const { return cost_(p); }
   /// Entries the vehicle made into the lattice cell of `p` since reset() (0 without a visit
@@ -336,41 +291,14 @@ class CellSearch {
   [[nodiscard]] std::uint8_t visits(const Vec3& p) const { return visits_.count(p, cfg_.grid); }
 
  private:
-  enum class EscapeState : std::uint8_t { Off, Searching, Following };
-
-  struct Offset {
-    std::int8_t x, y, z;
-  };
   struct Candidate {
     float j;
     std::uint8_t dir;
   };
-  struct EscapeNode {
-    std::int16_t x, y, z;
-    std::uint16_t parent;  // index into escape_nodes_; the root is its own parent
-    float g;               // path length from the root, m
-    float f;               // priority: g + H
-  };
 
-  static constexpr std::size_t kHashSize = [] {
-    std::size_t n = 1;
-    while (n < 2 * EscapeNodes) n <<= 1;
-    return n;
-  }();
-
-  // The 26 lattice directions (the first 8 are the planar ones), in a fixed order, so ties
-  // in J are broken the same way on every target.
-  static const Offset& direction(std::size_t i) {
-    static constexpr Offset kDirs[26] = {
-        {1, 0, 0},   {-1, 0, 0}, {0, 1, 0},   {0, -1, 0},  {1, 1, 0},   {1, -1, 0},  {-1, 1, 0},
-        {-1, -1, 0}, {0, 0, 1},  {0, 0, -1},  {1, 0, 1},   {-1, 0, 1},  {0, 1, 1},   {0, -1, 1},
-        {1, 1, 1},   {1, -1, 1}, {-1, 1, 1},  {-1, -1, 1}, {1, 0, -1},  {-1, 0, -1}, {0, 1, -1},
-        {0, -1, -1}, {1, 1, -1}, {1, -1, -1}, {-1, 1, -1}, {-1, -1, -1}};
-    return kDirs[i];
-  }
-  [[nodiscard]] std::size_t direction_count() const { return cfg_.planar ? 8u : 26u; }
-  static Vec3 to_vec(const Offset& o) {
-    return Vec3(static_cast<float>(o.x), static_cast<float>(o.y), static_cast<float>(o.z));
+  static const LatticeOffset& direction(std::size_t i) { return lattice_direction(i); }
+  [[nodiscard]] std::size_t direction_count() const {
+    return cfg_.planar ? kPlanarDirections : kSpaceDirections;
   }
 
   static void count_query(Plan& plan) {
@@ -388,7 +316,7 @@ class CellSearch {
   template <class Map>
   Occupancy query_along(const Map& map, const Vec3& a, const Vec3& b, Plan& plan) const {
     count_query(plan);
-    const bool recover = from_radius_ < cfg_.vehicle_radius && a == from_;
+    const bool recover = this->leaves_recovering(a, cfg_.vehicle_radius);
     const float r = recover ? from_radius_ : cfg_.vehicle_radius;
     Occupancy o = map.along(a, b, r);
     if (recover && o != Occupancy::Occupied) {
@@ -402,11 +330,6 @@ class CellSearch {
     count_query(plan);
     const Occupancy k = map.along(a, b, rk);
     return k == Occupancy::Occupied ? Occupancy::Unknown : k;
-  }
-
-  static void bump(std::uint16_t& counter, std::size_t n) {
-    const std::size_t v = counter + n;
-    counter = static_cast<std::uint16_t>(v > 0xFFFFu ? 0xFFFFu : v);
   }
 
   // Insertion sort by J (<= 26 items); stable, so equal J keeps direction order.
@@ -488,7 +411,7 @@ class CellSearch {
       std::size_t m = 0;
       const int layer = static_cast<int>(k);
       for (std::size_t i = 0; i < n; ++i) {
-        const Offset& d = direction(i);
+        const LatticeOffset& d = direction(i);
         const int x = cx + d.x, y = cy + d.y, z = cz + d.z;
         const int cheb = max3(abs_i(x), abs_i(y), abs_i(z));
         if (cheb != layer) continue;
@@ -501,7 +424,7 @@ class CellSearch {
       sort_candidates(cand, m);
       bool found = false;
       for (std::size_t i = 0; i < m && !found; ++i) {
-        const Offset& d = direction(cand[i].dir);
+        const LatticeOffset& d = direction(cand[i].dir);
         const int x = cx + d.x, y = cy + d.y, z = cz + d.z;
         const Vec3 node =
             p + Vec3(static_cast<float>(x), static_cast<float>(y), static_cast<float>(z)) * cfg_.grid;
@@ -531,309 +454,34 @@ class CellSearch {
   static int abs_i(int v) { return v < 0 ? -v : v; }
   static int max3(int a, int b, int c) { return a > b ? (a > c ? a : c) : (b > c ? b : c); }
 
-  // --- Dead-end escape ---
-
-  void begin_escape(const Vec3& p) {
-    if (escape_ == EscapeState::Off) {
-      ++escapes_started_;
-      visited_count_ = 0;
-      visited_next_ = 0;
-    }
-    escape_ = EscapeState::Searching;
-    ++escape_legs_;
-    escape_origin_ = p;
-    for (std::size_t i = 0; i < kHashSize; ++i) hash_[i] = 0;
-    escape_nodes_[0] = EscapeNode{0, 0, 0, 0, 0.0f, (p - goal_).norm()};
-    for (std::uint8_t& b : closed_) b = 0;
-    (void)hash_insert(0, 0, 0, 0);
-    escape_count_ = 1;
-    heap_size_ = 0;
-    heap_push(0);
-    escape_best_ = -1;
-    escape_best_score_ = 0.0f;
-    escape_progress_ = false;
-    path_len_ = 0;
-    path_cursor_ = 0;
-  }
-
-  static std::uint32_t hash_of(int x, int y, int z) {
-    std::uint32_t h = static_cast<std::uint32_t>(x) * 73856093u;
-    h ^= static_cast<std::uint32_t>(y) * 19349663u;
-    h ^= static_cast<std::uint32_t>(z) * 83492791u;
-    return h;
-  }
-  // Returns the node index or -1. Bounded probe: the table is at most half full.
-  [[nodiscard]] int hash_find(int x, int y, int z) const {
-    std::size_t slot = hash_of(x, y, z) & (kHashSize - 1);
-    for (std::size_t probe = 0; probe < kHashSize; ++probe) {
-      const std::uint16_t v = hash_[slot];
-      if (v == 0) return -1;
-      const EscapeNode& e = escape_nodes_[v - 1u];
-      if (e.x == x && e.y == y && e.z == z) return static_cast<int>(v - 1u);
-      slot = (slot + 1) & (kHashSize - 1);
-    }
-    return -1;
-  }
-  bool hash_insert(int x, int y, int z, std::size_t index) {
-    std::size_t slot = hash_of(x, y, z) & (kHashSize - 1);
-    for (std::size_t probe = 0; probe < kHashSize; ++probe) {
-      if (hash_[slot] == 0) {
-        hash_[slot] = static_cast<std::uint16_t>(index + 1);
-        return true;
-      }
-      slot = (slot + 1) & (kHashSize - 1);
-    }
-    return false;
-  }
-  // Escape heuristic: distance to the goal plus what earlier searches learned about the cell.
-  [[nodiscard]] std::size_t escape_budget() const {
-    const std::size_t n = cfg_.escape_search_nodes;
-    return n == 0 || n > EscapeNodes ? EscapeNodes : n;
-  }
-  [[nodiscard]] float learn_unit() const { return cfg_.escape_grid * 0.125f; }
-  [[nodiscard]] float escape_h(const Vec3& pos) const {
-    return (pos - goal_).norm() + learned_.cost(pos, cfg_.escape_grid, learn_unit());
-  }
-  // RTAA* update after a search through Unknown: every expanded node s learns
-  // h(s) >= (f* - g(s)) / weight, f* the priority of the node the search settled on. One O(1)
-  // table write per escape node (at most EscapeNodes), in the step the search ends.
-  void learn(float f_star) {
-    if (LearnSlots == 0) return;
-    for (std::size_t i = 0; i < escape_count_; ++i) {
-      if ((closed_[i / 8] & (1u << (i % 8))) == 0) continue;
-      const Vec3 pos = escape_pos(escape_nodes_[i]);
-      const float h = (f_star - escape_nodes_[i].g) / cfg_.escape_heuristic_weight;
-      learned_.raise(pos, cfg_.escape_grid, learn_unit(), h - (pos - goal_).norm());
-    }
-  }
-  [[nodiscard]] Vec3 escape_pos(const EscapeNode& e) const {
-    return escape_origin_ +
-           Vec3(static_cast<float>(e.x), static_cast<float>(e.y), static_cast<float>(e.z)) * cfg_.escape_grid;
-  }
-
-  // Frontier targets already reached in this escape (bounded: the oldest is overwritten), so
-  // a frontier that stays a frontier after the vehicle looked from it is not chosen again.
-  void remember_frontier(const Vec3& target) {
-    visited_[visited_next_] = target;
-    visited_next_ = (visited_next_ + 1) % kVisitedFrontiers;
-    if (visited_count_ < kVisitedFrontiers) ++visited_count_;
-  }
-  [[nodiscard]] bool near_visited(const Vec3& pos) const {
-    const float r = 2.0f * cfg_.escape_grid;
-    for (std::size_t i = 0; i < visited_count_; ++i) {
-      if ((visited_[i] - pos).squaredNorm() < r * r) return true;
-    }
-    return false;
-  }
-
-  void consider_target(std::size_t index, bool frontier) {
-    const Vec3 pos = escape_pos(escape_nodes_[index]);
-    const float h = (pos - goal_).norm();
-    if (!frontier && !(h < best_h_ - cfg_.progress_min)) return;
-    if (frontier && near_visited(pos)) return;
-    const float score = h + cfg_.escape_path_weight * escape_nodes_[index].g;
-    if (escape_best_ < 0 || score < escape_best_score_) {
-      escape_best_ = static_cast<int>(index);
-      escape_best_score_ = score;
-    }
-  }
-
-  // Binary min-heap of node indices by f (open list of the escape search). O(log n).
-  void heap_push(std::size_t index) {
-    std::size_t i = heap_size_++;
-    heap_[i] = static_cast<std::uint16_t>(index);
-    while (i > 0) {
-      const std::size_t up = (i - 1) / 2;
-      if (!(escape_nodes_[heap_[i]].f < escape_nodes_[heap_[up]].f)) break;
-      const std::uint16_t t = heap_[i];
-      heap_[i] = heap_[up];
-      heap_[up] = t;
-      i = up;
-    }
-  }
-  std::size_t heap_pop() {
-    const std::size_t top = heap_[0];
-    heap_[0] = heap_[--heap_size_];
-    std::size_t i = 0;
-    for (;;) {
-      const std::size_t l = 2 * i + 1, r = l + 1;
-      std::size_t m = i;
-      if (l < heap_size_ && escape_nodes_[heap_[l]].f < escape_nodes_[heap_[m]].f) m = l;
-      if (r < heap_size_ && escape_nodes_[heap_[r]].f < escape_nodes_[heap_[m]].f) m = r;
-      if (m == i) break;
-      const std::uint16_t t = heap_[i];
-      heap_[i] = heap_[m];
-      heap_[m] = t;
-      i = m;
-    }
-    return top;
-  }
-
+  // The dead-end escape's step (dead_end_escape.hpp), with this planner's segment query.
+  // Returns true when the step ends with it (searching, or following its path).
   template <class Map>
-  void escape_step(const Map& map, const Vec3& p, Plan& plan) {
-    if (escape_ == EscapeState::Searching) {
+  bool run_escape(const Map& map, const Vec3& p, Plan& plan) {
+    using Outcome = typename Escape::Outcome;
+    const auto along = [&](const Vec3& a, const Vec3& b) { return query_along(map, a, b, plan); };
+    const Outcome o =
+        escape_.step(map, along, p, goal_, best_h_, plan.nodes_evaluated, kMaxNodesPerStep, plan.path);
+    if (o == Outcome::Hold || o == Outcome::Follow) {
       plan.mode = PlanMode::Escape;
-      const std::size_t n = direction_count();
-      const int zl = static_cast<int>(cfg_.escape_z_levels);
-      const bool optimistic = cfg_.escape_through_unknown;
-      bool done = false;
-      for (std::size_t e = 0; e < EscapeStepExpansions && heap_size_ > 0 && !done && budget_allows(plan, n);
-           ++e) {
-        if (optimistic && escape_count_ >= escape_budget()) {
-          // Budget spent: head for the most promising open node (least g + weight * h), and
-          // learn (RTAA*) so the next search from there does not lead back here.
-          escape_best_ = static_cast<int>(heap_[0]);
-          escape_progress_ =
-              (escape_pos(escape_nodes_[heap_[0]]) - goal_).norm() < best_h_ - cfg_.progress_min;
-          learn(escape_nodes_[heap_[0]].f);
-          done = true;
-          break;
-        }
-        const std::size_t u = heap_pop();
-        closed_[u / 8] = static_cast<std::uint8_t>(closed_[u / 8] | (1u << (u % 8)));
-        const EscapeNode cur = escape_nodes_[u];
-        const Vec3 upos = escape_pos(cur);
-        if (u != 0 && (upos - goal_).norm() < best_h_ - cfg_.progress_min) {
-          escape_best_ = static_cast<int>(u);  // real progress: go there
-          escape_progress_ = true;
-          if (optimistic) learn(cur.f);
-          done = true;
-          break;
-        }
-        bool frontier = false;
-        for (std::size_t i = 0; i < n; ++i) {
-          const Offset& d = direction(i);
-          const int x = cur.x + d.x, y = cur.y + d.y, z = cur.z + d.z;
-          if (z > zl || z < -zl) continue;
-          if (x > 30000 || x < -30000 || y > 30000 || y < -30000) continue;
-          if (hash_find(x, y, z) >= 0) continue;
-          bump(plan.nodes_evaluated, 1);
-          const float g = cur.g + to_vec(d).norm() * cfg_.escape_grid;
-          EscapeNode next{static_cast<std::int16_t>(x),
-                          static_cast<std::int16_t>(y),
-                          static_cast<std::int16_t>(z),
-                          static_cast<std::uint16_t>(u),
-                          g,
-                          0.0f};
-          const Vec3 vpos = escape_pos(next);
-          if (!map.in_window(vpos)) {
-            frontier = true;
-            continue;
-          }
-          const Occupancy o = query_along(map, upos, vpos, plan);
-          if (o == Occupancy::Unknown) frontier = true;
-          const bool passable =
-              o == Occupancy::Free || (o == Occupancy::Unknown && cfg_.escape_through_unknown);
-          if (!passable || escape_count_ >= EscapeNodes) continue;
-          next.f = g + cfg_.escape_heuristic_weight * escape_h(vpos);
-          escape_nodes_[escape_count_] = next;
-          (void)hash_insert(x, y, z, escape_count_);
-          heap_push(escape_count_);
-          ++escape_count_;
-        }
-        if (frontier && !optimistic && u != 0) consider_target(u, true);
-      }
-      if (!done && heap_size_ > 0) return;  // keep searching next step
-      if (escape_best_ <= 0) {              // nothing better reachable
-        escape_ = EscapeState::Off;
-        stall_count_ = 0;
-        plan.mode = PlanMode::NoPath;
-        return;
-      }
-      // Extract the path root -> target (stored reversed, followed from the back).
-      path_len_ = 0;
-      for (int v = escape_best_; v != 0 && path_len_ < EscapeNodes; v = escape_nodes_[v].parent) {
-        path_[path_len_++] = static_cast<std::uint16_t>(v);
-      }
-      path_cursor_ = path_len_;  // next waypoint is path_[path_cursor_ - 1]
-      escape_ = EscapeState::Following;
-      return;
+      return true;
     }
-    // Following: advance past reached waypoints, pull the string as far as the map allows.
-    const float reach = cfg_.escape_grid * 0.6f;
-    while (path_cursor_ > 0 && (escape_pos(escape_nodes_[path_[path_cursor_ - 1]]) - p).norm() < reach)
-      --path_cursor_;
-    if (path_cursor_ == 0) {
-      const Vec3 target = escape_pos(escape_nodes_[static_cast<std::size_t>(escape_best_)]);
-      if (!escape_progress_) {  // a frontier reached: look again from here, same best H
-        remember_frontier(target);
-        begin_escape(p);
-        plan.mode = PlanMode::Escape;
-        return;
-      }
-      escape_ = EscapeState::Off;  // real progress: hand back to Cell A*
-      cost_.reanchor(target);
+    if (o == Outcome::Progress) {  // hand back to Cell A*, the line re-anchored at the target
+      cost_.reanchor(escape_.target());
       best_h_ = (p - goal_).norm();
-      stall_count_ = 0;
-      visited_count_ = 0;
-      return;
     }
-    std::size_t first = path_cursor_;  // 1-based position of the first waypoint to commit
-    const std::size_t look = cfg_.escape_lookahead > 0 ? cfg_.escape_lookahead : MaxCellSize;
-    std::size_t checks = 0;  // at most look + 1 <= MaxCellSize + 1 per step (kMaxNodesPerStep)
-    for (std::size_t j = (path_cursor_ > look ? path_cursor_ - look : 1); j < path_cursor_; ++j) {
-      ++checks;
-      if (query_along(map, p, escape_pos(escape_nodes_[path_[j - 1]]), plan) == Occupancy::Free) {
-        first = j;
-        break;
-      }
-    }
-    if (first == path_cursor_) {
-      ++checks;
-      if (query_along(map, p, escape_pos(escape_nodes_[path_[first - 1]]), plan) != Occupancy::Free) {
-        bump(plan.nodes_evaluated, checks);
-        begin_escape(p);  // the path got blocked (newly seen obstacle): search again from here
-        plan.mode = PlanMode::Escape;
-        return;
-      }
-    }
-    path_cursor_ = first;
-    plan.mode = PlanMode::Escape;
-    (void)plan.path.push_back(escape_pos(escape_nodes_[path_[first - 1]]));
-    // The rest of the path may run through Unknown (escape_through_unknown): commit further
-    // waypoints only while their segments are known free, within the same check budget.
-    for (std::size_t j = first - 1; j > 0 && !plan.path.full() && checks < look + 1; --j) {
-      ++checks;
-      if (query_along(map, escape_pos(escape_nodes_[path_[j]]), escape_pos(escape_nodes_[path_[j - 1]]),
-                      plan) != Occupancy::Free)
-        break;
-      (void)plan.path.push_back(escape_pos(escape_nodes_[path_[j - 1]]));
-    }
-    bump(plan.nodes_evaluated, checks);
+    stall_count_ = 0;
+    return false;  // the escape finished or was abandoned: plan normally this step
   }
+
+  using Escape = DeadEndEscape<EscapeNodes, EscapeStepExpansions, LearnSlots>;
 
   CellSearchConfig cfg_{};
-  Vec3 from_ = Vec3::Zero();  // this step's position and the radius its segments are checked with
-  float from_radius_ = 0.0f;
   float known_radius_ = 0.0f;
   Vec3 start_ = Vec3::Zero();
-  Vec3 goal_ = Vec3::Zero();
-  CellCost cost_{};
   float best_h_ = 0.0f;
   std::uint16_t stall_count_ = 0;
-  std::uint32_t escapes_started_ = 0;
-
-  EscapeState escape_ = EscapeState::Off;
-  VisitMemory<VisitSlots> visits_{};   // empty (fits in padding) when VisitSlots is 0
-  LearnedCost<LearnSlots> learned_{};  // the escape's learned cost-to-go; empty when LearnSlots is 0
-  std::uint8_t closed_[(EscapeNodes + 7) / 8]{};  // escape nodes expanded in this search (bitset)
-  Vec3 escape_origin_ = Vec3::Zero();
-  EscapeNode escape_nodes_[EscapeNodes]{};
-  std::uint16_t hash_[kHashSize]{};
-  std::uint16_t path_[EscapeNodes]{};
-  std::uint16_t heap_[EscapeNodes]{};
-  std::size_t heap_size_ = 0;
-  std::size_t escape_count_ = 0;
-  int escape_best_ = -1;
-  float escape_best_score_ = 0.0f;
-  bool escape_progress_ = false;  // the target makes real progress (else it is a frontier)
-  std::uint32_t escape_legs_ = 0;
-  static constexpr std::size_t kVisitedFrontiers = 16;
-  Vec3 visited_[kVisitedFrontiers]{};
-  std::size_t visited_count_ = 0;
-  std::size_t visited_next_ = 0;
-  std::size_t path_len_ = 0;
-  std::size_t path_cursor_ = 0;
+  Escape escape_{};
 };
 
 }  // namespace cella
