@@ -15,6 +15,7 @@
 #include "cella/profiles.hpp"
 #include "grid_map.hpp"
 #include "scenario.hpp"
+#include "test_world.hpp"
 
 namespace {
 
@@ -23,11 +24,7 @@ using cella::PlanMode;
 using cella::Vec3;
 using cella::test::WallWorld;
 using Car = cella::CarSearch<>;
-
-template <class T>
-std::unique_ptr<T> make_world() {
-  return std::make_unique<T>(cella::test::wall_world_origin(), 0.2f);
-}
+using cella::test::make_world;
 
 // The bicycle model's exact arc in double precision (an independent oracle of the
 // tabulated-chord-and-rotation form the planner uses): the rear axle turns about the centre
@@ -147,12 +144,7 @@ static_assert(Budgeted::kMaxNodesPerStep == 24, "the budget is the bound");
 static_assert(Budgeted::max_nodes_per_step() == 24, "and so is the function");
 static_assert(Unbudgeted::kMaxNodesPerStep == Unbudgeted::kFullStepNodes, "no budget: the full bound");
 
-template <class Map>
-void add_u_trap(Map& map) {  // tests/planner's dead end (planner_test.cpp)
-  map.add_box(Vec3(4.0f, -2.0f, -1.0f), Vec3(4.4f, 2.0f, 6.0f));
-  map.add_box(Vec3(1.6f, 1.8f, -1.0f), Vec3(4.4f, 2.2f, 6.0f));
-  map.add_box(Vec3(1.6f, -2.2f, -1.0f), Vec3(4.4f, -1.8f, 6.0f));
-}
+using cella::test::add_u_trap;  // the dead end of escape_test.cpp
 
 cella::UavNavigatorConfig planar_config() {
   cella::UavNavigatorConfig c = cella::test::scenario_uav_config();

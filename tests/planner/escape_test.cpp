@@ -1,7 +1,9 @@
-// The dead-end escape through Unknown space with learning (CellSearch::escape_through_unknown,
-// LearnedCost), on planar GridMap worlds seen through a short-range sensor: a long wall across
-// the way to the goal with a pocket facing the start. The vehicle jumps to the first committed
-// node every step (a perfect tracker), so the only thing under test is the planner's choice.
+// The dead-end escape (dead_end_escape.hpp, run by CellSearch). Through Unknown space with
+// learning (escape_through_unknown, LearnedCost) on planar GridMap worlds seen through a
+// short-range sensor: a long wall across the way to the goal with a pocket facing the start.
+// The vehicle jumps to the first committed node every step (a perfect tracker), so the only
+// thing under test is the planner's choice. Then the frontier escape in the navigator's loop,
+// in the U-shaped trap.
 #include <gtest/gtest.h>
 
 #include <cstdio>
@@ -10,8 +12,11 @@
 
 #include "alloc_guard.hpp"
 #include "cella/cell_search.hpp"
+#include "cella/navigator.hpp"
 #include "cella/visit_memory.hpp"
 #include "grid_map.hpp"
+#include "scenario.hpp"
+#include "test_world.hpp"
 
 namespace {
 
@@ -201,6 +206,48 @@ TEST(LearnedCost, RaisesNeverLowersAndSaturates) {
   none.raise(a, grid, unit, 5.0f);
   EXPECT_EQ(none.cost(a, grid, unit), 0.0f);
   static_assert(sizeof(cella::LearnedCost<64>) == 128, "two bytes per slot");
+}
+
+// --- The escape in the navigator's loop (frontier targets, the default capacities) ---
+
+using DefaultNav = cella::UavNavigator<cella::CellSearch<>>;
+using cella::test::add_u_trap;
+using cella::test::make_world;
+using cella::test::uav_config;
+using cella::test::WallWorld;
+
+// Greedy Cell A* runs into the cup of the U-shaped trap; the escape search must get it out and
+// the mission must still arrive.
+TEST(DeadEnd, UShapedTrapEscapesAndArrives) {
+  auto map = make_world<WallWorld>();
+  add_u_trap(*map);
+  DefaultNav nav;
+  auto cfg = uav_config();
+  cfg.search.stall_steps = 40;
+  ASSERT_TRUE(nav.configure(cfg));
+  const auto run = cella::test::fly(nav, *map, Vec3(0.0f, 0.0f, 2.5f), Vec3(7.5f, 0.0f, 2.5f), 3000, 4.0f);
+  std::printf(
+      "u-trap: arrived %d steps %d fast %d avoid %d escape %d nopath %d escapes %u len %.2f clear %.3f\n",
+      run.arrived, run.steps, run.fast_steps, run.avoid_steps, run.escape_steps, run.nopath_steps,
+      nav.search().escapes_started(), static_cast<double>(run.path_length),
+      static_cast<double>(run.min_clearance));
+  EXPECT_TRUE(run.arrived);
+  EXPECT_GE(nav.search().escapes_started(), 1u);
+  EXPECT_GT(run.escape_steps, 0);
+  EXPECT_GE(run.min_clearance, 0.3f);
+}
+
+TEST(DeadEnd, WithoutEscapeTheSameTrapStalls) {
+  // The control experiment: the escape is what gets the vehicle out.
+  auto map = make_world<WallWorld>();
+  add_u_trap(*map);
+  DefaultNav nav;
+  auto cfg = uav_config();
+  cfg.search.escape_enabled = false;
+  ASSERT_TRUE(nav.configure(cfg));
+  const auto run = cella::test::fly(nav, *map, Vec3(0.0f, 0.0f, 2.5f), Vec3(7.5f, 0.0f, 2.5f), 3000, 4.0f);
+  EXPECT_FALSE(run.arrived);
+  EXPECT_EQ(nav.search().escapes_started(), 0u);
 }
 
 }  // namespace

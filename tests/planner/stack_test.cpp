@@ -1,0 +1,147 @@
+// VehicleStack (vehicle_stack.hpp), the composition every entry point flies: a goal requested
+// before there is a pose is retried until accepted, the body's volume and (once) the start spot
+// are marked free, a car's points, pose and goal are projected onto its plane, and a refused
+// configuration is reported by kind.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdint>
+#include <memory>
+
+#include "cella/profiles.hpp"
+#include "cella/vehicle_stack.hpp"
+
+namespace {
+
+using cella::GoalError;
+using cella::MissionState;
+using cella::Occupancy;
+using cella::StackError;
+using cella::Vec3;
+using UavStack = cella::VehicleStack<cella::profile::McuUav>;
+using CarStack = cella::VehicleStack<cella::profile::Tx2Car>;
+
+cella::PoseEstimate pose_at(const Vec3& p, std::uint64_t now) {
+  cella::PoseEstimate pose;
+  pose.position = p;
+  pose.stamp_us = now;
+  return pose;
+}
+
+TEST(VehicleStack, AGoalRequestedBeforeAPoseIsRetriedUntilAccepted) {
+  auto stack = std::make_unique<UavStack>();
+  const Vec3 p(0.0f, 0.0f, 1.0f);
+  ASSERT_EQ(stack->configure(UavStack::Config{}, p), StackError::None);
+  stack->request_goal(Vec3(4.0f, 0.0f, 1.0f));
+  std::uint64_t now = 1000000;
+  cella::PoseEstimate broken = pose_at(p, now);
+  broken.position.x() = std::nanf("");
+  for (int i = 0; i < 3; ++i) {
+    now += 50000;
+    broken.stamp_us = now;
+    const auto u = stack->update(broken, now);
+    EXPECT_FALSE(u.goal_accepted);
+    EXPECT_EQ(u.goal_error, GoalError::NoPose);
+    EXPECT_TRUE(stack->goal_pending());
+    EXPECT_EQ(stack->navigator().state(), MissionState::Idle);
+  }
+  now += 50000;
+  const auto u = stack->update(pose_at(p, now), now);
+  EXPECT_TRUE(u.goal_accepted);
+  EXPECT_EQ(u.goal_error, GoalError::None);
+  EXPECT_FALSE(stack->goal_pending());
+  EXPECT_EQ(stack->navigator().state(), MissionState::Navigate);
+  EXPECT_TRUE(u.step.planned);  // the goal's first plan is this period's
+  EXPECT_EQ(stack->navigator().goal(), Vec3(4.0f, 0.0f, 1.0f));
+}
+
+TEST(VehicleStack, TheStartSpotOnceAndTheBodyEveryPeriodAreMarkedFree) {
+  auto stack = std::make_unique<UavStack>();
+  const Vec3 p0(0.0f, 0.0f, 1.0f), p1(3.0f, 0.0f, 1.0f);
+  UavStack::Config cfg;
+  ASSERT_EQ(stack->configure(cfg, p0), StackError::None);
+  const float body = stack->body_free_radius();
+  EXPECT_GT(body, cfg.body_radius);
+  const Vec3 beside(0.0f, body + 0.3f, 0.0f);  // beyond the body, inside the start spot
+  ASSERT_EQ(stack->map().at(p0), Occupancy::Unknown);
+  std::uint64_t now = 1000000;
+  (void)stack->update(pose_at(p0, now), now);
+  EXPECT_EQ(stack->map().at(p0), Occupancy::Free);
+  EXPECT_EQ(stack->map().at(p0 + beside), Occupancy::Free);
+  EXPECT_EQ(stack->map().at(p1), Occupancy::Unknown);
+  now += 50000;
+  (void)stack->update(pose_at(p1, now), now);
+  EXPECT_EQ(stack->map().at(p1), Occupancy::Free);
+  EXPECT_EQ(stack->map().at(p1 + beside), Occupancy::Unknown);  // the start spot is cleared once
+}
+
+TEST(VehicleStack, ACarsPointsPoseAndGoalAreProjectedOntoItsPlane) {
+  auto stack = std::make_unique<CarStack>();
+  CarStack::Config cfg;
+  cfg.plane_z = 0.5f;
+  ASSERT_EQ(stack->configure(cfg, Vec3(0.0f, 0.0f, 3.0f)), StackError::None);
+  Vec3 points[2] = {Vec3(2.0f, 0.0f, 3.0f), Vec3(2.0f, 0.2f, -1.0f)};
+  ASSERT_TRUE(stack->sense(Vec3(0.0f, 0.0f, 2.0f), points, 2).has_value());
+  EXPECT_EQ(points[0].z(), 0.5f);
+  EXPECT_EQ(points[1].z(), 0.5f);
+  EXPECT_EQ(stack->map().at(Vec3(2.0f, 0.0f, 0.5f)), Occupancy::Occupied);
+  EXPECT_EQ(stack->map().at(Vec3(1.0f, 0.0f, 0.5f)), Occupancy::Free);  // the ray's way
+  stack->request_goal(Vec3(4.0f, -2.0f, 7.0f));
+  const std::uint64_t now = 1000000;
+  const auto u = stack->update(pose_at(Vec3(0.0f, 0.0f, 2.0f), now), now);
+  EXPECT_TRUE(u.goal_accepted);
+  EXPECT_EQ(stack->navigator().goal(), Vec3(4.0f, -2.0f, 0.5f));
+  EXPECT_EQ(stack->map().at(Vec3(0.0f, 0.0f, 0.5f)), Occupancy::Free);  // the body, on the plane
+}
+
+TEST(VehicleStack, ARefusedConfigurationSaysWhichPartRefused) {
+  auto stack = std::make_unique<UavStack>();
+  const Vec3 c(0.0f, 0.0f, 1.0f);
+  UavStack::Config cfg;
+  cfg.body_radius = -0.1f;
+  EXPECT_EQ(stack->configure(cfg, c), StackError::BadGeometry);
+  cfg = UavStack::Config{};
+  cfg.plane_z = std::nanf("");
+  EXPECT_EQ(stack->configure(cfg, c), StackError::BadGeometry);
+  EXPECT_EQ(stack->configure(UavStack::Config{}, Vec3(std::nanf(""), 0.0f, 1.0f)), StackError::BadGeometry);
+  cfg = UavStack::Config{};
+  cfg.map_resolution = 0.0f;
+  EXPECT_EQ(stack->configure(cfg, c), StackError::BadMap);
+  cfg = UavStack::Config{};
+  cfg.navigator.max_yaw_rate = 0.0f;
+  EXPECT_EQ(stack->configure(cfg, c), StackError::BadNavigator);
+  EXPECT_EQ(stack->configure(UavStack::Config{}, c), StackError::None);
+}
+
+// A configuration refused for its geometry is refused before anything is touched: the stack
+// keeps its configuration, map and mission, and flies on as before.
+TEST(VehicleStack, ARefusedGeometryLeavesTheRunningMissionAsItWas) {
+  auto stack = std::make_unique<UavStack>();
+  auto twin = std::make_unique<UavStack>();
+  const Vec3 p(0.0f, 0.0f, 1.0f), goal(4.0f, 0.0f, 1.0f);
+  for (UavStack* s : {stack.get(), twin.get()}) {
+    ASSERT_EQ(s->configure(UavStack::Config{}, p), StackError::None);
+    s->request_goal(goal);
+  }
+  std::uint64_t now = 1000000;
+  ASSERT_TRUE(stack->update(pose_at(p, now), now).goal_accepted);
+  ASSERT_TRUE(twin->update(pose_at(p, now), now).goal_accepted);
+  UavStack::Config bad;
+  bad.body_radius = 0.5f;
+  bad.safety_margin = -0.2f;
+  EXPECT_EQ(stack->configure(bad, Vec3(9.0f, 9.0f, 9.0f)), StackError::BadGeometry);
+  EXPECT_EQ(stack->config().body_radius, UavStack::Config{}.body_radius);
+  EXPECT_EQ(stack->config().safety_margin, UavStack::Config{}.safety_margin);
+  for (int i = 0; i < 20; ++i) {
+    now += 50000;
+    const Vec3 at = p + Vec3(0.05f * static_cast<float>(i), 0.0f, 0.0f);
+    const auto a = stack->update(pose_at(at, now), now);
+    const auto b = twin->update(pose_at(at, now), now);
+    EXPECT_EQ(a.step.state, MissionState::Navigate);
+    EXPECT_EQ(a.step.state, b.step.state);
+    EXPECT_EQ(a.step.setpoint.position, b.step.setpoint.position) << i;
+    EXPECT_EQ(a.step.setpoint.velocity, b.step.setpoint.velocity) << i;
+  }
+}
+
+}  // namespace
