@@ -187,8 +187,9 @@ class CellSearch : public PlannerBase<Capacity::visit_slots> {
   CellSearch() = default;
 
   /// Starts a mission from `start` to `goal` with `config`: clears the hysteresis, the
-  /// progress watch, any escape and the visit memory. O(VisitSlots) (the escape hash table is
-  /// cleared lazily). On error the previous mission is left untouched.
+  /// progress watch, any escape, its learned cost and the visit memory. O(VisitSlots +
+  /// LearnSlots) (the escape's node store is cleared when a search starts). On error the
+  /// previous mission is left untouched.
   PlanError reset(const Vec3& start, const Vec3& goal, const CellSearchConfig& config = CellSearchConfig{}) {
     if (!all_finite(start) || !all_finite(goal)) return PlanError::NotFinite;
     if (!common_config_ok(config.vehicle_radius, config.avoidance_range, config.goal_tolerance, config.w1,
@@ -291,6 +292,8 @@ class CellSearch : public PlannerBase<Capacity::visit_slots> {
   [[nodiscard]] std::uint8_t visits(const Vec3& p) const { return visits_.count(p, cfg_.grid); }
 
  private:
+  using Escape = DeadEndEscape<EscapeNodes, EscapeStepExpansions, LearnSlots>;
+
   struct Candidate {
     float j;
     std::uint8_t dir;
@@ -473,8 +476,6 @@ class CellSearch : public PlannerBase<Capacity::visit_slots> {
     stall_count_ = 0;
     return false;  // the escape finished or was abandoned: plan normally this step
   }
-
-  using Escape = DeadEndEscape<EscapeNodes, EscapeStepExpansions, LearnSlots>;
 
   CellSearchConfig cfg_{};
   float known_radius_ = 0.0f;

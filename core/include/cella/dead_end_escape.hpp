@@ -79,8 +79,8 @@ class DeadEndEscape {
     learned_.clear();
   }
 
-  /// Starts a search from `p` (a new escape when off, another leg when on). O(Nodes / 4) (the
-  /// hash table and the closed set are cleared).
+  /// Starts a search from `p` (a new escape when off, another leg when on). O(Nodes) (the
+  /// hash table, at most 4 * Nodes slots, and the closed set are cleared).
   void begin(const Vec3& p, const Vec3& goal) {
     if (state_ == State::Off) {
       ++started_;
