@@ -10,6 +10,7 @@ constexpr MessageInfo info_of() {
 constexpr MessageInfo kMessages[] = {
     info_of<Heartbeat>(),
     info_of<SetMode>(),
+    info_of<Attitude>(),
     info_of<LocalPositionNed>(),
     info_of<CommandLong>(),
     info_of<CommandAck>(),
@@ -17,6 +18,8 @@ constexpr MessageInfo kMessages[] = {
     info_of<PositionTargetLocalNed>(),
     info_of<ObstacleDistance>(),
     info_of<Odometry>(),
+    info_of<Timesync>(),
+    info_of<Statustext>(),
 };
 
 }  // namespace

@@ -1,6 +1,9 @@
 #include "cella/drivers/offboard_link.hpp"
 
 #include <cmath>
+#include <cstring>
+
+#include "cella/float_math.hpp"
 
 namespace cella::drivers {
 
@@ -10,6 +13,8 @@ constexpr std::uint8_t kMavFrameLocalNedChild = 1;
 constexpr std::uint8_t kPx4MainModeOffboard = 6;
 constexpr std::uint8_t kArduCopterGuided = 4;
 constexpr std::uint8_t kArduRoverGuided = 15;
+constexpr std::int64_t kTimesyncResetUs = 500000;  ///< a sample this far off: the autopilot restarted
+constexpr std::uint16_t kStreamIds[] = {mavlink::LocalPositionNed::kId, mavlink::Attitude::kId};
 
 // POSITION_TARGET_TYPEMASK: a set bit means "ignore".
 constexpr std::uint16_t kIgnorePosition = 0x0007, kIgnoreVelocity = 0x0038, kIgnoreAccel = 0x01C0;
@@ -72,6 +77,59 @@ mavlink::SetPositionTargetLocalNed position_target_message(const SetpointEnu& sp
   }
   m.type_mask = mask;
   return m;
+}
+
+mavlink::SetPositionTargetLocalNed rover_target_message(const SetpointEnu& sp, bool yaw_known, float yaw,
+                                                        std::uint32_t time_boot_ms,
+                                                        std::uint8_t target_system,
+                                                        std::uint8_t target_component) {
+  mavlink::SetPositionTargetLocalNed m;
+  m.time_boot_ms = time_boot_ms;
+  m.target_system = target_system;
+  m.target_component = target_component;
+  const float ve = sp.value.x(), vn = sp.value.y();
+  const float speed = std::sqrt(ve * ve + vn * vn);
+  if (!(speed >= kRoverStopSpeed) || !yaw_known || !std::isfinite(yaw)) {
+    // Rover: velocity and yaw rate used, yaw ignored -> turn rate 0, speed 0: still, no steering.
+    m.coordinate_frame = mavlink::kFrameLocalNed;
+    m.type_mask = static_cast<std::uint16_t>(kIgnorePosition | kIgnoreVz | kIgnoreAccel | kIgnoreYaw);
+    return m;
+  }
+  float s = 0.0f, c = 1.0f;
+  fmath::sin_cos(yaw, s, c);
+  const float forward = ve * c + vn * s;
+  const float left = -ve * s + vn * c;
+  // The nose points along the velocity going forward, against it reversing.
+  const float travel = fmath::atan2(vn, ve);
+  const float nose = forward >= 0.0f ? travel : fmath::wrap_angle(travel + 3.14159265f);
+  const float turn_enu = fmath::wrap_angle(nose - yaw);
+  m.coordinate_frame = mavlink::kFrameBodyNed;
+  m.vx = forward;
+  m.vy = -left;       // FRD: right
+  m.yaw = -turn_enu;  // NED headings turn clockwise
+  m.type_mask = static_cast<std::uint16_t>(kIgnorePosition | kIgnoreVz | kIgnoreAccel | kIgnoreYawRate);
+  return m;
+}
+
+const char* to_string(LinkEvent::Kind k) {
+  switch (k) {
+    case LinkEvent::Kind::StatusText:
+      return "StatusText";
+    case LinkEvent::Kind::CommandAck:
+      return "CommandAck";
+    case LinkEvent::Kind::StreamRefused:
+      return "StreamRefused";
+    case LinkEvent::Kind::StreamUnanswered:
+      return "StreamUnanswered";
+    default:
+      return "AutopilotMismatch";
+  }
+}
+
+const char* mav_result_name(std::uint8_t result) {
+  static constexpr const char* kNames[] = {"ACCEPTED", "TEMPORARILY_REJECTED", "DENIED",   "UNSUPPORTED",
+                                           "FAILED",   "IN_PROGRESS",          "CANCELLED"};
+  return result < sizeof kNames / sizeof kNames[0] ? kNames[result] : "UNKNOWN";
 }
 
 const char* to_string(LinkState s) {
@@ -196,37 +254,61 @@ void OffboardLink::handle(const mavlink::Frame& f, port::Micros now) {
     last_autopilot_hb_ = now;
     autopilot_custom_mode_ = hb.custom_mode;
     autopilot_base_mode_ = hb.base_mode;
+    autopilot_kind_ = hb.autopilot;
+    vehicle_type_ = hb.type;
     ++counters_.autopilot_heartbeats;
     if (state_ == LinkState::WaitingForAutopilot) {
+      on_autopilot_up(now);
       enter(engage_requested_ ? LinkState::PreStreaming : LinkState::Standby, now);
     } else if (state_ == LinkState::LinkLost) {
+      on_autopilot_up(now);
       enter(LinkState::Standby, now);
     }
+    return;
+  }
+  // STATUSTEXT may come from any component of the autopilot's system (a camera, a gimbal).
+  mavlink::Statustext st;
+  if (target_sysid_ != 0 && f.sysid == target_sysid_ && mavlink::decode_message(f, st)) {
+    ++counters_.statustexts;
+    LinkEvent e;
+    e.kind = LinkEvent::Kind::StatusText;
+    e.time_us = now;
+    e.severity = st.severity;
+    std::size_t n = 0;
+    while (n < mavlink::Statustext::kTextLen && st.text[n] != '\0') ++n;
+    std::memcpy(e.text, st.text, n);
+    e.text[n] = '\0';
+    push_event(e);
     return;
   }
   if (!from_target) return;
   mavlink::CommandAck ack;
   if (mavlink::decode_message(f, ack)) {
-    // Truncated extensions read as 0 = "any"; otherwise the ack must be addressed to us.
-    if (ack.target_system != 0 && ack.target_system != config_.sysid) return;
-    if (ack.target_component != 0 && ack.target_component != config_.compid) return;
-    const bool ours = (state_ == LinkState::RequestingMode && ack.command == mavlink::kCmdDoSetMode) ||
-                      (state_ == LinkState::Arming && ack.command == mavlink::kCmdComponentArmDisarm);
-    if (!ours || !awaiting_ack_) return;
-    const auto result = static_cast<mavlink::MavResult>(ack.result);
-    if (result == mavlink::MavResult::InProgress) {
-      request_deadline_ = now + config_.ack_timeout_us;
-      return;
-    }
-    awaiting_ack_ = false;
-    if (result == mavlink::MavResult::Accepted) {
-      ++counters_.acks_accepted;
-      ack_accepted_ = true;
-      request_deadline_ = now + config_.confirm_timeout_us;
-    } else {
-      ++counters_.acks_rejected;
-      retry_at_ = now + config_.retry_delay_us;
-    }
+    handle_ack(ack, now);
+    return;
+  }
+  mavlink::Timesync ts;
+  if (mavlink::decode_message(f, ts)) {
+    handle_timesync(ts, f, now);
+    return;
+  }
+  mavlink::Attitude att;
+  if (mavlink::decode_message(f, att)) {
+    if (!std::isfinite(att.roll) || !std::isfinite(att.pitch) || !std::isfinite(att.yaw)) return;
+    // Euler 3-2-1 (yaw, pitch, roll) of body FRD in NED, as a quaternion.
+    float sr = 0, cr = 1, sp = 0, cp = 1, sy = 0, cy = 1;
+    fmath::sin_cos(0.5f * att.roll, sr, cr);
+    fmath::sin_cos(0.5f * att.pitch, sp, cp);
+    fmath::sin_cos(0.5f * att.yaw, sy, cy);
+    const Quat q{cr * cp * cy + sr * sp * sy, sr * cp * cy - cr * sp * sy, cr * sp * cy + sr * cp * sy,
+                 cr * cp * sy - sr * sp * cy};
+    pose_.has_attitude = true;
+    pose_.attitude = quat_ned_frd_to_enu_flu(q);
+    pose_.has_yaw = true;
+    pose_.yaw = yaw_ned_to_enu(att.yaw);
+    pose_.attitude_received_us = now;
+    streams_[1].seen = true;
+    ++counters_.attitudes;
     return;
   }
   mavlink::LocalPositionNed lp;
@@ -237,6 +319,9 @@ void OffboardLink::handle(const mavlink::Frame& f, port::Micros now) {
     pose_.velocity = ned_to_enu(v);
     pose_.valid = true;
     pose_.received_us = now;
+    pose_.stamp_us = to_local_time(static_cast<std::uint64_t>(lp.time_boot_ms) * 1000u, now);
+    pose_.stamp_synced = time_synced_;
+    streams_[0].seen = true;
     ++counters_.poses;
     return;
   }
@@ -254,10 +339,210 @@ void OffboardLink::handle(const mavlink::Frame& f, port::Micros now) {
     pose_.velocity = ned_to_enu(v);
     pose_.has_attitude = true;
     pose_.attitude = quat_ned_frd_to_enu_flu(q);
+    const Quat& a = pose_.attitude;
+    pose_.has_yaw = true;
+    pose_.yaw = fmath::atan2(2.0f * (a.w * a.z + a.x * a.y), 1.0f - 2.0f * (a.y * a.y + a.z * a.z));
+    pose_.attitude_received_us = now;
     pose_.valid = true;
     pose_.received_us = now;
+    pose_.stamp_us = to_local_time(od.time_usec, now);
+    pose_.stamp_synced = time_synced_;
+    streams_[0].seen = streams_[1].seen = true;
     ++counters_.poses;
   }
+}
+
+void OffboardLink::handle_ack(const mavlink::CommandAck& ack, port::Micros now) {
+  // Truncated extensions read as 0 = "any"; otherwise the ack must be addressed to us.
+  if (ack.target_system != 0 && ack.target_system != config_.sysid) return;
+  if (ack.target_component != 0 && ack.target_component != config_.compid) return;
+  const auto result = static_cast<mavlink::MavResult>(ack.result);
+  if (ack.command == mavlink::kCmdDoSetMode || ack.command == mavlink::kCmdComponentArmDisarm ||
+      ack.command == mavlink::kCmdSetMessageInterval) {
+    LinkEvent e;
+    e.kind = LinkEvent::Kind::CommandAck;
+    e.time_us = now;
+    e.command = ack.command;
+    e.result = ack.result;
+    push_event(e);
+  }
+  if (ack.command == mavlink::kCmdSetMessageInterval) {
+    if (stream_in_flight_ < 0) return;
+    StreamRequest& r = streams_[static_cast<std::size_t>(stream_in_flight_)];
+    if (result == mavlink::MavResult::InProgress) {
+      stream_deadline_ = now + config_.ack_timeout_us;
+      return;
+    }
+    if (result == mavlink::MavResult::TemporarilyRejected) {
+      stream_deadline_ = now + config_.retry_delay_us;
+      stream_retry_ = true;
+      return;
+    }
+    if (result == mavlink::MavResult::Accepted) {
+      ++counters_.stream_requests_accepted;
+    } else {
+      ++counters_.stream_requests_refused;
+      LinkEvent e;
+      e.kind = LinkEvent::Kind::StreamRefused;
+      e.time_us = now;
+      e.command = ack.command;
+      e.result = ack.result;
+      e.message_id = r.message_id;
+      push_event(e);
+    }
+    r.done = true;
+    stream_in_flight_ = -1;
+    return;
+  }
+  const bool ours = (state_ == LinkState::RequestingMode && ack.command == mavlink::kCmdDoSetMode) ||
+                    (state_ == LinkState::Arming && ack.command == mavlink::kCmdComponentArmDisarm);
+  if (!ours || !awaiting_ack_) return;
+  if (result == mavlink::MavResult::InProgress) {
+    request_deadline_ = now + config_.ack_timeout_us;
+    return;
+  }
+  awaiting_ack_ = false;
+  if (result == mavlink::MavResult::Accepted) {
+    ++counters_.acks_accepted;
+    ack_accepted_ = true;
+    request_deadline_ = now + config_.confirm_timeout_us;
+  } else {
+    ++counters_.acks_rejected;
+    retry_at_ = now + config_.retry_delay_us;
+  }
+}
+
+void OffboardLink::handle_timesync(const mavlink::Timesync& ts, const mavlink::Frame& f, port::Micros now) {
+  const auto now_ns = static_cast<std::int64_t>(now) * 1000;
+  if (ts.tc1 == 0) {
+    // A request: our time in tc1, theirs echoed in ts1 (MAVLink's TIMESYNC protocol).
+    mavlink::Timesync answer;
+    answer.tc1 = now_ns;
+    answer.ts1 = ts.ts1;
+    answer.target_system = f.sysid;
+    answer.target_component = f.compid;
+    if (send_message(answer)) ++counters_.timesync_answered;
+    return;
+  }
+  if (ts.target_system != 0 && ts.target_system != config_.sysid) return;
+  if (timesync_sent_ns_ < 0 || ts.ts1 != timesync_sent_ns_) return;  // not the answer to our last one
+  timesync_sent_ns_ = -1;
+  const std::int64_t rtt_ns = now_ns - ts.ts1;
+  if (rtt_ns < 0 || rtt_ns > static_cast<std::int64_t>(config_.timesync_max_rtt_us) * 1000) return;
+  // The autopilot read its clock (tc1) half-way through the round trip.
+  const std::int64_t sample_us = (ts.ts1 + rtt_ns / 2 - ts.tc1) / 1000;
+  if (!time_synced_ || std::llabs(sample_us - time_offset_us_) > kTimesyncResetUs) {
+    if (time_synced_) ++counters_.timesync_resets;
+    time_offset_us_ = sample_us;
+    time_synced_ = true;
+  } else {
+    time_offset_us_ += (sample_us - time_offset_us_) / 8;  // smooths the jitter of one round trip
+  }
+  ++counters_.timesync_samples;
+}
+
+port::Micros OffboardLink::to_local_time(std::uint64_t ap_us, port::Micros fallback) const {
+  if (!time_synced_) return fallback;
+  const std::int64_t t = static_cast<std::int64_t>(ap_us) + time_offset_us_;
+  if (t < 0) return 0;
+  return static_cast<port::Micros>(t) > fallback ? fallback : static_cast<port::Micros>(t);
+}
+
+port::Micros OffboardLink::pose_age_us(port::Micros now) const {
+  if (!pose_.valid) return UINT64_MAX;
+  return now > pose_.stamp_us ? now - pose_.stamp_us : 0;
+}
+
+bool OffboardLink::next_event(LinkEvent& out) {
+  if (event_count_ == 0) return false;
+  out = events_[event_head_];
+  event_head_ = (event_head_ + 1) % kEventCapacity;
+  --event_count_;
+  return true;
+}
+
+void OffboardLink::push_event(const LinkEvent& e) {
+  if (event_count_ == kEventCapacity) {
+    ++counters_.events_dropped;
+    return;
+  }
+  events_[(event_head_ + event_count_) % kEventCapacity] = e;
+  ++event_count_;
+}
+
+void OffboardLink::on_autopilot_up(port::Micros now) {
+  // A new link-up may be a rebooted autopilot: streams and clock offset start over.
+  for (std::size_t i = 0; i < kStreamCount; ++i) {
+    streams_[i] = StreamRequest{};
+    streams_[i].message_id = kStreamIds[i];
+  }
+  streams_planned_ = false;
+  stream_in_flight_ = -1;
+  streams_plan_at_ =
+      autopilot_kind_ == mavlink::kMavAutopilotArdupilotmega ? now : now + config_.stream_wait_us;
+  time_synced_ = false;
+  timesync_sent_ns_ = -1;
+  next_timesync_ = now;
+  const bool ardupilot = autopilot_kind_ == mavlink::kMavAutopilotArdupilotmega;
+  const bool px4 = autopilot_kind_ == mavlink::kMavAutopilotPx4;
+  if ((ardupilot && !profile_is_ardupilot()) || (px4 && profile_is_ardupilot())) {
+    LinkEvent e;
+    e.kind = LinkEvent::Kind::AutopilotMismatch;
+    e.time_us = now;
+    e.autopilot = autopilot_kind_;
+    push_event(e);
+  }
+}
+
+void OffboardLink::run_streams(port::Micros now) {
+  if (!streams_planned_) {
+    if (now < streams_plan_at_) return;
+    const bool ardupilot = autopilot_kind_ == mavlink::kMavAutopilotArdupilotmega;
+    for (StreamRequest& r : streams_) r.wanted = ardupilot || !r.seen;
+    streams_planned_ = true;
+  }
+  if (stream_in_flight_ >= 0) {
+    if (now < stream_deadline_) return;
+    StreamRequest& r = streams_[static_cast<std::size_t>(stream_in_flight_)];
+    if (!stream_retry_) ++counters_.stream_request_timeouts;
+    if (r.attempts >= config_.max_attempts) {
+      LinkEvent e;
+      e.kind = LinkEvent::Kind::StreamUnanswered;
+      e.time_us = now;
+      e.command = mavlink::kCmdSetMessageInterval;
+      e.message_id = r.message_id;
+      push_event(e);
+      r.done = true;
+      stream_in_flight_ = -1;
+      return;
+    }
+    send_stream_request(now);
+    return;
+  }
+  for (std::size_t i = 0; i < kStreamCount; ++i) {
+    if (streams_[i].wanted && !streams_[i].done) {
+      stream_in_flight_ = static_cast<int>(i);
+      send_stream_request(now);
+      return;
+    }
+  }
+}
+
+void OffboardLink::send_stream_request(port::Micros now) {
+  StreamRequest& r = streams_[static_cast<std::size_t>(stream_in_flight_)];
+  mavlink::CommandLong cmd;
+  cmd.target_system = target_sysid_;
+  cmd.target_component = target_compid_;
+  cmd.command = mavlink::kCmdSetMessageInterval;
+  cmd.confirmation = r.attempts;
+  cmd.param[0] = static_cast<float>(r.message_id);
+  cmd.param[1] = static_cast<float>(config_.stream_interval_us);
+  send_message(cmd);
+  ++counters_.commands_sent;
+  ++counters_.stream_requests_sent;
+  ++r.attempts;
+  stream_retry_ = false;
+  stream_deadline_ = now + config_.ack_timeout_us;
 }
 
 bool OffboardLink::mode_shown() const {
@@ -315,6 +600,7 @@ void OffboardLink::run_state(port::Micros now) {
     enter(LinkState::LinkLost, now);
     return;
   }
+  if (connected) run_streams(now);
   switch (state_) {
     case LinkState::PreStreaming:
       if (streaming_ && now - stream_started_ >= config_.prestream_us) {
@@ -366,10 +652,23 @@ void OffboardLink::run_state(port::Micros now) {
 }
 
 bool OffboardLink::stream_setpoint(port::Micros now) {
+  const auto time_boot_ms = static_cast<std::uint32_t>(now / 1000u);
+  const bool fresh = have_setpoint_ && now - setpoint_time_ <= config_.setpoint_timeout_us;
+  if (config_.profile == AutopilotProfile::ArduRover &&
+      (!fresh || setpoint_.kind == SetpointEnu::Kind::VelocityYawRate)) {
+    // A car: a stop needs no pose, so the stream (and GUIDED) does not wait for one.
+    SetpointEnu stop;
+    stop.kind = SetpointEnu::Kind::VelocityYawRate;
+    const SetpointEnu& sp = fresh ? setpoint_ : stop;
+    send_message(
+        rover_target_message(sp, pose_.has_yaw, pose_.yaw, time_boot_ms, target_sysid_, target_compid_));
+    ++counters_.setpoints_sent;
+    return true;
+  }
   SetpointEnu sp;
-  if (have_setpoint_ && now - setpoint_time_ <= config_.setpoint_timeout_us) {
+  if (fresh) {
     sp = setpoint_;
-  } else if (pose_.valid && now - pose_.received_us <= config_.link_timeout_us) {
+  } else if (pose_.valid && pose_age_us(now) <= config_.link_timeout_us) {
     // No fresh setpoint from above: hold where the vehicle was when the hold began.
     if (!holding_) {
       hold_position_ = pose_.position;
@@ -381,8 +680,8 @@ bool OffboardLink::stream_setpoint(port::Micros now) {
   } else {
     return false;
   }
-  const mavlink::SetPositionTargetLocalNed m = position_target_message(
-      sp, config_.profile, static_cast<std::uint32_t>(now / 1000u), target_sysid_, target_compid_);
+  const mavlink::SetPositionTargetLocalNed m =
+      position_target_message(sp, config_.profile, time_boot_ms, target_sysid_, target_compid_);
   send_message(m);
   ++counters_.setpoints_sent;
   return true;
@@ -399,6 +698,15 @@ void OffboardLink::emit(port::Micros now) {
     next_heartbeat_ += config_.heartbeat_period_us;
     if (next_heartbeat_ <= now)
       next_heartbeat_ = now + config_.heartbeat_period_us;  // no bursts after a stall
+  }
+  const bool connected = state_ != LinkState::WaitingForAutopilot && state_ != LinkState::LinkLost;
+  if (connected && now >= next_timesync_) {
+    mavlink::Timesync req;  // tc1 = 0: a request; the answer's ts1 is this stamp again
+    req.ts1 = static_cast<std::int64_t>(now) * 1000;
+    req.target_system = target_sysid_;
+    req.target_component = target_compid_;
+    if (send_message(req)) timesync_sent_ns_ = req.ts1;
+    next_timesync_ = now + config_.timesync_period_us;
   }
   const bool stream = state_ == LinkState::PreStreaming || state_ == LinkState::RequestingMode ||
                       state_ == LinkState::Arming || state_ == LinkState::Active;

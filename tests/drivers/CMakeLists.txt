@@ -16,7 +16,7 @@ add_test(NAME drivers_protocol_vectors COMMAND drivers_vectors_test)
 set_tests_properties(drivers_protocol_vectors PROPERTIES LABELS "protocol-vectors")
 
 cella_add_gtest(drivers_link_test
-  SOURCES offboard_link_test.cpp
+  SOURCES offboard_link_test.cpp ardupilot_link_test.cpp
   LIBS cella_drivers LABELS "drivers")
 
 cella_add_gtest(drivers_can_test

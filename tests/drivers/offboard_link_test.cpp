@@ -363,10 +363,10 @@ TEST(OffboardLink, ArduCopterGuidedProfile) {
   EXPECT_EQ(rig.ap->custom_mode, 4u);
 }
 
-TEST(OffboardLink, ArduRoverGuidedIgnoresZAndYaw) {
+TEST(OffboardLink, ArduRoverWithoutAHeadingIsSentAStop) {
   OffboardConfig cfg;
   cfg.profile = AutopilotProfile::ArduRover;
-  Rig rig(cfg);
+  Rig rig(cfg);  // this autopilot never sends ATTITUDE or ODOMETRY: the heading stays unknown
   rig.link->engage();
   SetpointEnu sp;
   sp.kind = SetpointEnu::Kind::VelocityYawRate;
@@ -378,7 +378,33 @@ TEST(OffboardLink, ArduRoverGuidedIgnoresZAndYaw) {
   }
   EXPECT_EQ(rig.link->state(), LinkState::Active);
   EXPECT_EQ(rig.ap->commands[0].param[1], 15.0f);
-  EXPECT_EQ(rig.ap->last_sp.type_mask, 0x0DE7);  // ArduPilot's documented rover velocity mask
+  // Velocity (bits 3, 4) and yaw rate (bit 11) used, position, vz, acceleration and yaw
+  // ignored, all zero: Rover's "turn rate and speed" with 0 and 0.
+  EXPECT_EQ(rig.ap->last_sp.type_mask, 0x05E7);
+  EXPECT_EQ(rig.ap->last_sp.vx, 0.0f);
+  EXPECT_EQ(rig.ap->last_sp.vy, 0.0f);
+  EXPECT_EQ(rig.ap->last_sp.yaw_rate, 0.0f);
+}
+
+TEST(OffboardLink, Px4IsAskedOnlyForWhatItDoesNotStream) {
+  OffboardConfig cfg;
+  Rig rig(cfg);  // streams LOCAL_POSITION_NED but no ATTITUDE
+  rig.run_until(cfg.stream_wait_us - 100000);
+  EXPECT_TRUE(rig.ap->stream_requests.empty());  // PX4 gets time to stream on its own
+  rig.run_until(cfg.stream_wait_us + 500000);
+  ASSERT_EQ(rig.ap->stream_requests.size(), 1u);
+  EXPECT_EQ(rig.ap->stream_requests[0].param[0], 30.0f);  // ATTITUDE
+  EXPECT_EQ(rig.ap->stream_requests[0].param[1], 50000.0f);
+  EXPECT_EQ(rig.link->counters().stream_requests_accepted, 1u);
+}
+
+TEST(OffboardLink, Px4StreamingOdometryIsAskedForNothing) {
+  OffboardConfig cfg;
+  Rig rig(cfg);
+  rig.ap->send_odometry = true;  // ODOMETRY carries position and attitude
+  rig.run_until(cfg.stream_wait_us + 2000000);
+  EXPECT_TRUE(rig.ap->stream_requests.empty());
+  EXPECT_TRUE(rig.link->pose().has_yaw);
 }
 
 }  // namespace

@@ -83,9 +83,23 @@ class SimPx4 {
       setpoint_times.push_back(now);
       return;
     }
+    mav::Timesync ts;
+    if (mav::decode_message(f, ts)) {
+      ++timesyncs;
+      return;
+    }
     mav::CommandLong cmd;
     if (!mav::decode_message(f, cmd)) {
       other.push_back(f.msgid);
+      return;
+    }
+    if (cmd.command == mav::kCmdSetMessageInterval) {
+      stream_requests.push_back(cmd);  // accepted; the sim streams its pose anyway
+      mav::CommandAck ack;
+      ack.command = cmd.command;
+      ack.target_system = f.sysid;
+      ack.target_component = f.compid;
+      if (!ignore_commands && (silent_after == 0 || now < silent_after)) send(ack);
       return;
     }
     {
@@ -129,7 +143,9 @@ class SimPx4 {
   int bad_setpoints = 0;
   int arm_requests = 0, mode_denials = 0, gcs_heartbeats = 0, heartbeats_sent = 0;
   std::vector<Micros> setpoint_times, heartbeat_times;
-  std::vector<mav::CommandLong> commands;
+  std::vector<mav::CommandLong> commands;         // mode and arm requests
+  std::vector<mav::CommandLong> stream_requests;  // SET_MESSAGE_INTERVAL
+  int timesyncs = 0;
   mav::SetPositionTargetLocalNed last_sp;
 
  private:

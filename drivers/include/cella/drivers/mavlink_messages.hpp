@@ -35,7 +35,11 @@ constexpr std::uint8_t kFrameLocalNed = 1;
 constexpr std::uint8_t kFrameBodyNed = 8;
 constexpr std::uint8_t kMavTypeGcs = 6;
 constexpr std::uint8_t kMavTypeOnboardController = 18;
+constexpr std::uint8_t kMavTypeGroundRover = 10;
+constexpr std::uint8_t kMavTypeSurfaceBoat = 11;
+constexpr std::uint8_t kMavAutopilotArdupilotmega = 3;  ///< every ArduPilot vehicle
 constexpr std::uint8_t kMavAutopilotInvalid = 8;
+constexpr std::uint8_t kMavAutopilotPx4 = 12;
 constexpr std::uint8_t kMavStateActive = 4;
 
 struct Heartbeat {
@@ -64,6 +68,19 @@ struct SetMode {
   template <class Self, class F>
   static constexpr void fields(Self& m, F& f) {
     f(m.custom_mode, m.target_system, m.base_mode);
+  }
+};
+
+struct Attitude {
+  static constexpr std::uint32_t kId = 30;
+  static constexpr std::uint8_t kCrcExtra = 39;
+  static constexpr std::uint8_t kMaxLen = 28;
+  std::uint32_t time_boot_ms = 0;
+  float roll = 0, pitch = 0, yaw = 0;                 ///< rad, body FRD to NED (Euler 3-2-1)
+  float rollspeed = 0, pitchspeed = 0, yawspeed = 0;  ///< rad/s
+  template <class Self, class F>
+  static constexpr void fields(Self& m, F& f) {
+    f(m.time_boot_ms, m.roll, m.pitch, m.yaw, m.rollspeed, m.pitchspeed, m.yawspeed);
   }
 };
 
@@ -107,6 +124,37 @@ struct CommandAck {
   template <class Self, class F>
   static constexpr void fields(Self& m, F& f) {
     f(m.command, m.result, m.progress, m.result_param2, m.target_system, m.target_component);
+  }
+};
+
+/// TIMESYNC: tc1 == 0 asks the receiver to answer with tc1 = its time (ns) and ts1 echoed.
+struct Timesync {
+  static constexpr std::uint32_t kId = 111;
+  static constexpr std::uint8_t kCrcExtra = 34;
+  static constexpr std::uint8_t kMaxLen = 18;
+  std::int64_t tc1 = 0;               ///< ns
+  std::int64_t ts1 = 0;               ///< ns
+  std::uint8_t target_system = 0;     // extension
+  std::uint8_t target_component = 0;  // extension
+  template <class Self, class F>
+  static constexpr void fields(Self& m, F& f) {
+    f(m.tc1, m.ts1, m.target_system, m.target_component);
+  }
+};
+
+/// STATUSTEXT: the autopilot's words. `text` is not NUL-terminated when all 50 bytes are used.
+struct Statustext {
+  static constexpr std::uint32_t kId = 253;
+  static constexpr std::uint8_t kCrcExtra = 83;
+  static constexpr std::uint8_t kMaxLen = 54;
+  static constexpr std::size_t kTextLen = 50;
+  std::uint8_t severity = 0;  ///< MAV_SEVERITY: 0 emergency .. 7 debug
+  char text[kTextLen] = {};
+  std::uint16_t id = 0;        // extension: non-zero when the text spans several chunks
+  std::uint8_t chunk_seq = 0;  // extension
+  template <class Self, class F>
+  static constexpr void fields(Self& m, F& f) {
+    f(m.severity, m.text, m.id, m.chunk_seq);
   }
 };
 
@@ -209,10 +257,12 @@ struct FieldWriter {
   }
   void put(std::uint8_t v) { *p++ = v; }
   void put(std::int8_t v) { *p++ = static_cast<std::uint8_t>(v); }
+  void put(char v) { *p++ = static_cast<std::uint8_t>(v); }
   void put(std::uint16_t v) { put_u16_le(p, v), p += 2; }
   void put(std::uint32_t v) { put_u32_le(p, v), p += 4; }
   void put(std::int32_t v) { put(static_cast<std::uint32_t>(v)); }
   void put(std::uint64_t v) { put_u64_le(p, v), p += 8; }
+  void put(std::int64_t v) { put(static_cast<std::uint64_t>(v)); }
   void put(float v) { put_f32_le(p, v), p += 4; }
   template <class T, std::size_t N>
   void put(const T (&a)[N]) {
@@ -227,10 +277,12 @@ struct FieldReader {
   }
   void get(std::uint8_t& v) { v = *p++; }
   void get(std::int8_t& v) { v = static_cast<std::int8_t>(*p++); }
+  void get(char& v) { v = static_cast<char>(*p++); }
   void get(std::uint16_t& v) { v = get_u16_le(p), p += 2; }
   void get(std::uint32_t& v) { v = get_u32_le(p), p += 4; }
   void get(std::int32_t& v) { v = static_cast<std::int32_t>(get_u32_le(p)), p += 4; }
   void get(std::uint64_t& v) { v = get_u64_le(p), p += 8; }
+  void get(std::int64_t& v) { v = static_cast<std::int64_t>(get_u64_le(p)), p += 8; }
   void get(float& v) { v = get_f32_le(p), p += 4; }
   template <class T, std::size_t N>
   void get(T (&a)[N]) {

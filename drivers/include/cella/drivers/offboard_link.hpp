@@ -13,6 +13,39 @@
 // COMMAND_ACK alone never advances the state. Nothing re-engages by itself after a link loss
 // or a pilot take-over: the caller calls engage() again.
 //
+// Per autopilot, chosen from the HEARTBEAT's autopilot field once the autopilot is seen:
+//   ArduPilot (3) streams LOCAL_POSITION_NED and ATTITUDE only when asked: the link sends
+//   MAV_CMD_SET_MESSAGE_INTERVAL for both at once. PX4 (12) in Onboard mode streams them
+//   itself: after stream_wait_us the link asks only for what has not arrived (ODOMETRY
+//   counts for both). One request is in flight at a time (COMMAND_ACK does not say which
+//   message it answers); a missing ack is retried up to max_attempts; FAILED / DENIED /
+//   UNSUPPORTED (ArduPilot answers FAILED for a message it cannot stream) ends that request
+//   with a StreamRefused event. A HEARTBEAT autopilot that does not fit the configured profile
+//   (PX4 vs ArduPilot) gives an AutopilotMismatch event.
+//
+// Events (LinkEvent, drained with next_event()): STATUSTEXT with its severity and text,
+// every COMMAND_ACK to our commands (mode, arm, stream requests) with its MAV_RESULT, refused
+// or unanswered stream requests. The caller logs them: they are the autopilot's reasons.
+//
+// Time: a TIMESYNC request from the autopilot (tc1 == 0) is answered with tc1 = our time
+// (ns) and its ts1 echoed. The link sends its own request every timesync_period_us; from an
+// answer (tc1 = the autopilot's boot time, ts1 = ours echoed) with a round trip below
+// timesync_max_rtt_us it estimates offset = our time - autopilot time at the mid-point.
+// VehiclePose::stamp_us is the autopilot's sample time (LOCAL_POSITION_NED time_boot_ms,
+// ODOMETRY time_usec) moved into our clock by that offset; before the first estimate it is the
+// arrival time.
+//
+// A car (ArduRover profile, VelocityYawRate setpoints: the velocity along the path, as
+// rover_link_setpoint makes it) goes out as rover_target_message() says: Rover turns a plain
+// velocity into "heading = direction of travel, speed = |v|" (Rover/GCS_Mavlink.cpp,
+// handle_set_position_target_local_ned), so reverse would turn the car around and a zero
+// velocity would steer north. The link sends instead, in MAV_FRAME_BODY_NED, the body
+// velocity (vx forward, negative when reversing) with the nose heading relative to the
+// current one (yaw used, yaw rate ignored): Rover drives backwards when vx < 0 and holds its
+// nose. A stop (|v| < kRoverStopSpeed, no heading known yet, or no fresh setpoint) is a zero
+// velocity with a zero yaw rate (yaw ignored): Rover sets turn rate 0 and speed 0 and does
+// not steer. engage() takes the car to GUIDED and arms it like a copter.
+//
 // With a signing key configured (MAVLink 2 message signing, mavlink_signing.hpp) every frame
 // sent is signed and every frame received must verify before it is looked at: unsigned, badly
 // signed and replayed frames (HEARTBEAT mode changes, COMMAND_ACKs, poses) are dropped and
@@ -59,6 +92,12 @@ struct OffboardConfig {
   /// Signature time (10 us units since 2015-01-01 UTC) at clock time 0, e.g. from an RTC or
   /// GPS; outgoing stamps are max(this + now/10, last + 1, newest accepted + 1).
   std::uint64_t signing_epoch_units = 0;
+  /// Interval asked for in SET_MESSAGE_INTERVAL for LOCAL_POSITION_NED and ATTITUDE.
+  port::Micros stream_interval_us = 50000;  ///< 20 Hz
+  /// PX4 (or an unknown autopilot): how long to wait for its own stream before asking.
+  port::Micros stream_wait_us = 2000000;
+  port::Micros timesync_period_us = 1000000;
+  port::Micros timesync_max_rtt_us = 50000;  ///< slower answers say too little about the offset
 };
 
 enum class LinkState : std::uint8_t {
@@ -102,15 +141,61 @@ mavlink::SetPositionTargetLocalNed position_target_message(const SetpointEnu& sp
                                                            std::uint8_t target_system,
                                                            std::uint8_t target_component);
 
+/// What a car at rest is below (m/s): the link sends ArduRover a stop instead of a heading.
+constexpr float kRoverStopSpeed = 0.01f;
+
+/// The SET_POSITION_TARGET_LOCAL_NED that carries a car's `sp` (VelocityYawRate, ENU velocity
+/// along the path) to ArduRover in GUIDED when the vehicle's heading is `yaw` (rad, ENU;
+/// `yaw_known` false before the first ATTITUDE / ODOMETRY). Moving: MAV_FRAME_BODY_NED,
+/// vx/vy the body velocity (FRD, vx < 0 reversing), yaw the nose heading relative to the
+/// current one (NED sense), type_mask 0x09E7 (position, vz, acceleration, yaw rate ignored).
+/// Stop (|v| < kRoverStopSpeed, or !yaw_known): MAV_FRAME_LOCAL_NED, zero velocity and zero
+/// yaw rate, type_mask 0x05E7 (position, vz, acceleration, yaw ignored). O(1).
+mavlink::SetPositionTargetLocalNed rover_target_message(const SetpointEnu& sp, bool yaw_known, float yaw,
+                                                        std::uint32_t time_boot_ms,
+                                                        std::uint8_t target_system,
+                                                        std::uint8_t target_component);
+
 /// The vehicle's state as the autopilot reports it, converted to ENU / FLU.
 struct VehiclePose {
-  bool valid = false;
-  port::Micros received_us = 0;
+  bool valid = false;            ///< position and velocity known
+  port::Micros received_us = 0;  ///< our clock when the last position arrived
+  /// The last position's sample time in our clock: the autopilot's time moved by the TIMESYNC
+  /// offset when `stamp_synced`, else received_us. Never later than received_us.
+  port::Micros stamp_us = 0;
+  bool stamp_synced = false;
   Vec3 position = Vec3::Zero();
   Vec3 velocity = Vec3::Zero();  ///< world frame
-  bool has_attitude = false;     ///< from ODOMETRY only
+  bool has_attitude = false;     ///< from ODOMETRY or ATTITUDE
   Quat attitude;                 ///< body FLU to ENU
+  bool has_yaw = false;          ///< with has_attitude
+  float yaw = 0;                 ///< rad, ENU (counter-clockwise from east), of `attitude`
+  port::Micros attitude_received_us = 0;
 };
+
+/// Something the autopilot said or refused, for the caller's log (next_event()).
+struct LinkEvent {
+  enum class Kind : std::uint8_t {
+    StatusText,         ///< severity, text: a STATUSTEXT (one event per chunk)
+    CommandAck,         ///< command, result: the COMMAND_ACK to one of our commands
+    StreamRefused,      ///< message_id, result: SET_MESSAGE_INTERVAL failed, denied or unsupported
+    StreamUnanswered,   ///< message_id: no COMMAND_ACK to SET_MESSAGE_INTERVAL after max_attempts
+    AutopilotMismatch,  ///< autopilot: the HEARTBEAT's MAV_AUTOPILOT does not fit the profile
+  };
+  static constexpr std::size_t kTextCapacity = mavlink::Statustext::kTextLen + 1;
+  Kind kind = Kind::StatusText;
+  port::Micros time_us = 0;       ///< our clock when it arrived
+  std::uint8_t severity = 0;      ///< MAV_SEVERITY: 0 emergency .. 7 debug
+  char text[kTextCapacity] = {};  ///< NUL-terminated
+  std::uint16_t command = 0;      ///< MAV_CMD
+  std::uint8_t result = 0;        ///< MAV_RESULT
+  std::uint16_t message_id = 0;
+  std::uint8_t autopilot = 0;  ///< MAV_AUTOPILOT
+};
+
+const char* to_string(LinkEvent::Kind k);
+/// MAV_RESULT's name ("ACCEPTED", "DENIED", ...; "UNKNOWN" past the enum). O(1).
+const char* mav_result_name(std::uint8_t result);
 
 struct OffboardCounters {
   std::uint32_t heartbeats_sent = 0;
@@ -130,6 +215,16 @@ struct OffboardCounters {
   std::uint32_t tx_overflow = 0;
   std::uint32_t serial_errors = 0;
   std::uint32_t poses = 0;
+  std::uint32_t attitudes = 0;
+  std::uint32_t stream_requests_sent = 0;
+  std::uint32_t stream_requests_accepted = 0;
+  std::uint32_t stream_requests_refused = 0;
+  std::uint32_t stream_request_timeouts = 0;
+  std::uint32_t statustexts = 0;
+  std::uint32_t timesync_answered = 0;  ///< the autopilot's requests we answered
+  std::uint32_t timesync_samples = 0;   ///< answers to ours that moved the offset estimate
+  std::uint32_t timesync_resets = 0;    ///< a sample far from the estimate (autopilot reboot)
+  std::uint32_t events_dropped = 0;     ///< the event queue was full
 };
 
 /// Receives every frame the link accepted (known id, good CRC, and on a signed link a verified
@@ -147,6 +242,7 @@ class OffboardLink {
  public:
   static constexpr std::size_t kMaxReadPerPoll = 1024;
   static constexpr std::size_t kTxCapacity = 1024;
+  static constexpr std::size_t kEventCapacity = 16;
 
   OffboardLink(port::SerialStream& serial, port::Clock& clock, const OffboardConfig& config);
 
@@ -191,6 +287,20 @@ class OffboardLink {
   [[nodiscard]] const mavlink::ParserCounters& parser_counters() const { return parser_.counters(); }
   [[nodiscard]] const VehiclePose& pose() const { return pose_; }
   [[nodiscard]] std::uint8_t autopilot_sysid() const { return target_sysid_; }
+  /// MAV_AUTOPILOT and MAV_TYPE from the autopilot's last HEARTBEAT (0 before the first).
+  [[nodiscard]] std::uint8_t autopilot_kind() const { return autopilot_kind_; }
+  [[nodiscard]] std::uint8_t vehicle_type() const { return vehicle_type_; }
+  /// The oldest event not yet taken: true and `out` filled, false when none is left. The
+  /// queue holds kEventCapacity; past that new events are dropped (events_dropped). O(1).
+  bool next_event(LinkEvent& out);
+  /// True once a TIMESYNC answer gave our clock minus the autopilot's (us).
+  [[nodiscard]] bool time_synced() const { return time_synced_; }
+  [[nodiscard]] std::int64_t time_offset_us() const { return time_offset_us_; }
+  /// The autopilot's time `ap_us` (its boot clock) in ours: moved by the offset when synced,
+  /// else `fallback`; clamped to [0, fallback] since a sample cannot postdate its arrival. O(1).
+  [[nodiscard]] port::Micros to_local_time(std::uint64_t ap_us, port::Micros fallback) const;
+  /// Age of the last position by its sample time (stamp_us); UINT64_MAX with no pose. O(1).
+  [[nodiscard]] port::Micros pose_age_us(port::Micros now) const;
   /// Inbound signature checks (all zero on an unsigned link).
   [[nodiscard]] const SigningCounters& signing_counters() const { return verifier_.counters(); }
 
@@ -209,6 +319,13 @@ class OffboardLink {
   [[nodiscard]] bool armed_shown() const;
   bool stream_setpoint(port::Micros now);
   void enter(LinkState s, port::Micros now);
+  void on_autopilot_up(port::Micros now);
+  void handle_ack(const mavlink::CommandAck& ack, port::Micros now);
+  void handle_timesync(const mavlink::Timesync& ts, const mavlink::Frame& f, port::Micros now);
+  void run_streams(port::Micros now);
+  void send_stream_request(port::Micros now);
+  void push_event(const LinkEvent& e);
+  [[nodiscard]] bool profile_is_ardupilot() const { return config_.profile != AutopilotProfile::Px4; }
 
   port::SerialStream& serial_;
   port::Clock& clock_;
@@ -246,6 +363,33 @@ class OffboardLink {
 
   VehiclePose pose_;
   OffboardCounters counters_;
+  std::uint8_t autopilot_kind_ = 0;
+  std::uint8_t vehicle_type_ = 0;
+
+  // Stream requests (SET_MESSAGE_INTERVAL), one in flight at a time.
+  struct StreamRequest {
+    std::uint16_t message_id = 0;
+    bool seen = false;    ///< arrived (or ODOMETRY did) since the autopilot came up
+    bool wanted = false;  ///< to be asked for
+    bool done = false;    ///< accepted, refused or given up
+    std::uint8_t attempts = 0;
+  };
+  static constexpr std::size_t kStreamCount = 2;  ///< LOCAL_POSITION_NED, ATTITUDE
+  StreamRequest streams_[kStreamCount];
+  bool streams_planned_ = false;
+  port::Micros streams_plan_at_ = 0;
+  int stream_in_flight_ = -1;  ///< index into streams_, -1 none
+  port::Micros stream_deadline_ = 0;
+  bool stream_retry_ = false;  ///< deadline is a retry after a temporary rejection
+
+  // TIMESYNC
+  port::Micros next_timesync_ = 0;
+  std::int64_t timesync_sent_ns_ = -1;
+  bool time_synced_ = false;
+  std::int64_t time_offset_us_ = 0;
+
+  LinkEvent events_[kEventCapacity];
+  std::size_t event_head_ = 0, event_count_ = 0;
 
   bool signed_link_ = false;
   MavlinkSigningKey signing_key_;  ///< our copy: the caller's key may go away
