@@ -155,6 +155,20 @@ TEST(Captures, WriteTlogOfEveryMessageAndAnOffboardSession) {
           jarr(odo.q, 4) + ",\"vx\":0.25,\"yawspeed\":0.0625,\"pose_covariance\":" +
           jarr(odo.pose_covariance, 21) + ",\"velocity_covariance\":" + jarr(odo.velocity_covariance, 21) +
           ",\"reset_counter\":3,\"estimator_type\":3,\"quality\":-1");
+  mav::Attitude att;
+  att.time_boot_ms = 777, att.roll = 0.125f, att.pitch = -0.25f, att.yaw = 2.5f, att.yawspeed = -0.5f;
+  put(mav::encode_message(h, att, buf, sizeof buf), 30,
+      "\"time_boot_ms\":777,\"roll\":0.125,\"pitch\":-0.25,\"yaw\":2.5,\"rollspeed\":0,\"yawspeed\":-0.5");
+
+  mav::Timesync ts;  // the answer to a request: int64 both ways (base fields only)
+  ts.tc1 = 1234567890123456789ll, ts.ts1 = -42;
+  put(mav::encode_message(h, ts, buf, sizeof buf), 111, "\"tc1\":\"1234567890123456789\",\"ts1\":\"-42\"");
+
+  mav::Statustext st;
+  st.severity = 3;
+  std::snprintf(st.text, sizeof st.text, "%s", "PreArm: Need Position Estimate");
+  put(mav::encode_message(h, st, buf, sizeof buf), 253,
+      "\"severity\":3,\"text\":\"PreArm: Need Position Estimate\"");
   const std::size_t explicit_records = expected.size();
   ASSERT_EQ(recorder.counters().records, explicit_records);
 
