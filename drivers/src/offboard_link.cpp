@@ -651,6 +651,16 @@ void OffboardLink::run_state(port::Micros now) {
   }
 }
 
+bool OffboardLink::px4_rover_drives(const SetpointEnu& sp) {
+  const float ve = sp.value.x(), vn = sp.value.y();
+  if (!(std::sqrt(ve * ve + vn * vn) >= kRoverStopSpeed) || !pose_.has_yaw) return false;
+  float s = 0.0f, c = 1.0f;
+  fmath::sin_cos(pose_.yaw, s, c);
+  if (ve * c + vn * s >= 0.0f) return true;
+  ++counters_.rover_reverse_held;
+  return false;
+}
+
 bool OffboardLink::stream_setpoint(port::Micros now) {
   const auto time_boot_ms = static_cast<std::uint32_t>(now / 1000u);
   const bool fresh = have_setpoint_ && now - setpoint_time_ <= config_.setpoint_timeout_us;
@@ -666,7 +676,20 @@ bool OffboardLink::stream_setpoint(port::Micros now) {
     return true;
   }
   SetpointEnu sp;
-  if (fresh) {
+  if (fresh && config_.profile == AutopilotProfile::Px4 && vehicle_type_ == mavlink::kMavTypeGroundRover &&
+      setpoint_.kind == SetpointEnu::Kind::VelocityYawRate && !px4_rover_drives(setpoint_)) {
+    // PX4's rover offboard mode drives |v| forward along atan2(v): a stop or a reverse is
+    // held as a position target where the car is instead.
+    if (!pose_.valid) return false;
+    if (!car_stopped_) {
+      car_stopped_ = true;
+      car_stop_position_ = pose_.position;
+    }
+    sp.kind = SetpointEnu::Kind::PositionYaw;
+    sp.value = car_stop_position_;
+    sp.use_yaw = false;
+  } else if (fresh) {
+    car_stopped_ = false;
     sp = setpoint_;
   } else if (pose_.valid && pose_age_us(now) <= config_.link_timeout_us) {
     // No fresh setpoint from above: hold where the vehicle was when the hold began.

@@ -3,6 +3,7 @@
 // link's states, retries, rates, frame conversion and loss detection must follow.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <limits>
 #include <memory>
 #include <vector>
@@ -384,6 +385,40 @@ TEST(OffboardLink, ArduRoverWithoutAHeadingIsSentAStop) {
   EXPECT_EQ(rig.ap->last_sp.vx, 0.0f);
   EXPECT_EQ(rig.ap->last_sp.vy, 0.0f);
   EXPECT_EQ(rig.ap->last_sp.yaw_rate, 0.0f);
+}
+
+// PX4's rover_ackermann AckermannOffboardMode::offboardControl: a position setpoint is a
+// target; a velocity becomes speed |v| (forward) and yaw atan2(vy, vx).
+TEST(OffboardLink, Px4RoverDrivesForwardAndHoldsForStopAndReverse) {
+  OffboardConfig cfg;
+  Rig rig(cfg);
+  rig.ap->vehicle_type = 10;     // MAV_TYPE_GROUND_ROVER
+  rig.ap->send_odometry = true;  // facing east at N 2, E 1
+  rig.link->engage();
+  rig.run_until(5000000);
+  ASSERT_EQ(rig.link->state(), LinkState::Active);
+  auto drive = [&](Vec3 v) {
+    SetpointEnu sp;
+    sp.kind = SetpointEnu::Kind::VelocityYawRate;
+    sp.value = v;
+    sp.use_yaw = false;
+    for (int i = 0; i < 20; ++i) {
+      rig.link->set_setpoint(sp);
+      rig.run_until(rig.clock.now + 10000);
+    }
+    return rig.ap->last_sp;
+  };
+  const auto forward = drive(Vec3(1.0f, 0.0f, 0.0f));  // east, the way the car faces
+  ASSERT_EQ(forward.type_mask & 0x0007, 0x0007);       // position ignored: a velocity
+  EXPECT_NEAR(std::hypot(forward.vx, forward.vy), 1.0f, 1e-6f);
+  EXPECT_NEAR(std::atan2(forward.vy, forward.vx), 1.5707963f, 1e-6f);  // yaw east: no turn
+  for (const Vec3& v : {Vec3(-0.5f, 0.0f, 0.0f), Vec3(0.0f, 0.0f, 0.0f)}) {
+    const auto held = drive(v);             // reverse, then stop
+    ASSERT_EQ(held.type_mask & 0x0007, 0);  // position used: PX4 holds it
+    EXPECT_FLOAT_EQ(held.x, 2.0f);
+    EXPECT_FLOAT_EQ(held.y, 1.0f);
+  }
+  EXPECT_GE(rig.link->counters().rover_reverse_held, 3u);  // 200 ms of reverse at 20 Hz
 }
 
 TEST(OffboardLink, Px4IsAskedOnlyForWhatItDoesNotStream) {

@@ -28,7 +28,7 @@ class SimPx4 {
     if (silent_after != 0 && now >= silent_after) return;  // the link drops
     if (now >= next_hb_) {
       mav::Heartbeat hb;
-      hb.type = 2;
+      hb.type = vehicle_type;
       hb.autopilot = profile_ == AutopilotProfile::Px4 ? 12 : 3;
       hb.base_mode = static_cast<std::uint8_t>(mav::kModeFlagCustomModeEnabled |
                                                (armed ? mav::kModeFlagSafetyArmed : 0));
@@ -132,6 +132,7 @@ class SimPx4 {
     }
   }
 
+  std::uint8_t vehicle_type = 2;  // MAV_TYPE_QUADROTOR; 10 ground rover
   Micros silent_after = 0;
   std::vector<std::uint32_t> other;        // ids of every other message received
   bool send_odometry = false;              // ODOMETRY instead of LOCAL_POSITION_NED

@@ -46,6 +46,13 @@
 // velocity with a zero yaw rate (yaw ignored): Rover sets turn rate 0 and speed 0 and does
 // not steer. engage() takes the car to GUIDED and arms it like a copter.
 //
+// A PX4 rover (Px4 profile, HEARTBEAT type MAV_TYPE_GROUND_ROVER) in OFFBOARD turns a velocity
+// into speed |v| forward and yaw atan2(v) (rover_ackermann AckermannOffboardMode::
+// offboardControl): it cannot reverse from MAVLink and a zero velocity steers north. The link
+// sends a forward velocity as it is; a stop, a reverse (counted in rover_reverse_held) or a
+// setpoint before the heading is known goes out as a position target where the car was when
+// it stopped (PX4's position controller holds it there).
+//
 // With a signing key configured (MAVLink 2 message signing, mavlink_signing.hpp) every frame
 // sent is signed and every frame received must verify before it is looked at: unsigned, badly
 // signed and replayed frames (HEARTBEAT mode changes, COMMAND_ACKs, poses) are dropped and
@@ -221,10 +228,11 @@ struct OffboardCounters {
   std::uint32_t stream_requests_refused = 0;
   std::uint32_t stream_request_timeouts = 0;
   std::uint32_t statustexts = 0;
-  std::uint32_t timesync_answered = 0;  ///< the autopilot's requests we answered
-  std::uint32_t timesync_samples = 0;   ///< answers to ours that moved the offset estimate
-  std::uint32_t timesync_resets = 0;    ///< a sample far from the estimate (autopilot reboot)
-  std::uint32_t events_dropped = 0;     ///< the event queue was full
+  std::uint32_t timesync_answered = 0;   ///< the autopilot's requests we answered
+  std::uint32_t timesync_samples = 0;    ///< answers to ours that moved the offset estimate
+  std::uint32_t timesync_resets = 0;     ///< a sample far from the estimate (autopilot reboot)
+  std::uint32_t events_dropped = 0;      ///< the event queue was full
+  std::uint32_t rover_reverse_held = 0;  ///< PX4 rover: reverse setpoints sent as a hold
 };
 
 /// Receives every frame the link accepted (known id, good CRC, and on a signed link a verified
@@ -318,6 +326,9 @@ class OffboardLink {
   [[nodiscard]] bool mode_shown() const;
   [[nodiscard]] bool armed_shown() const;
   bool stream_setpoint(port::Micros now);
+  /// PX4 rover: true when `sp` moves forward (PX4 can follow it), false for a stop, a
+  /// reverse (counted in rover_reverse_held) or an unknown heading. O(1).
+  bool px4_rover_drives(const SetpointEnu& sp);
   void enter(LinkState s, port::Micros now);
   void on_autopilot_up(port::Micros now);
   void handle_ack(const mavlink::CommandAck& ack, port::Micros now);
@@ -360,6 +371,8 @@ class OffboardLink {
   port::Micros setpoint_time_ = 0;
   bool holding_ = false;
   Vec3 hold_position_ = Vec3::Zero();
+  bool car_stopped_ = false;  ///< PX4 rover: held at car_stop_position_
+  Vec3 car_stop_position_ = Vec3::Zero();
 
   VehiclePose pose_;
   OffboardCounters counters_;
