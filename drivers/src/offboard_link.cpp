@@ -417,7 +417,7 @@ void OffboardLink::handle_timesync(const mavlink::Timesync& ts, const mavlink::F
   if (ts.tc1 == 0) {
     // A request: our time in tc1, theirs echoed in ts1 (MAVLink's TIMESYNC protocol).
     mavlink::Timesync answer;
-    answer.tc1 = now_ns;
+    answer.tc1 = now_ns > 0 ? now_ns : 1;  // tc1 == 0 would read as another request
     answer.ts1 = ts.ts1;
     answer.target_system = f.sysid;
     answer.target_component = f.compid;
