@@ -7,6 +7,7 @@
 #include <cmath>
 #include <cstdint>
 #include <memory>
+#include <utility>
 
 #include "cella/profiles.hpp"
 #include "cella/vehicle_stack.hpp"
@@ -113,34 +114,47 @@ TEST(VehicleStack, ARefusedConfigurationSaysWhichPartRefused) {
   EXPECT_EQ(stack->configure(UavStack::Config{}, c), StackError::None);
 }
 
-// A configuration refused for its geometry is refused before anything is touched: the stack
-// keeps its configuration, map and mission, and flies on as before.
-TEST(VehicleStack, ARefusedGeometryLeavesTheRunningMissionAsItWas) {
-  auto stack = std::make_unique<UavStack>();
-  auto twin = std::make_unique<UavStack>();
-  const Vec3 p(0.0f, 0.0f, 1.0f), goal(4.0f, 0.0f, 1.0f);
-  for (UavStack* s : {stack.get(), twin.get()}) {
-    ASSERT_EQ(s->configure(UavStack::Config{}, p), StackError::None);
-    s->request_goal(goal);
-  }
-  std::uint64_t now = 1000000;
-  ASSERT_TRUE(stack->update(pose_at(p, now), now).goal_accepted);
-  ASSERT_TRUE(twin->update(pose_at(p, now), now).goal_accepted);
-  UavStack::Config bad;
-  bad.body_radius = 0.5f;
-  bad.safety_margin = -0.2f;
-  EXPECT_EQ(stack->configure(bad, Vec3(9.0f, 9.0f, 9.0f)), StackError::BadGeometry);
-  EXPECT_EQ(stack->config().body_radius, UavStack::Config{}.body_radius);
-  EXPECT_EQ(stack->config().safety_margin, UavStack::Config{}.safety_margin);
-  for (int i = 0; i < 20; ++i) {
-    now += 50000;
-    const Vec3 at = p + Vec3(0.05f * static_cast<float>(i), 0.0f, 0.0f);
-    const auto a = stack->update(pose_at(at, now), now);
-    const auto b = twin->update(pose_at(at, now), now);
-    EXPECT_EQ(a.step.state, MissionState::Navigate);
-    EXPECT_EQ(a.step.state, b.step.state);
-    EXPECT_EQ(a.step.setpoint.position, b.step.setpoint.position) << i;
-    EXPECT_EQ(a.step.setpoint.velocity, b.step.setpoint.velocity) << i;
+// A refused configuration (its geometry, its map or its navigator limits) is refused before
+// anything is touched: the stack keeps its configuration, map and mission, and flies on as a
+// twin that was never reconfigured does, bit for bit.
+TEST(VehicleStack, ARefusedConfigurationLeavesTheRunningMissionAsItWas) {
+  UavStack::Config bad_geometry;
+  bad_geometry.body_radius = 0.5f;
+  bad_geometry.safety_margin = -0.2f;
+  UavStack::Config bad_map;
+  bad_map.body_radius = 0.5f;
+  bad_map.map_resolution = 0.0f;
+  UavStack::Config bad_navigator;
+  bad_navigator.body_radius = 0.5f;
+  bad_navigator.navigator.max_yaw_rate = 0.0f;
+  const std::pair<UavStack::Config, StackError> cases[] = {{bad_geometry, StackError::BadGeometry},
+                                                           {bad_map, StackError::BadMap},
+                                                           {bad_navigator, StackError::BadNavigator}};
+  for (const auto& [bad, why] : cases) {
+    auto stack = std::make_unique<UavStack>();
+    auto twin = std::make_unique<UavStack>();
+    const Vec3 p(0.0f, 0.0f, 1.0f), goal(4.0f, 0.0f, 1.0f);
+    for (UavStack* s : {stack.get(), twin.get()}) {
+      ASSERT_EQ(s->configure(UavStack::Config{}, p), StackError::None);
+      s->request_goal(goal);
+    }
+    std::uint64_t now = 1000000;
+    ASSERT_TRUE(stack->update(pose_at(p, now), now).goal_accepted);
+    ASSERT_TRUE(twin->update(pose_at(p, now), now).goal_accepted);
+    EXPECT_EQ(stack->configure(bad, Vec3(9.0f, 9.0f, 9.0f)), why);
+    EXPECT_EQ(stack->config().body_radius, UavStack::Config{}.body_radius);
+    EXPECT_EQ(stack->config().safety_margin, UavStack::Config{}.safety_margin);
+    EXPECT_EQ(stack->map().window_origin(), twin->map().window_origin());
+    for (int i = 0; i < 20; ++i) {
+      now += 50000;
+      const Vec3 at = p + Vec3(0.05f * static_cast<float>(i), 0.0f, 0.0f);
+      const auto a = stack->update(pose_at(at, now), now);
+      const auto b = twin->update(pose_at(at, now), now);
+      EXPECT_EQ(a.step.state, MissionState::Navigate);
+      EXPECT_EQ(a.step.state, b.step.state);
+      EXPECT_EQ(a.step.setpoint.position, b.step.setpoint.position) << i;
+      EXPECT_EQ(a.step.setpoint.velocity, b.step.setpoint.velocity) << i;
+    }
   }
 }
 

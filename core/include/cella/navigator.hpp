@@ -195,12 +195,13 @@ class NavigatorCore {
   [[nodiscard]] const Vec3& goal() const { return goal_; }
 
  protected:
-  // configure(): the limits both navigators need (positive speed, acceleration and goal
-  // distance) and `extra_ok` for their own; then Idle with no pose, no time and a zero setpoint.
-  bool adopt(const Config& c, bool extra_ok) {
-    if (!(c.max_speed > 0.0f) || !(c.max_accel > 0.0f) || !(c.goal.max_goal_distance > 0.0f) || !extra_ok) {
-      return false;
-    }
+  // The limits both navigators need: positive speed, acceleration and goal distance. O(1).
+  static bool shared_limits_ok(const Config& c) {
+    return c.max_speed > 0.0f && c.max_accel > 0.0f && c.goal.max_goal_distance > 0.0f;
+  }
+  // configure(): a config that passed valid(); Idle with no pose, no time and a zero setpoint.
+  bool adopt(const Config& c, bool ok) {
+    if (!ok) return false;
     cfg_ = c;
     gate_.reset();
     sp_ = Setpoint{};
@@ -298,12 +299,14 @@ class UavNavigator : public NavigatorCore<Search, UavNavigatorConfig, UavSetpoin
 
   /// Sets the limits; refuses non-positive limits (returns false, nothing changed). Resets to
   /// Idle. O(1).
-  bool configure(const UavNavigatorConfig& config) {
-    return this->adopt(config, config.max_yaw_rate > 0.0f && config.position_gain > 0.0f &&
-                                   config.max_lead > 0.0f && config.takeoff_altitude >= 0.0f &&
-                                   config.lookahead >= 0.0f && config.look_around_yaw_rate >= 0.0f &&
-                                   config.stop_accel_fraction > 0.0f && config.stop_accel_fraction <= 1.0f &&
-                                   config.view_half_angle > 0.0f && config.blind_speed >= 0.0f);
+  bool configure(const UavNavigatorConfig& config) { return this->adopt(config, valid(config)); }
+
+  /// Whether configure() would take `config` (changes nothing). O(1).
+  [[nodiscard]] static bool valid(const UavNavigatorConfig& config) {
+    return Core::shared_limits_ok(config) && config.max_yaw_rate > 0.0f && config.position_gain > 0.0f &&
+           config.max_lead > 0.0f && config.takeoff_altitude >= 0.0f && config.lookahead >= 0.0f &&
+           config.look_around_yaw_rate >= 0.0f && config.stop_accel_fraction > 0.0f &&
+           config.stop_accel_fraction <= 1.0f && config.view_half_angle > 0.0f && config.blind_speed >= 0.0f;
   }
 
   /// Accepts a goal (from Idle, Navigate, Arrived or Hold) or says why not; a refused goal
@@ -634,9 +637,12 @@ class CarNavigator : public NavigatorCore<Search, CarNavigatorConfig, CarSetpoin
   static constexpr std::uint16_t kMaxGuardQueries = 6;
 
   /// Sets the limits; refuses non-positive ones (false, nothing changed). Resets to Idle. O(1).
-  bool configure(const CarNavigatorConfig& config) {
-    return this->adopt(
-        config, config.max_brake > 0.0f && config.max_steer_rate > 0.0f && config.response_time >= 0.0f);
+  bool configure(const CarNavigatorConfig& config) { return this->adopt(config, valid(config)); }
+
+  /// Whether configure() would take `config` (changes nothing). O(1).
+  [[nodiscard]] static bool valid(const CarNavigatorConfig& config) {
+    return Core::shared_limits_ok(config) && config.max_brake > 0.0f && config.max_steer_rate > 0.0f &&
+           config.response_time >= 0.0f;
   }
 
   /// As UavNavigator::set_goal (the altitude band is not checked; the goal's z is the plane's).

@@ -117,15 +117,16 @@ class VehicleStack {
   };
 
   /// Takes the configuration, centres the map window on `centre` (all unknown) and resets the
-  /// navigator (Idle, no goal). On error nothing is kept usable: configure again. O(map size).
+  /// navigator (Idle, no goal). Everything is checked first: on error nothing changes (a
+  /// running mission goes on). O(map size).
   StackError configure(const Config& config, const Vec3& centre) {
     if (!(config.body_radius >= 0.0f) || !(config.safety_margin >= 0.0f) || !(config.body_radius < 1.0e3f) ||
         !(config.safety_margin < 1.0e3f) || !std::isfinite(config.plane_z) || !all_finite(centre) ||
         !(config.start_clear_radius >= 0.0f) || !(config.start_clear_radius < 1.0e2f)) {
       return StackError::BadGeometry;
     }
-    cfg_ = config;
-    NavigatorConfig& n = cfg_.navigator;
+    Config next = config;
+    NavigatorConfig& n = next.navigator;
     n.search.vehicle_radius = config.body_radius + config.safety_margin;
     n.body_radius = config.body_radius;
     if constexpr (!kCar) {
@@ -135,10 +136,11 @@ class VehicleStack {
         n.search.escape_lookahead = Profile::kEscapeLookahead;
       }
     }
-    if (map_.configure(config.map_resolution, config.map, on_plane(centre)) != MapError::None) {
-      return StackError::BadMap;
-    }
-    if (!nav_.configure(cfg_.navigator)) return StackError::BadNavigator;
+    if (!Navigator::valid(n)) return StackError::BadNavigator;
+    const Vec3 c = kCar ? Vec3(centre.x(), centre.y(), config.plane_z) : centre;
+    if (map_.configure(config.map_resolution, config.map, c) != MapError::None) return StackError::BadMap;
+    (void)nav_.configure(n);  // valid(n): cannot refuse
+    cfg_ = next;
     // The body volume marked free: what must be known free around the vehicle (the body's
     // capsule; a car's primitives need all of the inflation) plus half a voxel diagonal, since
     // the queries count every voxel whose cube comes within their radius.

@@ -211,7 +211,9 @@ std::unique_ptr<NodeLoop> NodeLoop::open(const NodeConfig& c, OpenError& error, 
   if (n->scheduler_.configure(n->tasks_, kTasks, tick) != SchedulerError::None)
     return fail(ExitCode::BadConfig, "[node] rate_hz: no schedule fits it");
 
-  if (uav) n->link_->engage();  // PX4 / ArduCopter: ask for OFFBOARD / GUIDED and arm
+  // PX4 / ArduCopter / a rover autopilot: ask for OFFBOARD / GUIDED and arm (a car on CAN
+  // drives its ESC and servo directly).
+  if (uav || !n->actuation_) n->link_->engage();
   log_line("vehicle %s, MAVLink on %s at %u baud%s%s, points on udp %s:%u, plan at %.1f Hz (tick %u us)",
            uav ? "uav" : "car", c.mavlink_device.c_str(), static_cast<unsigned>(c.mavlink_baud),
            c.can_interface.empty() ? "" : ", CAN on ", c.can_interface.c_str(), c.points_bind.c_str(),
@@ -245,6 +247,30 @@ void NodeLoop::status_task(void* self) {
 void NodeLoop::poll_links() {
   link_->poll();
   if (actuation_) actuation_->poll();
+  // What the autopilot said or refused, in its own words.
+  drivers::LinkEvent e;
+  while (link_->next_event(e)) {
+    switch (e.kind) {
+      case drivers::LinkEvent::Kind::StatusText:
+        log_line("autopilot says (severity %u): %s", static_cast<unsigned>(e.severity), e.text);
+        break;
+      case drivers::LinkEvent::Kind::CommandAck:
+        log_line("autopilot: command %u %s", static_cast<unsigned>(e.command),
+                 drivers::mav_result_name(e.result));
+        break;
+      case drivers::LinkEvent::Kind::StreamRefused:
+        log_line("autopilot refused to stream message %u (%s): set its stream rates",
+                 static_cast<unsigned>(e.message_id), drivers::mav_result_name(e.result));
+        break;
+      case drivers::LinkEvent::Kind::StreamUnanswered:
+        log_line("autopilot never answered the stream request for message %u",
+                 static_cast<unsigned>(e.message_id));
+        break;
+      case drivers::LinkEvent::Kind::AutopilotMismatch:
+        log_line("autopilot type %u does not match [mavlink] autopilot", static_cast<unsigned>(e.autopilot));
+        break;
+    }
+  }
   if (link_->state() != last_link_state_) {
     log_line("link %s -> %s", drivers::to_string(last_link_state_), drivers::to_string(link_->state()));
     last_link_state_ = link_->state();
@@ -254,7 +280,7 @@ void NodeLoop::poll_links() {
 bool NodeLoop::pose(PoseEstimate& out) const {
   const drivers::VehiclePose& p = link_->pose();
   if (!p.valid) return false;
-  out.stamp_us = p.received_us;
+  out.stamp_us = p.stamp_us;  // the autopilot's sample time, in our clock once TIMESYNC runs
   out.position = p.position;
   out.yaw = last_yaw_;
   return true;
@@ -310,7 +336,10 @@ void NodeLoop::integrate_points() {
 void NodeLoop::plan() {
   const port::Micros now = clock_.now_us();
   const drivers::VehiclePose& vp = link_->pose();
-  if (vp.has_attitude) {
+  if (vp.has_yaw) {
+    last_yaw_ = vp.yaw;
+    have_yaw_ = true;
+  } else if (vp.has_attitude) {
     last_yaw_ = yaw_of(vp.attitude);
     have_yaw_ = true;
   } else if (config_.vehicle == VehicleType::Car && vp.velocity.head<2>().norm() > 0.3f) {
@@ -320,8 +349,9 @@ void NodeLoop::plan() {
   PoseEstimate p;
   if (!pose(p)) return;  // nothing to plan from until the autopilot reports a pose
   ++counters_.plan_steps;
-  // The UAV's mission starts once the autopilot follows us (OFFBOARD / GUIDED and armed).
-  const bool may_start = config_.vehicle == VehicleType::Car || link_->state() == LinkState::Active;
+  // The mission starts once the autopilot follows us (OFFBOARD / GUIDED and armed); a car on
+  // CAN drives its actuators itself.
+  const bool may_start = (car_ && actuation_) || link_->state() == LinkState::Active;
   if (!goal_requested_ && may_start) {
     const Vec3 goal(static_cast<float>(config_.goal_x), static_cast<float>(config_.goal_y),
                     static_cast<float>(config_.goal_z));
