@@ -93,7 +93,7 @@ PlannerFactory planner_factory(const std::string& name) {
       return std::make_unique<HybridAStarPlanner>(known, hybrid_expansions);
     };
   }
-  if (name == "dstar_lite" || name == "astar_replan" || name == "cell_astar") {
+  if (name == "dstar_lite" || name == "astar_replan" || name == "cell_astar" || name == "cell_astar_paper") {
     return [name](const KnownGrid& known) { return make_grid_planner(name, known); };
   }
   return {};
@@ -164,8 +164,10 @@ std::string json_number(double v) {
 
 std::string summary_json(const OnlineSummary& s, double sensor_radius) {
   std::ostringstream o;
-  // Cell A* runs the TX2 UAV's planner type; the baselines have no profile.
-  const std::string profile = s.planner == "cell_astar" ? CellAStarPlanner::kProfile : "baseline";
+  // Cell A* runs the TX2 UAV's planner type (as published: paper_uav); the baselines have none.
+  const std::string profile = s.planner == "cell_astar"         ? CellAStarPlanner::kProfile
+                              : s.planner == "cell_astar_paper" ? profile::PaperUav::kName
+                                                                : "baseline";
   o << "{\"suite\": " << json_string(s.suite) << ", \"planner\": " << json_string(s.planner)
     << ", \"profile\": " << json_string(profile) << ", \"problems\": " << s.problems
     << ", \"reachable\": " << s.reachable << ", \"successes\": " << s.successes

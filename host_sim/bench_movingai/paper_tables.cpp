@@ -6,6 +6,7 @@
 
 #include "bench_suite.hpp"
 #include "cella/baselines/online.hpp"
+#include "cella/profiles.hpp"
 #include "cella/sim/run.hpp"
 #include "cella/sim/scenario.hpp"
 #include "sim_hybrid_car.hpp"
@@ -65,7 +66,9 @@ SimRow run_sim(const std::string& scenario_file, const std::string& planner) {
     opt.planner = [](const sim::Scenario& sc) { return make_sim_hybrid_car(sc, hybrid_budget()); };
   if (planner == "hybrid_astar_matched")
     opt.planner = [](const sim::Scenario& sc) { return make_sim_hybrid_car(sc, kMatchedExpansions); };
-  SimRow row{planner, sim::run_scenario(s, s.seed, opt)};
+  sim::Scenario run = s;
+  if (planner == "cell_astar_paper") run.planner.profile = profile::PaperUav::kName;
+  SimRow row{planner, sim::run_scenario(run, run.seed, opt)};
   row.r.planner = planner;
   return row;
 }
@@ -148,29 +151,31 @@ void sim_tables(const std::vector<std::string>& planners, std::ostringstream& js
         "simulated depth camera (the paper: Gazebo + PX4, stereo camera). Nodes = total nodes evaluated over "
         "the "
         "flight.\n\n"
-        "| run | outcome | straight line (m) | path (m) | time (s) | nodes | paper: distance (m) | paper: "
-        "time (s) | "
-        "paper: nodes |\n|---|---|---|---|---|---|---|---|---|\n";
+        "| run | planner | outcome | straight line (m) | path (m) | time (s) | nodes | paper: distance (m) | "
+        "paper: time (s) | paper: nodes |\n|---|---|---|---|---|---|---|---|---|---|\n";
   js << ", \"drone_runs\": [";
   first = true;
   if (std::find(planners.begin(), planners.end(), "cell_astar") != planners.end()) {
     for (const DroneRun& d : runs) {
-      const SimRow row = run_sim(d.file, "cell_astar");
-      js << (first ? "" : ", ") << "{\"run\": " << json_string(d.name)
-         << ", \"outcome\": " << json_string(row.r.outcome)
-         << ", \"success\": " << (row.r.success ? "true" : "false")
-         << ", \"collisions\": " << row.r.collisions
-         << ", \"distance_m\": " << json_number(row.r.straight_line_m)
-         << ", \"path_length_m\": " << json_number(row.r.path_length_m)
-         << ", \"time_s\": " << json_number(row.r.mission_time_s) << ", \"nodes\": " << row.r.nodes_evaluated
-         << ", \"paper\": {\"distance_m\": " << json_number(d.paper_distance)
-         << ", \"time_s\": " << json_number(d.paper_time) << ", \"nodes\": " << json_number(d.paper_nodes)
-         << "}}";
-      first = false;
-      md << "| " << d.name << " | " << outcome_of(row.r) << " | " << fmt("%.2f", row.r.straight_line_m)
-         << " | " << fmt("%.1f", row.r.path_length_m) << " | " << fmt("%.1f", row.r.mission_time_s) << " | "
-         << row.r.nodes_evaluated << " | " << d.paper_distance << " | " << d.paper_time << " | "
-         << d.paper_nodes << " |\n";
+      for (const std::string name : {"cell_astar_paper", "cell_astar"}) {
+        const SimRow row = run_sim(d.file, name);
+        js << (first ? "" : ", ") << "{\"run\": " << json_string(d.name)
+           << ", \"planner\": " << json_string(name) << ", \"outcome\": " << json_string(row.r.outcome)
+           << ", \"success\": " << (row.r.success ? "true" : "false")
+           << ", \"collisions\": " << row.r.collisions
+           << ", \"distance_m\": " << json_number(row.r.straight_line_m)
+           << ", \"path_length_m\": " << json_number(row.r.path_length_m)
+           << ", \"time_s\": " << json_number(row.r.mission_time_s)
+           << ", \"nodes\": " << row.r.nodes_evaluated
+           << ", \"paper\": {\"distance_m\": " << json_number(d.paper_distance)
+           << ", \"time_s\": " << json_number(d.paper_time) << ", \"nodes\": " << json_number(d.paper_nodes)
+           << "}}";
+        first = false;
+        md << "| " << d.name << " | " << name << " | " << outcome_of(row.r) << " | "
+           << fmt("%.2f", row.r.straight_line_m) << " | " << fmt("%.1f", row.r.path_length_m) << " | "
+           << fmt("%.1f", row.r.mission_time_s) << " | " << row.r.nodes_evaluated << " | " << d.paper_distance
+           << " | " << d.paper_time << " | " << d.paper_nodes << " |\n";
+      }
     }
   }
   js << "]";
@@ -198,11 +203,12 @@ void run_paper_tables(const std::vector<std::string>& planners, std::string& jso
         "|---|---|---|---|---|---|---|\n";
   js << "{\"cell_astar_vs_dstar_lite\": [";
   bool first = true;
-  for (const std::string name : {"cell_astar", "dstar_lite"}) {
+  // cell_astar_paper: the planner as published (paper_uav), beside cella's (tx2_uav).
+  for (const std::string name : {"cell_astar_paper", "cell_astar", "dstar_lite"}) {
     bool wanted = false;
-    for (const auto& p : planners) wanted |= p == name;
+    for (const auto& p : planners) wanted |= p == name || (name == "cell_astar_paper" && p == "cell_astar");
     if (!wanted) continue;
-    const int row = name == "cell_astar" ? 0 : 1;
+    const int row = name == "dstar_lite" ? 1 : 0;
     auto planner = planner_factory(name)(known);
     for (int k = 0; k < 3; ++k) {
       const OnlineRun r = run_online(*planner, known, oracle, start, goals[k], OnlineOptions{});

@@ -9,6 +9,7 @@
 #include <memory>
 #include <utility>
 
+#include "cella/cell_cost.hpp"
 #include "cella/profiles.hpp"
 #include "cella/vehicle_stack.hpp"
 
@@ -154,6 +155,53 @@ TEST(VehicleStack, ARefusedConfigurationLeavesTheRunningMissionAsItWas) {
       EXPECT_EQ(a.step.state, b.step.state);
       EXPECT_EQ(a.step.setpoint.position, b.step.setpoint.position) << i;
       EXPECT_EQ(a.step.setpoint.velocity, b.step.setpoint.velocity) << i;
+    }
+  }
+}
+
+// paper_uav flies the planner as published: its stack turns every addition beyond the paper
+// off whatever the configuration asks, and tx2_uav, with the same configuration, keeps them.
+TEST(VehicleStack, ThePaperProfileFliesThePublishedPlanner) {
+  using PaperStack = cella::VehicleStack<cella::profile::PaperUav>;
+  using Tx2Stack = cella::VehicleStack<cella::profile::Tx2Uav>;
+  PaperStack::Config cfg;
+  cfg.navigator.search.visit_weight = 0.5f;  // asked for, and refused by the paper's rules
+  auto paper = std::make_unique<PaperStack>();
+  ASSERT_EQ(paper->configure(cfg, Vec3(0.0f, 0.0f, 1.0f)), StackError::None);
+  const cella::CellSearchConfig& p = paper->navigator().config().search;
+  EXPECT_FALSE(p.escape_enabled);
+  EXPECT_FALSE(p.keep_side);
+  EXPECT_FALSE(p.approach_goal);
+  EXPECT_LE(p.clear_steps_to_restore, 1);
+  EXPECT_EQ(p.visit_weight, 0.0f);
+  EXPECT_EQ(p.known_radius, cfg.body_radius);  // what keeps the body out of obstacles stays
+  auto tx2 = std::make_unique<Tx2Stack>();
+  Tx2Stack::Config same;
+  same.navigator.search.visit_weight = 0.5f;
+  ASSERT_EQ(tx2->configure(same, Vec3(0.0f, 0.0f, 1.0f)), StackError::None);
+  const cella::CellSearchConfig& t = tx2->navigator().config().search;
+  EXPECT_TRUE(t.escape_enabled);
+  EXPECT_TRUE(t.keep_side);
+  EXPECT_TRUE(t.approach_goal);
+  EXPECT_EQ(t.visit_weight, 0.5f);
+}
+
+// Without keep_side (the paper's rule) L stays unsigned while s = -1: two points mirrored
+// across the start-goal line cost the same after a pick off the line, where with keep_side
+// the side of that pick is cheaper.
+TEST(CellCost, WithoutKeepSideLStaysUnsignedWhileBlocked) {
+  const Vec3 start(0.0f, 0.0f, 0.0f), goal(10.0f, 0.0f, 0.0f);
+  const Vec3 left(3.0f, 1.0f, 0.0f), right(3.0f, -1.0f, 0.0f);
+  for (const bool keep : {false, true}) {
+    cella::CellCost cost;
+    cost.reset(start, goal, 1.0f, 0.6f, 5, keep);
+    cost.observe(true);  // blocked: s = -1
+    cost.choose_side(left);
+    if (keep) {
+      EXPECT_LT(cost(left), cost(right));
+    } else {
+      EXPECT_EQ(cost(left), cost(right));
+      EXPECT_FLOAT_EQ(cost(left), (left - goal).norm() - 0.6f * 1.0f);
     }
   }
 }

@@ -4,7 +4,8 @@
 //
 // H: distance to the goal; L: distance to the line through line_start and the goal (0 when
 // they coincide). s flips to -1 while the way ahead is blocked, with hysteresis: it returns
-// to +1 only after `clear_steps` consecutive clear steps. While s = -1 and a side has been
+// to +1 only after `clear_steps` consecutive clear steps (0 or 1: the paper's rule, s follows
+// each step's answer). With `keep_side` (beyond the paper), while s = -1 and a side has been
 // chosen, L is replaced by the signed offset toward that side, so leaving the line is
 // rewarded on the chosen side only and the vehicle does not hesitate between left and right.
 #pragma once
@@ -18,7 +19,9 @@ namespace cella {
 class CellCost {
  public:
   /// New line and goal, s = +1, no side. O(1).
-  void reset(const Vec3& line_start, const Vec3& goal, float w1, float w2, std::uint8_t clear_steps) {
+  void reset(const Vec3& line_start, const Vec3& goal, float w1, float w2, std::uint8_t clear_steps,
+             bool keep_side = true) {
+    keep_side_ = keep_side;
     line_start_ = line_start;
     goal_ = goal;
     w1_ = w1;
@@ -44,7 +47,7 @@ class CellCost {
   /// While s = -1 and no side is chosen yet, takes the side of `pick` (if it is off the line).
   /// O(1).
   void choose_side(const Vec3& pick) {
-    if (sign_ > 0 || side_.squaredNorm() > 0.0f) return;
+    if (!keep_side_ || sign_ > 0 || side_.squaredNorm() > 0.0f) return;
     const Vec3 off = lateral(pick);
     const float n = off.norm();
     if (n > 1e-3f) side_ = off / n;
@@ -85,6 +88,7 @@ class CellCost {
   std::uint8_t clear_steps_ = 1;
   std::uint8_t clear_count_ = 0;
   std::int8_t sign_ = 1;
+  bool keep_side_ = true;
 };
 
 }  // namespace cella

@@ -71,9 +71,16 @@ struct CellSearchConfig {
   float w1 = 1.0f;                          ///< weight of H
   float w2 = 0.6f;                          ///< weight of L
   std::uint8_t cell_size = 0;               ///< avoidance layers; 0 means MaxCellSize
-  std::uint8_t clear_steps_to_restore = 5;  ///< hysteresis of the sign flip, in steps
-  bool planar = false;                      ///< 2-D: 8 neighbours, z stays at the start's z
-  bool commit_unknown = false;              ///< treat Unknown as Free (only for fully known maps)
+  std::uint8_t clear_steps_to_restore = 5;  ///< hysteresis of the sign flip, in steps (0/1: none)
+  /// Beyond the paper: while s = -1, keep going round the side of the first pick that left the
+  /// line (CellCost). false: the paper's unsigned L.
+  bool keep_side = true;
+  /// Beyond the paper: within one big step of the goal, go straight to it (or to the near side
+  /// of its tolerance sphere when the goal's own surroundings are unseen) instead of only the
+  /// lattice directions, which can circle it. false: the paper's lattice only.
+  bool approach_goal = true;
+  bool planar = false;          ///< 2-D: 8 neighbours, z stays at the start's z
+  bool commit_unknown = false;  ///< treat Unknown as Free (only for fully known maps)
   /// Radius of the capsule that must be known Free for a committed segment (the body's swept
   /// volume); the shell out to vehicle_radius (the safety margin) only has to be clear of
   /// Occupied, and may reach into Unknown. 0 means vehicle_radius (the whole inflated capsule
@@ -209,7 +216,7 @@ class CellSearch : public PlannerBase<Capacity::visit_slots> {
     start_ = start;
     goal_ = goal;
     if (cfg_.planar) goal_.z() = start.z();
-    cost_.reset(start, goal_, cfg_.w1, cfg_.w2, cfg_.clear_steps_to_restore);
+    cost_.reset(start, goal_, cfg_.w1, cfg_.w2, cfg_.clear_steps_to_restore, cfg_.keep_side);
     best_h_ = (start - goal_).norm();
     stall_count_ = 0;
     EscapeSettings e;
@@ -360,7 +367,7 @@ class CellSearch : public PlannerBase<Capacity::visit_slots> {
     const std::size_t n = direction_count();
     if (!budget_allows(plan, 1 + n)) return;
     const float hg = (goal_ - p).norm();
-    if (hg <= cfg_.big_step) {
+    if (cfg_.approach_goal && hg <= cfg_.big_step) {
       bump(plan.nodes_evaluated, 1);
       if (query_along(map, p, goal_, plan) == Occupancy::Free) {
         (void)plan.path.push_back(goal_);

@@ -8,14 +8,18 @@
 //   mcu_uav      UAV      64 x 64 x 8          Cell A*, small escape, budget    Cortex-M4/M7 firmware
 //   tx2_uav      UAV      256 x 256 x 64       Cell A*, escape + visit + learn  cella_node (TX2), simulator
 //   tx2_car      car      256 x 256 x 4        car Cell A*, visit memory        cella_node (TX2), simulator
+//   paper_uav    UAV      256 x 256 x 64       Cell A* as published             the paper tables' rows
 //
 // Each profile names: kName (as reports and configuration files spell it), kVehicle, Map,
 // Search (the planner type), Navigator, and the two policies its capacities imply (the stack
 // applies them whatever the configuration says): kPlanar (a UAV flies at its start altitude:
 // the window is too shallow for climbing) and kEscapeLookahead (escape waypoints a following
-// step tries; each is a long swept query, so a small MCU keeps it short). Additions beyond the paper that a
-// profile's type carries (visit memory, learned cost-to-go, the escape's node store) only act when its
-// configuration turns them on (visit_weight > 0, escape_enabled).
+// step tries; each is a long swept query, so a small MCU keeps it short). kPaperRules: the
+// planner as published (Hao et al.): the sign follows each step's way-ahead answer, L is
+// unsigned, no dead-end escape, no visit memory, no goal approach; only what keeps the body out
+// of obstacles stays (inflation, the known-free policy, recovery, the stopping check). Additions beyond the
+// paper that a profile's type carries (visit memory, learned cost-to-go, the escape's node store) only act
+// when its configuration turns them on (visit_weight > 0, escape_enabled).
 #pragma once
 
 #include <cstddef>
@@ -55,6 +59,7 @@ struct McuUav {
   using Navigator = UavNavigator<Search>;
   static constexpr bool kPlanar = true;                // the window is a 1.6 m slab
   static constexpr std::uint8_t kEscapeLookahead = 3;  // at most 4 long segment queries per step
+  static constexpr bool kPaperRules = false;
 };
 
 /// The TX2's UAV: a 256 x 256 x 64 window (25.6 x 25.6 x 6.4 m at 0.1 m), up to 15 avoidance
@@ -74,6 +79,26 @@ struct Tx2Uav {
   using Navigator = UavNavigator<Search>;
   static constexpr bool kPlanar = false;
   static constexpr std::uint8_t kEscapeLookahead = max_cell_size_of<Search>();
+  static constexpr bool kPaperRules = false;
+};
+
+/// Cell A* as published, on the TX2's map: the paper's cell size and none of the additions
+/// beyond the paper (kPaperRules), so every paper table gets a row of the published planner
+/// beside tx2_uav's. The escape's store is the least the type allows; the escape never runs.
+struct PaperUav {
+  static constexpr const char* kName = "paper_uav";
+  static constexpr VehicleKind kVehicle = VehicleKind::Uav;
+  struct SearchCapacity : CellSearchCapacity {
+    static constexpr std::size_t max_cell_size = 7;
+    static constexpr std::size_t escape_nodes = 8;
+    static constexpr std::size_t escape_step_expansions = 1;
+  };
+  using Map = VoxelRing<256, 256, 64>;
+  using Search = CellSearch<SearchCapacity>;
+  using Navigator = UavNavigator<Search>;
+  static constexpr bool kPlanar = false;
+  static constexpr std::uint8_t kEscapeLookahead = max_cell_size_of<Search>();
+  static constexpr bool kPaperRules = true;
 };
 
 /// The TX2's car: its plane in a 256 x 256 x 4 window, chains of up to 8 primitives over 7
@@ -91,6 +116,7 @@ struct Tx2Car {
   using Navigator = CarNavigator<Search>;
   static constexpr bool kPlanar = true;                // a car's map is its plane
   static constexpr std::uint8_t kEscapeLookahead = 0;  // the car has no escape
+  static constexpr bool kPaperRules = false;
 };
 
 /// What a Cortex-M4 image may spend on the stack's state (the MPS2-AN386 has 4 MiB of SRAM, a

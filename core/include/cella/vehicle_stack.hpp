@@ -79,6 +79,16 @@ struct VehicleSettings {
   float plane_z = 0.0f;         ///< m, the car's scan plane in the map frame
 };
 
+/// The planner as published (profiles.hpp, kPaperRules): the sign follows each step's answer,
+/// L is unsigned, no escape, no visit memory, no goal approach. O(1).
+inline void apply_paper_rules(CellSearchConfig& c) {
+  c.clear_steps_to_restore = 1;
+  c.keep_side = false;
+  c.approach_goal = false;
+  c.escape_enabled = false;
+  c.visit_weight = 0.0f;
+}
+
 template <class Profile>
 class VehicleStack {
  public:
@@ -135,6 +145,7 @@ class VehicleStack {
       if (n.search.escape_lookahead == 0 || n.search.escape_lookahead > Profile::kEscapeLookahead) {
         n.search.escape_lookahead = Profile::kEscapeLookahead;
       }
+      if constexpr (Profile::kPaperRules) apply_paper_rules(n.search);
     }
     if (!Navigator::valid(n)) return StackError::BadNavigator;
     const Vec3 c = kCar ? Vec3(centre.x(), centre.y(), config.plane_z) : centre;

@@ -3,6 +3,8 @@
 #include <cstdlib>
 #include <cstring>
 
+#include "cella/vehicle_stack.hpp"
+
 namespace cella::baselines {
 
 CellSearchConfig CellAStarPlanner::grid_config(float resolution, bool planar) {
@@ -25,8 +27,16 @@ CellSearchConfig CellAStarPlanner::grid_config(float resolution, bool planar) {
   return c;
 }
 
-CellAStarPlanner::CellAStarPlanner(const KnownGrid& known)
-    : config_(grid_config(known.resolution(), !known.truth().three_d())) {}
+CellSearchConfig CellAStarPlanner::paper_grid_config(float resolution, bool planar) {
+  CellSearchConfig c = grid_config(resolution, planar);
+  apply_paper_rules(c);
+  return c;
+}
+
+CellAStarPlanner::CellAStarPlanner(const KnownGrid& known, bool paper)
+    : config_(paper ? paper_grid_config(known.resolution(), !known.truth().three_d())
+                    : grid_config(known.resolution(), !known.truth().three_d())),
+      paper_(paper) {}
 
 CellAStarPlanner::CellAStarPlanner(const KnownGrid&, const CellSearchConfig& config) : config_(config) {}
 

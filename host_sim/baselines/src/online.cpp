@@ -233,6 +233,7 @@ std::unique_ptr<OnlinePlanner> make_grid_planner(const std::string& name, const 
   if (name == "dstar_lite") return std::make_unique<DStarLitePlanner>(known);
   if (name == "astar_replan") return std::make_unique<AStarReplanPlanner>(known);
   if (name == "cell_astar") return std::make_unique<CellAStarPlanner>(known);
+  if (name == "cell_astar_paper") return std::make_unique<CellAStarPlanner>(known, true);
   if (name == "hybrid_astar" && !known.truth().three_d()) return std::make_unique<HybridAStarPlanner>(known);
   return nullptr;
 }

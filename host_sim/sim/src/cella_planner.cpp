@@ -186,6 +186,8 @@ class StackPlanner final : public LocalPlanner {
 
 std::unique_ptr<LocalPlanner> make_cell_astar(const Scenario& s) {
   if (s.planner.profile == profile::McuUav::kName) return std::make_unique<StackPlanner<profile::McuUav>>(s);
+  if (s.planner.profile == profile::PaperUav::kName)
+    return std::make_unique<StackPlanner<profile::PaperUav>>(s);
   if (s.vehicle == VehicleKind::Uav) return std::make_unique<StackPlanner<profile::Tx2Uav>>(s);
   return std::make_unique<StackPlanner<profile::Tx2Car>>(s);
 }

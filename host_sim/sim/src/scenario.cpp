@@ -25,6 +25,7 @@ namespace {
 // The avoidance layers a profile's planner holds: the limit of planner.cell_size.
 std::size_t profile_max_cell_size(const std::string& name) {
   if (name == profile::McuUav::kName) return profile::McuUav::Search::kMaxCellSize;
+  if (name == profile::PaperUav::kName) return profile::PaperUav::Search::kMaxCellSize;
   if (name == profile::Tx2Car::kName) return profile::Tx2Car::Search::kMaxLayers;
   return profile::Tx2Uav::Search::kMaxCellSize;
 }
@@ -326,12 +327,13 @@ Scenario from_yaml(const YAML::Node& root, const std::string& file) {
     if (g.has("profile")) {
       p.profile = g.text("profile");
       const bool known = s.vehicle == VehicleKind::Uav
-                             ? p.profile == profile::Tx2Uav::kName || p.profile == profile::McuUav::kName
+                             ? p.profile == profile::Tx2Uav::kName || p.profile == profile::McuUav::kName ||
+                                   p.profile == profile::PaperUav::kName
                              : p.profile == profile::Tx2Car::kName;
       if (!known) {
-        g.fail(
-            g.get("profile"), "planner.profile",
-            s.vehicle == VehicleKind::Uav ? "a uav flies 'tx2_uav' or 'mcu_uav'" : "a car drives 'tx2_car'");
+        g.fail(g.get("profile"), "planner.profile",
+               s.vehicle == VehicleKind::Uav ? "a uav flies 'tx2_uav', 'mcu_uav' or 'paper_uav'"
+                                             : "a car drives 'tx2_car'");
       }
     }
     g.integer("cell_size", p.cell_size, 3);

@@ -25,11 +25,15 @@ class CellAStarPlanner final : public OnlinePlanner {
   /// kVisitWeightCells, and CELLA_BENCH_ESCAPE=frontier turns escape_through_unknown off (the
   /// known-free frontier escape), for before/after runs of the benchmark.
   static CellSearchConfig grid_config(float resolution, bool planar);
+  /// grid_config() with the paper's rules (apply_paper_rules: no escape, no visit memory,
+  /// unsigned L, no goal approach): the planner as published, for the paper tables.
+  static CellSearchConfig paper_grid_config(float resolution, bool planar);
 
-  explicit CellAStarPlanner(const KnownGrid& known);
+  /// `paper`: the planner as published (name "cell_astar_paper", profile paper_uav).
+  explicit CellAStarPlanner(const KnownGrid& known, bool paper = false);
   /// With an explicit configuration (tests, before/after experiments).
   CellAStarPlanner(const KnownGrid& known, const CellSearchConfig& config);
-  const char* name() const override { return "cell_astar"; }
+  const char* name() const override { return paper_ ? "cell_astar_paper" : "cell_astar"; }
   void reset(const KnownGrid& known, const Cell& start, const Cell& goal) override;
   StepOutcome step(const KnownGrid& known, const Cell& current,
                    const std::vector<Cell>& newly_blocked) override;
@@ -43,6 +47,7 @@ class CellAStarPlanner final : public OnlinePlanner {
   Search search_;
   CellSearchConfig config_;
   PlanMode last_mode_ = PlanMode::NoPath;
+  bool paper_ = false;
 };
 
 }  // namespace cella::baselines
