@@ -104,7 +104,7 @@ int print_missed_goals(const char* vehicle, const VehicleResult& r) {
 
 int main(int argc, char** argv) {
   std::string json_path, dir = "out/bench/monte_carlo";
-  int worlds = 500;
+  int worlds = 1000;
   std::uint64_t first = 1;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];

@@ -73,8 +73,8 @@ TEST(MonteCarlo, TwentyWorldsEachAreClassified) {
   expect_classified(mc::Vehicle::Car);
 }
 
-// The goal: zero collisions (bench_monte_carlo checks 500 worlds each; this is the
-// first 20, which used to include UAV seed 5 and car seeds 8, 9 and 10 touching obstacles).
+// The goal: zero collisions (bench_monte_carlo checks 1000 worlds each; this is the first 20,
+// which hold worlds where a UAV and a car once touched obstacles: UAV seed 5, car 8, 9, 10).
 TEST(MonteCarlo, ZeroCollisionsOverTwentyWorldsEach) {
   for (const mc::Vehicle v : {mc::Vehicle::Uav, mc::Vehicle::Car}) {
     for (const mc::WorldRun& w : twenty(v)) {
