@@ -796,6 +796,9 @@ class VoxelRing {
     bool left_window[kLanes] = {false, false, false, false};
     for (std::uint32_t n = 0; n < longest; ++n) {
       const U4 moving = ~reinterpret_cast<U4>(steps == zero);
+      // Every lane done or out of the window: the rest would only mark the last voxels again
+      // (and `longest` counts a clipped ray's whole length, which may be billions of voxels).
+      if ((moving[0] | moving[1] | moving[2] | moving[3]) == 0) break;
       const U4 x_first = reinterpret_cast<U4>(t[0] < t[1]);  // tie x/y: y, tie with z: z
       U4 b0 = x_first & reinterpret_cast<U4>(t[0] < t[2]);
       U4 b1 = ~x_first & reinterpret_cast<U4>(t[1] < t[2]);
