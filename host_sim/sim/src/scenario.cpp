@@ -243,6 +243,10 @@ Scenario from_yaml(const YAML::Node& root, const std::string& file) {
   if (f.has("seed")) {
     double seed = 0;
     f.num("seed", seed, 0.0);
+    if (!(seed < 18446744073709551616.0) ||
+        seed != std::floor(seed)) {  // 2^64: beyond it the cast is undefined
+      f.fail(f.get("seed"), "seed", "must be a whole number below 2^64");
+    }
     s.seed = static_cast<std::uint64_t>(seed);
   }
   const std::size_t dims = s.vehicle == VehicleKind::Car ? 2 : 3;
