@@ -15,15 +15,9 @@ std::unique_ptr<T> make_world() {
   return std::make_unique<T>(wall_world_origin(), 0.2f);
 }
 
+// The planner tests' UAV limits: the wall scenario's (scenario.hpp).
 inline UavNavigatorConfig uav_config() {
-  UavNavigatorConfig c;
-  c.search.vehicle_radius = 0.35f;
-  c.search.grid = 0.3f;
-  c.search.big_step = 0.6f;
-  c.max_speed = 1.0f;
-  c.max_accel = 1.5f;
-  c.max_yaw_rate = 1.0f;
-  return c;
+  return scenario_uav_config();
 }
 
 // A U-shaped trap opening toward the start: greedy Cell A* runs into the cup.
