@@ -32,7 +32,9 @@ TEST(Faults, PoseLostHoldsAtOnceAndResumesWhenItReturns) {
     const FaultRun r = run(Fault::PoseLost, seed);
     expect_clean_wire(r);
     ASSERT_GE(r.hold_latency_s, 0.0) << r.states;
-    EXPECT_LE(r.hold_latency_s, 0.1) << r.states;  // within one 10 Hz planning period
+    // The link drops the NaN positions, so the pose goes stale: within the navigator's
+    // pose_timeout (0.2 s) plus one 10 Hz planning period.
+    EXPECT_LE(r.hold_latency_s, 0.3) << r.states;
     // Braked: from 1 s after the loss the vehicle is at most half as fast as when it was lost
     // (the hold setpoint is the last good position; the feed-forward decays at max_accel).
     EXPECT_GT(r.speed_at_fault, 0.5) << r.behaviour;  // it was cruising, so braking is visible

@@ -78,7 +78,7 @@ bool FlightPeer::send_raw(const std::vector<std::uint8_t>& bytes, const char* so
 void FlightPeer::step(port::Micros now, double dt) {
   now_ = now;
   const double t = static_cast<double>(now) * 1e-6;
-  px4_.poll(now, uav_.position(), uav_.velocity());
+  px4_.poll(now, uav_.position(), uav_.velocity(), uav_.yaw());
   uav_.step(px4_.setpoint(), uav_.position(), dt);
   min_clearance_ = std::min(min_clearance_, s_.world.clearance(uav_.position(), 2.0) - s_.uav.radius);
   if (t < next_frame_s_) return;

@@ -340,7 +340,9 @@ TEST(NodeLoop, DrivesTheCarOverCanAndStopsNeutral) {
   port::linux_port::PosixClock clock;
   port::sim::SimCanBus<2, 64> bus(clock);
   OpenError e;
-  auto loop = NodeLoop::open(c, e, &bus.node(0));
+  NodeDevices devices;
+  devices.can = &bus.node(0);
+  auto loop = NodeLoop::open(c, e, devices);
   ASSERT_TRUE(loop) << e.message;
   ASSERT_NE(loop->actuation(), nullptr);
   sim::SimCarCan actuators(bus.node(1), s.car, 20000.0, 0.3);  // the node drives VESC duty, 0.3 = full

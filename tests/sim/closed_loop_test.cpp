@@ -224,7 +224,10 @@ TEST(ClosedLoop, LongDistanceFliesThroughOffboardLinkAndSimulatedPx4WithATlog) {
   EXPECT_GE(acks, 2u);                                                          // mode and arm
   EXPECT_GT(heartbeats, 2 * static_cast<std::uint32_t>(r.mission_time_s) - 4);  // both sides at 1 Hz
   EXPECT_GT(positions, 25 * static_cast<std::uint32_t>(r.mission_time_s));
-  EXPECT_EQ(setpoints, r.setpoints_sent);
+  // setpoints_sent counts what the simulated PX4 received: the last frame may still be on the
+  // line when the run ends.
+  EXPECT_LE(r.setpoints_sent, setpoints);
+  EXPECT_GE(r.setpoints_sent + 1u, setpoints);
 }
 
 TEST(ClosedLoop, CarDrivesThroughCarActuationOnTheCanBusWithACandumpLog) {

@@ -35,7 +35,7 @@ struct Rig {
         (void)fw.set_setpoint(sp);
       }
       fw.poll();
-      px4.poll(clock.now_us(), pos, vel);
+      px4.poll(clock.now_us(), pos, vel, 0.0);
     }
   }
 };
@@ -124,7 +124,7 @@ TEST(SimPx4, RefusesOffboardWithoutASetpointStream) {
   std::uint8_t buf[mav::kMaxFrameLen];
   const auto n = mav::encode_message(mav::FrameHeader{}, cmd, buf, sizeof buf);
   ASSERT_EQ(link.a().write(buf, n).bytes, n);
-  px4.poll(1000, sim::Vec3d::Zero(), sim::Vec3d::Zero());
+  px4.poll(1000, sim::Vec3d::Zero(), sim::Vec3d::Zero(), 0.0);
   EXPECT_FALSE(px4.offboard());
   // The reply carries TEMPORARILY_REJECTED.
   std::uint8_t in[2048];

@@ -317,7 +317,9 @@ FaultRun run_fault(Fault fault, std::uint64_t seed, const std::string& capture_d
   switch (fault) {
     case Fault::PoseLost:
       if (inj.first_bad_s() >= 0 && hold_at >= 0) out.hold_latency_s = hold_at - inj.first_bad_s();
-      out.held = out.hold_latency_s >= 0 && out.hold_latency_s <= 0.1;
+      // The autopilot's NaN positions never pass the link: the pose goes stale after the
+      // navigator's pose_timeout (0.2 s), and the next 10 Hz planning period holds.
+      out.held = out.hold_latency_s >= 0 && out.hold_latency_s <= 0.3;
       b << "Hold " << out.hold_latency_s * 1000 << " ms after the first NaN pose at " << out.speed_at_fault
         << " m/s; speed <= " << out.max_speed_during_fault << " m/s while lost; "
         << (out.recovered ? "resumed and arrived" : r.outcome);

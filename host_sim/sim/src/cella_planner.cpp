@@ -1,11 +1,17 @@
 // The vehicle stack in the simulator's loop: cella::VehicleStack of the scenario's profile
-// (planner.profile), as cella_node and the firmware compose it.
+// (planner.profile), as cella_node and the firmware compose it; in-process (link: direct,
+// StackPlanner) or as the companion of a linked run in the shared VehicleRuntime.
+#include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <memory>
 #include <stdexcept>
 
+#include "cella/drivers/offboard_link.hpp"
+#include "cella/drivers/vehicle_runtime.hpp"
 #include "cella/navigator.hpp"
 #include "cella/profiles.hpp"
+#include "cella/sim/companion.hpp"
 #include "cella/sim/local_planner.hpp"
 #include "cella/vehicle_stack.hpp"
 #include "cella/voxel_ring.hpp"
@@ -88,6 +94,7 @@ VehicleSettings settings_of(const Scenario& s) {
   v.stall_steps = static_cast<std::uint16_t>(s.planner.stall_steps);
   v.escape_z_levels = static_cast<std::uint8_t>(s.planner.escape_z_levels);
   v.view_half_angle = static_cast<float>(s.camera.fov_h_deg * M_PI / 360.0);  // the depth camera's
+  v.max_yaw_rate = static_cast<float>(s.uav.max_yaw_rate);
   v.wheelbase = static_cast<float>(s.car.wheelbase);
   v.max_steer = static_cast<float>(s.car.max_steer_deg * M_PI / 180.0);
   v.max_steer_rate = static_cast<float>(s.car.max_steer_rate_deg * M_PI / 180.0);
@@ -97,6 +104,24 @@ VehicleSettings settings_of(const Scenario& s) {
   v.max_speed = static_cast<float>(uav ? s.uav.max_speed_xy : s.car.max_speed);
   v.max_accel = static_cast<float>(uav ? s.planner.max_accel : s.car.max_accel);
   return v;
+}
+
+// Centres of the map's occupied voxels (a car's on the ground plane), for plots.
+template <class Stack>
+std::vector<Vec3d> occupied_centres(const typename Stack::Map& map) {
+  std::vector<Vec3d> out;
+  using Map = typename Stack::Map;
+  const VoxelKey o = map.window_origin();
+  const double r = map.resolution();
+  for (std::int32_t z = 0; z < static_cast<std::int32_t>(Map::size_z()); ++z)
+    for (std::int32_t y = 0; y < static_cast<std::int32_t>(Map::size_y()); ++y)
+      for (std::int32_t x = 0; x < static_cast<std::int32_t>(Map::size_x()); ++x) {
+        const VoxelKey k{o.x + x, o.y + y, o.z + z};
+        if (map.at_key(k) == Occupancy::Occupied) {
+          out.emplace_back((k.x + 0.5) * r, (k.y + 0.5) * r, Stack::kCar ? 0.0 : (k.z + 0.5) * r);
+        }
+      }
+  return out;
 }
 
 // The vehicle stack of profile P in the simulator's loop: sensor batches in, setpoints out.
@@ -116,17 +141,9 @@ class StackPlanner final : public LocalPlanner {
                                " limits");
     stack_->request_goal(f(s.goal));
   }
-  // A ray that returned nothing is handed to the map as a point past its max_range, which clears
-  // free space up to max_range and marks nothing.
   void insert(const PointBatch& b) override {
-    pts_.clear();
-    const Vec3 o = f(b.origin);
-    for (std::size_t i = 0; i < b.end.size(); ++i) {
-      Vec3 p = f(b.end[i]);
-      if (!b.hit[i]) p = o + (p - o) * 1.05f;
-      pts_.push_back(p);
-    }
-    (void)stack_->sense(o, pts_.data(), pts_.size());
+    frame_points(b, pts_);
+    (void)stack_->sense(f(b.origin), pts_.data(), pts_.size());
   }
   PlanReply plan(const PlanRequest& r) override {
     const cella::PoseEstimate pose{static_cast<std::uint64_t>(std::llround(r.time_s * 1e6)), f(r.position),
@@ -154,26 +171,10 @@ class StackPlanner final : public LocalPlanner {
     }
     out.arrived = step.state == MissionState::Arrived;
     out.nodes = step.planned ? step.plan.nodes_evaluated : 0;
-    out.state = step.planned ? std::string(state_name(step.state)) + "/" + mode_name(step.plan.mode)
-                             : std::string(state_name(step.state));
+    out.state = plan_state_text(step.state, step.planned, step.plan.mode);
     return out;
   }
-  std::vector<Vec3d> learned_occupied() const override {
-    std::vector<Vec3d> out;
-    const auto& map = stack_->map();
-    using Map = typename Stack::Map;
-    const VoxelKey o = map.window_origin();
-    const double r = map.resolution();
-    for (std::int32_t z = 0; z < static_cast<std::int32_t>(Map::size_z()); ++z)
-      for (std::int32_t y = 0; y < static_cast<std::int32_t>(Map::size_y()); ++y)
-        for (std::int32_t x = 0; x < static_cast<std::int32_t>(Map::size_x()); ++x) {
-          const VoxelKey k{o.x + x, o.y + y, o.z + z};
-          if (map.at_key(k) == Occupancy::Occupied) {
-            out.emplace_back((k.x + 0.5) * r, (k.y + 0.5) * r, Stack::kCar ? 0.0 : (k.z + 0.5) * r);
-          }
-        }
-    return out;
-  }
+  std::vector<Vec3d> learned_occupied() const override { return occupied_centres<Stack>(stack_->map()); }
   double learned_resolution() const override { return s_.planner.map_resolution; }
 
  private:
@@ -182,7 +183,109 @@ class StackPlanner final : public LocalPlanner {
   std::vector<Vec3> pts_;
 };
 
+// A linked run's companion: the stack of profile P in the shared VehicleRuntime, on its own
+// OffboardLink over the simulated serial line, as cella_node composes it.
+template <class P>
+class RuntimeCompanion final : public Companion, private drivers::RuntimeObserver {
+ public:
+  using Stack = VehicleStack<P>;
+  using Runtime = drivers::VehicleRuntime<P>;
+
+  RuntimeCompanion(const Scenario& s, const CompanionLinks& l)
+      : s_(s),
+        stack_(std::make_unique<Stack>()),
+        link_(l.mavlink, l.clock, drivers::OffboardConfig{}),
+        runtime_(std::make_unique<Runtime>(l.clock, *stack_, link_, nullptr)) {
+    // Centred at the origin as cella_node's: the first depth frame moves the window to the vehicle.
+    if (stack_->configure(stack_config<Stack>(settings_of(s)), Vec3::Zero()) != StackError::None)
+      throw std::runtime_error(s.file + ": the vehicle stack refuses the planner/uav/sensor settings");
+    drivers::RuntimeConfig rc;
+    rc.plan_rate_hz = static_cast<float>(s.planner.rate_hz);
+    if (runtime_->configure(rc) != drivers::RuntimeError::None)
+      throw std::runtime_error(s.file + ": planner.rate_hz: no schedule fits it");
+    runtime_->add_point_source(l.points);
+    runtime_->set_observer(this);
+    runtime_->request_goal(f(s.goal));
+    runtime_->start();
+  }
+  void run_until_us(port::Micros end_us) override { runtime_->run_until_us(end_us); }
+  std::uint64_t plan_periods() const override { return periods_; }
+  const drivers::PlanReport& last_plan() const override { return last_; }
+  std::vector<Vec3d> learned_occupied() const override { return occupied_centres<Stack>(stack_->map()); }
+  double learned_resolution() const override { return s_.planner.map_resolution; }
+
+ private:
+  void on_goal(const Vec3&, bool accepted, GoalError e) override {
+    if (!accepted)
+      throw std::runtime_error(s_.file + ": the navigator refused the goal: " + goal_error_name(e));
+  }
+  void on_plan_begin() override { t0_ = std::chrono::steady_clock::now(); }
+  void on_plan(const drivers::PlanReport& r) override {
+    if (r.following)
+      plan_us.push_back(
+          std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0_).count());
+    last_ = r;
+    ++periods_;
+  }
+
+  const Scenario& s_;
+  std::unique_ptr<Stack> stack_;
+  drivers::OffboardLink link_;
+  std::unique_ptr<Runtime> runtime_;
+  drivers::PlanReport last_{};
+  std::uint64_t periods_ = 0;
+  std::chrono::steady_clock::time_point t0_{};
+};
+
 }  // namespace
+
+std::string plan_state_text(MissionState state, bool planned, PlanMode mode) {
+  return planned ? std::string(state_name(state)) + "/" + mode_name(mode) : std::string(state_name(state));
+}
+
+void frame_points(const PointBatch& b, std::vector<Vec3>& out) {
+  out.clear();
+  const Vec3 o = f(b.origin);
+  for (std::size_t i = 0; i < b.end.size(); ++i) {
+    Vec3 p = f(b.end[i]);
+    if (!b.hit[i]) p = o + (p - o) * 1.05f;
+    out.push_back(p);
+  }
+}
+
+void CameraPoints::push(const PointBatch& frame) {
+  std::vector<Vec3> all;
+  frame_points(frame, all);
+  for (std::size_t i = 0; i < all.size(); i += drivers::PointFeed::kMaxPoints) {
+    const std::size_t n = std::min(drivers::PointFeed::kMaxPoints, all.size() - i);
+    queue_.push_back(
+        Batch{f(frame.origin), std::vector<Vec3>(all.begin() + static_cast<std::ptrdiff_t>(i),
+                                                 all.begin() + static_cast<std::ptrdiff_t>(i + n))});
+  }
+}
+
+drivers::PointSource::Poll CameraPoints::poll(drivers::PointBatchHeader& header, Vec3* points,
+                                              std::size_t capacity) {
+  if (queue_.empty()) return Poll::Nothing;
+  Batch b = std::move(queue_.front());
+  queue_.pop_front();
+  if (b.points.size() > capacity) return Poll::Dropped;
+  header = drivers::PointBatchHeader{};
+  header.sequence = sequence_++;
+  header.origin = b.origin;
+  header.count = static_cast<std::uint16_t>(b.points.size());
+  std::copy(b.points.begin(), b.points.end(), points);
+  return Poll::Batch;
+}
+
+std::unique_ptr<Companion> make_companion(const Scenario& s, const CompanionLinks& links) {
+  if (s.vehicle != VehicleKind::Uav) throw std::runtime_error(s.file + ": a companion flies a UAV");
+  if (s.planner.profile == profile::McuUav::kName)
+    return std::make_unique<RuntimeCompanion<profile::McuUav>>(s, links);
+  if (s.planner.profile == profile::PaperUav::kName)
+    return std::make_unique<RuntimeCompanion<profile::PaperUav>>(s, links);
+  return std::make_unique<RuntimeCompanion<profile::Tx2Uav>>(s, links);
+}
 
 std::unique_ptr<LocalPlanner> make_cell_astar(const Scenario& s) {
   if (s.planner.profile == profile::McuUav::kName) return std::make_unique<StackPlanner<profile::McuUav>>(s);

@@ -62,8 +62,13 @@ std::string summary_json(const RunResult& r, bool with_timing) {
     o << ", \"plan_step_us\": {\"p50\": " << num(r.plan_step_us.p50)
       << ", \"p99\": " << num(r.plan_step_us.p99) << ", \"max\": " << num(r.plan_step_us.max) << "}";
   }
-  o << ", \"setpoints_sent\": " << r.setpoints_sent << ", \"sensor_batches\": " << r.sensor_batches
-    << ", \"rays\": " << r.rays
+  o << ", \"setpoints_sent\": " << r.setpoints_sent;
+  if (r.setpoint_hash != 0) {
+    char hash[16];
+    std::snprintf(hash, sizeof hash, "0x%08x", static_cast<unsigned>(r.setpoint_hash));
+    o << ", \"setpoint_hash\": \"" << hash << "\"";
+  }
+  o << ", \"sensor_batches\": " << r.sensor_batches << ", \"rays\": " << r.rays
     << ", \"mavlink_capture\": " << (r.mavlink_capture.empty() ? "null" : str(r.mavlink_capture))
     << ", \"can_capture\": " << (r.can_capture.empty() ? "null" : str(r.can_capture));
   if (with_timing) {

@@ -17,6 +17,7 @@
 #include "cella/port/sim/sim_serial_link.hpp"
 #include "cella/port/sim/virtual_clock.hpp"
 #include "cella/scheduler.hpp"
+#include "cella/sim/companion.hpp"
 #include "cella/sim/fault_hooks.hpp"
 #include "cella/sim/local_planner.hpp"
 #include "cella/sim/sensors.hpp"
@@ -58,25 +59,29 @@ class FileRecords final : public drivers::RecordSink {
   std::ofstream f_;
 };
 
-// The UAV's MAVLink path: firmware OffboardLink -> (tap -> .tlog) -> serial link -> SimPx4.
+// The UAV's MAVLink path: the companion (VehicleRuntime's OffboardLink) -> (tap -> .tlog) ->
+// serial link -> SimPx4; the camera's frames reach the companion as a point source.
 struct MavlinkPath {
   port::sim::SimSerialLink<16384> link;
   std::unique_ptr<FileRecords> records;
   std::unique_ptr<drivers::TlogRecorder> tlog;
   std::unique_ptr<port::SerialTap> tap;
-  std::unique_ptr<drivers::OffboardLink> fw;
+  CameraPoints camera_points;
+  std::unique_ptr<Companion> companion;
   SimPx4 px4;
-  MavlinkPath(port::Clock& clock, std::uint64_t seed, const std::string& tlog_path)
+  std::uint64_t periods_seen = 0;
+  MavlinkPath(const Scenario& s, port::Clock& clock, std::uint64_t seed, const std::string& tlog_path,
+              const CompanionFactory& factory)
       : link(clock, seed), px4(link.b()) {
-    port::SerialStream* fw_side = &link.a();
+    port::SerialStream* companion_side = &link.a();
     if (!tlog_path.empty()) {
       records = std::make_unique<FileRecords>(tlog_path);
       tlog = std::make_unique<drivers::TlogRecorder>(*records);
       tap = std::make_unique<port::SerialTap>(link.a(), clock, *tlog);
-      fw_side = tap.get();
+      companion_side = tap.get();
     }
-    fw = std::make_unique<drivers::OffboardLink>(*fw_side, clock, drivers::OffboardConfig{});
-    fw->engage();
+    const CompanionLinks links{clock, *companion_side, camera_points};
+    companion = factory ? factory(s, links) : make_companion(s, links);
   }
 };
 
@@ -132,16 +137,20 @@ struct Loop {
 
   Loop(const Scenario& sc, std::uint64_t seed, const RunOptions& o)
       : s(sc), opt(o), rng(seed), estimate(sc.estimate) {
-    planner = o.planner ? o.planner(s) : make_planner(s);
+    // A UAV on MAVLink flies the companion (the shared runtime, as cella_node); a baseline or
+    // the no-avoidance reference is handed the pose and flies the model in-process.
+    const bool companion_flies = s.vehicle == VehicleKind::Uav && s.uav.link == "mavlink" && !o.planner &&
+                                 s.planner.kind == "cell_astar";
+    if (!companion_flies) planner = o.planner ? o.planner(s) : make_planner(s);
     radius = s.vehicle == VehicleKind::Uav ? s.uav.radius : s.car.radius;
     if (s.vehicle == VehicleKind::Uav) {
       uav = std::make_unique<UavModel>(s.uav, s.start, s.start_yaw);
       camera = std::make_unique<DepthCamera>(s.camera);
       uav_sp.position = s.start;
       uav_sp.yaw = s.start_yaw;
-      if (s.uav.link == "mavlink") {
+      if (companion_flies) {
         if (!o.capture_dir.empty()) r.mavlink_capture = o.capture_dir + "/mavlink.tlog";
-        mavlink = std::make_unique<MavlinkPath>(clock, seed ^ 0x5EED, r.mavlink_capture);
+        mavlink = std::make_unique<MavlinkPath>(s, clock, seed ^ 0x5EED, r.mavlink_capture, o.companion);
       }
     } else {
       car = std::make_unique<CarModel>(s.car, s.start, s.start_yaw);
@@ -174,15 +183,39 @@ struct Loop {
     if (opt.faults) opt.faults->on_batch(batch);
     ++r.sensor_batches;
     r.rays += batch.end.size();
-    planner->insert(batch);
+    if (mavlink) {
+      mavlink->camera_points.push(batch);  // to the companion, as its depth feed
+    } else {
+      planner->insert(batch);
+    }
+  }
+
+  // A linked run's companion up to `end_us`; each plan period it ran is logged as the
+  // in-process planner's are.
+  void run_companion(port::Micros end_us) {
+    Companion& c = *mavlink->companion;
+    c.run_until_us(end_us);
+    if (c.plan_periods() == mavlink->periods_seen) return;
+    mavlink->periods_seen = c.plan_periods();
+    const drivers::PlanReport& p = c.last_plan();
+    last.setpoint = mavlink->px4.setpoint().position;
+    if (!p.following) {
+      last.state = std::string("link:") + drivers::to_string(p.link);  // the autopilot flies itself
+      log_sample();
+      return;
+    }
+    ++r.plan_steps;
+    if (p.planned) r.nodes_evaluated += p.nodes_evaluated;
+    last.state = plan_state_text(p.state, p.planned, p.mode);
+    if (p.state == MissionState::Arrived) {
+      r.outcome = "arrived";
+      r.mission_time_s = now_s();
+      done = true;
+    }
+    log_sample();
   }
 
   void plan() {
-    if (mavlink && mavlink->fw->state() != drivers::LinkState::Active) {
-      last.state = std::string("link:") + drivers::to_string(mavlink->fw->state());
-      log_sample();
-      return;  // the mission starts once the flight controller is in OFFBOARD and armed
-    }
     PlanRequest req{est, yaw(), now_s()};
     if (opt.faults) opt.faults->on_plan_request(req);
     const auto t0 = std::chrono::steady_clock::now();
@@ -204,19 +237,6 @@ struct Loop {
   }
 
   void send_setpoint() {
-    if (mavlink) {
-      drivers::SetpointEnu sp;
-      sp.value = last.setpoint.cast<float>();
-      sp.yaw = static_cast<float>(last.yaw);
-      sp.has_velocity_ff = true;
-      sp.velocity_ff = last.velocity.cast<float>();
-      sp.has_accel_ff = true;
-      sp.accel_ff = last.acceleration.cast<float>();
-      (void)mavlink->fw->set_setpoint(sp);
-      mavlink->fw->poll();
-      r.setpoints_sent = mavlink->fw->counters().setpoints_sent;
-      return;
-    }
     ++r.setpoints_sent;
     if (uav) {
       uav_sp.position = last.setpoint;
@@ -241,7 +261,11 @@ struct Loop {
   void physics(double dt) {
     const Vec3d before = truth();
     if (mavlink) {
-      mavlink->px4.poll(clock.now_us(), est, uav->velocity());
+      // What the autopilot reports: its estimate, unless a fault takes the pose or the clock.
+      PlanRequest reported{est, yaw(), now_s()};
+      if (opt.faults) opt.faults->on_plan_request(reported);
+      mavlink->px4.set_clock_offset_us(std::llround((reported.time_s - now_s()) * 1e6));
+      mavlink->px4.poll(clock.now_us(), reported.position, uav->velocity(), yaw());
       uav_sp = mavlink->px4.setpoint();
     }
     if (can) {
@@ -310,13 +334,15 @@ RunResult run_scenario(const Scenario& s, std::uint64_t seed, const RunOptions& 
   const auto tick_us = static_cast<std::uint32_t>(std::lround(1e6 / s.physics_hz));
   const double sensor_hz = s.vehicle == VehicleKind::Uav ? s.camera.rate_hz : s.scanner.rate_hz;
   // The firmware's task table, as on the targets: sense, plan, stream setpoints (50 Hz).
+  // A linked run's companion runs its own table (VehicleRuntime) and only the camera is here.
   const SchedulerTask table[] = {
-      {"setpoint", period_us(50.0, tick_us), tick_us, &task<&Loop::send_setpoint>, &loop},
       {"sense", period_us(sensor_hz, tick_us), tick_us, &task<&Loop::sense>, &loop},
+      {"setpoint", period_us(50.0, tick_us), tick_us, &task<&Loop::send_setpoint>, &loop},
       {"plan", period_us(s.planner.rate_hz, tick_us), tick_us, &task<&Loop::plan>, &loop},
   };
+  const std::size_t tasks = loop.mavlink ? 1u : 3u;
   Scheduler<3> scheduler;
-  if (scheduler.configure(table, 3, tick_us) != SchedulerError::None) {
+  if (scheduler.configure(table, tasks, tick_us) != SchedulerError::None) {
     throw std::runtime_error(s.file + ": cannot build the task table (physics_hz / rates)");
   }
   const double dt = tick_us * 1e-6;
@@ -328,6 +354,7 @@ RunResult run_scenario(const Scenario& s, std::uint64_t seed, const RunOptions& 
     // The firmware's tick at time t, then the world moves on to t + tick.
     if (opt.faults) opt.faults->on_tick(static_cast<double>(t) * 1e-6, loop.fault_targets());
     scheduler.run_until_us(loop.clock, t + tick_us);
+    if (loop.mavlink) loop.run_companion(t + tick_us);
     if (loop.done) break;
     loop.physics(dt);
     if (++step % contact_every == 0) loop.check_contact();
@@ -339,10 +366,18 @@ RunResult run_scenario(const Scenario& s, std::uint64_t seed, const RunOptions& 
   loop.log_sample();
   r.final_error_m = (loop.truth() - s.goal).norm();
   r.success = r.outcome == "arrived" && r.collisions == 0;
-  r.plan_step_us = {percentile(loop.plan_times, 0.5), percentile(loop.plan_times, 0.99),
-                    percentile(loop.plan_times, 1.0)};
-  r.learned_occupied = loop.planner->learned_occupied();
-  r.learned_resolution = loop.planner->learned_resolution();
+  const std::vector<double>& times = loop.mavlink ? loop.mavlink->companion->plan_us : loop.plan_times;
+  r.plan_step_us = {percentile(times, 0.5), percentile(times, 0.99), percentile(times, 1.0)};
+  if (loop.mavlink) {
+    const SimPx4& px4 = loop.mavlink->px4;
+    r.setpoints_sent = px4.counters().setpoints;
+    r.setpoint_hash = px4.setpoint_hash().value();
+    r.learned_occupied = loop.mavlink->companion->learned_occupied();
+    r.learned_resolution = loop.mavlink->companion->learned_resolution();
+  } else {
+    r.learned_occupied = loop.planner->learned_occupied();
+    r.learned_resolution = loop.planner->learned_resolution();
+  }
   r.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
   return r;
 }

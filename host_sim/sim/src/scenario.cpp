@@ -370,7 +370,7 @@ Scenario from_yaml(const YAML::Node& root, const std::string& file) {
     const Fields g(f.get("uav"), file, "uav");
     g.only({"radius", "max_speed_xy", "max_speed_up", "max_speed_down", "max_tilt_deg", "pos_gain_xy",
             "pos_gain_z", "vel_p_xy", "vel_i_xy", "vel_d_xy", "vel_p_z", "vel_i_z", "vel_d_z", "thrust_tau",
-            "drag", "link"});
+            "drag", "link", "max_yaw_rate"});
     auto& u = s.uav;
     g.num("radius", u.radius, 0.0, true);
     g.num("max_speed_xy", u.max_speed_xy, 0.0, true);
@@ -388,6 +388,7 @@ Scenario from_yaml(const YAML::Node& root, const std::string& file) {
     g.num("vel_d_z", u.vel_d_z, 0.0);
     g.num("thrust_tau", u.thrust_tau, 0.0, true);
     g.num("drag", u.drag, 0.0);
+    g.num("max_yaw_rate", u.max_yaw_rate, 0.0, true);
     if (g.has("link")) {
       u.link = g.text("link");
       if (u.link != "mavlink" && u.link != "direct")

@@ -82,6 +82,7 @@ void SimPx4::handle(const mav::Frame& f, port::Micros now, const Vec3d& est_posi
   } else if (mav::decode_message(f, sp)) {
     if (sp.coordinate_frame != mav::kFrameLocalNed) return;
     ++counters_.setpoints;
+    hash_.add(sp);
     const bool use_pos = (sp.type_mask & 0x7u) == 0;
     const bool use_vel = (sp.type_mask & 0x38u) == 0;
     const bool use_acc = (sp.type_mask & 0x1C0u) == 0 && (sp.type_mask & 0x200u) == 0;  // not as force
@@ -120,7 +121,7 @@ void SimPx4::brake(port::Micros now) {
   hold_sp_.velocity += hold_sp_.acceleration * dt;
 }
 
-void SimPx4::poll(port::Micros now, const Vec3d& est_position, const Vec3d& est_velocity) {
+void SimPx4::poll(port::Micros now, const Vec3d& est_position, const Vec3d& est_velocity, double est_yaw) {
   est_velocity_ = est_velocity;
   if (!have_hold_) {
     hold_sp_.position = est_position;
@@ -155,7 +156,8 @@ void SimPx4::poll(port::Micros now, const Vec3d& est_position, const Vec3d& est_
   }
   if (now >= next_position_us_) {
     mav::LocalPositionNed lp;
-    lp.time_boot_ms = static_cast<std::uint32_t>(now / 1000);
+    const std::int64_t stamp_us = static_cast<std::int64_t>(now) + clock_offset_us_;
+    lp.time_boot_ms = static_cast<std::uint32_t>((stamp_us > 0 ? stamp_us : 0) / 1000);
     lp.x = static_cast<float>(est_position.y());
     lp.y = static_cast<float>(est_position.x());
     lp.z = static_cast<float>(-est_position.z());
@@ -163,6 +165,10 @@ void SimPx4::poll(port::Micros now, const Vec3d& est_position, const Vec3d& est_
     lp.vy = static_cast<float>(est_velocity.x());
     lp.vz = static_cast<float>(-est_velocity.z());
     send(lp);
+    mav::Attitude att;  // PX4 streams it with the position (yaw only: the model is level enough)
+    att.time_boot_ms = lp.time_boot_ms;
+    att.yaw = static_cast<float>(M_PI / 2 - est_yaw);
+    send(att);
     ++counters_.positions_sent;
     next_position_us_ = now + 33333;
   }

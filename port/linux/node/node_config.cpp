@@ -236,6 +236,8 @@ std::optional<NodeConfig> load_node_config(IniFile& ini, ConfigError& error) {
       r.number("planner", "safety_margin", 0.0, 5.0, c.safety_margin_m) &&
       r.integer("planner", "cell_size", 2, static_cast<int>(max_cell_size(c.vehicle)), c.cell_size) &&
       r.number("planner", "visit_weight", 0.0, 100.0, c.visit_weight) &&
+      r.integer("planner", "stall_steps", 1, 60000, c.stall_steps) &&
+      r.integer("planner", "escape_z_levels", 0, 8, c.escape_z_levels) &&
       r.number("goal", "x", -1e5, 1e5, c.goal_x) && r.number("goal", "y", -1e5, 1e5, c.goal_y) &&
       r.number("goal", "z", -1e4, 1e4, c.goal_z);
   if (!ok) return std::nullopt;

@@ -91,6 +91,8 @@ struct NodeConfig {
   double safety_margin_m = 0.3;  ///< added to [vehicle] radius for the planner's inflation
   int cell_size = 7;             ///< avoidance layers (2 .. the profile's capacity)
   double visit_weight = 0.2;     ///< car: J added per entry into a cell it was in (0: off)
+  int stall_steps = 40;          ///< UAV: plan steps without progress before the dead-end escape
+  int escape_z_levels = 0;       ///< UAV: escape lattice layers above and below the vehicle
   // [goal] ENU, metres
   double goal_x = 0.0, goal_y = 0.0, goal_z = 0.0;
   bool goal_set = false;

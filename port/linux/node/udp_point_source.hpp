@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "cella/drivers/point_feed.hpp"
+#include "cella/drivers/point_source.hpp"
 
 namespace cella::node {
 
@@ -27,10 +28,8 @@ struct UdpPointCounters {
   std::uint64_t receive_errors = 0;
 };
 
-class UdpPointSource {
+class UdpPointSource final : public drivers::PointSource {
  public:
-  enum class Poll : std::uint8_t { Batch, Nothing, Dropped };
-
   /// Opens a non-blocking socket bound to the configured address and port. nullptr with
   /// `error` set on a bad address or a failed bind.
   static std::unique_ptr<UdpPointSource> open(const UdpPointSourceConfig& config, std::string& error);
@@ -41,7 +40,7 @@ class UdpPointSource {
   /// Takes at most one waiting datagram. Batch: `header` and `points[0..header.count)` hold
   /// it. Nothing: no datagram waiting. Dropped: one was discarded (see counters), and
   /// `header` and `points` are untouched. Never blocks; O(datagram size).
-  Poll poll(drivers::PointBatchHeader& header, Vec3* points, std::size_t capacity);
+  Poll poll(drivers::PointBatchHeader& header, Vec3* points, std::size_t capacity) override;
 
   [[nodiscard]] std::uint16_t port() const { return port_; }
   [[nodiscard]] int fd() const { return fd_; }

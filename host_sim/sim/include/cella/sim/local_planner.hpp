@@ -9,6 +9,8 @@
 #include <string>
 #include <vector>
 
+#include "cella/mission.hpp"
+#include "cella/planner_base.hpp"
 #include "cella/sim/scenario.hpp"
 #include "cella/sim/sensors.hpp"
 
@@ -58,6 +60,9 @@ class DirectPlanner final : public LocalPlanner {
   Vec3d goal_;
   double step_, tol_;
 };
+
+/// The trajectory log's state: "navigate/avoid" (state/mode when the planner ran) or "hold".
+std::string plan_state_text(MissionState state, bool planned, PlanMode mode);
 
 /// The firmware's stack: VoxelRing + UavNavigator<CellSearch> or CarNavigator<CarSearch>.
 std::unique_ptr<LocalPlanner> make_cell_astar(const Scenario& s);

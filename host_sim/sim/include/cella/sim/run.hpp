@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "cella/sim/companion.hpp"
 #include "cella/sim/local_planner.hpp"
 #include "cella/sim/scenario.hpp"
 
@@ -37,8 +38,12 @@ struct RunResult {
   double final_error_m = 0.0;  ///< true distance to the goal at the end
   std::uint64_t nodes_evaluated = 0;
   PlanTimes plan_step_us;
+  /// setpoints_sent: what reached the vehicle (a linked UAV: setpoints the simulated PX4 received).
   std::uint64_t plan_steps = 0, setpoints_sent = 0, sensor_batches = 0, rays = 0;
   std::string mavlink_capture, can_capture;  ///< capture paths ("" when that link is not in the loop)
+  /// A linked UAV run: drivers::SetpointHash of every setpoint the simulated PX4 received
+  /// (setpoints_sent of them); 0 otherwise.
+  std::uint32_t setpoint_hash = 0;
   std::string planner;
   double wall_time_s = 0.0;
   std::vector<TrajectorySample> trajectory;
@@ -52,6 +57,8 @@ struct RunOptions {
   /// Replaces make_planner(scenario) when set (the benchmarks' baselines, e.g. hybrid A*).
   std::function<std::unique_ptr<LocalPlanner>(const Scenario&)> planner;
   FaultHooks* faults = nullptr;  ///< fault injection (host_sim/faults); null: none
+  /// Replaces make_companion() in a linked UAV run (the node-path test flies cella_node's loop).
+  CompanionFactory companion;
 };
 
 /// Runs the scenario to arrival, give-up or its time limit. Throws std::runtime_error when the

@@ -56,6 +56,7 @@ struct UavConfig {
   double vel_p_z = 4.0, vel_i_z = 2.0, vel_d_z = 0.0;     ///< MPC_Z_VEL_*_ACC
   double thrust_tau = 0.08;                               ///< attitude + thrust response time constant, s
   double drag = 0.15;                                     ///< linear drag, 1/s
+  double max_yaw_rate = 1.5;  ///< rad/s, the navigator's yaw-rate limit (cella_node: [vehicle] max_yaw_rate)
   /// mavlink: setpoints go through the firmware's OffboardLink, a simulated serial link and the
   /// simulated PX4 (handshake included); direct: handed to the vehicle model in-process.
   std::string link = "mavlink";

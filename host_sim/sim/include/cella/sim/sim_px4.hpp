@@ -3,7 +3,7 @@
 // the firmware's OffboardLink so the two check each other):
 //   - HEARTBEAT at 1 Hz: MAV_TYPE_QUADROTOR, MAV_AUTOPILOT_PX4, custom main mode POSCTL (3) or
 //     OFFBOARD (6) in custom_mode bits 16..23, MAV_MODE_FLAG_SAFETY_ARMED when armed;
-//   - LOCAL_POSITION_NED at 30 Hz from the vehicle's estimate (NED);
+//   - LOCAL_POSITION_NED and ATTITUDE (its yaw) at 30 Hz from the vehicle's estimate (NED);
 //   - COMMAND_LONG DO_SET_MODE / SET_MODE: OFFBOARD is refused (TEMPORARILY_REJECTED) unless
 //     setpoints are streaming (one within the last 0.5 s); COMPONENT_ARM_DISARM arms/disarms;
 //   - SET_POSITION_TARGET_LOCAL_NED (LOCAL_NED): position, velocity, acceleration (as feed-forward
@@ -18,6 +18,7 @@
 #include <cstdint>
 
 #include "cella/drivers/mavlink.hpp"
+#include "cella/drivers/setpoint_hash.hpp"
 #include "cella/port/clock.hpp"
 #include "cella/port/serial_stream.hpp"
 #include "cella/sim/vehicles.hpp"
@@ -37,14 +38,18 @@ class SimPx4 {
   explicit SimPx4(port::SerialStream& serial, std::uint8_t sysid = 1) : serial_(serial), sysid_(sysid) {}
 
   /// Reads what the companion sent, acts on it, sends what is due. `est_*`: the flight
-  /// controller's own estimate (ENU). O(bytes waiting).
-  void poll(port::Micros now, const Vec3d& est_position, const Vec3d& est_velocity);
+  /// controller's own estimate (ENU; yaw rad from east, counter-clockwise). O(bytes waiting).
+  void poll(port::Micros now, const Vec3d& est_position, const Vec3d& est_velocity, double est_yaw);
   /// What the position controller tracks now: the offboard setpoint while in OFFBOARD and armed,
   /// else a hold where the vehicle was when it left (or before it entered) OFFBOARD.
   [[nodiscard]] UavSetpoint setpoint() const;
   [[nodiscard]] bool offboard() const { return offboard_; }
   [[nodiscard]] bool armed() const { return armed_; }
   [[nodiscard]] const SimPx4Counters& counters() const { return counters_; }
+  /// Shifts the time stamps it sends (time_boot_ms) by `offset_us` from `now` (a clock fault).
+  void set_clock_offset_us(std::int64_t offset_us) { clock_offset_us_ = offset_us; }
+  /// Every SET_POSITION_TARGET_LOCAL_NED received (LOCAL_NED frame), in order.
+  [[nodiscard]] const drivers::SetpointHash& setpoint_hash() const { return hash_; }
 
  private:
   void handle(const drivers::mavlink::Frame& f, port::Micros now, const Vec3d& est_position);
@@ -67,6 +72,8 @@ class SimPx4 {
   bool braking_ = false;
   UavSetpoint offboard_sp_, hold_sp_;
   SimPx4Counters counters_;
+  drivers::SetpointHash hash_;
+  std::int64_t clock_offset_us_ = 0;
 };
 
 }  // namespace cella::sim

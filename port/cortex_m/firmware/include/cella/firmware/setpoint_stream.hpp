@@ -3,18 +3,17 @@
 // HEARTBEAT, encoded with the project's driver (drivers/mavlink; ENU becomes NED in
 // drivers::position_target_message, nowhere else).
 //
-// SetpointHash is the cross-target fingerprint of a run: FNV-1a over the bits of every
-// setpoint message's x, y, z, vx, vy, vz and yaw, in order. The firmware computes it from the
-// messages it sends; the host check computes it again from the frames it decodes off the wire
-// and from its own native run of the same scenario. No heap; every call is O(frame length).
+// The stream's SetpointHash (drivers/setpoint_hash.hpp) is the cross-target fingerprint of a
+// run: the host check computes it again from the frames it decodes off the wire and from its
+// own native run of the same scenario. No heap; every call is O(frame length).
 #pragma once
 
 #include <cstddef>
 #include <cstdint>
-#include <cstring>
 
 #include "cella/drivers/mavlink.hpp"
 #include "cella/drivers/mavlink_messages.hpp"
+#include "cella/drivers/setpoint_hash.hpp"
 #include "cella/drivers/vehicle_output.hpp"
 #include "cella/navigator.hpp"
 
@@ -29,28 +28,8 @@ inline drivers::mavlink::SetPositionTargetLocalNed to_message(const UavSetpoint&
                                           time_ms, target_system, target_component);
 }
 
-/// FNV-1a over the bits of the setpoint fields of a message sequence.
-class SetpointHash {
- public:
-  void add(const drivers::mavlink::PositionTargetFields& m) {
-    const float f[7] = {m.x, m.y, m.z, m.vx, m.vy, m.vz, m.yaw};
-    for (float x : f) {
-      std::uint32_t bits = 0;
-      std::memcpy(&bits, &x, sizeof bits);
-      for (int i = 0; i < 4; ++i) {
-        h_ ^= (bits >> (8 * i)) & 0xFFu;
-        h_ *= 16777619u;
-      }
-    }
-    ++count_;
-  }
-  [[nodiscard]] std::uint32_t value() const { return h_; }
-  [[nodiscard]] std::uint32_t count() const { return count_; }
-
- private:
-  std::uint32_t h_ = 2166136261u;
-  std::uint32_t count_ = 0;
-};
+/// The cross-target fingerprint (drivers/setpoint_hash.hpp).
+using SetpointHash = drivers::SetpointHash;
 
 /// Encodes the firmware's frames with one sequence counter.
 class SetpointStream {

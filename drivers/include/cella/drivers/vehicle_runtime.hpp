@@ -1,0 +1,325 @@
+// VehicleRuntime<Profile>: the companion computer's runtime, the one loop that cella_node (the
+// TX2 daemon) and the simulator's linked runs (cella-sim with uav.link: mavlink) both run. It
+// wires a VehicleStack (map + navigator + per-period policy) to the platform's devices, which
+// the platform's main owns and hands in:
+//
+//   clock         port::Clock (POSIX on the TX2, the virtual clock in the simulator)
+//   link          OffboardLink on a serial stream to the autopilot: the pose in, setpoints out
+//   actuation     CarActuation on a CAN bus (a car driving its ESC and servo itself), optional
+//   point sources up to kMaxPointSources PointSource (UDP depth points, OBSTACLE_DISTANCE, the
+//                 simulator's camera)
+//
+// The task table is static data (kTaskTable, AP_Scheduler style): name, rate, budget.
+//   link    every tick     OffboardLink::poll (MAVLink in/out), CarActuation::poll (CAN)
+//   points  every tick     up to kBatchesPerTick batches per source -> VehicleStack::sense
+//   plan    plan period    pose from the link -> VehicleStack::update -> setpoint out. The goal
+//                          goes to the stack once the vehicle follows (the link Active, or a
+//                          car on CAN); until then the navigator holds where the vehicle is,
+//                          which is what the link streams before it asks for OFFBOARD. When
+//                          the vehicle stops following (a pilot took over) the mission ends.
+//   status  5 s            RuntimeObserver::on_status (a platform's log line)
+// The base tick is the plan period split into ticks of at most kMaxTickUs.
+//
+// What a platform wants to know (log lines, a trajectory) it learns through RuntimeObserver.
+// No heap, no exceptions; sizeof(VehicleRuntime) holds one batch of PointFeed::kMaxPoints.
+#pragma once
+
+#include <cmath>
+#include <cstddef>
+#include <cstdint>
+
+#include "cella/drivers/car_actuation.hpp"
+#include "cella/drivers/offboard_link.hpp"
+#include "cella/drivers/point_feed.hpp"
+#include "cella/drivers/point_source.hpp"
+#include "cella/drivers/vehicle_output.hpp"
+#include "cella/port/clock.hpp"
+#include "cella/scheduler.hpp"
+#include "cella/vehicle_stack.hpp"
+
+namespace cella::drivers {
+
+struct RuntimeConfig {
+  float plan_rate_hz = 20.0f;  ///< 1 .. 1000 Hz: plan period and setpoint rate
+  float max_speed = 1.0f;      ///< car on CAN: m/s at throttle 1
+  float max_steer = 0.45f;     ///< car on CAN: rad at steering 1
+};
+
+enum class RuntimeError : std::uint8_t {
+  None = 0,
+  BadRate = 1,       ///< plan_rate_hz outside 1 .. 1000 or not finite
+  BadCarLimits = 2,  ///< a car's max_speed or max_steer not positive and finite
+};
+
+struct RuntimeCounters {
+  std::uint64_t point_batches = 0;  ///< batches integrated into the map
+  std::uint64_t points = 0;         ///< points in them
+  std::uint64_t map_errors = 0;     ///< batches the map refused (origin outside the window, ...)
+  std::uint64_t plan_steps = 0;     ///< plan periods with a pose
+  std::uint64_t goal_refusals = 0;  ///< periods the navigator refused the requested goal
+  std::uint64_t setpoints_refused = 0;
+};
+
+/// One plan period, as the observer sees it.
+struct PlanReport {
+  /// The vehicle follows (link Active, or a car driving its own actuators); otherwise the
+  /// autopilot flies itself and the navigator holds (Idle).
+  bool following = false;
+  LinkState link = LinkState::WaitingForAutopilot;
+  PoseEstimate pose{};
+  MissionState state = MissionState::Idle;
+  TransitionReason reason = TransitionReason::None;  ///< of the last transition
+  bool transitioned = false;
+  bool planned = false;  ///< the planner ran (mode and nodes are meaningful)
+  PlanMode mode = PlanMode::NoPath;
+  std::uint32_t nodes_evaluated = 0;
+};
+
+/// What the runtime tells its platform. Every hook is optional (the defaults do nothing) and is
+/// called from inside a task, so it must be short and must not allocate.
+class RuntimeObserver {
+ public:
+  virtual void on_link_event(const LinkEvent& /*event*/) {}
+  virtual void on_link_state(LinkState /*from*/, LinkState /*to*/) {}
+  /// The requested goal was accepted, or (first refusal only) refused with `error`.
+  virtual void on_goal(const Vec3& /*goal*/, bool /*accepted*/, GoalError /*error*/) {}
+  /// Right before and after the stack's update in a plan period (timing, logs).
+  virtual void on_plan_begin() {}
+  virtual void on_plan(const PlanReport& /*report*/) {}
+  virtual void on_status() {}
+
+ protected:
+  ~RuntimeObserver() = default;
+};
+
+template <class Profile>
+class VehicleRuntime {
+ public:
+  using Stack = VehicleStack<Profile>;
+  static constexpr bool kCar = Stack::kCar;
+  static constexpr std::size_t kMaxPointSources = 2;
+  static constexpr std::size_t kBatchesPerTick = 4;   ///< per source and tick
+  static constexpr std::uint32_t kMaxTickUs = 10000;  ///< the longest base tick
+  static constexpr std::uint32_t kStatusPeriodUs = 5000000;
+  static constexpr std::size_t kTaskCount = 4;
+
+  /// How often a task of the table runs.
+  enum class TaskRate : std::uint8_t { EveryTick, PlanPeriod, StatusPeriod };
+  struct TaskEntry {
+    const char* name;
+    TaskRate rate;
+    std::uint8_t budget_percent;  ///< of one base tick
+    void (*run)(void* runtime);
+  };
+
+  /// The devices stay the caller's and must outlive the runtime. O(1).
+  VehicleRuntime(port::Clock& clock, Stack& stack, OffboardLink& link, CarActuation* actuation)
+      : clock_(clock), stack_(stack), link_(link), actuation_(actuation) {}
+  VehicleRuntime(const VehicleRuntime&) = delete;
+  VehicleRuntime& operator=(const VehicleRuntime&) = delete;
+
+  /// Builds the schedule for `config.plan_rate_hz` from kTaskTable. On error nothing changes.
+  /// O(tasks^2).
+  RuntimeError configure(const RuntimeConfig& config) {
+    if (!(config.plan_rate_hz >= 1.0f) || !(config.plan_rate_hz <= 1000.0f)) return RuntimeError::BadRate;
+    if (kCar && actuation_ != nullptr &&
+        (!(config.max_speed > 0.0f) || !(config.max_steer > 0.0f) || !std::isfinite(config.max_speed) ||
+         !std::isfinite(config.max_steer))) {
+      return RuntimeError::BadCarLimits;
+    }
+    const auto plan_period =
+        static_cast<std::uint32_t>(std::lround(1.0e6 / static_cast<double>(config.plan_rate_hz)));
+    const std::uint32_t per_plan = (plan_period + kMaxTickUs - 1u) / kMaxTickUs;
+    const std::uint32_t tick = plan_period / per_plan;
+    const std::uint32_t status_ticks = (kStatusPeriodUs + tick / 2u) / tick;
+    for (std::size_t i = 0; i < kTaskCount; ++i) {
+      const TaskEntry& e = kTaskTable[i];
+      const std::uint32_t ticks = e.rate == TaskRate::EveryTick    ? 1u
+                                  : e.rate == TaskRate::PlanPeriod ? per_plan
+                                                                   : status_ticks;
+      const std::uint32_t budget = tick * e.budget_percent / 100u;
+      tasks_[i] = SchedulerTask{e.name, tick * ticks, budget > 0u ? budget : 1u, e.run, this};
+    }
+    if (scheduler_.configure(tasks_, kTaskCount, tick) != SchedulerError::None) return RuntimeError::BadRate;
+    config_ = config;
+    return RuntimeError::None;
+  }
+
+  /// Adds a source the points task polls; false when kMaxPointSources are taken. O(1).
+  bool add_point_source(PointSource& source) {
+    if (source_count_ == kMaxPointSources) return false;
+    sources_[source_count_++] = &source;
+    return true;
+  }
+  void set_observer(RuntimeObserver* observer) { observer_ = observer; }
+
+  /// Asks the autopilot to follow (OFFBOARD / GUIDED and armed) unless a car drives its own
+  /// actuators on CAN. O(1).
+  void start() {
+    if (!kCar || actuation_ == nullptr) link_.engage();
+  }
+
+  /// The goal (ENU), handed to the stack once the vehicle follows: the link is Active, or a
+  /// car drives its own actuators. O(1).
+  void request_goal(const Vec3& goal) {
+    goal_ = goal;
+    goal_wanted_ = true;
+    goal_handed_ = false;
+  }
+
+  /// Runs the schedule until `end_us` on the runtime's clock (blocks in its sleep). No heap.
+  void run_until_us(port::Micros end_us) { scheduler_.run_until_us(clock_, end_us); }
+
+  /// The latest pose from the link with the runtime's yaw; false until the autopilot sent one.
+  /// O(1).
+  bool pose(PoseEstimate& out) const {
+    const VehiclePose& p = link_.pose();
+    if (!p.valid) return false;
+    out.stamp_us = p.stamp_us;  // the autopilot's sample time, in our clock once TIMESYNC runs
+    out.position = p.position;
+    out.yaw = yaw_;
+    return true;
+  }
+  [[nodiscard]] float yaw() const { return yaw_; }
+  [[nodiscard]] bool have_yaw() const { return have_yaw_; }
+  [[nodiscard]] const RuntimeCounters& counters() const { return counters_; }
+  [[nodiscard]] const Scheduler<kTaskCount>& scheduler() const { return scheduler_; }
+  [[nodiscard]] std::uint32_t tick_us() const { return scheduler_.tick_us(); }
+  [[nodiscard]] const RuntimeConfig& config() const { return config_; }
+  [[nodiscard]] MissionState mission_state() const { return stack_.navigator().state(); }
+
+ private:
+  template <void (VehicleRuntime::*Fn)()>
+  static void call(void* self) {
+    (static_cast<VehicleRuntime*>(self)->*Fn)();
+  }
+
+  void poll_links() {
+    link_.poll();
+    if (actuation_ != nullptr) actuation_->poll();
+    LinkEvent e;
+    while (link_.next_event(e)) {
+      if (observer_ != nullptr) observer_->on_link_event(e);
+    }
+    if (link_.state() != last_link_state_) {
+      if (observer_ != nullptr) observer_->on_link_state(last_link_state_, link_.state());
+      last_link_state_ = link_.state();
+    }
+  }
+
+  void integrate_points() {
+    for (std::size_t s = 0; s < source_count_; ++s) {
+      for (std::size_t k = 0; k < kBatchesPerTick; ++k) {
+        PointBatchHeader h;
+        const PointSource::Poll r = sources_[s]->poll(h, batch_, PointFeed::kMaxPoints);
+        if (r == PointSource::Poll::Nothing) break;
+        if (r == PointSource::Poll::Dropped || h.count > PointFeed::kMaxPoints) continue;
+        if (stack_.sense(h.origin, batch_, h.count).has_value()) {
+          ++counters_.point_batches;
+          counters_.points += h.count;
+        } else {
+          ++counters_.map_errors;
+        }
+      }
+    }
+  }
+
+  void update_yaw() {
+    const VehiclePose& vp = link_.pose();
+    if (vp.has_yaw) {
+      yaw_ = vp.yaw;
+      have_yaw_ = true;
+    } else if (vp.has_attitude) {
+      const Quat& q = vp.attitude;
+      yaw_ = std::atan2(2.0f * (q.w * q.z + q.x * q.y), 1.0f - 2.0f * (q.y * q.y + q.z * q.z));
+      have_yaw_ = true;
+    } else if (kCar && vp.velocity.head<2>().norm() > 0.3f) {
+      yaw_ = std::atan2(vp.velocity.y(), vp.velocity.x());  // no attitude: the car's track
+      have_yaw_ = true;
+    }
+  }
+
+  void plan() {
+    const port::Micros now = clock_.now_us();
+    update_yaw();
+    PoseEstimate p;
+    if (!pose(p)) return;  // nothing to plan from until the autopilot reports a pose
+    PlanReport r;
+    r.pose = p;
+    r.link = link_.state();
+    r.following = (kCar && actuation_ != nullptr) || r.link == LinkState::Active;
+    ++counters_.plan_steps;
+    if (r.following && goal_wanted_ && !goal_handed_) {
+      stack_.request_goal(goal_);
+      goal_handed_ = true;
+    }
+    // A pilot (or a failsafe) took the vehicle: the mission ends, nothing re-engages.
+    if (followed_ && !r.following) stack_.cancel(now);
+    followed_ = r.following;
+    if (observer_ != nullptr) observer_->on_plan_begin();
+    const auto u = stack_.update(p, now);
+    if (u.goal_accepted) {
+      if (observer_ != nullptr) observer_->on_goal(goal_, true, GoalError::None);
+    } else if (u.goal_error != GoalError::None && counters_.goal_refusals++ == 0) {
+      if (observer_ != nullptr) observer_->on_goal(goal_, false, u.goal_error);
+    }
+    send(u.step.setpoint);
+    if (observer_ != nullptr) {
+      r.state = u.step.state;
+      r.reason = stack_.navigator().last_transition().reason;
+      r.transitioned = u.step.transitioned;
+      r.planned = u.step.planned;
+      r.mode = u.step.plan.mode;
+      r.nodes_evaluated = u.step.plan.nodes_evaluated;
+      observer_->on_plan(r);
+    }
+  }
+
+  template <class Setpoint>
+  void send(const Setpoint& sp) {
+    if constexpr (kCar) {
+      if (actuation_ != nullptr) {
+        const UnitCommand cmd = car_unit_command(sp, config_.max_speed, config_.max_steer);
+        if (actuation_->command(cmd.throttle, cmd.steering) != ActuationError::None)
+          ++counters_.setpoints_refused;
+        return;
+      }
+      if (link_.set_setpoint(rover_link_setpoint(sp, yaw_)) != SetpointError::None)
+        ++counters_.setpoints_refused;
+    } else {
+      if (link_.set_setpoint(uav_link_setpoint(sp)) != SetpointError::None) ++counters_.setpoints_refused;
+    }
+  }
+
+  void status() {
+    if (observer_ != nullptr) observer_->on_status();
+  }
+
+  static constexpr TaskEntry kTaskTable[kTaskCount] = {
+      {"link", TaskRate::EveryTick, 10, &call<&VehicleRuntime::poll_links>},
+      {"points", TaskRate::EveryTick, 40, &call<&VehicleRuntime::integrate_points>},
+      {"plan", TaskRate::PlanPeriod, 40, &call<&VehicleRuntime::plan>},
+      {"status", TaskRate::StatusPeriod, 10, &call<&VehicleRuntime::status>},
+  };
+
+  port::Clock& clock_;
+  Stack& stack_;
+  OffboardLink& link_;
+  CarActuation* actuation_;
+  PointSource* sources_[kMaxPointSources] = {};
+  std::size_t source_count_ = 0;
+  RuntimeObserver* observer_ = nullptr;
+  RuntimeConfig config_{};
+  RuntimeCounters counters_{};
+  Vec3 goal_ = Vec3::Zero();
+  bool goal_wanted_ = false, goal_handed_ = false;
+  bool followed_ = false;  ///< the vehicle followed in the last plan period
+  float yaw_ = 0.0f;
+  bool have_yaw_ = false;
+  LinkState last_link_state_ = LinkState::WaitingForAutopilot;
+  SchedulerTask tasks_[kTaskCount];
+  Scheduler<kTaskCount> scheduler_;
+  Vec3 batch_[PointFeed::kMaxPoints];
+};
+
+}  // namespace cella::drivers
