@@ -67,7 +67,9 @@ SimRow run_sim(const std::string& scenario_file, const std::string& planner) {
   if (planner == "hybrid_astar_matched")
     opt.planner = [](const sim::Scenario& sc) { return make_sim_hybrid_car(sc, kMatchedExpansions); };
   sim::Scenario run = s;
-  if (planner == "cell_astar_paper") run.planner.profile = profile::PaperUav::kName;
+  if (planner == "cell_astar_paper")
+    run.planner.profile =
+        run.vehicle == sim::VehicleKind::Car ? profile::PaperCar::kName : profile::PaperUav::kName;
   SimRow row{planner, sim::run_scenario(run, run.seed, opt)};
   row.r.planner = planner;
   return row;
@@ -110,11 +112,14 @@ void sim_tables(const std::vector<std::string>& planners, std::ostringstream& js
   js << ", \"cell_astar_vs_hybrid_astar\": [";
   bool first = true;
   for (const CarGoal& g : goals) {
-    for (const std::string name : {"cell_astar", "hybrid_astar", "hybrid_astar_matched"}) {
-      const std::string base = name == "hybrid_astar_matched" ? "hybrid_astar" : name;
+    for (const std::string name :
+         {"cell_astar", "cell_astar_paper", "hybrid_astar", "hybrid_astar_matched"}) {
+      const std::string base = name == "hybrid_astar_matched" ? "hybrid_astar"
+                               : name == "cell_astar_paper"   ? "cell_astar"
+                                                              : name;
       if (std::find(planners.begin(), planners.end(), base) == planners.end()) continue;
       const SimRow row = run_sim(g.file, name);
-      const double* paper = name == "cell_astar" ? g.paper_cell : g.paper_hybrid;
+      const double* paper = name.rfind("cell_astar", 0) == 0 ? g.paper_cell : g.paper_hybrid;
       const bool paper_failed = paper[0] < 0.0;
       js << (first ? "" : ", ") << "{\"goal\": [" << g.x << ", " << g.y
          << "], \"planner\": " << json_string(name) << ", \"outcome\": " << json_string(row.r.outcome)

@@ -39,12 +39,12 @@ if(NOT CELLA_PLATFORM STREQUAL "cortex_m")
     target_compile_definitions(node_loop_test PRIVATE CELLA_NODE_SCENARIO="${CMAKE_CURRENT_SOURCE_DIR}/pillar.yaml"
                                                      CELLA_NODE_CAR_SCENARIO="${CMAKE_CURRENT_SOURCE_DIR}/car_box.yaml")
 
-    # One stack: cella_node's loop flies the shipped wall scenario through the simulator's
-    # links and sends the same setpoint stream as cella-sim's run of it.
+    # One stack: cella_node's loop flies shipped scenarios (wall, car_goal_30_43) through the
+    # simulator's links and sends the vehicle the same stream as cella-sim's run of them.
     cella_add_gtest(node_path_test SOURCES node_path_test.cpp LIBS cella_node_io cella_sim LABELS node)
     cella_sim_sources(node_path_test.cpp)
-    target_compile_definitions(node_path_test PRIVATE CELLA_WALL_SCENARIO="${PROJECT_SOURCE_DIR}/host_sim/scenarios/wall.yaml"
-                                                     CELLA_WALL_CONF="${CMAKE_CURRENT_SOURCE_DIR}/wall.conf")
+    target_compile_definitions(node_path_test PRIVATE CELLA_SCENARIOS="${PROJECT_SOURCE_DIR}/host_sim/scenarios"
+                                                     CELLA_NODE_CONFS="${CMAKE_CURRENT_SOURCE_DIR}")
   elseif(CMAKE_CROSSCOMPILING)
     # tx2 preset: the static aarch64 cella_node under qemu-aarch64 against the host preset's
     # peer (tests/run-suites builds and runs host before tx2). The pty pair and the UDP socket

@@ -186,6 +186,30 @@ TEST(VehicleStack, ThePaperProfileFliesThePublishedPlanner) {
   EXPECT_EQ(t.visit_weight, 0.5f);
 }
 
+// paper_car drives the car planner as published; tx2_car, with the same configuration, keeps
+// its additions.
+TEST(VehicleStack, ThePaperCarProfileDrivesThePublishedPlanner) {
+  using PaperStack = cella::VehicleStack<cella::profile::PaperCar>;
+  using Tx2Stack = cella::VehicleStack<cella::profile::Tx2Car>;
+  PaperStack::Config cfg;
+  cfg.navigator.search.visit_weight = 0.5f;
+  cfg.navigator.search.clear_steps_to_restore = 5;
+  auto paper = std::make_unique<PaperStack>();
+  ASSERT_EQ(paper->configure(cfg, Vec3::Zero()), StackError::None);
+  const cella::CarSearchConfig& p = paper->navigator().config().search;
+  EXPECT_EQ(p.visit_weight, 0.0f);
+  EXPECT_LE(p.clear_steps_to_restore, 1);
+  EXPECT_EQ(p.vehicle_radius, cfg.body_radius + cfg.safety_margin);  // the inflation stays
+  auto tx2 = std::make_unique<Tx2Stack>();
+  Tx2Stack::Config same;
+  same.navigator.search.visit_weight = 0.5f;
+  same.navigator.search.clear_steps_to_restore = 5;
+  ASSERT_EQ(tx2->configure(same, Vec3::Zero()), StackError::None);
+  const cella::CarSearchConfig& t = tx2->navigator().config().search;
+  EXPECT_EQ(t.visit_weight, 0.5f);
+  EXPECT_EQ(t.clear_steps_to_restore, 5);
+}
+
 // Without keep_side (the paper's rule) L stays unsigned while s = -1: two points mirrored
 // across the start-goal line cost the same after a pick off the line, where with keep_side
 // the side of that pick is cheaper.

@@ -240,7 +240,7 @@ TEST(ClosedLoop, CarDrivesThroughCarActuationOnTheCanBusWithACandumpLog) {
   ASSERT_EQ(r.can_capture, opt.capture_dir + "/can.log");
   std::ifstream f(r.can_capture);
   std::string line;
-  int rpm_frames = 0, rpm_moving = 0, reverse = 0, lines = 0;
+  int rpm_frames = 0, rpm_moving = 0, reverse = 0, lines = 0, drive_frames = 0;
   while (std::getline(f, line)) {
     ++lines;
     // "(0000000000.020000) can0 00000301#00000000"
@@ -248,6 +248,8 @@ TEST(ClosedLoop, CarDrivesThroughCarActuationOnTheCanBusWithACandumpLog) {
     const auto hash = line.find('#');
     ASSERT_NE(hash, std::string::npos) << line;
     const std::string id = line.substr(line.find("can0 ") + 5, hash - line.find("can0 ") - 5);
+    // VESC SET_DUTY, SET_CURRENT, SET_RPM to controller 1: what the simulated VESC drives on.
+    drive_frames += id == "00000001" || id == "00000101" || id == "00000301";
     if (id == "00000301") {  // VESC SET_RPM to controller 1
       ++rpm_frames;
       const auto erpm = static_cast<std::int32_t>(std::stoul(line.substr(hash + 1, 8), nullptr, 16));
@@ -259,7 +261,9 @@ TEST(ClosedLoop, CarDrivesThroughCarActuationOnTheCanBusWithACandumpLog) {
   // 50 Hz drive commands over the mission, most of them moving forward.
   EXPECT_GT(rpm_frames, static_cast<int>(40 * r.mission_time_s));
   EXPECT_GT(rpm_moving, rpm_frames / 2);
-  // One SET_RPM per setpoint period (the first period precedes the first plan).
-  EXPECT_LE(std::abs(static_cast<long>(r.setpoints_sent) - rpm_frames), 2L);
+  // setpoints_sent counts the drive commands the simulated VESC received: every one sent but
+  // the last few, still on the bus when the car arrives.
+  EXPECT_LE(static_cast<long>(r.setpoints_sent), drive_frames);
+  EXPECT_GE(static_cast<long>(r.setpoints_sent) + 6L, drive_frames);
   (void)reverse;
 }

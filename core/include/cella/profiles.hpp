@@ -9,6 +9,7 @@
 //   tx2_uav      UAV      256 x 256 x 64       Cell A*, escape + visit + learn  cella_node (TX2), simulator
 //   tx2_car      car      256 x 256 x 4        car Cell A*, visit memory        cella_node (TX2), simulator
 //   paper_uav    UAV      256 x 256 x 64       Cell A* as published             the paper tables' rows
+//   paper_car    car      256 x 256 x 4        car Cell A* as published         the paper tables' rows
 //
 // Each profile names: kName (as reports and configuration files spell it), kVehicle, Map,
 // Search (the planner type), Navigator, and the two policies its capacities imply (the stack
@@ -117,6 +118,20 @@ struct Tx2Car {
   static constexpr bool kPlanar = true;                // a car's map is its plane
   static constexpr std::uint8_t kEscapeLookahead = 0;  // the car has no escape
   static constexpr bool kPaperRules = false;
+};
+
+/// tx2_car's capacities with the car planner as published (kPaperRules): the sign follows each
+/// step's answer, no visit memory. The paper's car table gets its row from it.
+struct PaperCar {
+  static constexpr const char* kName = "paper_car";
+  static constexpr VehicleKind kVehicle = VehicleKind::Car;
+  using SearchCapacity = Tx2Car::SearchCapacity;
+  using Map = Tx2Car::Map;
+  using Search = Tx2Car::Search;
+  using Navigator = Tx2Car::Navigator;
+  static constexpr bool kPlanar = true;
+  static constexpr std::uint8_t kEscapeLookahead = 0;
+  static constexpr bool kPaperRules = true;
 };
 
 /// What a Cortex-M4 image may spend on the stack's state (the MPS2-AN386 has 4 MiB of SRAM, a

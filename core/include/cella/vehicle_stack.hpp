@@ -89,6 +89,12 @@ inline void apply_paper_rules(CellSearchConfig& c) {
   c.visit_weight = 0.0f;
 }
 
+/// The car planner as published: the sign follows each step's answer, no visit memory. O(1).
+inline void apply_paper_rules(CarSearchConfig& c) {
+  c.clear_steps_to_restore = 1;
+  c.visit_weight = 0.0f;
+}
+
 template <class Profile>
 class VehicleStack {
  public:
@@ -145,8 +151,8 @@ class VehicleStack {
       if (n.search.escape_lookahead == 0 || n.search.escape_lookahead > Profile::kEscapeLookahead) {
         n.search.escape_lookahead = Profile::kEscapeLookahead;
       }
-      if constexpr (Profile::kPaperRules) apply_paper_rules(n.search);
     }
+    if constexpr (Profile::kPaperRules) apply_paper_rules(n.search);
     if (!Navigator::valid(n)) return StackError::BadNavigator;
     const Vec3 c = kCar ? Vec3(centre.x(), centre.y(), config.plane_z) : centre;
     if (map_.configure(config.map_resolution, config.map, c) != MapError::None) return StackError::BadMap;

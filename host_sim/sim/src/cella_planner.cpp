@@ -184,7 +184,9 @@ class StackPlanner final : public LocalPlanner {
 };
 
 // A linked run's companion: the stack of profile P in the shared VehicleRuntime, on its own
-// OffboardLink over the simulated serial line, as cella_node composes it.
+// OffboardLink over the simulated serial line and (a car) its own CarActuation on the simulated
+// CAN bus (the simulated VESC in RPM mode, 20,000 ERPM at car.max_speed), as cella_node
+// composes it.
 template <class P>
 class RuntimeCompanion final : public Companion, private drivers::RuntimeObserver {
  public:
@@ -195,18 +197,29 @@ class RuntimeCompanion final : public Companion, private drivers::RuntimeObserve
       : s_(s),
         stack_(std::make_unique<Stack>()),
         link_(l.mavlink, l.clock, drivers::OffboardConfig{}),
-        runtime_(std::make_unique<Runtime>(l.clock, *stack_, link_, nullptr)) {
+        actuation_(Stack::kCar && l.can != nullptr
+                       ? std::make_unique<drivers::CarActuation>(*l.can, l.clock, vesc_in_rpm_mode())
+                       : nullptr),
+        runtime_(std::make_unique<Runtime>(l.clock, *stack_, link_, actuation_.get())) {
     // Centred at the origin as cella_node's: the first depth frame moves the window to the vehicle.
     if (stack_->configure(stack_config<Stack>(settings_of(s)), Vec3::Zero()) != StackError::None)
-      throw std::runtime_error(s.file + ": the vehicle stack refuses the planner/uav/sensor settings");
+      throw std::runtime_error(s.file + ": the vehicle stack refuses the planner/vehicle/sensor settings");
     drivers::RuntimeConfig rc;
     rc.plan_rate_hz = static_cast<float>(s.planner.rate_hz);
+    rc.max_speed = static_cast<float>(s.car.max_speed);
+    rc.max_steer = static_cast<float>(s.car.max_steer_deg * M_PI / 180.0);
     if (runtime_->configure(rc) != drivers::RuntimeError::None)
       throw std::runtime_error(s.file + ": planner.rate_hz: no schedule fits it");
     runtime_->add_point_source(l.points);
     runtime_->set_observer(this);
     runtime_->request_goal(f(s.goal));
     runtime_->start();
+  }
+  static drivers::CarActuationConfig vesc_in_rpm_mode() {
+    drivers::CarActuationConfig c;
+    c.vesc_mode = drivers::VescDriveMode::Rpm;
+    c.vesc_max_erpm = kSimVescErpmAtMaxSpeed;
+    return c;
   }
   void run_until_us(port::Micros end_us) override { runtime_->run_until_us(end_us); }
   std::uint64_t plan_periods() const override { return periods_; }
@@ -231,6 +244,7 @@ class RuntimeCompanion final : public Companion, private drivers::RuntimeObserve
   const Scenario& s_;
   std::unique_ptr<Stack> stack_;
   drivers::OffboardLink link_;
+  std::unique_ptr<drivers::CarActuation> actuation_;
   std::unique_ptr<Runtime> runtime_;
   drivers::PlanReport last_{};
   std::uint64_t periods_ = 0;
@@ -253,7 +267,7 @@ void frame_points(const PointBatch& b, std::vector<Vec3>& out) {
   }
 }
 
-void CameraPoints::push(const PointBatch& frame) {
+void SensorPoints::push(const PointBatch& frame) {
   std::vector<Vec3> all;
   frame_points(frame, all);
   for (std::size_t i = 0; i < all.size(); i += drivers::PointFeed::kMaxPoints) {
@@ -264,7 +278,7 @@ void CameraPoints::push(const PointBatch& frame) {
   }
 }
 
-drivers::PointSource::Poll CameraPoints::poll(drivers::PointBatchHeader& header, Vec3* points,
+drivers::PointSource::Poll SensorPoints::poll(drivers::PointBatchHeader& header, Vec3* points,
                                               std::size_t capacity) {
   if (queue_.empty()) return Poll::Nothing;
   Batch b = std::move(queue_.front());
@@ -279,7 +293,12 @@ drivers::PointSource::Poll CameraPoints::poll(drivers::PointBatchHeader& header,
 }
 
 std::unique_ptr<Companion> make_companion(const Scenario& s, const CompanionLinks& links) {
-  if (s.vehicle != VehicleKind::Uav) throw std::runtime_error(s.file + ": a companion flies a UAV");
+  if (s.vehicle == VehicleKind::Car) {
+    if (links.can == nullptr) throw std::runtime_error(s.file + ": a car's companion drives it on CAN");
+    if (s.planner.profile == profile::PaperCar::kName)
+      return std::make_unique<RuntimeCompanion<profile::PaperCar>>(s, links);
+    return std::make_unique<RuntimeCompanion<profile::Tx2Car>>(s, links);
+  }
   if (s.planner.profile == profile::McuUav::kName)
     return std::make_unique<RuntimeCompanion<profile::McuUav>>(s, links);
   if (s.planner.profile == profile::PaperUav::kName)
@@ -291,6 +310,8 @@ std::unique_ptr<LocalPlanner> make_cell_astar(const Scenario& s) {
   if (s.planner.profile == profile::McuUav::kName) return std::make_unique<StackPlanner<profile::McuUav>>(s);
   if (s.planner.profile == profile::PaperUav::kName)
     return std::make_unique<StackPlanner<profile::PaperUav>>(s);
+  if (s.planner.profile == profile::PaperCar::kName)
+    return std::make_unique<StackPlanner<profile::PaperCar>>(s);
   if (s.vehicle == VehicleKind::Uav) return std::make_unique<StackPlanner<profile::Tx2Uav>>(s);
   return std::make_unique<StackPlanner<profile::Tx2Car>>(s);
 }

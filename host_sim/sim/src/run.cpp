@@ -59,19 +59,20 @@ class FileRecords final : public drivers::RecordSink {
   std::ofstream f_;
 };
 
-// The UAV's MAVLink path: the companion (VehicleRuntime's OffboardLink) -> (tap -> .tlog) ->
-// serial link -> SimPx4; the camera's frames reach the companion as a point source.
+// A linked run's companion and its MAVLink path: the companion (VehicleRuntime's OffboardLink)
+// -> (tap -> .tlog) -> serial link -> SimPx4, which reports the pose (and flies a UAV); the
+// sensor's frames reach the companion as a point source, a car's commands go out on `can`.
 struct MavlinkPath {
   port::sim::SimSerialLink<16384> link;
   std::unique_ptr<FileRecords> records;
   std::unique_ptr<drivers::TlogRecorder> tlog;
   std::unique_ptr<port::SerialTap> tap;
-  CameraPoints camera_points;
+  SensorPoints sensor_points;
   std::unique_ptr<Companion> companion;
   SimPx4 px4;
   std::uint64_t periods_seen = 0;
   MavlinkPath(const Scenario& s, port::Clock& clock, std::uint64_t seed, const std::string& tlog_path,
-              const CompanionFactory& factory)
+              port::CanBus* can, const CompanionFactory& factory)
       : link(clock, seed), px4(link.b()) {
     port::SerialStream* companion_side = &link.a();
     if (!tlog_path.empty()) {
@@ -80,33 +81,30 @@ struct MavlinkPath {
       tap = std::make_unique<port::SerialTap>(link.a(), clock, *tlog);
       companion_side = tap.get();
     }
-    const CompanionLinks links{clock, *companion_side, camera_points};
+    const CompanionLinks links{clock, *companion_side, sensor_points, can};
     companion = factory ? factory(s, links) : make_companion(s, links);
   }
 };
 
-// The car's CAN path: firmware CarActuation -> (tap -> candump -L) -> bus -> SimCarCan.
+// The car's CAN path: the companion's CarActuation -> (tap -> candump -L) -> bus -> SimCarCan
+// (the VESC's RPM mode, kSimVescErpmAtMaxSpeed; duty 0.3 would be car.max_speed too).
 struct CanPath {
-  static constexpr float kErpmAtMaxSpeed = 20000.0f;
+  static constexpr float kDutyAtMaxSpeed = 0.3f;
   port::sim::SimCanBus<2, 64> bus;
   std::unique_ptr<FileRecords> records;
   std::unique_ptr<drivers::CandumpRecorder> candump;
   std::unique_ptr<port::CanTap> tap;
-  std::unique_ptr<drivers::CarActuation> fw;
+  port::CanBus* companion_side = nullptr;
   SimCarCan actuators;
   CanPath(port::Clock& clock, std::uint64_t seed, const CarConfig& car, const std::string& log_path)
-      : bus(clock, seed), actuators(bus.node(1), car, kErpmAtMaxSpeed, 0.3) {
-    port::CanBus* fw_side = &bus.node(0);
+      : bus(clock, seed), actuators(bus.node(1), car, kSimVescErpmAtMaxSpeed, kDutyAtMaxSpeed) {
+    companion_side = &bus.node(0);
     if (!log_path.empty()) {
       records = std::make_unique<FileRecords>(log_path);
       candump = std::make_unique<drivers::CandumpRecorder>(*records, "can0");
       tap = std::make_unique<port::CanTap>(bus.node(0), clock, *candump);
-      fw_side = tap.get();
+      companion_side = tap.get();
     }
-    drivers::CarActuationConfig c;
-    c.vesc_mode = drivers::VescDriveMode::Rpm;
-    c.vesc_max_erpm = kErpmAtMaxSpeed;
-    fw = std::make_unique<drivers::CarActuation>(*fw_side, clock, c);
   }
 };
 
@@ -137,10 +135,11 @@ struct Loop {
 
   Loop(const Scenario& sc, std::uint64_t seed, const RunOptions& o)
       : s(sc), opt(o), rng(seed), estimate(sc.estimate) {
-    // A UAV on MAVLink flies the companion (the shared runtime, as cella_node); a baseline or
-    // the no-avoidance reference is handed the pose and flies the model in-process.
-    const bool companion_flies = s.vehicle == VehicleKind::Uav && s.uav.link == "mavlink" && !o.planner &&
-                                 s.planner.kind == "cell_astar";
+    // A UAV on MAVLink or a car on CAN flies the companion (the shared runtime, as cella_node,
+    // with the pose from the autopilot); a baseline or the no-avoidance reference is handed the
+    // pose and flies the model in-process.
+    const bool linked = s.vehicle == VehicleKind::Uav ? s.uav.link == "mavlink" : s.car.link == "can";
+    const bool companion_flies = linked && !o.planner && s.planner.kind == "cell_astar";
     if (!companion_flies) planner = o.planner ? o.planner(s) : make_planner(s);
     radius = s.vehicle == VehicleKind::Uav ? s.uav.radius : s.car.radius;
     if (s.vehicle == VehicleKind::Uav) {
@@ -150,13 +149,16 @@ struct Loop {
       uav_sp.yaw = s.start_yaw;
       if (companion_flies) {
         if (!o.capture_dir.empty()) r.mavlink_capture = o.capture_dir + "/mavlink.tlog";
-        mavlink = std::make_unique<MavlinkPath>(s, clock, seed ^ 0x5EED, r.mavlink_capture, o.companion);
+        mavlink =
+            std::make_unique<MavlinkPath>(s, clock, seed ^ 0x5EED, r.mavlink_capture, nullptr, o.companion);
       }
     } else {
       car = std::make_unique<CarModel>(s.car, s.start, s.start_yaw);
-      if (s.car.link == "can") {
+      if (companion_flies) {
         if (!o.capture_dir.empty()) r.can_capture = o.capture_dir + "/can.log";
         can = std::make_unique<CanPath>(clock, seed ^ 0xCA11, s.car, r.can_capture);
+        mavlink = std::make_unique<MavlinkPath>(s, clock, seed ^ 0x5EED, std::string(), can->companion_side,
+                                                o.companion);
       }
       scanner = std::make_unique<RangeScanner>(s.scanner);
     }
@@ -184,7 +186,7 @@ struct Loop {
     ++r.sensor_batches;
     r.rays += batch.end.size();
     if (mavlink) {
-      mavlink->camera_points.push(batch);  // to the companion, as its depth feed
+      mavlink->sensor_points.push(batch);  // to the companion, as its depth feed
     } else {
       planner->insert(batch);
     }
@@ -198,7 +200,7 @@ struct Loop {
     if (c.plan_periods() == mavlink->periods_seen) return;
     mavlink->periods_seen = c.plan_periods();
     const drivers::PlanReport& p = c.last_plan();
-    last.setpoint = mavlink->px4.setpoint().position;
+    last.setpoint = p.target.cast<double>();
     if (!p.following) {
       last.state = std::string("link:") + drivers::to_string(p.link);  // the autopilot flies itself
       log_sample();
@@ -243,11 +245,6 @@ struct Loop {
       uav_sp.velocity = last.velocity;
       uav_sp.acceleration = last.acceleration;
       uav_sp.yaw = last.yaw;
-    } else if (last.has_car_command && can) {
-      const double max_steer = s.car.max_steer_deg * M_PI / 180.0;
-      auto clamp1 = [](double v) { return static_cast<float>(std::fmax(-1.0, std::fmin(1.0, v))); };
-      (void)can->fw->command(clamp1(last.car_speed / s.car.max_speed), clamp1(last.car_steer / max_steer));
-      can->fw->poll();
     } else if (last.has_car_command) {
       car_cmd = CarCommand{last.car_speed, last.car_steer};
     } else {
@@ -265,8 +262,10 @@ struct Loop {
       PlanRequest reported{est, yaw(), now_s()};
       if (opt.faults) opt.faults->on_plan_request(reported);
       mavlink->px4.set_clock_offset_us(std::llround((reported.time_s - now_s()) * 1e6));
-      mavlink->px4.poll(clock.now_us(), reported.position, uav->velocity(), yaw());
-      uav_sp = mavlink->px4.setpoint();
+      const Vec3d velocity =
+          uav ? uav->velocity() : Vec3d(std::cos(car->yaw()), std::sin(car->yaw()), 0.0) * car->speed();
+      mavlink->px4.poll(clock.now_us(), reported.position, velocity, yaw());
+      if (uav) uav_sp = mavlink->px4.setpoint();
     }
     if (can) {
       can->actuators.poll(clock.now_us());
@@ -368,10 +367,15 @@ RunResult run_scenario(const Scenario& s, std::uint64_t seed, const RunOptions& 
   r.success = r.outcome == "arrived" && r.collisions == 0;
   const std::vector<double>& times = loop.mavlink ? loop.mavlink->companion->plan_us : loop.plan_times;
   r.plan_step_us = {percentile(times, 0.5), percentile(times, 0.99), percentile(times, 1.0)};
-  if (loop.mavlink) {
+  if (loop.can) {
+    r.setpoints_sent = loop.can->actuators.counters().vesc_commands;
+    r.setpoint_hash = loop.can->actuators.frame_hash();
+  } else if (loop.mavlink) {
     const SimPx4& px4 = loop.mavlink->px4;
     r.setpoints_sent = px4.counters().setpoints;
     r.setpoint_hash = px4.setpoint_hash().value();
+  }
+  if (loop.mavlink) {
     r.learned_occupied = loop.mavlink->companion->learned_occupied();
     r.learned_resolution = loop.mavlink->companion->learned_resolution();
   } else {

@@ -27,6 +27,7 @@ std::size_t profile_max_cell_size(const std::string& name) {
   if (name == profile::McuUav::kName) return profile::McuUav::Search::kMaxCellSize;
   if (name == profile::PaperUav::kName) return profile::PaperUav::Search::kMaxCellSize;
   if (name == profile::Tx2Car::kName) return profile::Tx2Car::Search::kMaxLayers;
+  if (name == profile::PaperCar::kName) return profile::PaperCar::Search::kMaxLayers;
   return profile::Tx2Uav::Search::kMaxCellSize;
 }
 
@@ -333,11 +334,11 @@ Scenario from_yaml(const YAML::Node& root, const std::string& file) {
       const bool known = s.vehicle == VehicleKind::Uav
                              ? p.profile == profile::Tx2Uav::kName || p.profile == profile::McuUav::kName ||
                                    p.profile == profile::PaperUav::kName
-                             : p.profile == profile::Tx2Car::kName;
+                             : p.profile == profile::Tx2Car::kName || p.profile == profile::PaperCar::kName;
       if (!known) {
         g.fail(g.get("profile"), "planner.profile",
                s.vehicle == VehicleKind::Uav ? "a uav flies 'tx2_uav', 'mcu_uav' or 'paper_uav'"
-                                             : "a car drives 'tx2_car'");
+                                             : "a car drives 'tx2_car' or 'paper_car'");
       }
     }
     g.integer("cell_size", p.cell_size, 3);

@@ -25,9 +25,27 @@ SimCarCan::SimCarCan(port::CanBus& bus, const CarConfig& car, double erpm_at_max
               static_cast<std::uint16_t>(dc::ArrayCommand::kMaxPayload)}},
       rx_(types_, 1, 20) {}
 
+// FNV-1a over the id, format, length and data of each frame, in order.
+void SimCarCan::add_to_hash(const port::CanFrame& f) {
+  const std::uint8_t head[6] = {static_cast<std::uint8_t>(f.id),
+                                static_cast<std::uint8_t>(f.id >> 8),
+                                static_cast<std::uint8_t>(f.id >> 16),
+                                static_cast<std::uint8_t>(f.id >> 24),
+                                static_cast<std::uint8_t>(f.extended ? 1 : 0),
+                                f.dlc};
+  auto add = [&](std::uint8_t b) {
+    hash_ ^= b;
+    hash_ *= 16777619u;
+  };
+  for (std::uint8_t b : head) add(b);
+  for (std::uint8_t i = 0; i < f.dlc && i < 8; ++i) add(f.data[i]);
+  ++frames_;
+}
+
 void SimCarCan::poll(port::Micros now) {
   port::CanFrame f;
   while (bus_.receive(f) == port::CanResult::Ok) {
+    add_to_hash(f);
     if (f.extended && (f.id & 0xFFu) == kVescId && f.dlc >= 4 && (f.id >> 8) <= 0xFFu) {
       const auto packet = static_cast<std::uint8_t>(f.id >> 8);
       const double v = be32(f.data);

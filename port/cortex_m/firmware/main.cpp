@@ -11,6 +11,7 @@
 // through semihosting with status 0 when the vehicle arrived within the stack budget.
 #include <cstddef>
 #include <cstdint>
+#include <iterator>
 
 #include "board.hpp"
 #include "cella/firmware/setpoint_stream.hpp"
@@ -142,7 +143,7 @@ int main() {
   cella::board::uart_write("cella_firmware " CELLA_FIRMWARE_TARGET ": wall scenario, MAVLink 2 on UART0\r\n");
   bool ok = g_mavlink.start(SysTickClock::kMps2CoreHz, kMavlinkBaud);
   ok = ok && g_clock.start(SysTickClock::kMps2CoreHz, cella::port::cortex_m::SysTickWait::Wfi);
-  ok = ok && g_scheduler.configure(kTasks, 2, kTickUs) == cella::SchedulerError::None;
+  ok = ok && g_scheduler.configure(kTasks, std::size(kTasks), kTickUs) == cella::SchedulerError::None;
   ok = ok && g_flight.begin();
   if (!ok) {
     cella::board::uart_write("start-up refused\r\nRESULT FAIL\r\n");

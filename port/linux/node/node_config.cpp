@@ -213,6 +213,14 @@ std::optional<NodeConfig> load_node_config(IniFile& ini, ConfigError& error) {
                                                    {"dronecan", CarActuation::DroneCanBoth}},
                c.actuation) &&
       r.integer("can", "vesc_id", 0, 255, c.vesc_id) &&
+      r.choice("can", "vesc_mode",
+               std::map<std::string, drivers::VescDriveMode>{{"duty", drivers::VescDriveMode::Duty},
+                                                             {"rpm", drivers::VescDriveMode::Rpm},
+                                                             {"current", drivers::VescDriveMode::Current}},
+               c.vesc_mode) &&
+      r.number("can", "vesc_max_duty", 0.01, 0.95, c.vesc_max_duty) &&
+      r.number("can", "vesc_max_erpm", 100.0, 200000.0, c.vesc_max_erpm) &&
+      r.number("can", "vesc_max_current", 0.1, 200.0, c.vesc_max_current_a) &&
       r.integer("can", "servo_actuator_id", 1, 16, c.servo_actuator_id) &&
       r.integer("can", "node_id", 1, 125, c.dronecan_node_id) && r.text("points", "bind", c.points_bind) &&
       r.integer("points", "port", 1, 65535, c.points_port) && r.text("points", "allow_from", allow) &&
@@ -226,8 +234,11 @@ std::optional<NodeConfig> load_node_config(IniFile& ini, ConfigError& error) {
       r.number("vehicle", "view_half_angle", 0.05, 3.15, c.view_half_angle_rad) &&
       r.number("vehicle", "wheelbase", 0.05, 5.0, c.wheelbase_m) &&
       r.number("vehicle", "max_steer", 0.01, 1.2, c.max_steer_rad) &&
+      r.number("vehicle", "max_steer_rate", 0.01, 20.0, c.max_steer_rate_rps) &&
+      r.number("vehicle", "max_brake", 0.1, 20.0, c.max_brake_mps2) &&
       r.number("map", "resolution", 0.05, 0.5, c.map_resolution_m) &&
       r.number("map", "max_range", 0.5, 50.0, c.map_max_range_m) &&
+      r.number("map", "plane_z", -100.0, 100.0, c.map_plane_z_m) &&
       r.number("planner", "w1", 0.0, 100.0, c.w1) && r.number("planner", "w2", 0.0, 100.0, c.w2) &&
       r.number("planner", "big_step", 0.05, 10.0, c.big_step_m) &&
       r.number("planner", "grid", 0.05, 5.0, c.grid_m) &&

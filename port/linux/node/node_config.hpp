@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "cella/drivers/car_actuation.hpp"
 #include "cella/drivers/mavlink_signing.hpp"
 
 namespace cella::node {
@@ -63,6 +64,10 @@ struct NodeConfig {
   std::string can_interface;  ///< SocketCAN interface to the ESC and servo; empty: none
   CarActuation actuation = CarActuation::VescAndDroneCanServo;
   std::uint8_t vesc_id = 1;
+  drivers::VescDriveMode vesc_mode = drivers::VescDriveMode::Duty;  ///< what throttle 1 commands
+  double vesc_max_duty = 0.3;                                       ///< duty at throttle 1 (vesc_mode = duty)
+  double vesc_max_erpm = 20000.0;      ///< electrical RPM at throttle 1 (vesc_mode = rpm)
+  double vesc_max_current_a = 20.0;    ///< motor current at throttle 1 (vesc_mode = current)
   std::uint8_t servo_actuator_id = 1;  ///< AP_Periph counts actuators from 1 (SERVO1)
   std::uint8_t dronecan_node_id = 100;
   // [points]
@@ -78,9 +83,12 @@ struct NodeConfig {
   double view_half_angle_rad = 0.75;  ///< UAV: half the depth sensor's horizontal FOV; >= pi: 360
   double wheelbase_m = 0.33;
   double max_steer_rad = 0.45;
+  double max_steer_rate_rps = 1.5;  ///< car: rad/s the steering turns at
+  double max_brake_mps2 = 3.0;      ///< car: m/s^2 it really brakes at
   // [map]
   double map_resolution_m = 0.1;  ///< voxel edge; the window is 256 x 256 x 64 voxels
   double map_max_range_m = 8.0;   ///< longer rays clear free space up to this and mark nothing
+  double map_plane_z_m = 0.0;     ///< car: height of its scan plane in the map frame
   // [planner]
   double w1 = 1.0;
   double w2 = 0.5;

@@ -85,6 +85,9 @@ VehicleSettings settings_of(const NodeConfig& c) {
   v.view_half_angle = static_cast<float>(c.view_half_angle_rad);
   v.wheelbase = static_cast<float>(c.wheelbase_m);
   v.max_steer = static_cast<float>(c.max_steer_rad);
+  v.max_steer_rate = static_cast<float>(c.max_steer_rate_rps);
+  v.max_brake = static_cast<float>(c.max_brake_mps2);
+  v.plane_z = static_cast<float>(c.map_plane_z_m);
   v.stall_steps = static_cast<std::uint16_t>(c.stall_steps);
   v.escape_z_levels = static_cast<std::uint8_t>(c.escape_z_levels);
   return v;
@@ -185,6 +188,10 @@ std::unique_ptr<NodeLoop> NodeLoop::open(const NodeConfig& c, OpenError& error, 
     ac.drive = c.actuation == CarActuation::VescAndDroneCanServo ? drivers::DriveBackend::Vesc
                                                                  : drivers::DriveBackend::DroneCanEsc;
     ac.vesc_controller_id = c.vesc_id;
+    ac.vesc_mode = c.vesc_mode;
+    ac.vesc_max_duty = static_cast<float>(c.vesc_max_duty);
+    ac.vesc_max_erpm = static_cast<float>(c.vesc_max_erpm);
+    ac.vesc_max_current_a = static_cast<float>(c.vesc_max_current_a);
     ac.steering_actuator_id = c.servo_actuator_id;
     ac.node_id = c.dronecan_node_id;
     const drivers::ConfigError ce = drivers::check(ac);

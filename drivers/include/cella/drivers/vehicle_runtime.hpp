@@ -73,6 +73,9 @@ struct PlanReport {
   bool planned = false;  ///< the planner ran (mode and nodes are meaningful)
   PlanMode mode = PlanMode::NoPath;
   std::uint32_t nodes_evaluated = 0;
+  /// Where the vehicle is sent: a UAV's position setpoint, a car's next path node (its pose
+  /// when it has none).
+  Vec3 target = Vec3::Zero();
 };
 
 /// What the runtime tells its platform. Every hook is optional (the defaults do nothing) and is
@@ -271,6 +274,11 @@ class VehicleRuntime {
       r.planned = u.step.planned;
       r.mode = u.step.plan.mode;
       r.nodes_evaluated = u.step.plan.nodes_evaluated;
+      if constexpr (kCar) {
+        r.target = u.step.planned && !u.step.plan.path.empty() ? u.step.plan.path[0].position : p.position;
+      } else {
+        r.target = u.step.setpoint.position;
+      }
       observer_->on_plan(r);
     }
   }

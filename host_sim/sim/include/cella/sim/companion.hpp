@@ -1,6 +1,7 @@
-// The companion computer of a linked UAV run (uav.link: mavlink): what flies the vehicle over
-// the simulated serial link to the simulated PX4, with the depth camera's frames as its point
-// source. The simulator's own (make_companion) is the shared drivers::VehicleRuntime of the
+// The companion computer of a linked run (uav.link: mavlink, car.link: can): what flies the
+// vehicle over the simulated serial link to the simulated PX4 (which reports the pose) and, for
+// a car, drives its VESC and steering servo on the simulated CAN bus, with the sensor's frames
+// as its point source. The simulator's own (make_companion) is the shared drivers::VehicleRuntime of the
 // scenario's profile, the loop cella_node runs on the TX2; the node-path test puts cella_node's
 // own loop in its place (RunOptions::companion) and compares the setpoint streams.
 #pragma once
@@ -22,10 +23,13 @@
 
 namespace cella::sim {
 
-/// The camera's frames as a point source: each frame as batches of at most
+/// The simulated VESC's speed scale: electrical RPM at car.max_speed (its SET_RPM mode).
+inline constexpr float kSimVescErpmAtMaxSpeed = 20000.0f;
+
+/// The sensor's frames (depth camera, range scanner) as a point source: each frame as batches of at most
 /// PointFeed::kMaxPoints points, as the UDP feed carries them. A ray that returned nothing is a
 /// point past the sensor's range (it clears free space up to max_range and marks nothing).
-class CameraPoints final : public drivers::PointSource {
+class SensorPoints final : public drivers::PointSource {
  public:
   void push(const PointBatch& frame);
   Poll poll(drivers::PointBatchHeader& header, Vec3* points, std::size_t capacity) override;

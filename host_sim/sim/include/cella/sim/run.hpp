@@ -38,11 +38,13 @@ struct RunResult {
   double final_error_m = 0.0;  ///< true distance to the goal at the end
   std::uint64_t nodes_evaluated = 0;
   PlanTimes plan_step_us;
-  /// setpoints_sent: what reached the vehicle (a linked UAV: setpoints the simulated PX4 received).
+  /// setpoints_sent: what reached the vehicle (linked runs: setpoints the simulated PX4 received,
+  /// drive commands the simulated VESC received).
   std::uint64_t plan_steps = 0, setpoints_sent = 0, sensor_batches = 0, rays = 0;
   std::string mavlink_capture, can_capture;  ///< capture paths ("" when that link is not in the loop)
-  /// A linked UAV run: drivers::SetpointHash of every setpoint the simulated PX4 received
-  /// (setpoints_sent of them); 0 otherwise.
+  /// A linked run's output as the vehicle received it: a UAV's drivers::SetpointHash of every
+  /// setpoint the simulated PX4 received, a car's SimCarCan::frame_hash() of every CAN frame
+  /// its actuators received; 0 for an in-process run.
   std::uint32_t setpoint_hash = 0;
   std::string planner;
   double wall_time_s = 0.0;

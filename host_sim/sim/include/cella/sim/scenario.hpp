@@ -86,8 +86,8 @@ struct CarConfig {
 struct PlannerConfig {
   std::string kind = "cell_astar";  ///< cell_astar (the vehicle stack) or direct (no avoidance, a reference)
   /// The vehicle stack's profile (core/include/cella/profiles.hpp): tx2_uav, mcu_uav or
-  /// paper_uav (the planner as published) for a UAV, tx2_car for a car. Empty in the file: the TX2 profile of
-  /// the scenario's vehicle.
+  /// paper_uav (the planner as published) for a UAV, tx2_car or paper_car for a car. Empty in the file: the
+  /// TX2 profile of the scenario's vehicle.
   std::string profile;
   double rate_hz = 10.0;
   double grid = 0.25;            ///< lattice spacing g, m

@@ -29,6 +29,10 @@ class SimCarCan {
   /// What the motor and the servo are doing now.
   [[nodiscard]] CarCommand command() const { return cmd_; }
   [[nodiscard]] const SimCarCanCounters& counters() const { return counters_; }
+  /// FNV-1a over every frame received (id, format, length, data), in order, and their count:
+  /// equal hashes mean bit-equal CAN streams.
+  [[nodiscard]] std::uint32_t frame_hash() const { return hash_; }
+  [[nodiscard]] std::uint32_t frames() const { return frames_; }
 
  private:
   port::CanBus& bus_;
@@ -40,6 +44,9 @@ class SimCarCan {
   port::Micros last_drive_us_ = 0;
   bool driving_ = false;
   SimCarCanCounters counters_;
+  std::uint32_t hash_ = 2166136261u;
+  std::uint32_t frames_ = 0;
+  void add_to_hash(const port::CanFrame& f);
 };
 
 }  // namespace cella::sim
