@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <cstring>
+#include <limits>
 
 #include "cella/float_math.hpp"
 
@@ -189,6 +190,60 @@ void OffboardLink::engage() {
     enter(LinkState::PreStreaming, clock_.now_us());
 }
 
+const char* to_string(MissionEnd e) {
+  switch (e) {
+    case MissionEnd::Hold:
+      return "hold";
+    case MissionEnd::Land:
+      return "land";
+    case MissionEnd::ReturnToLaunch:
+      return "rtl";
+    case MissionEnd::Disarm:
+      return "disarm";
+  }
+  return "?";
+}
+
+bool mission_end_from_name(const char* name, MissionEnd& out) {
+  for (const MissionEnd e :
+       {MissionEnd::Hold, MissionEnd::Land, MissionEnd::ReturnToLaunch, MissionEnd::Disarm}) {
+    if (std::strcmp(name, to_string(e)) == 0) {
+      out = e;
+      return true;
+    }
+  }
+  return false;
+}
+
+void OffboardLink::end_mission(MissionEnd end) {
+  if (end == MissionEnd::Hold) return;
+  disengage();
+  end_command_ = end == MissionEnd::Land             ? mavlink::kCmdNavLand
+                 : end == MissionEnd::ReturnToLaunch ? mavlink::kCmdNavReturnToLaunch
+                                                     : mavlink::kCmdComponentArmDisarm;
+  end_attempts_ = 0;
+  end_accepted_ = false;
+  end_deadline_ = 0;  // the first one goes out in the next poll()
+}
+
+void OffboardLink::run_end_command(port::Micros now) {
+  if (end_command_ == 0 || end_accepted_ || target_sysid_ == 0 || now < end_deadline_) return;
+  if (end_attempts_ >= config_.max_attempts) return;
+  mavlink::CommandLong cmd;
+  cmd.target_system = target_sysid_;
+  cmd.target_component = target_compid_;
+  cmd.command = end_command_;
+  cmd.confirmation = end_attempts_;
+  if (end_command_ == mavlink::kCmdNavLand || end_command_ == mavlink::kCmdNavReturnToLaunch) {
+    // NAV_LAND's params 5..7 (lat, lon, alt) NaN: land where the vehicle is (the spec's "current").
+    cmd.param[4] = cmd.param[5] = cmd.param[6] = std::numeric_limits<float>::quiet_NaN();
+  }
+  send_message(cmd);
+  ++counters_.commands_sent;
+  ++end_attempts_;
+  end_deadline_ = now + config_.ack_timeout_us;
+}
+
 void OffboardLink::disengage() {
   engage_requested_ = false;
   if (state_ != LinkState::WaitingForAutopilot && state_ != LinkState::LinkLost) {
@@ -235,6 +290,7 @@ void OffboardLink::poll() {
     if (frame_sink_ != nullptr) frame_sink_->on_frame(f);
   });
   run_state(now);
+  run_end_command(now);
   emit(now);
   if (tx_.flush(serial_) != port::SerialStatus::Ok) ++counters_.serial_errors;
 }
@@ -357,6 +413,16 @@ void OffboardLink::handle_ack(const mavlink::CommandAck& ack, port::Micros now) 
   if (ack.target_system != 0 && ack.target_system != config_.sysid) return;
   if (ack.target_component != 0 && ack.target_component != config_.compid) return;
   const auto result = static_cast<mavlink::MavResult>(ack.result);
+  if (end_command_ != 0 && ack.command == end_command_ && state_ == LinkState::Standby) {
+    LinkEvent e;
+    e.kind = LinkEvent::Kind::CommandAck;
+    e.time_us = now;
+    e.command = ack.command;
+    e.result = ack.result;
+    push_event(e);
+    if (result == mavlink::MavResult::Accepted) end_accepted_ = true;
+    return;
+  }
   if (ack.command == mavlink::kCmdDoSetMode || ack.command == mavlink::kCmdComponentArmDisarm ||
       ack.command == mavlink::kCmdSetMessageInterval) {
     LinkEvent e;

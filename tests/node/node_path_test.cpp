@@ -6,14 +6,21 @@
 // SET_POSITION_TARGET_LOCAL_NED it received, the simulated VESC and servo's over every CAN
 // frame.
 #include <gtest/gtest.h>
+#include <unistd.h>
 
+#include <cmath>
+#include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <map>
 #include <memory>
 #include <sstream>
 #include <stdexcept>
 #include <string>
+#include <vector>
 
+#include "cella/drivers/mavlink.hpp"
+#include "cella/drivers/mavlink_messages.hpp"
 #include "cella/sim/companion.hpp"
 #include "cella/sim/run.hpp"
 #include "cella/sim/scenario.hpp"
@@ -57,8 +64,10 @@ class NodeCompanion final : public sim::Companion {
   std::unique_ptr<node::NodeLoop> loop_;
 };
 
-sim::RunResult fly_node(const sim::Scenario& s, std::uint64_t seed, const std::string& conf_text) {
+sim::RunResult fly_node(const sim::Scenario& s, std::uint64_t seed, const std::string& conf_text,
+                        const std::string& capture_dir = std::string()) {
   sim::RunOptions o;
+  o.capture_dir = capture_dir;
   o.companion = [&](const sim::Scenario&, const sim::CompanionLinks& l) {
     return std::make_unique<NodeCompanion>(conf_text, l);
   };
@@ -128,5 +137,95 @@ INSTANTIATE_TEST_SUITE_P(
                       Case{"car_goal_30_43", "car_goal_30_43.conf", "safety_margin = 0.3",
                            "safety_margin = 0.4"}),
     [](const ::testing::TestParamInfo<Case>& i) { return std::string(i.param.scenario); });
+
+// --- the end of the mission, through cella_node's loop ---------------------------------------
+
+std::string capture_dir(const std::string& name) {
+  const auto d =
+      std::filesystem::temp_directory_path() / ("cella_node_path_" + std::to_string(::getpid()) + "_" + name);
+  std::filesystem::remove_all(d);
+  std::filesystem::create_directories(d);
+  return d.string();
+}
+
+// What the companion sent, read back from the run's .tlog (8-byte stamp + frame records).
+struct Sent {
+  int setpoints = 0, setpoints_after_end = 0, non_finite = 0, end_commands = 0;
+  std::uint16_t end_command = 0;
+};
+
+Sent read_tlog(const std::string& path, std::uint16_t end_command) {
+  std::ifstream in(path, std::ios::binary);
+  const std::vector<std::uint8_t> bytes{std::istreambuf_iterator<char>(in), {}};
+  namespace mav = drivers::mavlink;
+  mav::Parser parser;
+  Sent out;
+  std::size_t at = 0;
+  while (at + 8 + 12 <= bytes.size()) {
+    const std::uint8_t* f = bytes.data() + at + 8;
+    const std::size_t n = 10u + f[1] + 2u + ((f[2] & 1u) ? 13u : 0u);
+    if (f[0] != 0xFD || at + 8 + n > bytes.size()) break;
+    parser.push(f, n, [&](const mav::Frame& fr, mav::ParseResult r) {
+      if (r != mav::ParseResult::Frame || fr.compid != 191) return;  // the companion's frames only
+      mav::SetPositionTargetLocalNed sp;
+      mav::CommandLong cmd;
+      if (mav::decode_message(fr, sp)) {
+        ++out.setpoints;
+        if (out.end_commands > 0) ++out.setpoints_after_end;
+        for (float v : {sp.x, sp.y, sp.z, sp.vx, sp.vy, sp.vz, sp.afx, sp.afy, sp.afz, sp.yaw})
+          if (!std::isfinite(v)) ++out.non_finite;
+      } else if (mav::decode_message(fr, cmd) && cmd.command == end_command) {
+        ++out.end_commands;
+      }
+    });
+    at += 8 + n;
+  }
+  return out;
+}
+
+struct EndCase {
+  const char* end;
+  std::uint16_t command;
+};
+
+class MissionEnd : public ::testing::TestWithParam<EndCase> {};
+
+// The shipped wall scenario with the mission's end set in both files: cella_node's loop and
+// cella-sim's companion send the same stream, the autopilot takes the vehicle down and
+// disarms, and after the end command no setpoint goes out.
+TEST_P(MissionEnd, TheAutopilotEndsTheMissionAsConfigured) {
+  sim::Scenario s = sim::load_scenario(std::string(CELLA_SCENARIOS) + "/wall.yaml");
+  s.mission_end = GetParam().end;
+  s.time_limit = 300.0;  // rtl climbs to PX4's RTL_RETURN_ALT (60 m) first
+  const std::string conf =
+      read_text(std::string(CELLA_NODE_CONFS) + "/wall.conf") + "\n[mission]\nend = " + GetParam().end + "\n";
+  sim::RunOptions o;
+  o.capture_dir = capture_dir(std::string("sim_") + GetParam().end);
+  const sim::RunResult sim_run = sim::run_scenario(s, s.seed, o);
+  const sim::RunResult node_run =
+      fly_node(s, s.seed, conf, capture_dir(std::string("node_") + GetParam().end));
+  EXPECT_EQ(node_run.outcome, "arrived");
+  EXPECT_EQ(node_run.collisions, 0);
+  EXPECT_EQ(node_run.setpoint_hash, sim_run.setpoint_hash);
+  ASSERT_FALSE(node_run.trajectory.empty());
+  const auto& last = node_run.trajectory.back();
+  EXPECT_LT(last.truth.z(), 0.1) << "on the ground";
+  EXPECT_LT(last.speed, 0.1);
+  if (std::string(GetParam().end) == "rtl") {
+    EXPECT_LT((last.truth - s.start).head<2>().norm(), 0.5) << "back at the launch point";
+  } else {
+    EXPECT_LT((last.truth - s.goal).head<2>().norm(), 0.6) << "down at the goal";
+  }
+  const Sent sent = read_tlog(node_run.mavlink_capture, GetParam().command);
+  EXPECT_GT(sent.setpoints, 100);
+  EXPECT_GE(sent.end_commands, 1);
+  EXPECT_EQ(sent.setpoints_after_end, 0);
+  EXPECT_EQ(sent.non_finite, 0);
+}
+
+INSTANTIATE_TEST_SUITE_P(Px4, MissionEnd,
+                         ::testing::Values(EndCase{"land", drivers::mavlink::kCmdNavLand},
+                                           EndCase{"rtl", drivers::mavlink::kCmdNavReturnToLaunch}),
+                         [](const ::testing::TestParamInfo<EndCase>& i) { return std::string(i.param.end); });
 
 }  // namespace

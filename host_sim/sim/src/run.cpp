@@ -193,27 +193,28 @@ struct Loop {
   }
 
   // A linked run's companion up to `end_us`; each plan period it ran is logged as the
-  // in-process planner's are.
+  // in-process planner's are. The run ends at the goal, or (mission_end land / rtl) once the
+  // autopilot has landed the vehicle and disarmed.
   void run_companion(port::Micros end_us) {
     Companion& c = *mavlink->companion;
     c.run_until_us(end_us);
     if (c.plan_periods() == mavlink->periods_seen) return;
     mavlink->periods_seen = c.plan_periods();
     const drivers::PlanReport& p = c.last_plan();
-    last.setpoint = p.target.cast<double>();
-    if (!p.following) {
+    if (p.following) {
+      ++r.plan_steps;
+      if (p.planned) r.nodes_evaluated += p.nodes_evaluated;
+      last.setpoint = p.target.cast<double>();
+      last.state = plan_state_text(p.state, p.planned, p.mode);
+      if (p.state == MissionState::Arrived && r.outcome != "arrived") {
+        r.outcome = "arrived";
+        r.mission_time_s = now_s();
+      }
+    } else {
       last.state = std::string("link:") + drivers::to_string(p.link);  // the autopilot flies itself
-      log_sample();
-      return;
     }
-    ++r.plan_steps;
-    if (p.planned) r.nodes_evaluated += p.nodes_evaluated;
-    last.state = plan_state_text(p.state, p.planned, p.mode);
-    if (p.state == MissionState::Arrived) {
-      r.outcome = "arrived";
-      r.mission_time_s = now_s();
-      done = true;
-    }
+    const bool autopilot_ends = s.mission_end == "land" || s.mission_end == "rtl";
+    if (r.outcome == "arrived" && (!autopilot_ends || !mavlink->px4.armed())) done = true;
     log_sample();
   }
 
@@ -272,7 +273,8 @@ struct Loop {
       car_cmd = can->actuators.command();
     }
     if (uav) {
-      uav->step(uav_sp, est, dt);
+      if (!mavlink || mavlink->px4.armed() || !mavlink->px4.landing())
+        uav->step(uav_sp, est, dt);  // landed: at rest
     } else {
       car->step(car_cmd, dt);
     }
@@ -283,7 +285,9 @@ struct Loop {
   double body_clearance() const {
     Vec3d p = truth();
     if (car) p.z() = s.scanner.mount_height;
-    return s.world.clearance(p, radius + opt.clearance_cap, /*with_ground=*/uav != nullptr) - radius;
+    // The ground is an obstacle except where the autopilot lands the vehicle.
+    const bool with_ground = uav != nullptr && !(mavlink && mavlink->px4.landing());
+    return s.world.clearance(p, radius + opt.clearance_cap, with_ground) - radius;
   }
 
   void check_contact() {

@@ -231,7 +231,7 @@ Scenario from_yaml(const YAML::Node& root, const std::string& file) {
   s.file = file;
   const Fields f(root, file, "");
   f.only({"name", "vehicle", "seed", "start", "goal", "start_yaw_deg", "goal_tolerance", "time_limit",
-          "physics_hz", "world", "sensor", "estimate", "planner", "uav", "car"});
+          "physics_hz", "world", "sensor", "estimate", "planner", "uav", "car", "mission_end"});
   s.name = f.has("name") ? f.text("name") : std::filesystem::path(file).stem().string();
   const auto v = f.text("vehicle");
   if (v == "uav") {
@@ -259,6 +259,15 @@ Scenario from_yaml(const YAML::Node& root, const std::string& file) {
   s.start_yaw = yaw * M_PI / 180.0;
   f.num("goal_tolerance", s.goal_tolerance, 0.0, true);
   f.num("time_limit", s.time_limit, 0.0, true);
+  if (f.has("mission_end")) {
+    s.mission_end = f.text("mission_end");
+    const bool uav = s.vehicle == VehicleKind::Uav;
+    const bool known = s.mission_end == "hold" ||
+                       (uav ? s.mission_end == "land" || s.mission_end == "rtl" : s.mission_end == "disarm");
+    if (!known)
+      f.fail(f.get("mission_end"), "mission_end",
+             uav ? "a uav ends with 'hold', 'land' or 'rtl'" : "a car ends with 'hold' or 'disarm'");
+  }
   f.num("physics_hz", s.physics_hz, 20.0);
   read_world(s, Fields(f.need("world"), file, "world"));
 

@@ -1,5 +1,6 @@
 #include "cella/sim/sim_px4.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 #include "cella/drivers/mavlink_messages.hpp"
@@ -8,9 +9,18 @@ namespace cella::sim {
 namespace mav = drivers::mavlink;
 
 namespace {
-constexpr port::Micros kOffboardLossUs = 1000000;  // COM_OF_LOSS_T
-constexpr port::Micros kStreamFreshUs = 500000;    // a setpoint this recent lets OFFBOARD in
-constexpr double kBrakeAccel = 3.0;                // MPC_ACC_HOR, m/s^2
+constexpr port::Micros kOffboardLossUs = 1000000;     // COM_OF_LOSS_T
+constexpr port::Micros kStreamFreshUs = 500000;       // a setpoint this recent lets OFFBOARD in
+constexpr double kBrakeAccel = 3.0;                   // MPC_ACC_HOR, m/s^2
+constexpr double kLandSpeed = 0.7;                    // MPC_LAND_SPEED, m/s
+constexpr double kRtlSpeed = 2.0;                     // the return's horizontal speed, m/s
+constexpr double kRtlReturnAlt = 60.0;                // RTL_RETURN_ALT (PX4's default), m
+constexpr double kAutoClimbSpeed = 1.0;               // MPC_Z_V_AUTO_UP, m/s
+constexpr double kAutoDescentSpeed = 1.0;             // MPC_Z_V_AUTO_DN, m/s, down to 2 m
+constexpr double kLandedHeight = 0.05;                // m above the ground: touched down
+constexpr port::Micros kDisarmAfterLandUs = 2000000;  // COM_DISARM_LAND, 2 s
+constexpr std::uint8_t kMainModeAuto = 4;
+constexpr std::uint8_t kSubModeRtl = 5, kSubModeLand = 6;  // PX4_CUSTOM_SUB_MODE_AUTO_*
 // PX4's NED <-> cella's ENU, written here on its own (the driver has its own copy).
 Vec3d ned_to_enu(double n, double e, double d) {
   return {e, n, -d};
@@ -73,6 +83,13 @@ void SimPx4::handle(const mav::Frame& f, port::Micros now, const Vec3d& est_posi
     } else if (cmd.command == mav::kCmdComponentArmDisarm) {
       armed_ = cmd.param[0] > 0.5f;
       ack(cmd.command, static_cast<std::uint8_t>(mav::MavResult::Accepted));
+    } else if (cmd.command == mav::kCmdNavLand || cmd.command == mav::kCmdNavReturnToLaunch) {
+      // AUTO.LAND where it is / AUTO.RTL: leave OFFBOARD, brake, then fly the auto mode.
+      if (offboard_ || !have_hold_) begin_hold(est_position);
+      offboard_ = false;
+      auto_mode_ = cmd.command == mav::kCmdNavLand ? AutoMode::Land : AutoMode::Return;
+      rtl_alt_ = std::max(kRtlReturnAlt, est_position.z());
+      ack(cmd.command, static_cast<std::uint8_t>(mav::MavResult::Accepted));
     } else {
       ack(cmd.command, static_cast<std::uint8_t>(mav::MavResult::Unsupported));
     }
@@ -121,13 +138,56 @@ void SimPx4::brake(port::Micros now) {
   hold_sp_.velocity += hold_sp_.acceleration * dt;
 }
 
+// AUTO.RTL then AUTO.LAND: once braked, climb to RTL_RETURN_ALT (or stay higher), fly home
+// there, then descend (MPC_Z_V_AUTO_DN, MPC_LAND_SPEED for the last 2 m); disarm
+// COM_DISARM_LAND after touch-down on the ground (the world's z = 0).
+void SimPx4::fly_auto(port::Micros now, const Vec3d& est_position) {
+  if (braking_ || now <= last_poll_us_) return;
+  const double dt = static_cast<double>(now - last_poll_us_) * 1e-6;
+  hold_sp_.acceleration = Vec3d::Zero();
+  if (auto_mode_ == AutoMode::Return && hold_sp_.position.z() < rtl_alt_) {
+    hold_sp_.position.z() = std::min(rtl_alt_, hold_sp_.position.z() + kAutoClimbSpeed * dt);
+    hold_sp_.velocity = Vec3d(0.0, 0.0, kAutoClimbSpeed);
+    return;
+  }
+  if (auto_mode_ == AutoMode::Return) {
+    Vec3d to_home = home_ - hold_sp_.position;
+    to_home.z() = 0.0;
+    const double d = to_home.norm();
+    if (d <= kRtlSpeed * dt) {
+      hold_sp_.position.head<2>() = home_.head<2>();
+      hold_sp_.velocity = Vec3d::Zero();
+      auto_mode_ = AutoMode::Land;
+    } else {
+      hold_sp_.velocity = to_home * (kRtlSpeed / d);
+      hold_sp_.position += hold_sp_.velocity * dt;
+    }
+    return;
+  }
+  if (hold_sp_.position.z() > 0.0) {
+    const double v = hold_sp_.position.z() > 2.0 ? kAutoDescentSpeed : kLandSpeed;
+    hold_sp_.position.z() = std::max(0.0, hold_sp_.position.z() - v * dt);
+    hold_sp_.velocity = Vec3d(0.0, 0.0, -v);
+  } else {
+    hold_sp_.velocity = Vec3d::Zero();
+  }
+  if (armed_ && est_position.z() <= kLandedHeight) {
+    if (landed_since_us_ == 0) landed_since_us_ = now;
+    if (now - landed_since_us_ >= kDisarmAfterLandUs) armed_ = false;
+  } else {
+    landed_since_us_ = 0;
+  }
+}
+
 void SimPx4::poll(port::Micros now, const Vec3d& est_position, const Vec3d& est_velocity, double est_yaw) {
   est_velocity_ = est_velocity;
   if (!have_hold_) {
     hold_sp_.position = est_position;
+    home_ = est_position;
     have_hold_ = true;
   }
   if (braking_ && now > last_poll_us_) brake(now);
+  if (auto_mode_ != AutoMode::None) fly_auto(now, est_position);
   last_poll_us_ = now;
   std::uint8_t buf[512];
   for (;;) {
@@ -148,7 +208,12 @@ void SimPx4::poll(port::Micros now, const Vec3d& est_position, const Vec3d& est_
     hb.autopilot = 12;  // MAV_AUTOPILOT_PX4
     hb.base_mode =
         static_cast<std::uint8_t>(mav::kModeFlagCustomModeEnabled | (armed_ ? mav::kModeFlagSafetyArmed : 0));
-    hb.custom_mode = static_cast<std::uint32_t>(offboard_ ? kMainModeOffboard : kMainModePosctl) << 16;
+    hb.custom_mode =
+        auto_mode_ != AutoMode::None
+            ? (static_cast<std::uint32_t>(kMainModeAuto) << 16) |
+                  (static_cast<std::uint32_t>(auto_mode_ == AutoMode::Land ? kSubModeLand : kSubModeRtl)
+                   << 24)
+            : static_cast<std::uint32_t>(offboard_ ? kMainModeOffboard : kMainModePosctl) << 16;
     hb.system_status = armed_ ? 4 : 3;  // ACTIVE : STANDBY
     send(hb);
     ++counters_.heartbeats_sent;

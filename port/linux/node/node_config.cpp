@@ -249,6 +249,12 @@ std::optional<NodeConfig> load_node_config(IniFile& ini, ConfigError& error) {
       r.number("planner", "visit_weight", 0.0, 100.0, c.visit_weight) &&
       r.integer("planner", "stall_steps", 1, 60000, c.stall_steps) &&
       r.integer("planner", "escape_z_levels", 0, 8, c.escape_z_levels) &&
+      r.choice("mission", "end",
+               std::map<std::string, drivers::MissionEnd>{{"hold", drivers::MissionEnd::Hold},
+                                                          {"land", drivers::MissionEnd::Land},
+                                                          {"rtl", drivers::MissionEnd::ReturnToLaunch},
+                                                          {"disarm", drivers::MissionEnd::Disarm}},
+               c.mission_end) &&
       r.number("goal", "x", -1e5, 1e5, c.goal_x) && r.number("goal", "y", -1e5, 1e5, c.goal_y) &&
       r.number("goal", "z", -1e4, 1e4, c.goal_z);
   if (!ok) return std::nullopt;
@@ -259,6 +265,14 @@ std::optional<NodeConfig> load_node_config(IniFile& ini, ConfigError& error) {
     return std::nullopt;
   }
   c.goal_set = true;
+  const bool uav = c.vehicle == VehicleType::Uav;
+  if (uav ? c.mission_end == drivers::MissionEnd::Disarm
+          : c.mission_end == drivers::MissionEnd::Land ||
+                c.mission_end == drivers::MissionEnd::ReturnToLaunch) {
+    error.message = where(ini, ini.find("mission", "end")->line) + "[mission] end: " +
+                    (uav ? "a uav ends with hold, land or rtl" : "a car ends with hold or disarm");
+    return std::nullopt;
+  }
   if (c.mavlink_device.empty() && c.can_interface.empty()) {
     error.message = ini.name() + ": nothing to drive: set [mavlink] device or [can] interface";
     return std::nullopt;

@@ -12,6 +12,7 @@
 
 #include "cella/drivers/car_actuation.hpp"
 #include "cella/drivers/mavlink_signing.hpp"
+#include "cella/drivers/offboard_link.hpp"
 
 namespace cella::node {
 
@@ -101,6 +102,8 @@ struct NodeConfig {
   double visit_weight = 0.2;     ///< car: J added per entry into a cell it was in (0: off)
   int stall_steps = 40;          ///< UAV: plan steps without progress before the dead-end escape
   int escape_z_levels = 0;       ///< UAV: escape lattice layers above and below the vehicle
+  // [mission]
+  drivers::MissionEnd mission_end = drivers::MissionEnd::Hold;  ///< at the goal and on shutdown
   // [goal] ENU, metres
   double goal_x = 0.0, goal_y = 0.0, goal_z = 0.0;
   bool goal_set = false;

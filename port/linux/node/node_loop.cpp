@@ -218,6 +218,7 @@ std::unique_ptr<NodeLoop> NodeLoop::open(const NodeConfig& c, OpenError& error, 
   rc.plan_rate_hz = static_cast<float>(c.rate_hz);
   rc.max_speed = static_cast<float>(c.max_speed_mps);
   rc.max_steer = static_cast<float>(c.max_steer_rad);
+  rc.mission_end = c.mission_end;
   const Vec3 goal(static_cast<float>(c.goal_x), static_cast<float>(c.goal_y), static_cast<float>(c.goal_z));
   auto start = [&](auto& rt) {
     rt->add_point_source(*points);
@@ -382,28 +383,47 @@ void NodeLoop::status() {
 }
 
 void NodeLoop::shutdown() {
-  PoseEstimate p;
-  const bool have_pose = pose(p);
-  drivers::SetpointEnu hold;
-  if (config_.vehicle == VehicleType::Uav) {
-    hold.kind = drivers::SetpointEnu::Kind::PositionYaw;  // hover where it is now
-    hold.value = have_pose ? p.position : uav_->navigator().setpoint().position;
-    hold.use_yaw = false;
-    log_line("stopping: holding position at (%.2f, %.2f, %.2f)", static_cast<double>(hold.value.x()),
-             static_cast<double>(hold.value.y()), static_cast<double>(hold.value.z()));
+  const bool uav = config_.vehicle == VehicleType::Uav;
+  const drivers::MissionEnd end = config_.mission_end;
+  if (end != drivers::MissionEnd::Hold) {
+    // The configured end: the autopilot lands / returns / disarms; the stream stops first.
+    log_line("stopping: mission end '%s'", drivers::to_string(end));
+    if (uav_rt_) uav_rt_->end_mission();
+    if (car_rt_) car_rt_->end_mission();
+    const bool by_link = uav || !actuation_;
+    const port::Micros deadline = clock_->now_us() + (by_link ? 2000000u : 300000u);
+    while (clock_->now_us() < deadline && !(by_link && link_->end_command_accepted())) {
+      if (actuation_) (void)actuation_->command(0.0f, 0.0f);
+      link_->poll();
+      if (actuation_) actuation_->poll();
+      clock_->sleep_until_us(clock_->now_us() + 5000u);
+    }
+    if (by_link && !link_->end_command_accepted())
+      log_line("the autopilot did not accept '%s': its own failsafe takes over", drivers::to_string(end));
   } else {
-    hold.kind = drivers::SetpointEnu::Kind::VelocityYawRate;  // zero velocity (ArduRover)
-    hold.use_yaw = false;
-    log_line("stopping: zero throttle, steering centred");
-  }
-  // Long enough for several setpoint periods (20 Hz MAVLink, 50 Hz CAN) to reach the vehicle.
-  const port::Micros end = clock_->now_us() + 300000u;
-  while (clock_->now_us() < end) {
-    if (config_.vehicle == VehicleType::Uav || !actuation_) (void)link_->set_setpoint(hold);
-    if (actuation_) (void)actuation_->command(0.0f, 0.0f);
-    link_->poll();
-    if (actuation_) actuation_->poll();
-    clock_->sleep_until_us(clock_->now_us() + 5000u);
+    PoseEstimate p;
+    const bool have_pose = pose(p);
+    drivers::SetpointEnu hold;
+    if (uav) {
+      hold.kind = drivers::SetpointEnu::Kind::PositionYaw;  // hover where it is now
+      hold.value = have_pose ? p.position : uav_->navigator().setpoint().position;
+      hold.use_yaw = false;
+      log_line("stopping: holding position at (%.2f, %.2f, %.2f)", static_cast<double>(hold.value.x()),
+               static_cast<double>(hold.value.y()), static_cast<double>(hold.value.z()));
+    } else {
+      hold.kind = drivers::SetpointEnu::Kind::VelocityYawRate;  // zero velocity (ArduRover)
+      hold.use_yaw = false;
+      log_line("stopping: zero throttle, steering centred");
+    }
+    // Long enough for several setpoint periods (20 Hz MAVLink, 50 Hz CAN) to reach the vehicle.
+    const port::Micros stop_at = clock_->now_us() + 300000u;
+    while (clock_->now_us() < stop_at) {
+      if (uav || !actuation_) (void)link_->set_setpoint(hold);
+      if (actuation_) (void)actuation_->command(0.0f, 0.0f);
+      link_->poll();
+      if (actuation_) actuation_->poll();
+      clock_->sleep_until_us(clock_->now_us() + 5000u);
+    }
   }
   status();
   log_line("stopped: %llu setpoints sent, %llu plan steps",

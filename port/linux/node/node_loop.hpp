@@ -87,9 +87,11 @@ class NodeLoop {
   void run_for_us(std::uint64_t duration_us);
   /// Runs the schedule until `end_us` on the loop's clock (a simulator's virtual clock). No heap.
   void run_until_us(port::Micros end_us);
-  /// Neutral output, streamed for a few periods so it reaches the vehicle: the UAV holds
-  /// position where it is now (position setpoint at the current pose, no yaw), the car gets
-  /// zero throttle and centred steering. Blocks ~0.3 s. No heap.
+  /// Ends as [mission] end says. hold: neutral output, streamed for a few periods so it
+  /// reaches the vehicle: the UAV holds position where it is now (position setpoint at the
+  /// current pose, no yaw), the car gets zero throttle and centred steering (~0.3 s). land /
+  /// rtl / disarm: the stream stops and the command goes out until the autopilot accepts it
+  /// (at most 2 s; a car on CAN: neutral commands for 0.3 s). No heap.
   void shutdown();
 
   [[nodiscard]] NodeCounters counters() const;

@@ -107,6 +107,19 @@ struct OffboardConfig {
   port::Micros timesync_max_rtt_us = 50000;  ///< slower answers say too little about the offset
 };
 
+/// What the vehicle does when the mission ends (at the goal, or on shutdown).
+enum class MissionEnd : std::uint8_t {
+  Hold,            ///< keep streaming the hold setpoint (the autopilot stays in OFFBOARD / GUIDED)
+  Land,            ///< MAV_CMD_NAV_LAND (PX4 AUTO.LAND, ArduCopter LAND); the stream stops
+  ReturnToLaunch,  ///< MAV_CMD_NAV_RETURN_TO_LAUNCH (PX4 AUTO.RTL, ArduPilot RTL); the stream stops
+  Disarm,          ///< a car: stop, then MAV_CMD_COMPONENT_ARM_DISARM 0; the stream stops
+};
+
+/// "hold", "land", "rtl", "disarm" (the configuration files' names), and back: false for any
+/// other name, `out` unchanged. O(1).
+const char* to_string(MissionEnd e);
+bool mission_end_from_name(const char* name, MissionEnd& out);
+
 enum class LinkState : std::uint8_t {
   WaitingForAutopilot,
   Standby,
@@ -258,6 +271,11 @@ class OffboardLink {
   void engage();
   /// Stops asking; the stream stops, so the autopilot's own failsafe takes over. O(1).
   void disengage();
+  /// Ends the mission: Hold changes nothing; Land, ReturnToLaunch and Disarm stop the setpoint
+  /// stream (as disengage()) and send their command until the autopilot accepts it (up to
+  /// max_attempts; end_command_accepted() says). O(1); the command goes out in poll().
+  void end_mission(MissionEnd end);
+  [[nodiscard]] bool end_command_accepted() const { return end_accepted_; }
   /// The next setpoint to stream. NaN / Inf are refused and the previous setpoint is kept. O(1).
   SetpointError set_setpoint(const SetpointEnu& sp);
 
@@ -348,6 +366,12 @@ class OffboardLink {
 
   LinkState state_ = LinkState::WaitingForAutopilot;
   bool engage_requested_ = false;
+  // The end-of-mission command (end_mission): its own retries, beside the mode/arm requests.
+  std::uint16_t end_command_ = 0;  ///< 0: none
+  std::uint8_t end_attempts_ = 0;
+  bool end_accepted_ = false;
+  port::Micros end_deadline_ = 0;
+  void run_end_command(port::Micros now);
   std::uint8_t target_sysid_ = 0;
   std::uint8_t target_compid_ = 0;
   port::Micros last_autopilot_hb_ = 0;

@@ -18,6 +18,8 @@
 //                          which is what the link streams before it asks for OFFBOARD. When
 //                          the vehicle stops following (a pilot took over) the mission ends.
 //   status  5 s            RuntimeObserver::on_status (a platform's log line)
+// At the goal the mission ends as configured (RuntimeConfig::mission_end): hold, land or
+// return to launch (the link sends the command and stops streaming), or stop and disarm a car.
 // The base tick is the plan period split into ticks of at most kMaxTickUs.
 //
 // What a platform wants to know (log lines, a trajectory) it learns through RuntimeObserver.
@@ -43,12 +45,16 @@ struct RuntimeConfig {
   float plan_rate_hz = 20.0f;  ///< 1 .. 1000 Hz: plan period and setpoint rate
   float max_speed = 1.0f;      ///< car on CAN: m/s at throttle 1
   float max_steer = 0.45f;     ///< car on CAN: rad at steering 1
+  /// At the goal: hold there (streaming), land or return to launch (UAV), stop and disarm
+  /// (car). A UAV may not disarm in the air, a car cannot land: configure() refuses those.
+  MissionEnd mission_end = MissionEnd::Hold;
 };
 
 enum class RuntimeError : std::uint8_t {
   None = 0,
-  BadRate = 1,       ///< plan_rate_hz outside 1 .. 1000 or not finite
-  BadCarLimits = 2,  ///< a car's max_speed or max_steer not positive and finite
+  BadRate = 1,        ///< plan_rate_hz outside 1 .. 1000 or not finite
+  BadCarLimits = 2,   ///< a car's max_speed or max_steer not positive and finite
+  BadMissionEnd = 3,  ///< Land / ReturnToLaunch for a car, Disarm for a UAV
 };
 
 struct RuntimeCounters {
@@ -130,6 +136,10 @@ class VehicleRuntime {
          !std::isfinite(config.max_steer))) {
       return RuntimeError::BadCarLimits;
     }
+    if (kCar ? (config.mission_end == MissionEnd::Land || config.mission_end == MissionEnd::ReturnToLaunch)
+             : config.mission_end == MissionEnd::Disarm) {
+      return RuntimeError::BadMissionEnd;
+    }
     const auto plan_period =
         static_cast<std::uint32_t>(std::lround(1.0e6 / static_cast<double>(config.plan_rate_hz)));
     const std::uint32_t per_plan = (plan_period + kMaxTickUs - 1u) / kMaxTickUs;
@@ -169,6 +179,17 @@ class VehicleRuntime {
     goal_wanted_ = true;
     goal_handed_ = false;
   }
+
+  /// Ends the mission now as configured (the goal reached, or the platform shutting down):
+  /// from here on nothing but the end is sent (a car on CAN gets neutral commands). Hold
+  /// changes nothing. O(1).
+  void end_mission() {
+    if (ended_) return;
+    ended_ = true;
+    if (config_.mission_end == MissionEnd::Hold) return;
+    if (!kCar || actuation_ == nullptr) link_.end_mission(config_.mission_end);
+  }
+  [[nodiscard]] bool mission_ended() const { return ended_; }
 
   /// Runs the schedule until `end_us` on the runtime's clock (blocks in its sleep). No heap.
   void run_until_us(port::Micros end_us) { scheduler_.run_until_us(clock_, end_us); }
@@ -266,7 +287,12 @@ class VehicleRuntime {
     } else if (u.goal_error != GoalError::None && counters_.goal_refusals++ == 0) {
       if (observer_ != nullptr) observer_->on_goal(goal_, false, u.goal_error);
     }
-    send(u.step.setpoint);
+    if (u.step.state == MissionState::Arrived) end_mission();
+    if (!ended_ || config_.mission_end == MissionEnd::Hold) {
+      send(u.step.setpoint);
+    } else if (kCar && actuation_ != nullptr) {
+      (void)actuation_->command(0.0f, 0.0f);  // stopped: neutral until the platform stops
+    }
     if (observer_ != nullptr) {
       r.state = u.step.state;
       r.reason = stack_.navigator().last_transition().reason;
@@ -322,6 +348,7 @@ class VehicleRuntime {
   Vec3 goal_ = Vec3::Zero();
   bool goal_wanted_ = false, goal_handed_ = false;
   bool followed_ = false;  ///< the vehicle followed in the last plan period
+  bool ended_ = false;     ///< end_mission() ran
   float yaw_ = 0.0f;
   bool have_yaw_ = false;
   LinkState last_link_state_ = LinkState::WaitingForAutopilot;

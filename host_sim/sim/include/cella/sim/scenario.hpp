@@ -121,6 +121,9 @@ struct Scenario {
   double start_yaw = 0.0;       ///< rad, ENU
   double goal_tolerance = 0.3;  ///< m
   double time_limit = 300.0;    ///< simulated s before the run is a failure
+  /// At the goal: hold (stream the hold), land or rtl (a UAV: the autopilot lands it, the run
+  /// ends once it disarmed), disarm (a car). cella_node: [mission] end.
+  std::string mission_end = "hold";
   double physics_hz = 200.0;
   World world;
   DepthCameraConfig camera;    ///< the UAV's sensor

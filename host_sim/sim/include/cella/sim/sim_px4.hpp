@@ -9,6 +9,10 @@
 //   - SET_POSITION_TARGET_LOCAL_NED (LOCAL_NED): position, velocity, acceleration (as feed-forward
 //     to the velocity controller's output; not as force) and yaw as the type_mask says;
 //   - offboard loss (COM_OF_LOSS_T = 1 s without a setpoint): leaves OFFBOARD and holds position;
+//   - NAV_LAND / NAV_RETURN_TO_LAUNCH: AUTO.LAND where it is / AUTO.RTL (home is where it was
+//     first polled; it climbs to RTL_RETURN_ALT, 60 m, first, returns there, then lands),
+//     descending at MPC_Z_V_AUTO_DN (1 m/s) and MPC_LAND_SPEED (0.7 m/s) for the last 2 m to
+//     the ground (z = 0), disarming COM_DISARM_LAND (2 s) after touch-down;
 //   - leaving OFFBOARD (mode change or loss) the vehicle brakes to a stop and holds there, as
 //     PX4's Position mode does ("actively brake and hold"): the hold setpoint decelerates at
 //     MPC_ACC_HOR (3 m/s^2, its default) from the velocity at the switch, then stays put.
@@ -45,6 +49,8 @@ class SimPx4 {
   [[nodiscard]] UavSetpoint setpoint() const;
   [[nodiscard]] bool offboard() const { return offboard_; }
   [[nodiscard]] bool armed() const { return armed_; }
+  /// In AUTO.LAND or AUTO.RTL (the ground is where it goes, not an obstacle).
+  [[nodiscard]] bool landing() const { return auto_mode_ != AutoMode::None; }
   [[nodiscard]] const SimPx4Counters& counters() const { return counters_; }
   /// Shifts the time stamps it sends (time_boot_ms) by `offset_us` from `now` (a clock fault).
   void set_clock_offset_us(std::int64_t offset_us) { clock_offset_us_ = offset_us; }
@@ -54,6 +60,12 @@ class SimPx4 {
  private:
   void handle(const drivers::mavlink::Frame& f, port::Micros now, const Vec3d& est_position);
   void begin_hold(const Vec3d& est_position);
+  void fly_auto(port::Micros now, const Vec3d& est_position);
+  enum class AutoMode : std::uint8_t { None, Land, Return };
+  AutoMode auto_mode_ = AutoMode::None;
+  Vec3d home_ = Vec3d::Zero();
+  double rtl_alt_ = 0.0;
+  port::Micros landed_since_us_ = 0;
   void brake(port::Micros now);
   void set_mode(std::uint8_t main_mode, std::uint16_t command, port::Micros now, const Vec3d& est_position,
                 bool ack);
