@@ -207,6 +207,11 @@ int main(int argc, char** argv) {
       known_before - known_after, median(around_ns), percentile(around_ns, 0.99), median(along_ns),
       percentile(along_ns, 0.99), sizeof(cella::Tx2VoxelRing), sizeof(cella::McuVoxelRing));
   std::fputs(buf, stdout);
+  std::fprintf(stdout,
+               "cella %.3f ms per frame: %.2f ns per traversed voxel (%u), %.1f ns per distinct changed "
+               "voxel (%u); OctoMap with discretize %.2f ms (%.1fx)\n",
+               c50, 1e6 * c50 / static_cast<double>(st.voxels_traversed), st.voxels_traversed,
+               1e6 * c50 / static_cast<double>(distinct), distinct, od50, od50 / c50);
   std::fprintf(stdout, "(queries answering Occupied: %d of 40000)\n", blocked);
   if (!json_path.empty()) {
     FILE* f = std::fopen(json_path.c_str(), "w");

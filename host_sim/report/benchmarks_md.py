@@ -37,6 +37,8 @@ MOVINGAI_SUCCESS = {"random": 0.99, "street": 0.99, "dao": 0.97, "rooms": 0.97, 
 MOVINGAI_LENGTH_RATIO = 1.15
 MOVINGAI_STEP_RATIO = 10.0
 ORACLE_MISMATCHES = 0
+MAP_UPDATE_MS = 1.0       # cella's TX2 window, one 320 x 240 frame, median thread CPU time
+MAP_UPDATE_SPEEDUP = 25.0  # against OctoMap's insertPointCloud with discretize, same process
 
 # Which benchmark writes which key of results.json, in the order of the file.
 SECTIONS = [
@@ -154,6 +156,15 @@ def goals(results):
         add("plan_step flights all arrive", bool(ps.get("all_arrived")), num(ps.get("all_arrived")))
     else:
         add("plan_step flights all arrive", None, "-")
+
+    mu = results.get("map_update")
+    mu = mu if isinstance(mu, dict) else None
+    ms = mu.get("cella_ms_p50") if mu else None
+    add("map_update frame <= %g ms (median)" % MAP_UPDATE_MS, None if ms is None else ms <= MAP_UPDATE_MS,
+        "-" if ms is None else "%s ms" % num(ms))
+    x = mu.get("speedup_vs_octomap_discretize") if mu else None
+    add("map_update >= %gx OctoMap (discretize)" % MAP_UPDATE_SPEEDUP, None if x is None else x >= MAP_UPDATE_SPEEDUP,
+        "-" if x is None else "%sx" % num(x))
 
     t = results.get("targets")
     t = t if isinstance(t, dict) else None

@@ -264,6 +264,95 @@ TEST(VoxelRingProperty, MatchesNaiveReferenceWalkingOneRayAtATime) {
   run(g_ring_one_lane, 7, 3000, 0.1f);
 }
 
+// Long batches of runs of points ending in one voxel (hits and points beyond range mixed, NaN
+// among them, ends outside the window), with moves between them, into a ring that takes the
+// points four at a time and one that takes them one at a time: every count of every batch and
+// every voxel must agree, and the rays and rejections must be the reference's.
+TEST(VoxelRingProperty, FourAtATimeCountsAsOneAtATime) {
+  Ring& four = g_ring;
+  cella::VoxelRing<kNx, kNy, kNz, false>& one = g_ring_one_lane;
+  static_assert(cella::kVoxelRingLanes, "the host walks four rays at a time");
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<float> u(-1.0f, 1.0f);
+  std::uniform_int_distribution<int> pick(0, 99);
+  const float res = 0.25f;
+  Reference ref;
+  ref.res = res;
+  ref.inv = 1.0f / res;
+  ref.max_range = 10.0f * res;
+  cella::MapParams params;
+  params.max_range = ref.max_range;
+  Vec3 pos(-2.3f, 1.7f, -0.6f);
+  ASSERT_EQ(four.configure(res, params, pos), cella::MapError::None);
+  ASSERT_EQ(one.configure(res, params, pos), cella::MapError::None);
+  ref.recentre(pos);
+  ref.cells.clear();
+  int mismatches = 0;
+  unsigned clipped = 0, outside_repeats = 0, miss_then_hit = 0;
+  for (int step = 0; step < 300 && mismatches == 0; ++step) {
+    pos += Vec3(u(rng), u(rng), 0.5f * u(rng)) * (2.0f * res);
+    ASSERT_TRUE(four.recentre(pos).has_value());
+    ASSERT_TRUE(one.recentre(pos).has_value());
+    ref.recentre(pos);
+    const Vec3 o = pos + Vec3(u(rng), u(rng), 0.5f * u(rng)) * (2.0f * res);
+    std::vector<Vec3> pts;
+    const int n = pick(rng) * 3 + pick(rng) % 4;  // up to 300, any remainder of 4
+    while (static_cast<int>(pts.size()) < n) {
+      // A run: points around one end, within range (hits) or beyond it along the same ray.
+      const Vec3 d = Vec3(u(rng), u(rng), 0.7f * u(rng)).normalized();
+      const float dist = (0.3f + 0.7f * std::fabs(u(rng))) * ref.max_range;
+      const int len = 1 + pick(rng) % 9;
+      bool missed = false;
+      for (int i = 0; i < len; ++i) {
+        const int c = pick(rng);
+        if (c < 4) {
+          pts.emplace_back(NAN, u(rng), u(rng));
+        } else if (c < 40) {
+          pts.push_back(o + d * (2.0f * ref.max_range));  // beyond range: ends at max_range
+          missed = true;
+        } else {
+          const float at = c < 70 ? 0.999f * ref.max_range : dist;  // the first: the same end voxel
+          pts.push_back(o + d * at + Vec3(u(rng), u(rng), u(rng)) * (0.01f * res));
+          miss_then_hit += missed && c < 70;
+        }
+      }
+      const Vec3 e = o + d * ref.max_range;
+      if (!ref.in_window(ref.key(e)) && len > 1) ++outside_repeats;
+    }
+    pts.resize(static_cast<std::size_t>(n));
+    unsigned ref_rays = 0, ref_rejected = 0;
+    const bool ref_ok = ref.insert(o, pts, ref_rays, ref_rejected);
+    auto a = four.insert(o, pts.data(), pts.size());
+    auto b = one.insert(o, pts.data(), pts.size());
+    ASSERT_EQ(a.has_value(), ref_ok) << "step " << step;
+    ASSERT_EQ(b.has_value(), ref_ok) << "step " << step;
+    if (ref_ok) {
+      const cella::InsertStats& x = a.value();
+      const cella::InsertStats& y = b.value();
+      EXPECT_EQ(x.points, y.points) << "step " << step;
+      EXPECT_EQ(x.rejected, y.rejected) << "step " << step;
+      EXPECT_EQ(x.beyond_range, y.beyond_range) << "step " << step;
+      EXPECT_EQ(x.rays_cast, y.rays_cast) << "step " << step;
+      EXPECT_EQ(x.duplicate_ends, y.duplicate_ends) << "step " << step;
+      EXPECT_EQ(x.rays_clipped, y.rays_clipped) << "step " << step;
+      EXPECT_EQ(x.voxels_traversed, y.voxels_traversed) << "step " << step;
+      EXPECT_EQ(x.occupied_updates, y.occupied_updates) << "step " << step;
+      EXPECT_EQ(x.free_updates, y.free_updates) << "step " << step;
+      EXPECT_EQ(x.rays_cast, ref_rays) << "step " << step;
+      EXPECT_EQ(x.rejected, ref_rejected) << "step " << step;
+      EXPECT_EQ(x.points, x.rejected + x.rays_cast + x.duplicate_ends) << "step " << step;
+      clipped += x.rays_clipped;
+      if (::testing::Test::HasFailure()) ++mismatches;
+    }
+    mismatches += compare(four, ref, step) + compare(one, ref, step);
+  }
+  EXPECT_EQ(mismatches, 0);
+  // The batches must have met what the lanes treat apart, or they prove little.
+  EXPECT_GT(clipped, 50u);
+  EXPECT_GT(outside_repeats, 50u);
+  EXPECT_GT(miss_then_hit, 200u);
+}
+
 // The benchmark's depth frame seen from `o`, turned by `yaw` about the vertical through o,
 // each point moved by up to `jitter` m per axis.
 std::vector<Vec3> posed_frame(const Vec3& o, float yaw, float jitter, std::mt19937& rng) {

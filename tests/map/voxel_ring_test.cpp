@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <random>
+#include <vector>
 
 #include "alloc_guard.hpp"
 #include "cella/voxel_ring.hpp"
@@ -196,6 +197,47 @@ TEST(VoxelRing, OneRayPerEndVoxelAndOccupiedWins) {
   EXPECT_EQ(m.log_odds_q(VoxelKey{3, 0, 0}), 27);  // one update per batch, not one per point
   EXPECT_EQ(m.at_key(VoxelKey{4, 0, 0}), Occupancy::Free);
   EXPECT_EQ(m.at_key(VoxelKey{6, 0, 0}), Occupancy::Occupied);
+}
+
+// A miss, then hits and misses, ending in one voxel: the voxel gets its one hit, whatever the
+// points' place among the batch's groups of four (k points before them).
+template <class AnyRing>
+void miss_then_hit_in_one_end_voxel(int k) {
+  AnyRing m;
+  MapParams params;
+  params.max_range = 0.5f;
+  ASSERT_EQ(m.configure(0.1f, params, Vec3::Zero()), MapError::None);
+  const Vec3 o(0.05f, 0.05f, 0.05f);
+  std::vector<Vec3> pts;
+  for (int i = 0; i < k; ++i) {  // hits in distinct voxels, x <= -1
+    pts.emplace_back(0.05f - 0.1f * static_cast<float>(1 + i % 4), 0.05f - 0.1f * static_cast<float>(i / 4),
+                     0.05f);
+  }
+  pts.emplace_back(0.95f, 0.05f, 0.05f);   // beyond range: clears up to x = 0.55, voxel 5
+  pts.emplace_back(0.54f, 0.05f, 0.05f);   // a hit in voxel 5
+  pts.emplace_back(0.97f, 0.05f, 0.05f);   // beyond range again
+  pts.emplace_back(0.545f, 0.05f, 0.05f);  // and a hit again
+  cella::Result<cella::InsertStats, MapError> r =
+      cella::Result<cella::InsertStats, MapError>::fail(MapError::None);
+  {
+    AllocationGuard g("insert");
+    r = m.insert(o, pts.data(), pts.size());
+  }
+  ASSERT_TRUE(r.has_value());
+  const auto k_u = static_cast<std::uint32_t>(k);
+  EXPECT_EQ(r.value().rays_cast, k_u + 1) << "k " << k;
+  EXPECT_EQ(r.value().duplicate_ends, 3u) << "k " << k;
+  EXPECT_EQ(r.value().beyond_range, 2u) << "k " << k;
+  EXPECT_EQ(r.value().occupied_updates, k_u + 1) << "k " << k;
+  EXPECT_EQ(m.log_odds_q(VoxelKey{5, 0, 0}), 27) << "k " << k;  // one hit, no miss
+  for (int x = 1; x < 5; ++x) EXPECT_EQ(m.log_odds_q(VoxelKey{x, 0, 0}), -13) << "k " << k << " x " << x;
+}
+
+TEST(VoxelRing, MissThenHitInOneEndVoxelEndsOccupiedAtEveryLane) {
+  for (int k = 0; k < 8; ++k) {
+    miss_then_hit_in_one_end_voxel<SmallRing>(k);
+    miss_then_hit_in_one_end_voxel<cella::VoxelRing<16, 16, 8, false>>(k);
+  }
 }
 
 TEST(VoxelRing, LogOddsClampAndFlip) {

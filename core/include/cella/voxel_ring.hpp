@@ -14,12 +14,15 @@
 // frame cheap: a 320 x 240 frame has tens of thousands of points but a few thousand end voxels.
 //
 // A batch is integrated on per-brick bitmaps, so no voxel is updated twice and no set is
-// kept. The points, in the order given (a depth image's rows), are reduced to rays:
-// a point that ends in the same voxel as the one before it costs two comparisons per axis
-// against that voxel's bounds, and an end voxel that already cast its ray is found in a
-// bitmap. Each ray is walked as traverse_ray() walks it (the same float operations) with the
-// window clipped once per ray, not tested per voxel, and, where the target has 128-bit
-// vectors, four rays at a time, one per lane, so the unpredictable choice of axis is a mask
+// kept. The points, in the order given (a depth image's rows), are reduced to rays: a point
+// that repeats the end voxel of the one before it is only counted, and an end voxel that
+// already cast its ray is found in a bitmap. Where the target has 128-bit vectors the points
+// go four at a time through vector lanes, a block of 64 at a time in passes with no branch on
+// the data (the square roots and divisions of many points overlap, and which points repeat
+// is a lane mask), so only the points that do not repeat, about one in five of a depth frame,
+// are looked at one by one. Each ray is walked as traverse_ray() walks it (the same float
+// operations) with the window clipped once per ray, not tested per voxel, and, with vector
+// lanes, four rays at a time, one per lane, so the unpredictable choice of axis is a mask
 // and not a branch: every voxel a ray passes sets its bit in the batch's free bitmap, a voxel
 // that several rays pass costs one bit-or per pass and nothing more. Finally the bricks of
 // the key box within max_range of the origin are scanned once and each marked voxel is
@@ -40,6 +43,12 @@
 #include "cella/geometry.hpp"
 #include "cella/map_query.hpp"
 #include "cella/result.hpp"
+
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#elif defined(__aarch64__)
+#include <arm_neon.h>
+#endif
 
 namespace cella {
 
@@ -372,10 +381,12 @@ class VoxelRing {
   /// space up to max_range along their direction and mark nothing; rays stop where they leave
   /// the window; one ray per distinct in-window end voxel. The origin must be inside the
   /// window (error OriginOutsideWindow otherwise, and nothing changes).
-  /// Cost: O(count) for the points (a floor per axis only when a point leaves the voxel of
-  /// the one before it) + O(voxels traversed) for the rays (one bit-or each) + O(bricks of
-  /// the window within max_range of the origin, three words each) to find the touched bricks
-  /// + O(touched voxels) to apply (each updated once). Never allocates.
+  /// Cost: O(count) for the points (a floor per axis each, four points per vector operation
+  /// where the target has 128-bit vectors; a few bit operations more for a point that does
+  /// not repeat the end voxel of the one before it) + O(voxels traversed) for the rays (one
+  /// bit-or each) + O(bricks of the window within max_range of the origin, three words each)
+  /// to find the touched bricks + O(touched voxels) to apply (each updated once). Never
+  /// allocates; with vector lanes it keeps a block of 64 points on the stack (about 2.3 KiB).
   Result<InsertStats, MapError> insert(const Vec3& origin, const Vec3* points, std::size_t count) {
     if (count > 0 && points == nullptr) return Result<InsertStats, MapError>::fail(MapError::BadBatch);
     if (count > (std::size_t{1} << 31)) return Result<InsertStats, MapError>::fail(MapError::BadBatch);
@@ -388,84 +399,42 @@ class VoxelRing {
     InsertStats st;
     st.points = static_cast<std::uint32_t>(count);
     InsertStats walked;  // the walks' counts, apart so that st's stay in registers
-    const float ox = origin.x();
-    const float oy = origin.y();
-    const float oz = origin.z();
-    const float o[3] = {ox, oy, oz};
+    const float o[3] = {origin.x(), origin.y(), origin.z()};
     const std::uint32_t start = index_of(ko);
-    const float inv = inv_resolution_;
-    // Neighbouring pixels mostly end in the same voxel: remember the last in-window end voxel,
-    // also as the float bounds of its cube in key units, [k, k + 1) per axis. While the keys
-    // stay below 2^22 those bounds are exact, so k <= p / res < k + 1 is the same test as
-    // key(p) == k at two comparisons per axis instead of a floor.
-    VoxelKey last_end{};
-    bool last_valid = false;
-    bool last_hit = false;
-    float last_lo[3] = {0.0f, 0.0f, 0.0f};
-    float last_hi[3] = {-1.0f, -1.0f, -1.0f};  // empty until an end voxel qualifies
-    constexpr std::int32_t kExactKey = 1 << 22;
-    for (std::size_t i = 0; i < count; ++i) {
-      const Vec3& p = points[i];
-      const float dx = p.x() - ox;
-      const float dy = p.y() - oy;
-      const float dz = p.z() - oz;
-      const float len2 = dx * dx + dy * dy + dz * dz;
-      if (!std::isfinite(len2)) {  // also catches any NaN/Inf coordinate
+    // Neighbouring pixels mostly end in the same voxel: remember the last end voxel.
+    LastEnd last;
+    std::size_t i = 0;
+    if constexpr (Lanes) {
+      if (ends_fit(origin)) {
+        i = take_lanes<false>(points, count, o, ko, start, last, st, walked);
+      } else {
+        i = take_lanes<true>(points, count, o, ko, start, last, st, walked);
+      }
+    }
+    for (; i < count; ++i) {
+      float e[3];
+      float sk[3];
+      bool finite = false;
+      const bool hit = end_one(points[i], o, e, sk, finite);
+      if (!finite) {  // a NaN/Inf coordinate
         ++st.rejected;
         continue;
       }
-      float e[3] = {p.x(), p.y(), p.z()};
-      const bool hit = len2 <= max_range2_;
-      if (!hit) {
-        ++st.beyond_range;
-        const float s = params_.max_range / std::sqrt(len2);
-        e[0] = ox + dx * s;
-        e[1] = oy + dy * s;
-        e[2] = oz + dz * s;
+      if (!(std::fabs(sk[0]) < kMaxKeyMagnitude && std::fabs(sk[1]) < kMaxKeyMagnitude &&
+            std::fabs(sk[2]) < kMaxKeyMagnitude)) {  // a far end at a tiny resolution overflows the key
+        ++st.rejected;                               // (found by fuzz_voxel_ring)
+        continue;
       }
-      const float sx = e[0] * inv;
-      const float sy = e[1] * inv;
-      const float sz = e[2] * inv;
-      if (sx >= last_lo[0] && sx < last_hi[0] && sy >= last_lo[1] && sy < last_hi[1] && sz >= last_lo[2] &&
-          sz < last_hi[2] && (last_hit || !hit)) {  // nothing new: same as the last
+      const VoxelKey ke{floor_to_int(sk[0]), floor_to_int(sk[1]), floor_to_int(sk[2])};
+      if (last.valid && ke == last.key && (last.hit || !hit)) {  // a repeat: what note_end() would do
+        st.beyond_range += hit ? 0u : 1u;
         ++st.duplicate_ends;
         continue;
       }
-      // voxel_key(e), from the products above.
-      if (!(std::fabs(sx) < kMaxKeyMagnitude && std::fabs(sy) < kMaxKeyMagnitude &&
-            std::fabs(sz) < kMaxKeyMagnitude)) {  // a far end at a tiny resolution overflows the key
-        if (!hit) --st.beyond_range;              // counted once, as rejected (found by fuzz_voxel_ring)
-        ++st.rejected;
-        continue;
+      if (note_end(hit, ke, last, st)) {
+        cast_ray(o, e, ko, ke, start, walked);
+        ++st.rays_cast;
       }
-      const VoxelKey ke{floor_to_int(sx), floor_to_int(sy), floor_to_int(sz)};
-      if (last_valid && ke == last_end && (last_hit || !hit)) {  // same as the last (keys >= 2^22)
-        ++st.duplicate_ends;
-        continue;
-      }
-      last_valid = key_in_window(ke);  // out-of-window ends are not de-duplicated
-      last_end = ke;
-      last_hit = hit;
-      const bool exact = last_valid && ke.x > -kExactKey && ke.x < kExactKey && ke.y > -kExactKey &&
-                         ke.y < kExactKey && ke.z > -kExactKey && ke.z < kExactKey;
-      last_lo[0] = static_cast<float>(ke.x);
-      last_lo[1] = static_cast<float>(ke.y);
-      last_lo[2] = static_cast<float>(ke.z);
-      last_hi[0] = exact ? static_cast<float>(ke.x + 1) : -std::numeric_limits<float>::infinity();
-      last_hi[1] = static_cast<float>(ke.y + 1);
-      last_hi[2] = static_cast<float>(ke.z + 1);
-      if (last_valid) {
-        const std::uint32_t b = brick_of(ke);
-        const std::uint64_t bit = std::uint64_t{1} << local_of(ke);
-        if (hit) occ_bits_[b] |= bit;
-        if ((ray_bits_[b] & bit) != 0) {
-          ++st.duplicate_ends;
-          continue;
-        }
-        ray_bits_[b] |= bit;
-      }
-      cast_ray(o, e, ko, ke, start, walked);
-      ++st.rays_cast;
     }
     if constexpr (Lanes) walk_queued(walked);
     st.voxels_traversed = walked.voxels_traversed;
@@ -654,11 +623,13 @@ class VoxelRing {
                                static_cast<std::int32_t>(NZ)};
     constexpr float kInf = std::numeric_limits<float>::infinity();
     Walk w{};
+    const std::uint32_t end_index = index_of(kb);
     std::uint32_t total = 0;
     bool may_leave = false;
     for (int i = 0; i < 3; ++i) {
       const std::uint32_t v = start & kAxisMask[i];
       w.u[i] = v;
+      w.u_end[i] = v;
       if (end[i] == k[i]) {
         w.t[i] = kInf;
         w.dt[i] = kInf;
@@ -673,8 +644,11 @@ class VoxelRing {
       // step that leaves; elsewhere to 0 at the axis's last step.
       w.c[i] = left > room ? (room + 1) | kLeaves : left;
       may_leave = may_leave || left > room;
+      const std::uint32_t v_end = end_index & kAxisMask[i];
+      w.u_end[i] = v_end;
       if (!up) {  // walk down as up on the inverted bits
         w.u[i] = ~v & kAxisMask[i];
+        w.u_end[i] = ~v_end & kAxisMask[i];
         w.flip |= kAxisMask[i];
       }
       const float border = static_cast<float>(up ? k[i] + 1 : k[i]) * res;
@@ -707,8 +681,9 @@ class VoxelRing {
     float dt[3];
     std::uint32_t c[3];
     std::uint32_t u[3];
-    std::uint32_t flip;   // slot index = (u[0] | u[1] | u[2]) ^ flip
-    std::uint32_t total;  // voxels to visit when nothing leaves the window
+    std::uint32_t u_end[3];  // u at the end voxel (an axis that does not leave the window)
+    std::uint32_t flip;      // slot index = (u[0] | u[1] | u[2]) ^ flip
+    std::uint32_t total;     // voxels to visit when nothing leaves the window
     bool may_leave;
   };
 
@@ -771,71 +746,307 @@ class VoxelRing {
 
   template <bool Clip>
   void walk_lanes(InsertStats& st) {
-    F4 t[3], dt[3];
-    U4 c[3], w[3], flip, steps;
+    // The lanes' fields, gathered as scalars first (then copied whole into the vectors).
+    float tl[3][kLanes], dtl[3][kLanes];
+    std::uint32_t cl[3][kLanes], wl[3][kLanes], wel[3][kLanes], flipl[kLanes];
+    std::int32_t lastl[kLanes];  // steps per lane: the lane moves while its step number is below
     std::uint32_t longest = 0;
     for (int j = 0; j < kLanes; ++j) {
       const Walk& r = queue_[j < queued_ ? j : 0];
       for (int i = 0; i < 3; ++i) {
-        t[i][j] = r.t[i];
-        dt[i][j] = r.dt[i];
-        c[i][j] = r.c[i];
-        w[i][j] = r.u[i] | ~kAxisMask[i];
+        tl[i][j] = r.t[i];
+        dtl[i][j] = r.dt[i];
+        cl[i][j] = r.c[i];
+        wl[i][j] = r.u[i] | ~kAxisMask[i];
+        wel[i][j] = r.u_end[i] | ~kAxisMask[i];
       }
-      flip[j] = r.flip;
-      steps[j] = j < queued_ ? r.total - 1 : 0u;
-      longest = steps[j] > longest ? steps[j] : longest;
+      flipl[j] = r.flip;
+      // A clipped ray's length may pass 2^31; it leaves the window long before.
+      const std::uint32_t steps = j < queued_ ? r.total - 1 : 0u;
+      lastl[j] = static_cast<std::int32_t>(steps < 0x7FFFFFFFu ? steps : 0x7FFFFFFFu);
+      longest =
+          static_cast<std::uint32_t>(lastl[j]) > longest ? static_cast<std::uint32_t>(lastl[j]) : longest;
     }
-    const U4 zero = {0u, 0u, 0u, 0u};
+    F4 t[3], dt[3];
+    U4 c[3], w[3], w_end[3], flip;
+    I4 last;
+    std::memcpy(t, tl, sizeof(t));
+    std::memcpy(dt, dtl, sizeof(dt));
+    std::memcpy(c, cl, sizeof(c));
+    std::memcpy(w, wl, sizeof(w));
+    std::memcpy(w_end, wel, sizeof(w_end));
+    std::memcpy(&flip, flipl, sizeof(flip));
+    std::memcpy(&last, lastl, sizeof(last));
     const U4 leaves = {kLeaves, kLeaves, kLeaves, kLeaves};
     constexpr float kInf = std::numeric_limits<float>::infinity();
-    const F4 inf = {kInf, kInf, kInf, kInf};
-    const U4 m0 = {kAxisMask[0], kAxisMask[0], kAxisMask[0], kAxisMask[0]};
-    const U4 m1 = {kAxisMask[1], kAxisMask[1], kAxisMask[1], kAxisMask[1]};
-    const U4 m2 = {kAxisMask[2], kAxisMask[2], kAxisMask[2], kAxisMask[2]};
+    const U4 inf = reinterpret_cast<U4>(F4{kInf, kInf, kInf, kInf});
+    const U4 nm[3] = {U4{} + ~kAxisMask[0], U4{} + ~kAxisMask[1], U4{} + ~kAxisMask[2]};
+    const U4 slots = U4{} + (kVoxels - 1);
     bool left_window[kLanes] = {false, false, false, false};
-    for (std::uint32_t n = 0; n < longest; ++n) {
-      const U4 moving = ~reinterpret_cast<U4>(steps == zero);
-      // Every lane done or out of the window: the rest would only mark the last voxels again
-      // (and `longest` counts a clipped ray's whole length, which may be billions of voxels).
-      if ((moving[0] | moving[1] | moving[2] | moving[3]) == 0) break;
-      const U4 x_first = reinterpret_cast<U4>(t[0] < t[1]);  // tie x/y: y, tie with z: z
-      U4 b0 = x_first & reinterpret_cast<U4>(t[0] < t[2]);
-      U4 b1 = ~x_first & reinterpret_cast<U4>(t[1] < t[2]);
-      U4 b2 = moving & ~(b0 | b1);
-      b0 &= moving;
-      b1 &= moving;
-      c[0] += b0;  // a mask is all ones (-1) where the axis steps
-      c[1] += b1;
-      c[2] += b2;
+    I4 n = {};  // the step number
+    const I4 one = {1, 1, 1, 1};
+    for (std::uint32_t s = 0; s < longest; ++s) {
+      const I4 moving = n < last;
+      const I4 x_first = t[0] < t[1];  // tie x/y: y, tie with z: z
+      U4 b[3];
+      b[0] = reinterpret_cast<U4>(x_first & moving & (t[0] < t[2]));
+      b[1] = reinterpret_cast<U4>(~x_first & moving & (t[1] < t[2]));
+      b[2] = reinterpret_cast<U4>(moving) & ~(b[0] | b[1]);
       if (Clip) {
-        const U4 out = moving & (reinterpret_cast<U4>(c[0] == leaves) | reinterpret_cast<U4>(c[1] == leaves) |
-                                 reinterpret_cast<U4>(c[2] == leaves));
-        if ((out[0] | out[1] | out[2] | out[3]) != 0) {
+        for (int i = 0; i < 3; ++i) c[i] += b[i];  // a mask is all ones (-1) where the axis steps
+        const U4 out =
+            reinterpret_cast<U4>(moving) & ((c[0] == leaves) | (c[1] == leaves) | (c[2] == leaves));
+        if (lane_bits(reinterpret_cast<I4>(out)) != 0) {
           for (int j = 0; j < queued_; ++j) {
             if (out[j] == 0) continue;
             left_window[j] = true;
-            st.voxels_traversed += queue_[j].total - steps[j];
+            st.voxels_traversed += s + 1;  // the lane's voxels so far
             ++st.rays_clipped;
           }
-          steps &= ~out;
-          b0 &= ~out;
-          b1 &= ~out;
-          b2 &= ~out;
+          last = reinterpret_cast<I4>(out) ? I4{} : last;
+          for (int i = 0; i < 3; ++i) b[i] &= ~out;
         }
+        // Every lane done or out of the window: the rest would only mark the last voxels again
+        // (and `longest` counts a clipped ray's whole length, which may be billions of voxels).
+        if (lane_bits(n < last) == 0) break;
       }
-      w[0] = (w[0] - b0) | ~m0;
-      w[1] = (w[1] - b1) | ~m1;
-      w[2] = (w[2] - b2) | ~m2;
-      t[0] = c[0] == zero ? inf : t[0] + reinterpret_cast<F4>(reinterpret_cast<U4>(dt[0]) & b0);
-      t[1] = c[1] == zero ? inf : t[1] + reinterpret_cast<F4>(reinterpret_cast<U4>(dt[1]) & b1);
-      t[2] = c[2] == zero ? inf : t[2] + reinterpret_cast<F4>(reinterpret_cast<U4>(dt[2]) & b2);
-      steps += b0 | b1 | b2;
-      const U4 idx = ((w[0] & m0) | (w[1] & m1) | (w[2] & m2)) ^ flip;
+      for (int i = 0; i < 3; ++i) {
+        w[i] = (w[i] - b[i]) | nm[i];
+        // Once an axis has made its last step its t is +inf: + inf keeps the others exact.
+        const U4 done = Clip ? c[i] == 0 : w[i] == w_end[i];
+        t[i] = (t[i] + reinterpret_cast<F4>(reinterpret_cast<U4>(dt[i]) & b[i])) +
+               reinterpret_cast<F4>(inf & done);
+      }
+      n += one;
+      const U4 idx = (w[0] & w[1] & w[2] & slots) ^ flip;
       for (int j = 0; j < kLanes; ++j) mark_free(idx[j]);
     }
     for (int j = 0; j < queued_; ++j) {
       if (!left_window[j]) st.voxels_traversed += queue_[j].total;
+    }
+  }
+
+  // The end of a point p seen from o, with the same float operations as take_lanes() has per
+  // lane: finite: its squared distance len2 is finite; hit: it is within max_range, else its
+  // end e is moved onto the ray at max_range; sk = e * (1 / resolution). O(1).
+  bool end_one(const Vec3& p, const float o[3], float e[3], float sk[3], bool& finite) const {
+    const float d[3] = {p.x() - o[0], p.y() - o[1], p.z() - o[2]};
+    const float len2 = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
+    finite = std::isfinite(len2);  // also catches any NaN/Inf coordinate
+    const bool hit = len2 <= max_range2_;
+    const float s = finite && !hit ? params_.max_range / std::sqrt(len2) : 0.0f;
+    for (int i = 0; i < 3; ++i) {
+      e[i] = hit ? p(i) : o[i] + d[i] * s;
+      sk[i] = e[i] * inv_resolution_;
+    }
+    return hit;
+  }
+
+  typedef std::int32_t I4 __attribute__((vector_size(16)));
+  // Bit j: lane j of m is set. O(1).
+  static std::uint32_t lane_bits(I4 m) {
+#if defined(__SSE2__)
+    return static_cast<std::uint32_t>(_mm_movemask_ps(reinterpret_cast<__m128>(m)));
+#else
+    return static_cast<std::uint32_t>((m[0] & 1) | (m[1] & 2) | (m[2] & 4) | (m[3] & 8));
+#endif
+  }
+  // Bits set in a 4-bit value. O(1).
+  static std::uint32_t nibble_count(std::uint32_t m) {
+    return static_cast<std::uint32_t>((0x4332322132212110ull >> (4u * (m & 0xFu))) & 0xFu);
+  }
+  // floor_to_int() per lane, for |x| < 2^30. O(1).
+  static I4 floor_lanes(F4 x) {
+    const I4 t = __builtin_convertvector(x, I4);
+    return t + (__builtin_convertvector(t, F4) > x);  // -1 where truncation rounded up
+  }
+  static F4 sqrt_lanes(F4 x) {
+#if defined(__SSE2__)
+    return reinterpret_cast<F4>(_mm_sqrt_ps(reinterpret_cast<__m128>(x)));
+#elif defined(__aarch64__)
+    return reinterpret_cast<F4>(vsqrtq_f32(reinterpret_cast<float32x4_t>(x)));
+#else
+    for (int j = 0; j < kLanes; ++j) x[j] = std::sqrt(x[j]);
+    return x;
+#endif
+  }
+
+  // Four points, transposed, with what end_one() computes first: d = p - o, len2 = |d|^2
+  // and the scale s = max_range / sqrt(len2) onto max_range. O(1).
+  struct PointLanes {
+    F4 p[3];
+    F4 len2;
+    F4 s;
+  };
+  static_assert(sizeof(Vec3) == 3 * sizeof(float), "points are packed float triples");
+  PointLanes load_lanes(const Vec3* p, const float o[3]) const {
+    F4 v[3];  // x0 y0 z0 x1 | y1 z1 x2 y2 | z2 x3 y3 z3
+    std::memcpy(v, p, sizeof(v));
+    PointLanes r;
+    r.p[0] = __builtin_shuffle(__builtin_shuffle(v[0], v[1], I4{0, 3, 6, 0}), v[2], I4{0, 1, 2, 5});
+    r.p[1] = __builtin_shuffle(__builtin_shuffle(v[0], v[1], I4{1, 4, 7, 0}), v[2], I4{0, 1, 2, 6});
+    r.p[2] = __builtin_shuffle(__builtin_shuffle(v[0], v[1], I4{2, 5, 0, 0}), v[2], I4{0, 1, 4, 7});
+    F4 d[3];
+    for (int i = 0; i < 3; ++i) d[i] = r.p[i] - o[i];
+    r.len2 = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
+    r.s = params_.max_range / sqrt_lanes(r.len2);
+    return r;
+  }
+
+  // Whether the key of every finite end seen from o fits (|e / resolution| < 2^30): o's
+  // scaled coordinates plus max_range in keys, with room for rounding, stay below. O(1).
+  bool ends_fit(const Vec3& o) const {
+    const float m = std::fabs(o.x() * inv_resolution_) + std::fabs(o.y() * inv_resolution_) +
+                    std::fabs(o.z() * inv_resolution_) + params_.max_range * inv_resolution_;
+    return m * 1.001f + 2.0f < 0.5f * kMaxKeyMagnitude;
+  }
+
+  // The end voxel of the last valid point of a batch, whether it is in the window and whether
+  // a point ending there was a hit.
+  struct LastEnd {
+    VoxelKey key{};
+    bool valid = false;
+    bool hit = false;
+  };
+
+  // One point with a valid end of key ke, after the points that left `last`: marks the end
+  // voxel occupied when a hit and counts the point; true when it is the first to reach its
+  // end voxel (or that voxel is outside the window, where ends are not de-duplicated), so
+  // that its ray is to be cast. Without branches but the caller's one on the answer: a point
+  // repeating the last end voxel (same key, in the window, a hit or the point not) finds its
+  // ray bit set and its occupied bit as it leaves it. O(1).
+  bool note_end(bool hit, const VoxelKey& ke, LastEnd& last, InsertStats& st) {
+    const bool valid = key_in_window(ke);
+    const bool same = last.valid && ke == last.key;
+    const std::uint32_t b = brick_of(ke);  // in range for any key; only written when valid
+    const std::uint64_t bit = valid ? std::uint64_t{1} << local_of(ke) : 0;
+    occ_bits_[b] |= hit ? bit : 0;
+    const bool fresh = !valid || (ray_bits_[b] & bit) == 0;
+    ray_bits_[b] |= bit;
+    last.hit = (same && last.hit) || hit;
+    last.key = ke;
+    last.valid = valid;
+    st.beyond_range += hit ? 0u : 1u;
+    st.duplicate_ends += fresh ? 0u : 1u;
+    return fresh;
+  }
+
+  // Points p[0 .. 4 m) for the largest such m <= count / 4, as insert()'s loop takes them
+  // one at a time, with the same state `last` and counts. CheckFits: test that the keys fit
+  // (ends_fit() says whether they surely do). Returns 4 m.
+  // A block of groups of four at a time, in passes with no branch on the data, so that the
+  // work of many points overlaps: their square roots and divisions; then their ends, keys and
+  // which of them repeat the point before them (that point valid, in the window, with the
+  // same key, and a hit or this point not), which are only counted; then note_end() on the
+  // others, in order; then the rays of the points it marks as first.
+  template <bool CheckFits>
+  std::size_t take_lanes(const Vec3* points, std::size_t count, const float o[3], const VoxelKey& ko,
+                         std::uint32_t start, LastEnd& last_end, InsertStats& counts, InsertStats& walked) {
+    // Locals, so that nothing they might alias keeps them out of registers.
+    LastEnd last = last_end;
+    InsertStats st{};
+    const I4 wlo[3] = {I4{} + origin_.x, I4{} + origin_.y, I4{} + origin_.z};
+    const I4 wout[3] = {I4{} + static_cast<std::int32_t>(~(NX - 1)),
+                        I4{} + static_cast<std::int32_t>(~(NY - 1)),
+                        I4{} + static_cast<std::int32_t>(~(NZ - 1))};
+    // Lane 3: the point before the group, from the state `last`.
+    I4 prev_k[3] = {I4{} + last.key.x, I4{} + last.key.y, I4{} + last.key.z};
+    I4 prev_ok = I4{} - static_cast<std::int32_t>(last.valid);
+    I4 prev_hit = I4{} - static_cast<std::int32_t>(last.hit);
+    constexpr std::size_t kBlock = 16;
+    PointLanes pl[kBlock];
+    I4 keys[kBlock][3];
+    std::uint32_t hits[kBlock];
+    std::uint8_t todo[kBlock * kLanes];   // (group << 2) | lane of the points to note_end()
+    std::uint8_t fresh[kBlock * kLanes];  // of the points whose ray is cast
+    std::size_t i = 0;
+    while (i + kLanes <= count) {
+      std::size_t groups = (count - i) / kLanes;
+      groups = groups < kBlock ? groups : kBlock;
+      for (std::size_t g = 0; g < groups; ++g) pl[g] = load_lanes(points + i + g * kLanes, o);
+      std::uint32_t n_todo = 0;
+      for (std::size_t g = 0; g < groups; ++g) {
+        const PointLanes& q = pl[g];
+        I4 ok = q.len2 < std::numeric_limits<float>::infinity();  // finite
+        const I4 hit = q.len2 <= max_range2_;
+        F4 sk[3];
+        for (int a = 0; a < 3; ++a) {
+          sk[a] = (hit ? q.p[a] : o[a] + (q.p[a] - o[a]) * q.s) * inv_resolution_;
+          if (CheckFits)
+            ok &= reinterpret_cast<F4>(reinterpret_cast<I4>(sk[a]) & 0x7FFFFFFF) < kMaxKeyMagnitude;
+        }
+        I4 same = ok & __builtin_shuffle(prev_ok, ok, I4{3, 4, 5, 6});
+        for (int a = 0; a < 3; ++a) {
+          const I4 k = floor_lanes(ok ? sk[a] : F4{});
+          same &= ((k - wlo[a]) & wout[a]) == 0;  // in the window
+          same &= k == __builtin_shuffle(prev_k[a], k, I4{3, 4, 5, 6});
+          prev_k[a] = k;
+          keys[g][a] = k;
+        }
+        same &= __builtin_shuffle(prev_hit, hit, I4{3, 4, 5, 6}) | ~hit;
+        prev_ok = ok;
+        prev_hit = hit;
+        const std::uint32_t rep = lane_bits(same);
+        const std::uint32_t valid = lane_bits(ok);
+        const std::uint32_t h = lane_bits(hit);
+        hits[g] = h;
+        st.duplicate_ends += nibble_count(rep);
+        st.beyond_range += nibble_count(rep & ~h);
+        st.rejected += 4u - nibble_count(valid);
+        const std::uint32_t take = valid & ~rep;
+        for (std::uint32_t j = 0; j < kLanes; ++j) {
+          todo[n_todo] = static_cast<std::uint8_t>((g << 2) | j);
+          n_todo += (take >> j) & 1u;
+        }
+      }
+      // A repeat leaves `last` as it is (its key is last's; a hit only after a hit).
+      std::uint32_t n_fresh = 0;
+      for (std::uint32_t t = 0; t < n_todo; ++t) {
+        const std::uint32_t g = todo[t] >> 2;
+        const std::uint32_t j = todo[t] & 3u;
+        const bool hit = ((hits[g] >> j) & 1u) != 0;
+        fresh[n_fresh] = todo[t];
+        n_fresh += note_end(hit, VoxelKey{keys[g][0][j], keys[g][1][j], keys[g][2][j]}, last, st) ? 1u : 0u;
+      }
+      for (std::uint32_t t = 0; t < n_fresh; ++t) {
+        const std::uint32_t g = fresh[t] >> 2;
+        const std::uint32_t j = fresh[t] & 3u;
+        const bool hit = ((hits[g] >> j) & 1u) != 0;
+        float e[3];
+        for (int a = 0; a < 3; ++a) e[a] = hit ? pl[g].p[a][j] : o[a] + (pl[g].p[a][j] - o[a]) * pl[g].s[j];
+        cast_ray(o, e, ko, VoxelKey{keys[g][0][j], keys[g][1][j], keys[g][2][j]}, start, walked);
+        ++st.rays_cast;
+      }
+      i += groups * kLanes;
+    }
+    last_end = last;
+    counts.rejected += st.rejected;
+    counts.beyond_range += st.beyond_range;
+    counts.rays_cast += st.rays_cast;
+    counts.duplicate_ends += st.duplicate_ends;
+    return i;
+  }
+
+  // The keys [lo, hi] per axis that hold every point within max_range of o, key(o) -+ the
+  // ball's radius in keys with room for the rounding of every product and sum (a relative
+  // 2^-20 of the largest key magnitude, and two voxels); the whole int32 range on an axis
+  // where that radius is not below the window's size. O(1).
+  void reach_box(const Vec3& o, std::int64_t lo[3], std::int64_t hi[3]) const {
+    const float inv = inv_resolution_;
+    const float so[3] = {o.x() * inv, o.y() * inv, o.z() * inv};
+    const float reach = params_.max_range * inv * 1.001f + 2.0f +
+                        (std::fabs(so[0]) + std::fabs(so[1]) + std::fabs(so[2]) + params_.max_range * inv) *
+                            (1.0f / 1048576.0f);
+    const float n[3] = {static_cast<float>(NX), static_cast<float>(NY), static_cast<float>(NZ)};
+    for (int i = 0; i < 3; ++i) {
+      lo[i] = std::numeric_limits<std::int32_t>::min();
+      hi[i] = std::numeric_limits<std::int32_t>::max();
+      if (reach < n[i]) {
+        const std::int64_t c = floor_to_int(so[i]);
+        const std::int64_t r = static_cast<std::int64_t>(reach) + 1;
+        lo[i] = c - r;
+        hi[i] = c + r;
+      }
     }
   }
 
@@ -844,28 +1055,18 @@ class VoxelRing {
   // (clipped to the window) are read. O(bricks in the box, three words each) + O(touched
   // voxels).
   void apply_batch(const Vec3& o, InsertStats& st) {
-    const float inv = inv_resolution_;
-    const float so[3] = {o.x() * inv, o.y() * inv, o.z() * inv};
-    // The ball's radius in keys, with room for the rounding of every product and sum (a
-    // relative 2^-20 of the largest key magnitude, and two voxels).
-    const float reach = params_.max_range * inv * 1.001f + 2.0f +
-                        (std::fabs(so[0]) + std::fabs(so[1]) + std::fabs(so[2]) + params_.max_range * inv) *
-                            (1.0f / 1048576.0f);
+    std::int64_t lo_k[3];
+    std::int64_t hi_k[3];
+    reach_box(o, lo_k, hi_k);
     const std::int32_t wlo[3] = {origin_.x, origin_.y, origin_.z};
     const std::int64_t n[3] = {NX, NY, NZ};
     std::int32_t blo[3];
     std::int32_t bhi[3];
     for (int i = 0; i < 3; ++i) {
-      std::int64_t lo_k = wlo[i];
-      std::int64_t hi_k = wlo[i] + n[i] - 1;
-      if (reach < static_cast<float>(n[i])) {
-        const std::int64_t c = floor_to_int(so[i]);
-        const std::int64_t r = static_cast<std::int64_t>(reach) + 1;
-        lo_k = c - r > lo_k ? c - r : lo_k;
-        hi_k = c + r < hi_k ? c + r : hi_k;
-      }
-      blo[i] = static_cast<std::int32_t>(lo_k >> 2);  // bricks are aligned in key space
-      bhi[i] = static_cast<std::int32_t>(hi_k >> 2);
+      const std::int64_t lo = lo_k[i] > wlo[i] ? lo_k[i] : wlo[i];
+      const std::int64_t hi = hi_k[i] < wlo[i] + n[i] - 1 ? hi_k[i] : wlo[i] + n[i] - 1;
+      blo[i] = static_cast<std::int32_t>(lo >> 2);  // bricks are aligned in key space
+      bhi[i] = static_cast<std::int32_t>(hi >> 2);
     }
     for (std::int32_t bx = blo[0]; bx <= bhi[0]; ++bx) {
       const std::uint32_t row_x = (static_cast<std::uint32_t>(bx) & (kBx - 1)) << (kLogBy + kLogBz);
@@ -1207,7 +1408,7 @@ class VoxelRing {
   std::uint64_t occ_bits_[kBricks];   // end voxels of this batch (hits)
   std::uint64_t free_bits_[kBricks];  // voxels some ray of this batch passed
   std::uint64_t ray_bits_[kBricks];   // end voxels that already cast their ray
-  Walk queue_[Lanes ? 4 : 1];         // rays waiting for walk_queued() (Lanes)
+  Walk queue_[Lanes ? 4 : 1]{};       // rays waiting for walk_queued() (Lanes)
   int queued_ = 0;
 };
 
