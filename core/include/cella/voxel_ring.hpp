@@ -593,11 +593,15 @@ class VoxelRing {
     }
   }
 
-  void update_cell(std::uint32_t brick, std::uint32_t idx, std::int32_t delta) {
-    const std::int8_t v = cells_[idx];
+  // A cell's value after adding delta (unknown counts as 0), clamped. O(1).
+  [[nodiscard]] std::int8_t updated(std::int8_t v, std::int32_t delta) const {
     std::int32_t n = (v == kUnknownLogOdds ? 0 : v) + delta;
     n = n < clamp_lo_q_ ? clamp_lo_q_ : (n > clamp_hi_q_ ? clamp_hi_q_ : n);
-    set_cell(brick, idx, static_cast<std::int8_t>(n));
+    return static_cast<std::int8_t>(n);
+  }
+
+  void update_cell(std::uint32_t brick, std::uint32_t idx, std::int32_t delta) {
+    set_cell(brick, idx, updated(cells_[idx], delta));
   }
 
   // Slot index of key k split by axis: idx = index_of(k) = x | y | z with the bits of each
@@ -855,6 +859,10 @@ class VoxelRing {
   static std::uint32_t nibble_count(std::uint32_t m) {
     return static_cast<std::uint32_t>((0x4332322132212110ull >> (4u * (m & 0xFu))) & 0xFu);
   }
+  // Each lane's predecessor: (a3, b0, b1, b2), in two shuffles of the kind SSE has. O(1).
+  static I4 after(I4 a, I4 b) {
+    return __builtin_shuffle(__builtin_shuffle(a, b, I4{3, 3, 4, 4}), b, I4{0, 2, 5, 6});
+  }
   // floor_to_int() per lane, for |x| < 2^30. O(1).
   static I4 floor_lanes(F4 x) {
     const I4 t = __builtin_convertvector(x, I4);
@@ -880,12 +888,17 @@ class VoxelRing {
   };
   static_assert(sizeof(Vec3) == 3 * sizeof(float), "points are packed float triples");
   PointLanes load_lanes(const Vec3* p, const float o[3]) const {
-    F4 v[3];  // x0 y0 z0 x1 | y1 z1 x2 y2 | z2 x3 y3 z3
-    std::memcpy(v, p, sizeof(v));
+    F4 a, b, c;  // x0 y0 z0 x1 | y1 z1 x2 y2 | z2 x3 y3 z3
+    std::memcpy(&a, p, sizeof(a));
+    std::memcpy(&b, reinterpret_cast<const unsigned char*>(p) + sizeof(a), sizeof(b));
+    std::memcpy(&c, reinterpret_cast<const unsigned char*>(p) + 2 * sizeof(a), sizeof(c));
+    // Each shuffle takes two lanes from its first operand, then two from its second (one
+    // SSE shufps each).
     PointLanes r;
-    r.p[0] = __builtin_shuffle(__builtin_shuffle(v[0], v[1], I4{0, 3, 6, 0}), v[2], I4{0, 1, 2, 5});
-    r.p[1] = __builtin_shuffle(__builtin_shuffle(v[0], v[1], I4{1, 4, 7, 0}), v[2], I4{0, 1, 2, 6});
-    r.p[2] = __builtin_shuffle(__builtin_shuffle(v[0], v[1], I4{2, 5, 0, 0}), v[2], I4{0, 1, 4, 7});
+    r.p[0] = __builtin_shuffle(a, __builtin_shuffle(b, c, I4{2, 2, 5, 5}), I4{0, 3, 4, 6});
+    r.p[1] = __builtin_shuffle(__builtin_shuffle(a, b, I4{1, 1, 4, 4}),
+                               __builtin_shuffle(b, c, I4{3, 3, 6, 6}), I4{0, 2, 4, 6});
+    r.p[2] = __builtin_shuffle(__builtin_shuffle(a, b, I4{2, 2, 5, 5}), c, I4{0, 2, 4, 7});
     F4 d[3];
     for (int i = 0; i < 3; ++i) d[i] = r.p[i] - o[i];
     r.len2 = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
@@ -945,6 +958,14 @@ class VoxelRing {
     // Locals, so that nothing they might alias keeps them out of registers.
     LastEnd last = last_end;
     InsertStats st{};
+    // The axes on which an end may lie outside the window: where the reach box does not fit.
+    std::int64_t reach_lo[3];
+    std::int64_t reach_hi[3];
+    reach_box(Vec3(o[0], o[1], o[2]), reach_lo, reach_hi);
+    const std::int64_t n[3] = {NX, NY, NZ};
+    const std::int64_t win_lo[3] = {origin_.x, origin_.y, origin_.z};
+    bool may_leave[3];
+    for (int a = 0; a < 3; ++a) may_leave[a] = reach_lo[a] < win_lo[a] || reach_hi[a] > win_lo[a] + n[a] - 1;
     const I4 wlo[3] = {I4{} + origin_.x, I4{} + origin_.y, I4{} + origin_.z};
     const I4 wout[3] = {I4{} + static_cast<std::int32_t>(~(NX - 1)),
                         I4{} + static_cast<std::int32_t>(~(NY - 1)),
@@ -975,15 +996,15 @@ class VoxelRing {
           if (CheckFits)
             ok &= reinterpret_cast<F4>(reinterpret_cast<I4>(sk[a]) & 0x7FFFFFFF) < kMaxKeyMagnitude;
         }
-        I4 same = ok & __builtin_shuffle(prev_ok, ok, I4{3, 4, 5, 6});
+        I4 same = ok & after(prev_ok, ok);
         for (int a = 0; a < 3; ++a) {
           const I4 k = floor_lanes(ok ? sk[a] : F4{});
-          same &= ((k - wlo[a]) & wout[a]) == 0;  // in the window
-          same &= k == __builtin_shuffle(prev_k[a], k, I4{3, 4, 5, 6});
+          if (may_leave[a]) same &= ((k - wlo[a]) & wout[a]) == 0;  // in the window
+          same &= k == after(prev_k[a], k);
           prev_k[a] = k;
           keys[g][a] = k;
         }
-        same &= __builtin_shuffle(prev_hit, hit, I4{3, 4, 5, 6}) | ~hit;
+        same &= after(prev_hit, hit) | ~hit;
         prev_ok = ok;
         prev_hit = hit;
         const std::uint32_t rep = lane_bits(same);
@@ -1075,26 +1096,51 @@ class VoxelRing {
         for (std::int32_t bz = blo[2]; bz <= bhi[2]; ++bz) {
           const std::uint32_t b = row | (static_cast<std::uint32_t>(bz) & (kBz - 1));
           if ((occ_bits_[b] | free_bits_[b] | ray_bits_[b]) == 0) continue;
-          std::uint64_t occ = occ_bits_[b];
-          std::uint64_t fr = free_bits_[b] & ~occ;
+          const std::uint64_t occ = occ_bits_[b];
+          const std::uint64_t fr = free_bits_[b] & ~occ;
           occ_bits_[b] = 0;
           free_bits_[b] = 0;
           ray_bits_[b] = 0;
-          while (occ != 0) {
-            const auto l = static_cast<std::uint32_t>(__builtin_ctzll(occ));
-            occ &= occ - 1;
-            update_cell(b, (b << 6) | l, hit_q_);
-            ++st.occupied_updates;
-          }
-          while (fr != 0) {
-            const auto l = static_cast<std::uint32_t>(__builtin_ctzll(fr));
-            fr &= fr - 1;
-            update_cell(b, (b << 6) | l, miss_q_);
-            ++st.free_updates;
-          }
+          apply_brick(b, occ, fr, st);
         }
       }
     }
+  }
+
+  // Gives the voxels `occ` of brick b a hit and those in `fr` a miss, each once, and sets the
+  // brick's masks and the window counts to match: every voxel updated is known afterwards.
+  // O(voxels updated), no branch per voxel but the bit scan's.
+  void apply_brick(std::uint32_t b, std::uint64_t occ, std::uint64_t fr, InsertStats& st) {
+    const std::uint64_t touched = occ | fr;
+    std::uint64_t now_occ = 0;
+    st.occupied_updates += update_bits(b, occ, hit_q_, now_occ);
+    st.free_updates += update_bits(b, fr, miss_q_, now_occ);
+    const std::uint64_t now_free = touched & ~now_occ;
+    total_occ_ = total_occ_ + bit_count(now_occ) - bit_count(occ_mask_[b] & touched);
+    total_free_ = total_free_ + bit_count(now_free) - bit_count(free_mask_[b] & touched);
+    occ_mask_[b] = (occ_mask_[b] & ~touched) | now_occ;
+    free_mask_[b] = (free_mask_[b] & ~touched) | now_free;
+  }
+  // Adds delta to the cells of brick b in `bits` (updated()) and sets in now_occ the bits of
+  // those that end occupied. Returns the number of cells. O(cells).
+  std::uint32_t update_bits(std::uint32_t b, std::uint64_t bits, std::int32_t delta, std::uint64_t& now_occ) {
+    std::uint32_t n = 0;
+    while (bits != 0) {
+      const auto l = static_cast<std::uint32_t>(__builtin_ctzll(bits));
+      bits &= bits - 1;
+      std::int8_t& cell = cells_[(b << 6) | l];
+      cell = updated(cell, delta);
+      now_occ |= static_cast<std::uint64_t>(cell > threshold_q_) << l;
+      ++n;
+    }
+    return n;
+  }
+  // Bits set in a 64-bit word, without a popcount instruction (not every target has one). O(1).
+  static std::uint32_t bit_count(std::uint64_t x) {
+    x = x - ((x >> 1) & 0x5555555555555555ull);
+    x = (x & 0x3333333333333333ull) + ((x >> 2) & 0x3333333333333333ull);
+    x = (x + (x >> 4)) & 0x0F0F0F0F0F0F0F0Full;
+    return static_cast<std::uint32_t>((x * 0x0101010101010101ull) >> 56);
   }
 
   void clear_all() {
