@@ -240,6 +240,37 @@ TEST(VoxelRing, MissThenHitInOneEndVoxelEndsOccupiedAtEveryLane) {
   }
 }
 
+// At a (legal) denormal resolution every end's key overflows: a batch long enough to go
+// through the vector lanes rejects each point once, as one point at a time does.
+template <class AnyRing>
+void tiny_resolution_rejects_every_point() {
+  static AnyRing m;
+  const float res = 5.62951e-39f;
+  ASSERT_EQ(m.configure(res, MapParams{}, Vec3::Zero()), MapError::None);
+  const Vec3 origin(res, 0.0f, 0.0f);
+  std::vector<Vec3> pts;
+  for (int i = 0; i < 11; ++i)
+    pts.emplace_back(100.0f - static_cast<float>(i), 0.5f * static_cast<float>(i), 1.0f);
+  pts[5] = Vec3(NAN, 0.0f, 0.0f);
+  cella::Result<cella::InsertStats, MapError> r =
+      cella::Result<cella::InsertStats, MapError>::fail(MapError::None);
+  {
+    AllocationGuard g("insert");
+    r = m.insert(origin, pts.data(), pts.size());
+  }
+  ASSERT_TRUE(r.has_value());
+  EXPECT_EQ(r.value().points, 11u);
+  EXPECT_EQ(r.value().rejected, 11u);
+  EXPECT_EQ(r.value().beyond_range, 0u);
+  EXPECT_EQ(r.value().rays_cast, 0u);
+  EXPECT_EQ(m.count(Occupancy::Unknown), AnyRing::kVoxels);
+}
+
+TEST(VoxelRing, TinyResolutionRejectsEveryPointFourAtATimeToo) {
+  tiny_resolution_rejects_every_point<SmallRing>();
+  tiny_resolution_rejects_every_point<cella::VoxelRing<16, 16, 8, false>>();
+}
+
 TEST(VoxelRing, LogOddsClampAndFlip) {
   SmallRing m = make_small();
   const Vec3 o(0.05f, 0.05f, 0.05f);
