@@ -861,7 +861,7 @@ class VoxelRing {
   }
   // Each lane's predecessor: (a3, b0, b1, b2), in two shuffles of the kind SSE has. O(1).
   static I4 after(I4 a, I4 b) {
-    return __builtin_shuffle(__builtin_shuffle(a, b, I4{3, 3, 4, 4}), b, I4{0, 2, 5, 6});
+    return __builtin_shufflevector(__builtin_shufflevector(a, b, 3, 3, 4, 4), b, 0, 2, 5, 6);
   }
   // floor_to_int() per lane, for |x| < 2^30. O(1).
   static I4 floor_lanes(F4 x) {
@@ -888,17 +888,18 @@ class VoxelRing {
   };
   static_assert(sizeof(Vec3) == 3 * sizeof(float), "points are packed float triples");
   PointLanes load_lanes(const Vec3* p, const float o[3]) const {
-    F4 a, b, c;  // x0 y0 z0 x1 | y1 z1 x2 y2 | z2 x3 y3 z3
-    std::memcpy(&a, p, sizeof(a));
-    std::memcpy(&b, reinterpret_cast<const unsigned char*>(p) + sizeof(a), sizeof(b));
-    std::memcpy(&c, reinterpret_cast<const unsigned char*>(p) + 2 * sizeof(a), sizeof(c));
+    F4 a, b, c;  // x0 y0 z0 x1 | y1 z1 x2 y2 | z2 x3 y3 z3: the four points' 48 bytes
+    const auto* bytes = reinterpret_cast<const unsigned char*>(p);
+    std::memcpy(&a, bytes, sizeof(a));
+    std::memcpy(&b, bytes + sizeof(a), sizeof(b));
+    std::memcpy(&c, bytes + 2 * sizeof(a), sizeof(c));
     // Each shuffle takes two lanes from its first operand, then two from its second (one
     // SSE shufps each).
     PointLanes r;
-    r.p[0] = __builtin_shuffle(a, __builtin_shuffle(b, c, I4{2, 2, 5, 5}), I4{0, 3, 4, 6});
-    r.p[1] = __builtin_shuffle(__builtin_shuffle(a, b, I4{1, 1, 4, 4}),
-                               __builtin_shuffle(b, c, I4{3, 3, 6, 6}), I4{0, 2, 4, 6});
-    r.p[2] = __builtin_shuffle(__builtin_shuffle(a, b, I4{2, 2, 5, 5}), c, I4{0, 2, 4, 7});
+    r.p[0] = __builtin_shufflevector(a, __builtin_shufflevector(b, c, 2, 2, 5, 5), 0, 3, 4, 6);
+    r.p[1] = __builtin_shufflevector(__builtin_shufflevector(a, b, 1, 1, 4, 4),
+                                     __builtin_shufflevector(b, c, 3, 3, 6, 6), 0, 2, 4, 6);
+    r.p[2] = __builtin_shufflevector(__builtin_shufflevector(a, b, 2, 2, 5, 5), c, 0, 2, 4, 7);
     F4 d[3];
     for (int i = 0; i < 3; ++i) d[i] = r.p[i] - o[i];
     r.len2 = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
