@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "cella/drivers/mavlink_messages.hpp"
+#include "cella/port/clock.hpp"
 #include "cella/port/serial_stream.hpp"
 
 namespace cella::test {

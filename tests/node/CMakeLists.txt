@@ -39,6 +39,12 @@ if(NOT CELLA_PLATFORM STREQUAL "cortex_m")
     target_compile_definitions(node_loop_test PRIVATE CELLA_NODE_SCENARIO="${CMAKE_CURRENT_SOURCE_DIR}/pillar.yaml"
                                                      CELLA_NODE_CAR_SCENARIO="${CMAKE_CURRENT_SOURCE_DIR}/car_box.yaml")
 
+    # cella_node --check against host_sim's PX4, the ArduPilot-like peer and a silent VESC on
+    # simulated links (a virtual clock: the 5 s windows take milliseconds).
+    cella_add_gtest(bring_up_check_test SOURCES bring_up_check_test.cpp LIBS cella_node_io cella_sim cella_port_sim
+                    LABELS node)
+    cella_sim_sources(bring_up_check_test.cpp)
+
     # One stack: cella_node's loop flies shipped scenarios (wall, car_goal_30_43) through the
     # simulator's links and sends the vehicle the same stream as cella-sim's run of them.
     cella_add_gtest(node_path_test SOURCES node_path_test.cpp LIBS cella_node_io cella_sim LABELS node)

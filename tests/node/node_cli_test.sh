@@ -1,7 +1,7 @@
 #!/bin/sh
 # cella_node's command line: --help, and the exit status and message for bad configurations
-# and missing devices. $1: the cella_node binary; $2: a scratch folder. CELLA_EMULATOR (tx2):
-# the qemu command line to run it with.
+# and missing devices, for a run and for --check. $1: the cella_node binary; $2: a scratch
+# folder. CELLA_EMULATOR (tx2): the qemu command line to run it with.
 node="$1"; dir="$2"; mkdir -p "$dir"
 fails=0
 run() {  # run EXPECTED_STATUS EXPECTED_TEXT ARGS...
@@ -33,5 +33,8 @@ run 2 "typo.conf:4: [points] prot: unknown key" "$dir/typo.conf"
 run 2 "[can] interface: only a car (type = car) is driven over CAN" "$dir/uav-can.conf"
 run 3 "[mavlink] device: $dir/no-such-tty: cannot open (No such file or directory)" "$dir/missing-device.conf"
 run 3 "[mavlink] device: /dev/null: not a serial device (tty)" "$dir/not-a-tty.conf"
+run 3 "missing-device.conf: [mavlink] device: $dir/no-such-tty: cannot open (No such file or directory)" --check "$dir/missing-device.conf"
+run 2 "bad-value.conf:4: [vehicle] max_speed: 'fast' is not a number" --check "$dir/bad-value.conf"
+run 2 "usage: cella_node CONFIG_FILE" --check
 [ "$fails" -eq 0 ] && echo "all cella_node command-line checks passed"
 exit "$fails"
