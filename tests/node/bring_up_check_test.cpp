@@ -7,6 +7,7 @@
 //     the line that says what to set;
 //   - a car on CAN whose simulated VESC (host_sim's SimCarCan) sends no status: "no VESC
 //     status"; with status frames of the configured id: ok; of another id: "set vesc_id";
+//   - a rover while [vehicle] type = uav; an unsigned PX4 while [mavlink] signing_key is set;
 //   - nothing, or noise, on the serial line: the no-HEARTBEAT lines.
 // In every run the peer sees no mode change, no arming and no setpoint. The lines are the
 // user interface, so their text is checked here as printed.
@@ -218,6 +219,30 @@ TEST(BringUpCheck, ArduPilotWhilePx4IsConfiguredFails) {
   EXPECT_LINE(r.o,
               "check: FAIL: the autopilot is ArduPilot (MAV_AUTOPILOT 3) but [mavlink] autopilot = px4: "
               "set autopilot = ardupilot");
+}
+
+TEST(BringUpCheck, RoverWhileUavIsConfiguredFails) {
+  SteppedClock clock;
+  const ArduRun r = check_ardupilot(clock, uav_config(AutopilotProfile::ArduPilot), true, {});
+  EXPECT_EQ(r.o.status, 2) << r.o.out;
+  EXPECT_LINE(r.o,
+              "check: FAIL: the autopilot is a ground vehicle (MAV_TYPE 10) but [vehicle] type = uav: set "
+              "type = car, or use the vehicle's copter / plane firmware\n");
+}
+
+TEST(BringUpCheck, UnsignedAutopilotWhileSigningIsConfiguredFails) {
+  NodeConfig c = uav_config(AutopilotProfile::Px4);
+  c.signing_key = drivers::MavlinkSigningKey{};
+  c.signing_key->bytes[0] = 0x42;
+  sim::SimPx4Counters px4{};
+  bool engaged = true;
+  const Outcome o = check_px4(c, 1, px4, engaged);
+  EXPECT_EQ(o.status, 2) << o.out;
+  EXPECT_LINE(o, "check: FAIL: no HEARTBEAT from the autopilot in 5.0 s: MAVLink signing dropped ");
+  EXPECT_LINE(o,
+              " unsigned, 0 with a bad signature, 0 replayed or too old): give the autopilot the same "
+              "[mavlink] signing_key, or leave the key out here\n");
+  EXPECT_FALSE(engaged);
 }
 
 // VESC STATUS 1 (comm_can.c: extended id = packet 9 << 8 | controller id; ERPM int32, current

@@ -59,6 +59,14 @@ drivers::CarActuationConfig actuation_config(const NodeConfig& c) {
   return ac;
 }
 
+std::uint32_t signing_dropped(const drivers::SigningCounters& c) {
+  return c.unsigned_frames + c.malformed + c.bad_signature + c.replayed + c.too_old + c.table_full;
+}
+
+bool is_ground_vehicle(std::uint8_t mav_type) {
+  return mav_type == mav::kMavTypeGroundRover || mav_type == mav::kMavTypeSurfaceBoat;
+}
+
 const char* autopilot_name(std::uint8_t kind) {
   if (kind == mav::kMavAutopilotPx4) return "PX4";
   if (kind == mav::kMavAutopilotArdupilotmega) return "ArduPilot";
@@ -219,6 +227,15 @@ void BringUpCheck::check_autopilot() {
           "[mavlink] device, the wiring (its TX to our RX) and the port's MAVLink (PX4: MAV_n_CONFIG; "
           "ArduPilot: SERIALn_PROTOCOL = 2)",
           kListenS, config_.mavlink_device.c_str(), static_cast<unsigned>(config_.mavlink_baud));
+    } else if (const std::uint32_t dropped = signing_dropped(link_.signing_counters()); dropped > 0) {
+      const drivers::SigningCounters& sc = link_.signing_counters();
+      add(CheckLine::Kind::Fail,
+          "FAIL: no HEARTBEAT from the autopilot in %.1f s: MAVLink signing dropped %u frames (%u unsigned, "
+          "%u with a bad signature, %u replayed or too old): give the autopilot the same [mavlink] "
+          "signing_key, or leave the key out here",
+          kListenS, static_cast<unsigned>(dropped), static_cast<unsigned>(sc.unsigned_frames),
+          static_cast<unsigned>(sc.bad_signature + sc.malformed),
+          static_cast<unsigned>(sc.replayed + sc.too_old));
     } else if (pc.frames_ok == 0) {
       add(CheckLine::Kind::Fail,
           "FAIL: no HEARTBEAT from the autopilot in %.1f s: %llu bytes but no MAVLink 2 frame on %s; "
@@ -255,6 +272,15 @@ void BringUpCheck::check_autopilot() {
         "FAIL: the autopilot's MAV_AUTOPILOT %u is neither PX4 (12) nor ArduPilot (3); cella_node "
         "speaks to those two",
         static_cast<unsigned>(kind));
+  }
+
+  const bool car = config_.vehicle == VehicleType::Car;
+  if (is_ground_vehicle(link_.vehicle_type()) != car) {
+    add(CheckLine::Kind::Fail,
+        "FAIL: the autopilot is %s (MAV_TYPE %u) but [vehicle] type = %s: set type = %s, or use the "
+        "vehicle's %s firmware",
+        car ? "not a ground vehicle" : "a ground vehicle", static_cast<unsigned>(link_.vehicle_type()),
+        car ? "car" : "uav", car ? "uav" : "car", car ? "rover" : "copter / plane");
   }
 
   if (sysid == config_.system_id) {

@@ -1,9 +1,10 @@
 // `cella_node --check CONFIG`: bring-up of a vehicle's devices without engaging it. It opens
 // what the configuration names, listens for kListenUs and says, one line per finding, what is
 // there and what to set:
-//   - the autopilot's HEARTBEAT (none: device, baud or the port's MAVLink), its MAV_AUTOPILOT
-//     against [mavlink] autopilot and its system id against [mavlink] system_id (cella uses
-//     the autopilot's system id as its own);
+//   - the autopilot's HEARTBEAT (none: device, baud, the port's MAVLink or the signing key),
+//     its MAV_AUTOPILOT against [mavlink] autopilot, its MAV_TYPE against [vehicle] type and
+//     its system id against [mavlink] system_id (cella uses the autopilot's system id as its
+//     own);
 //   - the pose (LOCAL_POSITION_NED or ODOMETRY) and attitude (ATTITUDE or ODOMETRY) streams,
 //     with the autopilot's answer to the link's SET_MESSAGE_INTERVAL when one came;
 //   - a car on CAN: the bus state and the VESC's status frames (off on a default VESC).
