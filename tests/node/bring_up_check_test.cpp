@@ -7,6 +7,7 @@
 //     the line that says what to set;
 //   - a car on CAN whose simulated VESC (host_sim's SimCarCan) sends no status: "no VESC
 //     status"; with status frames of the configured id: ok; of another id: "set vesc_id";
+//   - a STATUSTEXT: a note line, status still 0;
 //   - a rover while [vehicle] type = uav; an unsigned PX4 while [mavlink] signing_key is set;
 //   - nothing, or noise, on the serial line: the no-HEARTBEAT lines.
 // In every run the peer sees no mode change, no arming and no setpoint. The lines are the
@@ -177,6 +178,24 @@ TEST(BringUpCheck, HealthyArduPilotPassesAfterGrantingBothStreams) {
   EXPECT_EQ(r.interval_requests, 2u);
   EXPECT_FALSE(r.asked_mode_or_arm);
   EXPECT_EQ(r.setpoints, 0);
+}
+
+TEST(BringUpCheck, WhatTheAutopilotSaysIsANoteThatDoesNotFail) {
+  SteppedClock clock;
+  test::SimArduPilot* peer = nullptr;
+  bool said = false;
+  const ArduRun r = check_ardupilot(
+      clock, uav_config(AutopilotProfile::ArduPilot), false, [&](test::SimArduPilot& ap) { peer = &ap; },
+      nullptr,
+      [&](port::Micros now) {
+        if (now >= 2000000 && !said) {
+          peer->statustext(4, "PreArm: Compass not calibrated");  // MAV_SEVERITY_WARNING
+          said = true;
+        }
+      });
+  EXPECT_EQ(r.o.status, 0) << r.o.out;
+  EXPECT_LINE(r.o, "check: note: autopilot says (severity 4): PreArm: Compass not calibrated\n");
+  EXPECT_LINE(r.o, "cella_node: check: passed");
 }
 
 TEST(BringUpCheck, ArduPilotNeverAnsweringTheStreamRequestFails) {

@@ -16,6 +16,7 @@ namespace cella::node {
 namespace {
 
 namespace mav = drivers::mavlink;
+constexpr std::uint8_t kMavCompIdAutopilot1 = 1;
 constexpr double kListenS = static_cast<double>(BringUpCheck::kListenUs) * 1e-6;
 
 // Signature time (10 us units since 2015-01-01 UTC) at monotonic time 0, from the wall clock:
@@ -125,8 +126,8 @@ void BringUpCheck::StreamCounter::on_frame(const mav::Frame& frame) {
   const port::Micros now = c.clock_.now_us();
   if (frame.sysid != c.link_.autopilot_sysid()) {
     mav::Heartbeat hb;
-    if (mav::decode_message(frame, hb) && frame.compid == 1 && hb.autopilot != mav::kMavAutopilotInvalid &&
-        hb.type != mav::kMavTypeGcs) {
+    if (mav::decode_message(frame, hb) && frame.compid == kMavCompIdAutopilot1 &&
+        hb.autopilot != mav::kMavAutopilotInvalid && hb.type != mav::kMavTypeGcs) {
       ++c.other_heartbeats_;
       c.other_sysid_ = frame.sysid;
     }
