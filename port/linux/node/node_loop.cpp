@@ -9,59 +9,13 @@
 #include <cstring>
 #include <ctime>
 
+#include "node_devices.hpp"
 #include "obstacle_distance.hpp"
 
 namespace cella::node {
 namespace {
 
-// Signature time (10 us units since 2015-01-01 UTC) at monotonic clock time 0, from the
-// wall clock, so signed timestamps move forward across restarts as the spec asks.
-std::uint64_t signing_epoch_units(port::Micros monotonic_now_us) {
-  timespec ts{};
-  clock_gettime(CLOCK_REALTIME, &ts);
-  constexpr std::int64_t kEpoch2015 = 1420070400;
-  const std::int64_t units = (static_cast<std::int64_t>(ts.tv_sec) - kEpoch2015) * 100000 +
-                             ts.tv_nsec / 10000 - static_cast<std::int64_t>(monotonic_now_us / 10u);
-  return units > 0 ? static_cast<std::uint64_t>(units) : 0u;
-}
-
 using drivers::LinkState;
-
-const char* serial_error_text(port::linux_port::SerialOpenError e) {
-  using E = port::linux_port::SerialOpenError;
-  switch (e) {
-    case E::None:
-      return "ok";
-    case E::UnsupportedBaud:
-      return "unsupported baud rate";
-    case E::OpenFailed:
-      return "cannot open";
-    case E::NotATerminal:
-      return "not a serial device (tty)";
-    case E::ConfigFailed:
-      return "cannot set raw 8N1";
-  }
-  return "?";
-}
-
-const char* can_error_text(port::linux_port::CanOpenError e) {
-  using E = port::linux_port::CanOpenError;
-  switch (e) {
-    case E::None:
-      return "ok";
-    case E::BadName:
-      return "bad interface name";
-    case E::TooManyFilters:
-      return "too many filters";
-    case E::SocketFailed:
-      return "no SocketCAN in this kernel (can, can-raw modules)";
-    case E::NoSuchDevice:
-      return "no such interface";
-    case E::SetupFailed:
-      return "socket setup failed";
-  }
-  return "?";
-}
 
 // The configuration's keys as the settings every configuration file carries (the same
 // meanings as a scenario's YAML keys).
@@ -134,8 +88,6 @@ std::unique_ptr<NodeLoop> NodeLoop::open(const NodeConfig& c, OpenError& error, 
   std::unique_ptr<NodeLoop> n(new NodeLoop());
   n->config_ = c;
   if (devices.clock != nullptr) n->clock_ = devices.clock;
-  const bool signing = c.signing_key.has_value();
-  if (signing) n->signing_key_ = *c.signing_key;
 
   // The vehicle's stack (it cannot refuse a validated config, but say so if it does).
   StackError stack_error = StackError::None;
@@ -162,16 +114,7 @@ std::unique_ptr<NodeLoop> NodeLoop::open(const NodeConfig& c, OpenError& error, 
     }
     serial = &n->serial_;
   }
-  drivers::OffboardConfig oc;
-  oc.profile = c.autopilot == AutopilotProfile::Px4 ? drivers::AutopilotProfile::Px4
-               : uav                                ? drivers::AutopilotProfile::ArduCopter
-                                                    : drivers::AutopilotProfile::ArduRover;
-  oc.sysid = c.system_id;
-  oc.compid = c.component_id;
-  if (signing) {
-    oc.signing_key = &n->signing_key_;
-    oc.signing_epoch_units = signing_epoch_units(n->clock_->now_us());
-  }
+  const drivers::OffboardConfig oc = offboard_config(c, *n->clock_);
   n->link_ = std::make_unique<drivers::OffboardLink>(*serial, *n->clock_, oc);
   n->link_->set_frame_sink(&n->obstacle_points_);
 
@@ -184,16 +127,7 @@ std::unique_ptr<NodeLoop> NodeLoop::open(const NodeConfig& c, OpenError& error, 
         return fail(ExitCode::DeviceError, "[can] interface: " + c.can_interface + ": " + can_error_text(ce));
       can = &n->can_;
     }
-    drivers::CarActuationConfig ac;
-    ac.drive = c.actuation == CarActuation::VescAndDroneCanServo ? drivers::DriveBackend::Vesc
-                                                                 : drivers::DriveBackend::DroneCanEsc;
-    ac.vesc_controller_id = c.vesc_id;
-    ac.vesc_mode = c.vesc_mode;
-    ac.vesc_max_duty = static_cast<float>(c.vesc_max_duty);
-    ac.vesc_max_erpm = static_cast<float>(c.vesc_max_erpm);
-    ac.vesc_max_current_a = static_cast<float>(c.vesc_max_current_a);
-    ac.steering_actuator_id = c.servo_actuator_id;
-    ac.node_id = c.dronecan_node_id;
+    const drivers::CarActuationConfig ac = actuation_config(c);
     const drivers::ConfigError ce = drivers::check(ac);
     if (ce != drivers::ConfigError::None)
       return fail(ExitCode::BadConfig, std::string("[can] ") + drivers::describe(ce));

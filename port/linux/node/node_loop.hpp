@@ -154,7 +154,6 @@ class NodeLoop {
   void status();
 
   NodeConfig config_;
-  drivers::MavlinkSigningKey signing_key_;  ///< valid when config_.signing_key is set
   port::linux_port::PosixClock posix_clock_;
   port::Clock* clock_ = &posix_clock_;
   port::linux_port::TermiosSerial serial_;
