@@ -413,17 +413,8 @@ void OffboardLink::handle_ack(const mavlink::CommandAck& ack, port::Micros now) 
   if (ack.target_system != 0 && ack.target_system != config_.sysid) return;
   if (ack.target_component != 0 && ack.target_component != config_.compid) return;
   const auto result = static_cast<mavlink::MavResult>(ack.result);
-  if (end_command_ != 0 && ack.command == end_command_ && state_ == LinkState::Standby) {
-    LinkEvent e;
-    e.kind = LinkEvent::Kind::CommandAck;
-    e.time_us = now;
-    e.command = ack.command;
-    e.result = ack.result;
-    push_event(e);
-    if (result == mavlink::MavResult::Accepted) end_accepted_ = true;
-    return;
-  }
-  if (ack.command == mavlink::kCmdDoSetMode || ack.command == mavlink::kCmdComponentArmDisarm ||
+  const bool ends = end_command_ != 0 && ack.command == end_command_ && state_ == LinkState::Standby;
+  if (ends || ack.command == mavlink::kCmdDoSetMode || ack.command == mavlink::kCmdComponentArmDisarm ||
       ack.command == mavlink::kCmdSetMessageInterval) {
     LinkEvent e;
     e.kind = LinkEvent::Kind::CommandAck;
@@ -431,6 +422,10 @@ void OffboardLink::handle_ack(const mavlink::CommandAck& ack, port::Micros now) 
     e.command = ack.command;
     e.result = ack.result;
     push_event(e);
+  }
+  if (ends) {
+    if (result == mavlink::MavResult::Accepted) end_accepted_ = true;
+    return;
   }
   if (ack.command == mavlink::kCmdSetMessageInterval) {
     if (stream_in_flight_ < 0) return;

@@ -105,4 +105,26 @@ TEST(NodeConfig, AllowListIsParsed) {
   EXPECT_EQ(c->points_allow_from[1], "10.0.0.7");
 }
 
+TEST(NodeConfig, MissionWaypointsAndEndAreParsed) {
+  ConfigError e;
+  const auto c = parse(std::string(kMinimal) + "[mission]\nwaypoints = 1, 2, 3; -4.5, 0, 2\nend = land\n", e);
+  ASSERT_TRUE(c) << e.message;
+  ASSERT_EQ(c->waypoints.size(), 2u);
+  EXPECT_DOUBLE_EQ(c->waypoints[1][0], -4.5);
+  EXPECT_DOUBLE_EQ(c->waypoints[1][2], 2.0);
+  EXPECT_EQ(c->mission_end, cella::drivers::MissionEnd::Land);
+  expect_error(std::string(kMinimal) + "[mission]\nwaypoints = 1, 2; 3, 4, 5\n",
+               "t.conf:8: [mission] waypoints: '1, 2' is not 'x, y, z'");
+  expect_error(std::string(kMinimal) + "[mission]\nwaypoints = 1, 2, nan\n",
+               "[mission] waypoints: '1, 2, nan'");
+  std::string many = "[mission]\nwaypoints = ";
+  for (int i = 0; i < 16; ++i) many += "1, 1, 1; ";
+  expect_error(std::string(kMinimal) + many + "\n", "[mission] waypoints: at most 15");
+  expect_error(std::string(kMinimal) + "[mission]\nend = disarm\n",
+               "[mission] end: a uav ends with hold, land or rtl");
+  expect_error(std::string(kMinimal) + "[vehicle]\ntype = car\n[mission]\nend = land\n",
+               "[mission] end: a car ends with hold or disarm");
+  expect_error(std::string(kMinimal) + "[mission]\nend = crash\n", "[mission] end: 'crash' is not one of");
+}
+
 }  // namespace

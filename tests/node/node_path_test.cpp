@@ -228,4 +228,28 @@ INSTANTIATE_TEST_SUITE_P(Px4, MissionEnd,
                                            EndCase{"rtl", drivers::mavlink::kCmdNavReturnToLaunch}),
                          [](const ::testing::TestParamInfo<EndCase>& i) { return std::string(i.param.end); });
 
+// A mission of three waypoints (two, then the goal) in both files: cella_node's loop flies them
+// in order past the wall and sends the same stream as cella-sim's companion.
+TEST(Mission, WaypointsAreFlownInOrderThroughCellaNodesLoop) {
+  sim::Scenario s = sim::load_scenario(std::string(CELLA_SCENARIOS) + "/wall.yaml");
+  s.waypoints = {sim::Vec3d(2.0, -3.5, 2.5), sim::Vec3d(5.0, -3.5, 2.5)};  // around the wall's end
+  const std::string conf = read_text(std::string(CELLA_NODE_CONFS) + "/wall.conf") +
+                           "\n[mission]\nwaypoints = 2, -3.5, 2.5; 5, -3.5, 2.5\n";
+  const sim::RunResult sim_run = sim::run_scenario(s, s.seed, sim::RunOptions{});
+  const sim::RunResult node_run = fly_node(s, s.seed, conf);
+  EXPECT_EQ(node_run.outcome, "arrived");
+  EXPECT_EQ(node_run.collisions, 0);
+  EXPECT_NE(node_run.setpoint_hash, 0u);
+  EXPECT_EQ(node_run.setpoint_hash, sim_run.setpoint_hash);
+  // Each waypoint is passed within the goal tolerance (plus the 10 Hz log's spacing), in order.
+  std::size_t next = 0;
+  for (const auto& t : node_run.trajectory) {
+    if (next < s.waypoints.size() && (t.truth - s.waypoints[next]).norm() < s.goal_tolerance + 0.2) ++next;
+  }
+  EXPECT_EQ(next, s.waypoints.size()) << "waypoints reached in order: " << next;
+  EXPECT_LT((node_run.trajectory.back().truth - s.goal).norm(), s.goal_tolerance + 0.1);
+  // Without the waypoints the path is shorter: the mission really went around them.
+  EXPECT_GT(node_run.path_length_m, flights("wall", "wall.conf").node_run.path_length_m + 1.0);
+}
+
 }  // namespace

@@ -88,6 +88,9 @@ TEST(Scenario, MistakesNameFileLineAndField) {
       {"dropout: 0.01", "dropout: 1.5", "sensor.dropout", 15, "[0, 1)"},
       {"cell_size: 9", "cell_size: 2.5", "planner.cell_size", 17, "whole number"},
       {"max_speed_xy: 1.5", "max_speed: 1.5", "uav.max_speed", 18, "unknown key"},
+      {"time_limit: 90\n", "time_limit: 90\nmission_end: disarm\n", "mission_end", 8,
+       "'hold', 'land' or 'rtl'"},
+      {"time_limit: 90\n", "time_limit: 90\nwaypoints: [[1, 2]]\n", "waypoints[0]", 8, "list of 3"},
   };
   for (const auto& c : cases) {
     const auto e = error_of(replace(kGood, c.from, c.to));
@@ -122,6 +125,16 @@ TEST(Scenario, GoalOrStartInsideAnObstacleIsRefused) {
   e = error_of(replace(kGood, "start: [0, 0, 2.5]", "start: [0, 0, 0.1]"));  // in the ground
   EXPECT_EQ(e.field, "start");
   EXPECT_NO_THROW(parse_scenario(replace(kGood, "goal: [7, 0, 2.5]", "goal: [3.5, 0, 5.5]"), "ok.yaml"));
+}
+
+TEST(Scenario, WaypointsAndTheMissionEndAreRead) {
+  const auto s =
+      parse_scenario(replace(kGood, "time_limit: 90\n",
+                             "time_limit: 90\nwaypoints: [[1, 2, 3], [4, 5, 6]]\nmission_end: land\n"),
+                     "w.yaml");
+  ASSERT_EQ(s.waypoints.size(), 2u);
+  EXPECT_EQ(s.waypoints[1], cella::sim::Vec3d(4, 5, 6));
+  EXPECT_EQ(s.mission_end, "land");
 }
 
 TEST(Scenario, TheReadmeExampleIsAValidScenario) {

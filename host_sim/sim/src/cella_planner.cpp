@@ -131,6 +131,9 @@ class StackPlanner final : public LocalPlanner {
   using Stack = VehicleStack<P>;
 
   explicit StackPlanner(const Scenario& s) : s_(s), stack_(std::make_unique<Stack>()) {
+    if (!s.waypoints.empty())
+      throw std::runtime_error(
+          s.file + ": waypoints: a mission is flown by the companion (uav.link: mavlink, car.link: can)");
     const bool uav = s.vehicle == VehicleKind::Uav;
     Vec3 centre = f(s.start);
     const StackError e = stack_->configure(stack_config<Stack>(settings_of(s)), centre);
@@ -213,7 +216,11 @@ class RuntimeCompanion final : public Companion, private drivers::RuntimeObserve
       throw std::runtime_error(s.file + ": planner.rate_hz: no schedule fits it");
     runtime_->add_point_source(l.points);
     runtime_->set_observer(this);
-    runtime_->request_goal(f(s.goal));
+    std::vector<Vec3> mission;
+    for (const Vec3d& w : s.waypoints) mission.push_back(f(w));
+    mission.push_back(f(s.goal));
+    if (!runtime_->request_mission(mission.data(), mission.size()))
+      throw std::runtime_error(s.file + ": the mission's waypoints are refused");
     runtime_->start();
   }
   static drivers::CarActuationConfig vesc_in_rpm_mode() {
@@ -292,6 +299,9 @@ drivers::PointSource::Poll SensorPoints::poll(drivers::PointBatchHeader& header,
   std::copy(b.points.begin(), b.points.end(), points);
   return Poll::Batch;
 }
+
+static_assert(kMaxMissionWaypoints == drivers::VehicleRuntime<profile::Tx2Uav>::kMaxWaypoints,
+              "the scenario's waypoint limit is the runtime's");
 
 std::unique_ptr<Companion> make_companion(const Scenario& s, const CompanionLinks& links) {
   if (s.vehicle == VehicleKind::Car) {

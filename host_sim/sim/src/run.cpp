@@ -206,7 +206,7 @@ struct Loop {
       if (p.planned) r.nodes_evaluated += p.nodes_evaluated;
       last.setpoint = p.target.cast<double>();
       last.state = plan_state_text(p.state, p.planned, p.mode);
-      if (p.state == MissionState::Arrived && r.outcome != "arrived") {
+      if (p.state == MissionState::Arrived && p.final_waypoint && r.outcome != "arrived") {
         r.outcome = "arrived";
         r.mission_time_s = now_s();
       }

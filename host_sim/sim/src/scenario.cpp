@@ -231,7 +231,7 @@ Scenario from_yaml(const YAML::Node& root, const std::string& file) {
   s.file = file;
   const Fields f(root, file, "");
   f.only({"name", "vehicle", "seed", "start", "goal", "start_yaw_deg", "goal_tolerance", "time_limit",
-          "physics_hz", "world", "sensor", "estimate", "planner", "uav", "car", "mission_end"});
+          "physics_hz", "world", "sensor", "estimate", "planner", "uav", "car", "mission_end", "waypoints"});
   s.name = f.has("name") ? f.text("name") : std::filesystem::path(file).stem().string();
   const auto v = f.text("vehicle");
   if (v == "uav") {
@@ -254,6 +254,18 @@ Scenario from_yaml(const YAML::Node& root, const std::string& file) {
   s.start = f.vec(f.need("start"), "start", dims, 3);
   s.goal = f.vec(f.need("goal"), "goal", dims, 3);
   if (s.vehicle == VehicleKind::Car) s.start.z() = s.goal.z() = 0.0;
+  if (f.has("waypoints")) {
+    const auto list = f.get("waypoints");
+    if (!list.IsSequence() || list.size() + 1 > kMaxMissionWaypoints)
+      f.fail(list, "waypoints",
+             "expected a list of at most " + std::to_string(kMaxMissionWaypoints - 1) +
+                 " points (the goal is the mission's last)");
+    for (std::size_t i = 0; i < list.size(); ++i) {
+      Vec3d w = f.vec(list[i], "waypoints[" + std::to_string(i) + "]", dims, 3);
+      if (s.vehicle == VehicleKind::Car) w.z() = 0.0;
+      s.waypoints.push_back(w);
+    }
+  }
   double yaw = 0;
   f.num("start_yaw_deg", yaw);
   s.start_yaw = yaw * M_PI / 180.0;

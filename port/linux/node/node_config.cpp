@@ -1,5 +1,7 @@
 #include "node_config.hpp"
 
+#include <array>
+
 #include <cerrno>
 #include <cmath>
 #include <cstdlib>
@@ -195,7 +197,7 @@ std::size_t max_cell_size(VehicleType vehicle) {
 std::optional<NodeConfig> load_node_config(IniFile& ini, ConfigError& error) {
   NodeConfig c;
   Reader r(ini, error);
-  std::string allow;
+  std::string allow, waypoints;
   const bool ok =
       r.number("node", "rate_hz", 1.0, 400.0, c.rate_hz) &&
       r.integer("node", "fifo_priority", 0, 99, c.fifo_priority) &&
@@ -249,6 +251,7 @@ std::optional<NodeConfig> load_node_config(IniFile& ini, ConfigError& error) {
       r.number("planner", "visit_weight", 0.0, 100.0, c.visit_weight) &&
       r.integer("planner", "stall_steps", 1, 60000, c.stall_steps) &&
       r.integer("planner", "escape_z_levels", 0, 8, c.escape_z_levels) &&
+      r.text("mission", "waypoints", waypoints) &&
       r.choice("mission", "end",
                std::map<std::string, drivers::MissionEnd>{{"hold", drivers::MissionEnd::Hold},
                                                           {"land", drivers::MissionEnd::Land},
@@ -298,6 +301,32 @@ std::optional<NodeConfig> load_node_config(IniFile& ini, ConfigError& error) {
     std::string item;
     while (std::getline(list, item, ',')) {
       if (!trim(item).empty()) c.points_allow_from.push_back(trim(item));
+    }
+  }
+  if (ini.find("mission", "waypoints") != nullptr) {
+    // "x, y, z; x, y, z; ..." (ENU, m), flown in order before [goal].
+    const int line = ini.find("mission", "waypoints")->line;
+    std::istringstream list(waypoints);
+    std::string item;
+    while (std::getline(list, item, ';')) {
+      if (trim(item).empty()) continue;
+      std::istringstream xyz(item);
+      std::array<double, 3> w{};
+      char comma1 = 0, comma2 = 0;
+      std::string rest;
+      if (!(xyz >> w[0] >> comma1 >> w[1] >> comma2 >> w[2]) || comma1 != ',' || comma2 != ',' ||
+          (xyz >> rest) || !std::isfinite(w[0]) || !std::isfinite(w[1]) || !std::isfinite(w[2]) ||
+          std::fabs(w[0]) > 1e5 || std::fabs(w[1]) > 1e5 || std::fabs(w[2]) > 1e4) {
+        error.message = where(ini, line) + "[mission] waypoints: '" + trim(item) +
+                        "' is not 'x, y, z' (m, ENU, within the [goal] limits)";
+        return std::nullopt;
+      }
+      c.waypoints.push_back(w);
+    }
+    if (c.waypoints.size() + 1 > kMaxMissionWaypoints) {
+      error.message = where(ini, line) + "[mission] waypoints: at most " +
+                      std::to_string(kMaxMissionWaypoints - 1) + " (the goal is the mission's last)";
+      return std::nullopt;
     }
   }
   const auto unknown = ini.unused();

@@ -3,6 +3,7 @@
 // The format, every key, its unit and default are documented in example.conf beside this file.
 #pragma once
 
+#include <array>
 #include <cstddef>
 #include <cstdint>
 #include <map>
@@ -48,6 +49,9 @@ class IniFile {
 enum class VehicleType : std::uint8_t { Uav, Car };
 enum class AutopilotProfile : std::uint8_t { Px4, ArduPilot };
 enum class CarActuation : std::uint8_t { VescAndDroneCanServo, DroneCanBoth };
+
+/// A mission's waypoints at most, [goal] included (drivers::VehicleRuntime's capacity).
+inline constexpr std::size_t kMaxMissionWaypoints = 16;
 
 struct NodeConfig {
   // [node]
@@ -103,6 +107,7 @@ struct NodeConfig {
   int stall_steps = 40;          ///< UAV: plan steps without progress before the dead-end escape
   int escape_z_levels = 0;       ///< UAV: escape lattice layers above and below the vehicle
   // [mission]
+  std::vector<std::array<double, 3>> waypoints;                 ///< flown in order before [goal] (ENU, m)
   drivers::MissionEnd mission_end = drivers::MissionEnd::Hold;  ///< at the goal and on shutdown
   // [goal] ENU, metres
   double goal_x = 0.0, goal_y = 0.0, goal_z = 0.0;

@@ -153,12 +153,20 @@ std::unique_ptr<NodeLoop> NodeLoop::open(const NodeConfig& c, OpenError& error, 
   rc.max_speed = static_cast<float>(c.max_speed_mps);
   rc.max_steer = static_cast<float>(c.max_steer_rad);
   rc.mission_end = c.mission_end;
-  const Vec3 goal(static_cast<float>(c.goal_x), static_cast<float>(c.goal_y), static_cast<float>(c.goal_z));
+  static_assert(
+      kMaxMissionWaypoints == UavRuntime::kMaxWaypoints && kMaxMissionWaypoints == CarRuntime::kMaxWaypoints,
+      "[mission] waypoints' limit is the runtime's");
+  Vec3 mission[kMaxMissionWaypoints];
+  std::size_t count = 0;
+  for (const auto& w : c.waypoints)
+    mission[count++] = Vec3(static_cast<float>(w[0]), static_cast<float>(w[1]), static_cast<float>(w[2]));
+  mission[count++] =
+      Vec3(static_cast<float>(c.goal_x), static_cast<float>(c.goal_y), static_cast<float>(c.goal_z));
   auto start = [&](auto& rt) {
     rt->add_point_source(*points);
     rt->add_point_source(n->obstacle_points_);
     rt->set_observer(&n->observer_);
-    rt->request_goal(goal);
+    if (!rt->request_mission(mission, count)) return false;
     if (rt->configure(rc) != drivers::RuntimeError::None) return false;
     rt->start();
     return true;

@@ -82,6 +82,8 @@ struct PlanReport {
   /// Where the vehicle is sent: a UAV's position setpoint, a car's next path node (its pose
   /// when it has none).
   Vec3 target = Vec3::Zero();
+  std::uint8_t waypoint = 0;   ///< the mission's waypoint flown to (0-based)
+  bool final_waypoint = true;  ///< it is the goal: arriving there ends the mission
 };
 
 /// What the runtime tells its platform. Every hook is optional (the defaults do nothing) and is
@@ -111,6 +113,7 @@ class VehicleRuntime {
   static constexpr std::uint32_t kMaxTickUs = 10000;  ///< the longest base tick
   static constexpr std::uint32_t kStatusPeriodUs = 5000000;
   static constexpr std::size_t kTaskCount = 4;
+  static constexpr std::size_t kMaxWaypoints = 16;  ///< a mission's waypoints, the goal included
 
   /// How often a task of the table runs.
   enum class TaskRate : std::uint8_t { EveryTick, PlanPeriod, StatusPeriod };
@@ -173,12 +176,27 @@ class VehicleRuntime {
   }
 
   /// The goal (ENU), handed to the stack once the vehicle follows: the link is Active, or a
-  /// car drives its own actuators. O(1).
-  void request_goal(const Vec3& goal) {
-    goal_ = goal;
+  /// car drives its own actuators. A mission of one waypoint. O(1).
+  void request_goal(const Vec3& goal) { (void)request_mission(&goal, 1); }
+
+  /// A mission: the waypoints (ENU) in order, the last one the goal; each is handed to the
+  /// stack when the vehicle has arrived at the one before, and the mission ends (as configured)
+  /// at the last. false, and nothing changes, when `count` is 0, above kMaxWaypoints, or a
+  /// waypoint is not finite. O(count).
+  bool request_mission(const Vec3* waypoints, std::size_t count) {
+    if (waypoints == nullptr || count == 0 || count > kMaxWaypoints) return false;
+    for (std::size_t i = 0; i < count; ++i)
+      if (!all_finite(waypoints[i])) return false;
+    for (std::size_t i = 0; i < count; ++i) waypoints_[i] = waypoints[i];
+    waypoint_count_ = count;
+    waypoint_ = 0;
     goal_wanted_ = true;
     goal_handed_ = false;
+    return true;
   }
+  /// The waypoint flown to now (0-based) and how many the mission has. O(1).
+  [[nodiscard]] std::size_t waypoint() const { return waypoint_; }
+  [[nodiscard]] std::size_t waypoint_count() const { return waypoint_count_; }
 
   /// Ends the mission now as configured (the goal reached, or the platform shutting down):
   /// from here on nothing but the end is sent (a car on CAN gets neutral commands). Hold
@@ -274,7 +292,7 @@ class VehicleRuntime {
     r.following = (kCar && actuation_ != nullptr) || r.link == LinkState::Active;
     ++counters_.plan_steps;
     if (r.following && goal_wanted_ && !goal_handed_) {
-      stack_.request_goal(goal_);
+      stack_.request_goal(waypoints_[waypoint_]);
       goal_handed_ = true;
     }
     // A pilot (or a failsafe) took the vehicle: the mission ends, nothing re-engages.
@@ -282,12 +300,22 @@ class VehicleRuntime {
     followed_ = r.following;
     if (observer_ != nullptr) observer_->on_plan_begin();
     const auto u = stack_.update(p, now);
+    const Vec3& goal = waypoints_[waypoint_];
     if (u.goal_accepted) {
-      if (observer_ != nullptr) observer_->on_goal(goal_, true, GoalError::None);
+      if (observer_ != nullptr) observer_->on_goal(goal, true, GoalError::None);
     } else if (u.goal_error != GoalError::None && counters_.goal_refusals++ == 0) {
-      if (observer_ != nullptr) observer_->on_goal(goal_, false, u.goal_error);
+      if (observer_ != nullptr) observer_->on_goal(goal, false, u.goal_error);
     }
-    if (u.step.state == MissionState::Arrived) end_mission();
+    r.waypoint = static_cast<std::uint8_t>(waypoint_);
+    r.final_waypoint = waypoint_ + 1 >= waypoint_count_;
+    if (u.step.state == MissionState::Arrived && goal_handed_ && !stack_.goal_pending()) {
+      if (r.final_waypoint) {
+        end_mission();
+      } else {
+        ++waypoint_;  // on to the next: the stack takes it in the next period
+        stack_.request_goal(waypoints_[waypoint_]);
+      }
+    }
     if (!ended_ || config_.mission_end == MissionEnd::Hold) {
       send(u.step.setpoint);
     } else if (kCar && actuation_ != nullptr) {
@@ -345,7 +373,8 @@ class VehicleRuntime {
   RuntimeObserver* observer_ = nullptr;
   RuntimeConfig config_{};
   RuntimeCounters counters_{};
-  Vec3 goal_ = Vec3::Zero();
+  Vec3 waypoints_[kMaxWaypoints] = {};
+  std::size_t waypoint_count_ = 0, waypoint_ = 0;
   bool goal_wanted_ = false, goal_handed_ = false;
   bool followed_ = false;  ///< the vehicle followed in the last plan period
   bool ended_ = false;     ///< end_mission() ran

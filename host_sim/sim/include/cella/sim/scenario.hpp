@@ -5,6 +5,7 @@
 #include <cstdint>
 #include <stdexcept>
 #include <string>
+#include <vector>
 
 #include "cella/sim/world.hpp"
 
@@ -112,6 +113,9 @@ struct PlannerConfig {
   bool unknown_is_free = false;
 };
 
+/// A mission's waypoints at most, the goal included (drivers::VehicleRuntime's capacity).
+inline constexpr std::size_t kMaxMissionWaypoints = 16;
+
 struct Scenario {
   std::string file;  ///< path it was read from
   std::string name;
@@ -121,6 +125,9 @@ struct Scenario {
   double start_yaw = 0.0;       ///< rad, ENU
   double goal_tolerance = 0.3;  ///< m
   double time_limit = 300.0;    ///< simulated s before the run is a failure
+  /// Waypoints flown in order before `goal` (the mission's last); cella_node: [mission]
+  /// waypoints.
+  std::vector<Vec3d> waypoints;
   /// At the goal: hold (stream the hold), land or rtl (a UAV: the autopilot lands it, the run
   /// ends once it disarmed), disarm (a car). cella_node: [mission] end.
   std::string mission_end = "hold";
