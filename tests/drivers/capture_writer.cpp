@@ -191,6 +191,16 @@ TEST(Captures, WriteTlogOfEveryMessageAndAnOffboardSession) {
     link.poll();
   }
   EXPECT_EQ(link.state(), LinkState::Active);
+  // The mission's end: the stream stops and MAV_CMD_NAV_LAND goes out (land where it is).
+  link.end_mission(cella::drivers::MissionEnd::Land);
+  const Micros ended = clock.now + 2000000;
+  while (clock.now < ended) {
+    clock.now += 10000;
+    ap.step(clock.now);
+    link.set_setpoint(target);
+    link.poll();
+  }
+  EXPECT_EQ(link.state(), LinkState::Standby);
   EXPECT_EQ(recorder.counters().oversize, 0u);
   const std::size_t total = recorder.counters().records;
   EXPECT_GT(total, explicit_records + 150);
@@ -204,7 +214,8 @@ TEST(Captures, WriteTlogOfEveryMessageAndAnOffboardSession) {
   std::fprintf(
       j, "],\"setpoint_ned\":{\"x\":2,\"y\":1,\"z\":-3,\"yaw\":%s,\"target_system\":1,\"type_mask\":2552},",
       jf(static_cast<float>(3.14159265358979323846 / 2.0)).c_str());  // east, in NED
-  std::fprintf(j, "\"min_setpoints\":%zu}\n", ap.setpoint_times.size());
+  std::fprintf(j, "\"min_setpoints\":%zu,\"end_command\":%u}\n", ap.setpoint_times.size(),
+               static_cast<unsigned>(mav::kCmdNavLand));
   std::fclose(j);
 }
 

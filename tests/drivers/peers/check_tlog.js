@@ -80,6 +80,20 @@ Readable.from(frames.map(f => Buffer.from(f))).pipe(splitter).pipe(new MavLinkPa
       }
     });
     if (setpoints < expected.min_setpoints) fail(`setpoints: ${setpoints}, the autopilot saw ${expected.min_setpoints}`);
+    // The mission's end: COMMAND_LONG end_command to the autopilot, params 5..7 NaN (land where it
+    // is), and no setpoint after the first one.
+    const session = packets.slice(expected.explicit.length);
+    const first = session.findIndex(p => p.header.msgid === 76 && decode(p)[nameOf(REGISTRY[76], 'command')] === expected.end_command);
+    if (first < 0) {
+      fail(`no COMMAND_LONG ${expected.end_command} after the session`);
+    } else {
+      const c = decode(session[first]);
+      const field = source => c[nameOf(REGISTRY[76], source)];
+      if (field('target_system') !== 1 || !['param5', 'param6', 'param7'].every(k => Number.isNaN(field(k))))
+        fail(`end command: target ${field('target_system')}, params 5..7 ${field('param5')} ${field('param6')} ${field('param7')}`);
+      const after = session.slice(first).filter(p => p.header.msgid === 84).length;
+      if (after !== 0) fail(`${after} setpoints after the end command`);
+    }
     const kinds = {};
     packets.forEach(p => { kinds[p.header.msgid] = (kinds[p.header.msgid] || 0) + 1; });
     console.log(`node-mavlink ${require(path.resolve(nodeDir, 'node_modules', 'node-mavlink', 'package.json')).version}: ` +
