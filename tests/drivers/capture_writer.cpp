@@ -182,24 +182,22 @@ TEST(Captures, WriteTlogOfEveryMessageAndAnOffboardSession) {
   SetpointEnu target;
   target.value = cella::Vec3(1.0f, 2.0f, 3.0f);  // ENU: east 1, north 2, up 3
   target.yaw = 0.0f;
+  // Both sides in 10 ms steps for `duration_us`, the target offered every step.
+  auto run_for = [&](Micros duration_us) {
+    const Micros end = clock.now + duration_us;
+    while (clock.now < end) {
+      clock.now += 10000;
+      ap.step(clock.now);
+      link.set_setpoint(target);
+      link.poll();
+    }
+  };
   link.engage();
-  const Micros end = clock.now + 8000000;
-  while (clock.now < end) {
-    clock.now += 10000;
-    ap.step(clock.now);
-    link.set_setpoint(target);
-    link.poll();
-  }
+  run_for(8000000);
   EXPECT_EQ(link.state(), LinkState::Active);
   // The mission's end: the stream stops and MAV_CMD_NAV_LAND goes out (land where it is).
   link.end_mission(cella::drivers::MissionEnd::Land);
-  const Micros ended = clock.now + 2000000;
-  while (clock.now < ended) {
-    clock.now += 10000;
-    ap.step(clock.now);
-    link.set_setpoint(target);
-    link.poll();
-  }
+  run_for(2000000);
   EXPECT_EQ(link.state(), LinkState::Standby);
   EXPECT_EQ(recorder.counters().oversize, 0u);
   const std::size_t total = recorder.counters().records;

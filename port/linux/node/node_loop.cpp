@@ -7,7 +7,6 @@
 #include <cstdarg>
 #include <cstdio>
 #include <cstring>
-#include <ctime>
 
 #include "node_devices.hpp"
 #include "obstacle_distance.hpp"
