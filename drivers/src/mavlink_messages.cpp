@@ -20,6 +20,16 @@ constexpr MessageInfo kMessages[] = {
     info_of<Odometry>(),
     info_of<Timesync>(),
     info_of<Statustext>(),
+    info_of<MissionCurrent>(),
+    info_of<MissionRequestList>(),
+    info_of<MissionCount>(),
+    info_of<MissionItemReached>(),
+    info_of<MissionAck>(),
+    info_of<GpsGlobalOrigin>(),
+    info_of<MissionRequestInt>(),
+    info_of<MissionItemInt>(),
+    info_of<CommandInt>(),
+    info_of<HomePosition>(),
 };
 
 }  // namespace

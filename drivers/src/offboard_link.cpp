@@ -287,7 +287,7 @@ void OffboardLink::poll() {
   parser_.push(in, io.bytes, [&](const mavlink::Frame& f, mavlink::ParseResult r) {
     if (r != mavlink::ParseResult::Frame || !accept(f)) return;
     handle(f, now);
-    if (frame_sink_ != nullptr) frame_sink_->on_frame(f);
+    for (std::size_t i = 0; i < sink_count_; ++i) frame_sinks_[i]->on_frame(f);
   });
   run_state(now);
   run_end_command(now);

@@ -16,8 +16,10 @@ add_test(NAME drivers_protocol_vectors COMMAND drivers_vectors_test)
 set_tests_properties(drivers_protocol_vectors PROPERTIES LABELS "protocol-vectors")
 
 cella_add_gtest(drivers_link_test
-  SOURCES offboard_link_test.cpp ardupilot_link_test.cpp
+  SOURCES offboard_link_test.cpp ardupilot_link_test.cpp mission_client_test.cpp
   LIBS cella_drivers LABELS "drivers")
+# The simulated autopilot's mission service (header only) is the client's peer.
+target_include_directories(drivers_link_test PRIVATE ${PROJECT_SOURCE_DIR}/host_sim/sim/include)
 
 cella_add_gtest(drivers_can_test
   SOURCES car_actuation_test.cpp dronecan_receiver_test.cpp can_node_test.cpp

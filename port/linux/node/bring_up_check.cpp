@@ -73,7 +73,7 @@ BringUpCheck::BringUpCheck(const NodeConfig& config, port::SerialStream& serial,
       can_(can),
       start_us_(clock.now_us()),
       link_(serial, clock, offboard_config(config, clock)) {
-  link_.set_frame_sink(&counter_);
+  link_.add_frame_sink(&counter_);
   if (can_ != nullptr && config_.vehicle == VehicleType::Car) {
     const drivers::CarActuationConfig ac = actuation_config(config_);
     actuation_error_ = drivers::check(ac);

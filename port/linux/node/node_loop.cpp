@@ -115,7 +115,7 @@ std::unique_ptr<NodeLoop> NodeLoop::open(const NodeConfig& c, OpenError& error, 
   }
   const drivers::OffboardConfig oc = offboard_config(c, *n->clock_);
   n->link_ = std::make_unique<drivers::OffboardLink>(*serial, *n->clock_, oc);
-  n->link_->set_frame_sink(&n->obstacle_points_);
+  n->link_->add_frame_sink(&n->obstacle_points_);
 
   // CAN actuation (car only).
   port::CanBus* can = devices.can;

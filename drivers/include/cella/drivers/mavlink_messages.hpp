@@ -19,9 +19,12 @@ namespace cella::drivers::mavlink {
 // MAV_CMD, MAV_RESULT, MAV_MODE_FLAG, MAV_FRAME values used by the driver.
 constexpr std::uint16_t kCmdNavReturnToLaunch = 20;
 constexpr std::uint16_t kCmdNavLand = 21;
+constexpr std::uint16_t kCmdNavWaypoint = 16;
 constexpr std::uint16_t kCmdDoSetMode = 176;
+constexpr std::uint16_t kCmdDoReposition = 192;
 constexpr std::uint16_t kCmdComponentArmDisarm = 400;
 constexpr std::uint16_t kCmdSetMessageInterval = 511;
+constexpr std::uint16_t kCmdRequestMessage = 512;
 enum class MavResult : std::uint8_t {
   Accepted = 0,
   TemporarilyRejected = 1,
@@ -35,6 +38,28 @@ constexpr std::uint8_t kModeFlagCustomModeEnabled = 0x01;
 constexpr std::uint8_t kModeFlagSafetyArmed = 0x80;
 constexpr std::uint8_t kFrameLocalNed = 1;
 constexpr std::uint8_t kFrameBodyNed = 8;
+constexpr std::uint8_t kFrameGlobal = 0;             ///< lat/lon (degE7 in *_INT), altitude AMSL
+constexpr std::uint8_t kFrameGlobalRelativeAlt = 3;  ///< altitude above home
+constexpr std::uint8_t kFrameLocalEnu = 4;
+constexpr std::uint8_t kFrameGlobalInt = 5;
+constexpr std::uint8_t kFrameGlobalRelativeAltInt = 6;
+constexpr std::uint8_t kMissionTypeMission = 0;
+/// MAV_MISSION_RESULT values used by the mission client.
+enum class MissionResult : std::uint8_t {
+  Accepted = 0,
+  Error = 1,
+  UnsupportedFrame = 2,
+  Unsupported = 3,
+  NoSpace = 4,
+  Invalid = 5,
+  InvalidSequence = 13,
+  Denied = 14,
+  OperationCancelled = 15,
+};
+/// MISSION_STATE (MISSION_CURRENT.mission_state).
+constexpr std::uint8_t kMissionStateNoMission = 1;
+constexpr std::uint8_t kMissionStateActive = 3;
+constexpr std::uint8_t kMissionStateComplete = 5;
 constexpr std::uint8_t kMavTypeGcs = 6;
 constexpr std::uint8_t kMavTypeOnboardController = 18;
 constexpr std::uint8_t kMavTypeGroundRover = 10;
@@ -239,6 +264,173 @@ struct Odometry {
     f(m.time_usec, m.x, m.y, m.z, m.q, m.vx, m.vy, m.vz, m.rollspeed, m.pitchspeed, m.yawspeed);
     f(m.pose_covariance, m.velocity_covariance, m.frame_id, m.child_frame_id, m.reset_counter);
     f(m.estimator_type, m.quality);
+  }
+};
+
+// The mission protocol (mavlink.io "Mission Protocol"): a download is MISSION_REQUEST_LIST ->
+// MISSION_COUNT, then MISSION_REQUEST_INT -> MISSION_ITEM_INT per item, then MISSION_ACK.
+struct MissionCurrent {
+  static constexpr std::uint32_t kId = 42;
+  static constexpr std::uint8_t kCrcExtra = 28;
+  static constexpr std::uint8_t kMaxLen = 18;
+  std::uint16_t seq = 0;
+  std::uint16_t total = 0;            // extension; UINT16_MAX: no mission
+  std::uint8_t mission_state = 0;     // extension: MISSION_STATE
+  std::uint8_t mission_mode = 0;      // extension: 1 when executing the mission
+  std::uint32_t mission_id = 0;       // extension
+  std::uint32_t fence_id = 0;         // extension
+  std::uint32_t rally_points_id = 0;  // extension
+  template <class Self, class F>
+  static constexpr void fields(Self& m, F& f) {
+    f(m.seq, m.total, m.mission_state, m.mission_mode, m.mission_id, m.fence_id, m.rally_points_id);
+  }
+};
+
+struct MissionRequestList {
+  static constexpr std::uint32_t kId = 43;
+  static constexpr std::uint8_t kCrcExtra = 132;
+  static constexpr std::uint8_t kMaxLen = 3;
+  std::uint8_t target_system = 0;
+  std::uint8_t target_component = 0;
+  std::uint8_t mission_type = kMissionTypeMission;  // extension
+  template <class Self, class F>
+  static constexpr void fields(Self& m, F& f) {
+    f(m.target_system, m.target_component, m.mission_type);
+  }
+};
+
+struct MissionCount {
+  static constexpr std::uint32_t kId = 44;
+  static constexpr std::uint8_t kCrcExtra = 221;
+  static constexpr std::uint8_t kMaxLen = 9;
+  std::uint16_t count = 0;
+  std::uint8_t target_system = 0;
+  std::uint8_t target_component = 0;
+  std::uint8_t mission_type = kMissionTypeMission;  // extension
+  std::uint32_t opaque_id = 0;                      // extension
+  template <class Self, class F>
+  static constexpr void fields(Self& m, F& f) {
+    f(m.count, m.target_system, m.target_component, m.mission_type, m.opaque_id);
+  }
+};
+
+struct MissionItemReached {
+  static constexpr std::uint32_t kId = 46;
+  static constexpr std::uint8_t kCrcExtra = 11;
+  static constexpr std::uint8_t kMaxLen = 2;
+  std::uint16_t seq = 0;
+  template <class Self, class F>
+  static constexpr void fields(Self& m, F& f) {
+    f(m.seq);
+  }
+};
+
+struct MissionAck {
+  static constexpr std::uint32_t kId = 47;
+  static constexpr std::uint8_t kCrcExtra = 153;
+  static constexpr std::uint8_t kMaxLen = 8;
+  std::uint8_t target_system = 0;
+  std::uint8_t target_component = 0;
+  std::uint8_t type = 0;                            ///< MAV_MISSION_RESULT
+  std::uint8_t mission_type = kMissionTypeMission;  // extension
+  std::uint32_t opaque_id = 0;                      // extension
+  template <class Self, class F>
+  static constexpr void fields(Self& m, F& f) {
+    f(m.target_system, m.target_component, m.type, m.mission_type, m.opaque_id);
+  }
+};
+
+/// The local frame's origin (the EKF origin): what a global position is projected around.
+struct GpsGlobalOrigin {
+  static constexpr std::uint32_t kId = 49;
+  static constexpr std::uint8_t kCrcExtra = 39;
+  static constexpr std::uint8_t kMaxLen = 20;
+  std::int32_t latitude = 0;    ///< degE7
+  std::int32_t longitude = 0;   ///< degE7
+  std::int32_t altitude = 0;    ///< mm, AMSL
+  std::uint64_t time_usec = 0;  // extension
+  template <class Self, class F>
+  static constexpr void fields(Self& m, F& f) {
+    f(m.latitude, m.longitude, m.altitude, m.time_usec);
+  }
+};
+
+struct MissionRequestInt {
+  static constexpr std::uint32_t kId = 51;
+  static constexpr std::uint8_t kCrcExtra = 196;
+  static constexpr std::uint8_t kMaxLen = 5;
+  std::uint16_t seq = 0;
+  std::uint8_t target_system = 0;
+  std::uint8_t target_component = 0;
+  std::uint8_t mission_type = kMissionTypeMission;  // extension
+  template <class Self, class F>
+  static constexpr void fields(Self& m, F& f) {
+    f(m.seq, m.target_system, m.target_component, m.mission_type);
+  }
+};
+
+/// A mission item. x, y: degE7 in global frames, metres * 1e4 in local ones; z: metres.
+struct MissionItemInt {
+  static constexpr std::uint32_t kId = 73;
+  static constexpr std::uint8_t kCrcExtra = 38;
+  static constexpr std::uint8_t kMaxLen = 38;
+  float param1 = 0, param2 = 0, param3 = 0, param4 = 0;
+  std::int32_t x = 0;
+  std::int32_t y = 0;
+  float z = 0;
+  std::uint16_t seq = 0;
+  std::uint16_t command = 0;  ///< MAV_CMD
+  std::uint8_t target_system = 0;
+  std::uint8_t target_component = 0;
+  std::uint8_t frame = 0;  ///< MAV_FRAME
+  std::uint8_t current = 0;
+  std::uint8_t autocontinue = 1;
+  std::uint8_t mission_type = kMissionTypeMission;  // extension
+  template <class Self, class F>
+  static constexpr void fields(Self& m, F& f) {
+    f(m.param1, m.param2, m.param3, m.param4, m.x, m.y, m.z, m.seq, m.command);
+    f(m.target_system, m.target_component, m.frame, m.current, m.autocontinue, m.mission_type);
+  }
+};
+
+/// A command with a position: x, y as in MISSION_ITEM_INT.
+struct CommandInt {
+  static constexpr std::uint32_t kId = 75;
+  static constexpr std::uint8_t kCrcExtra = 158;
+  static constexpr std::uint8_t kMaxLen = 35;
+  float param1 = 0, param2 = 0, param3 = 0, param4 = 0;
+  std::int32_t x = 0;
+  std::int32_t y = 0;
+  float z = 0;
+  std::uint16_t command = 0;
+  std::uint8_t target_system = 0;
+  std::uint8_t target_component = 0;
+  std::uint8_t frame = 0;
+  std::uint8_t current = 0;
+  std::uint8_t autocontinue = 0;
+  template <class Self, class F>
+  static constexpr void fields(Self& m, F& f) {
+    f(m.param1, m.param2, m.param3, m.param4, m.x, m.y, m.z, m.command);
+    f(m.target_system, m.target_component, m.frame, m.current, m.autocontinue);
+  }
+};
+
+/// Home: where relative altitudes are measured from, also in the local frame (x, y, z NED).
+struct HomePosition {
+  static constexpr std::uint32_t kId = 242;
+  static constexpr std::uint8_t kCrcExtra = 104;
+  static constexpr std::uint8_t kMaxLen = 60;
+  std::int32_t latitude = 0;   ///< degE7
+  std::int32_t longitude = 0;  ///< degE7
+  std::int32_t altitude = 0;   ///< mm, AMSL
+  float x = 0, y = 0, z = 0;   ///< m, local NED
+  float q[4] = {1, 0, 0, 0};
+  float approach_x = 0, approach_y = 0, approach_z = 0;
+  std::uint64_t time_usec = 0;  // extension
+  template <class Self, class F>
+  static constexpr void fields(Self& m, F& f) {
+    f(m.latitude, m.longitude, m.altitude, m.x, m.y, m.z, m.q, m.approach_x, m.approach_y, m.approach_z);
+    f(m.time_usec);
   }
 };
 

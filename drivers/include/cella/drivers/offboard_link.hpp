@@ -264,6 +264,7 @@ class OffboardLink {
   static constexpr std::size_t kMaxReadPerPoll = 1024;
   static constexpr std::size_t kTxCapacity = 1024;
   static constexpr std::size_t kEventCapacity = 16;
+  static constexpr std::size_t kMaxFrameSinks = 3;
 
   OffboardLink(port::SerialStream& serial, port::Clock& clock, const OffboardConfig& config);
 
@@ -280,12 +281,17 @@ class OffboardLink {
   SetpointError set_setpoint(const SetpointEnu& sp);
 
   /// Reads at most kMaxReadPerPoll bytes, handles their frames (and hands each accepted one
-  /// to the frame sink), runs the state machine and sends what is due (heartbeat, setpoint,
-  /// command). Never blocks; O(kMaxReadPerPoll) plus the sink's work.
+  /// to the frame sinks), runs the state machine and sends what is due (heartbeat, setpoint,
+  /// command). Never blocks; O(kMaxReadPerPoll) plus the sinks' work.
   void poll();
 
-  /// Where poll() hands every accepted frame; null (the default) for nowhere. O(1).
-  void set_frame_sink(AcceptedFrameSink* sink) { frame_sink_ = sink; }
+  /// Adds a reader poll() hands every accepted frame, in the order added; false (nothing
+  /// changes) when kMaxFrameSinks are taken or `sink` is null. O(1).
+  bool add_frame_sink(AcceptedFrameSink* sink) {
+    if (sink == nullptr || sink_count_ == kMaxFrameSinks) return false;
+    frame_sinks_[sink_count_++] = sink;
+    return true;
+  }
 
   /// Queues any other message (OBSTACLE_DISTANCE for PX4's collision prevention, ODOMETRY
   /// from a VIO, ...) with this link's ids and sequence; sent by the next poll(). The caller
@@ -360,7 +366,8 @@ class OffboardLink {
   port::Clock& clock_;
   OffboardConfig config_;
   mavlink::Parser parser_;
-  AcceptedFrameSink* frame_sink_ = nullptr;
+  AcceptedFrameSink* frame_sinks_[kMaxFrameSinks] = {};
+  std::size_t sink_count_ = 0;
   TxQueue<kTxCapacity> tx_;
   std::uint8_t seq_ = 0;
 
