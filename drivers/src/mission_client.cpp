@@ -371,6 +371,11 @@ void MissionClient::ack_command(const mav::Frame& f, std::uint16_t command, mav:
 void MissionClient::handle_command(const mav::CommandInt& c, const mav::Frame& f) {
   if (c.command != mav::kCmdDoReposition) return;  // not ours to answer
   Vec3 p;
+  if (!goto_allowed_) {
+    ++counters_.goto_refused;
+    ack_command(f, c.command, mav::MavResult::Denied);
+    return;
+  }
   if (placeable(c.frame) == 1) {
     ++counters_.goto_refused;
     ack_command(f, c.command, mav::MavResult::TemporarilyRejected);
@@ -400,7 +405,7 @@ void MissionClient::handle_command(const mav::CommandInt& c, const mav::Frame& f
 void MissionClient::handle_target(const mav::SetPositionTargetLocalNed& t) {
   if (t.coordinate_frame != mav::kFrameLocalNed || (t.type_mask & kPositionIgnoreBits) != 0) return;
   const Vec3 p = ned_to_enu(Vec3(t.x, t.y, t.z));
-  if (!std::isfinite(p.x()) || !std::isfinite(p.y()) || !std::isfinite(p.z())) {
+  if (!goto_allowed_ || !std::isfinite(p.x()) || !std::isfinite(p.y()) || !std::isfinite(p.z())) {
     ++counters_.goto_refused;
     return;
   }

@@ -169,6 +169,54 @@ TEST(Captures, WriteTlogOfEveryMessageAndAnOffboardSession) {
   std::snprintf(st.text, sizeof st.text, "%s", "PreArm: Need Position Estimate");
   put(mav::encode_message(h, st, buf, sizeof buf), 253,
       "\"severity\":3,\"text\":\"PreArm: Need Position Estimate\"");
+  // The mission protocol, the origin and home, and a positional command.
+  mav::MissionCurrent mc;
+  mc.seq = 3, mc.total = 7, mc.mission_state = mav::kMissionStateActive, mc.mission_mode = 1;
+  put(mav::encode_message(h, mc, buf, sizeof buf), 42,
+      "\"seq\":3,\"total\":7,\"mission_state\":3,\"mission_mode\":1");
+  mav::MissionRequestList mrl;
+  mrl.target_system = 1, mrl.target_component = 1;
+  put(mav::encode_message(h, mrl, buf, sizeof buf), 43,
+      "\"target_system\":1,\"target_component\":1,\"mission_type\":0");
+  mav::MissionCount mcount;
+  mcount.count = 12, mcount.target_system = 1, mcount.target_component = 191, mcount.opaque_id = 0xCAFE;
+  put(mav::encode_message(h, mcount, buf, sizeof buf), 44,
+      "\"count\":12,\"target_system\":1,\"target_component\":191,\"opaque_id\":51966");
+  mav::MissionItemReached reached;
+  reached.seq = 513;
+  put(mav::encode_message(h, reached, buf, sizeof buf), 46, "\"seq\":513");
+  mav::MissionAck mack;
+  mack.target_system = 1, mack.target_component = 1, mack.type = 4;
+  put(mav::encode_message(h, mack, buf, sizeof buf), 47,
+      "\"target_system\":1,\"target_component\":1,\"type\":4");
+  mav::GpsGlobalOrigin origin;
+  origin.latitude = 473977420, origin.longitude = -85455940, origin.altitude = 488123;
+  origin.time_usec = 987654321ull;
+  put(mav::encode_message(h, origin, buf, sizeof buf), 49,
+      "\"latitude\":473977420,\"longitude\":-85455940,\"altitude\":488123,\"time_usec\":\"987654321\"");
+  mav::MissionRequestInt mri;
+  mri.seq = 2, mri.target_system = 1, mri.target_component = 1;
+  put(mav::encode_message(h, mri, buf, sizeof buf), 51,
+      "\"seq\":2,\"target_system\":1,\"target_component\":1");
+  mav::MissionItemInt item;
+  item.param1 = 0.5f, item.param4 = std::nanf(""), item.x = 15000, item.y = -22500, item.z = -3.0f;
+  item.seq = 2, item.command = 16, item.target_system = 1, item.target_component = 191, item.frame = 1;
+  item.current = 0, item.autocontinue = 1;
+  put(mav::encode_message(h, item, buf, sizeof buf), 73,
+      "\"param1\":0.5,\"param4\":\"NaN\",\"x\":15000,\"y\":-22500,\"z\":-3,\"seq\":2,\"command\":16,"
+      "\"target_system\":1,\"target_component\":191,\"frame\":1,\"autocontinue\":1");
+  mav::CommandInt ci;
+  ci.param1 = -1.0f, ci.x = 473978420, ci.y = 85455940, ci.z = 12.5f, ci.command = 192;
+  ci.target_system = 1, ci.target_component = 191, ci.frame = 6;
+  put(mav::encode_message(h, ci, buf, sizeof buf), 75,
+      "\"param1\":-1,\"x\":473978420,\"y\":85455940,\"z\":12.5,\"command\":192,\"target_system\":1,"
+      "\"target_component\":191,\"frame\":6");
+  mav::HomePosition home;
+  home.latitude = 473977420, home.longitude = 85455940, home.altitude = 488000;
+  home.x = 0.25f, home.y = -0.5f, home.z = -0.125f, home.approach_z = 1.0f, home.time_usec = 42ull;
+  put(mav::encode_message(h, home, buf, sizeof buf), 242,
+      "\"latitude\":473977420,\"longitude\":85455940,\"altitude\":488000,\"x\":0.25,\"y\":-0.5,"
+      "\"z\":-0.125,\"q\":[1,0,0,0],\"approach_z\":1,\"time_usec\":\"42\"");
   const std::size_t explicit_records = expected.size();
   ASSERT_EQ(recorder.counters().records, explicit_records);
 

@@ -127,4 +127,18 @@ TEST(NodeConfig, MissionWaypointsAndEndAreParsed) {
   expect_error(std::string(kMinimal) + "[mission]\nend = crash\n", "[mission] end: 'crash' is not one of");
 }
 
+TEST(NodeConfig, TheAutopilotsMissionNeedsNoGoal) {
+  ConfigError e;
+  EXPECT_EQ(parse(kMinimal, e)->mission_source, NodeConfig::MissionSource::Config);
+  const auto c = parse("[mavlink]\ndevice = /dev/ttyUSB0\n[mission]\nsource = autopilot\nend = land\n", e);
+  ASSERT_TRUE(c) << e.message;
+  EXPECT_EQ(c->mission_source, NodeConfig::MissionSource::Autopilot);
+  EXPECT_FALSE(c->goal_set);
+  expect_error("[mavlink]\ndevice = /dev/ttyUSB0\n",
+               "[goal] x, y and z are required (or [mission] source = autopilot)");
+  expect_error(std::string(kMinimal) + "[mission]\nsource = autopilot\nwaypoints = 1, 2, 3\n",
+               "t.conf:9: [mission] waypoints: not with source = autopilot");
+  expect_error(std::string(kMinimal) + "[mission]\nsource = gcs\n", "[mission] source: 'gcs' is not one of");
+}
+
 }  // namespace

@@ -253,3 +253,98 @@ TEST(Mission, WaypointsAreFlownInOrderThroughCellaNodesLoop) {
 }
 
 }  // namespace
+
+namespace {
+
+// The companion's mission-protocol frames in a run's .tlog, in order.
+struct MissionFrames {
+  int list_requests = 0, item_requests = 0, acks_accepted = 0, goto_acks_accepted = 0;
+  std::vector<std::uint16_t> reached;
+};
+
+MissionFrames read_mission_frames(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  const std::vector<std::uint8_t> bytes{std::istreambuf_iterator<char>(in), {}};
+  namespace mav = drivers::mavlink;
+  mav::Parser parser;
+  MissionFrames out;
+  std::size_t at = 0;
+  while (at + 8 + 12 <= bytes.size()) {
+    const std::uint8_t* f = bytes.data() + at + 8;
+    const std::size_t n = 10u + f[1] + 2u + ((f[2] & 1u) ? 13u : 0u);
+    if (f[0] != 0xFD || at + 8 + n > bytes.size()) break;
+    parser.push(f, n, [&](const mav::Frame& fr, mav::ParseResult r) {
+      if (r != mav::ParseResult::Frame || fr.compid != 191) return;
+      mav::MissionRequestList list;
+      mav::MissionRequestInt req;
+      mav::MissionAck ack;
+      mav::MissionItemReached reached;
+      mav::CommandAck cack;
+      if (mav::decode_message(fr, list)) ++out.list_requests;
+      if (mav::decode_message(fr, req)) ++out.item_requests;
+      if (mav::decode_message(fr, ack) && ack.type == 0) ++out.acks_accepted;
+      if (mav::decode_message(fr, reached)) out.reached.push_back(reached.seq);
+      if (mav::decode_message(fr, cack) && cack.command == mav::kCmdDoReposition && cack.result == 0)
+        ++out.goto_acks_accepted;
+    });
+    at += 8 + n;
+  }
+  return out;
+}
+
+// The wall scenario's mission of three waypoints as the simulated autopilot's own (uploaded
+// as a ground station does): cella_node's loop with [mission] source = autopilot downloads it,
+// flies it in order, reports each waypoint reached, and sends the same stream as cella-sim's
+// companion downloading the same mission.
+TEST(Mission, TheAutopilotsMissionIsDownloadedAndFlownInOrder) {
+  sim::Scenario s = sim::load_scenario(std::string(CELLA_SCENARIOS) + "/wall.yaml");
+  s.waypoints = {sim::Vec3d(2.0, -3.5, 2.5), sim::Vec3d(5.0, -3.5, 2.5)};
+  s.mission_source = "autopilot";
+  const std::string conf =
+      read_text(std::string(CELLA_NODE_CONFS) + "/wall.conf") + "\n[mission]\nsource = autopilot\n";
+  const sim::RunResult sim_run = sim::run_scenario(s, s.seed, sim::RunOptions{});
+  const sim::RunResult node_run = fly_node(s, s.seed, conf, capture_dir("autopilot_mission"));
+  EXPECT_EQ(node_run.outcome, "arrived");
+  EXPECT_EQ(node_run.collisions, 0);
+  EXPECT_NE(node_run.setpoint_hash, 0u);
+  EXPECT_EQ(node_run.setpoint_hash, sim_run.setpoint_hash);
+  std::size_t next = 0;
+  for (const auto& t : node_run.trajectory) {
+    if (next < s.waypoints.size() && (t.truth - s.waypoints[next]).norm() < s.goal_tolerance + 0.2) ++next;
+  }
+  EXPECT_EQ(next, s.waypoints.size()) << "waypoints reached in order: " << next;
+  EXPECT_LT((node_run.trajectory.back().truth - s.goal).norm(), s.goal_tolerance + 0.1);
+  const MissionFrames m = read_mission_frames(node_run.mavlink_capture);
+  EXPECT_EQ(m.list_requests, 1);
+  EXPECT_EQ(m.item_requests, 3);
+  EXPECT_EQ(m.acks_accepted, 1);
+  EXPECT_EQ(m.reached, (std::vector<std::uint16_t>{0, 1, 2}));
+}
+
+// A ground station's go-to in flight (COMMAND_INT DO_REPOSITION, routed by the autopilot) sends
+// the vehicle to a new destination on this side of the wall instead of the goal behind it;
+// cella_node's loop and cella-sim's companion answer and fly it alike.
+TEST(Mission, AGroundStationsGoToChangesTheDestinationInFlight) {
+  sim::Scenario s = sim::load_scenario(std::string(CELLA_SCENARIOS) + "/wall.yaml");
+  s.goto_time_s = 8.0;
+  s.goto_position = sim::Vec3d(1.0, 3.5, 2.0);
+  const std::string conf = read_text(std::string(CELLA_NODE_CONFS) + "/wall.conf");
+  const sim::RunResult sim_run = sim::run_scenario(s, s.seed, sim::RunOptions{});
+  const sim::RunResult node_run = fly_node(s, s.seed, conf, capture_dir("goto"));
+  EXPECT_EQ(node_run.outcome, "arrived");
+  EXPECT_EQ(node_run.collisions, 0);
+  EXPECT_EQ(node_run.setpoint_hash, sim_run.setpoint_hash);
+  ASSERT_FALSE(node_run.trajectory.empty());
+  EXPECT_LT((node_run.trajectory.back().truth - s.goto_position).norm(), s.goal_tolerance + 0.1);
+  double max_x = -1e9;
+  bool moved_before = false;
+  for (const auto& t : node_run.trajectory) {
+    max_x = std::max(max_x, t.truth.x());
+    if (t.t < s.goto_time_s && t.truth.x() > 0.5) moved_before = true;
+  }
+  EXPECT_TRUE(moved_before) << "it was flying toward the goal when the go-to came";
+  EXPECT_LT(max_x, 3.5 - 0.35) << "it never went past the wall to the old goal";
+  EXPECT_EQ(read_mission_frames(node_run.mavlink_capture).goto_acks_accepted, 1);
+}
+
+}  // namespace

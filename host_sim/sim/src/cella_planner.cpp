@@ -203,7 +203,8 @@ class RuntimeCompanion final : public Companion, private drivers::RuntimeObserve
         actuation_(Stack::kCar && l.can != nullptr
                        ? std::make_unique<drivers::CarActuation>(*l.can, l.clock, vesc_in_rpm_mode())
                        : nullptr),
-        runtime_(std::make_unique<Runtime>(l.clock, *stack_, link_, actuation_.get())) {
+        runtime_(std::make_unique<Runtime>(l.clock, *stack_, link_, actuation_.get())),
+        mission_(link_, l.clock) {
     // Centred at the origin as cella_node's: the first depth frame moves the window to the vehicle.
     if (stack_->configure(stack_config<Stack>(settings_of(s)), Vec3::Zero()) != StackError::None)
       throw std::runtime_error(s.file + ": the vehicle stack refuses the planner/vehicle/sensor settings");
@@ -216,10 +217,16 @@ class RuntimeCompanion final : public Companion, private drivers::RuntimeObserve
       throw std::runtime_error(s.file + ": planner.rate_hz: no schedule fits it");
     runtime_->add_point_source(l.points);
     runtime_->set_observer(this);
+    // The mission client as cella_node's: a ground station's go-to always, the autopilot's
+    // mission with mission_source autopilot.
+    (void)mission_.configure(drivers::MissionClientConfig{});
+    link_.add_frame_sink(&mission_);
+    const bool from_autopilot = s.mission_source == "autopilot";
+    runtime_->set_mission_client(&mission_, from_autopilot);
     std::vector<Vec3> mission;
     for (const Vec3d& w : s.waypoints) mission.push_back(f(w));
     mission.push_back(f(s.goal));
-    if (!runtime_->request_mission(mission.data(), mission.size()))
+    if (!from_autopilot && !runtime_->request_mission(mission.data(), mission.size()))
       throw std::runtime_error(s.file + ": the mission's waypoints are refused");
     runtime_->start();
   }
@@ -254,6 +261,7 @@ class RuntimeCompanion final : public Companion, private drivers::RuntimeObserve
   drivers::OffboardLink link_;
   std::unique_ptr<drivers::CarActuation> actuation_;
   std::unique_ptr<Runtime> runtime_;
+  drivers::MissionClient mission_;
   drivers::PlanReport last_{};
   std::uint64_t periods_ = 0;
   std::chrono::steady_clock::time_point t0_{};

@@ -81,9 +81,18 @@ struct MavlinkPath {
       tap = std::make_unique<port::SerialTap>(link.a(), clock, *tlog);
       companion_side = tap.get();
     }
+    // mission_source autopilot: the waypoints and the goal are the autopilot's mission, as a
+    // ground station uploads it (local NED), for the companion to download.
+    if (s.mission_source == "autopilot") {
+      std::vector<Vec3> mission;
+      for (const Vec3d& w : s.waypoints) mission.push_back(w.cast<float>());
+      mission.push_back(s.goal.cast<float>());
+      px4.mission.items = SimMission::local_ned_waypoints(mission);
+    }
     const CompanionLinks links{clock, *companion_side, sensor_points, can};
     companion = factory ? factory(s, links) : make_companion(s, links);
   }
+  bool goto_sent = false;
 };
 
 // The car's CAN path: the companion's CarActuation -> (tap -> candump -L) -> bus -> SimCarCan
@@ -197,6 +206,10 @@ struct Loop {
   // autopilot has landed the vehicle and disarmed.
   void run_companion(port::Micros end_us) {
     Companion& c = *mavlink->companion;
+    if (s.goto_time_s >= 0.0 && !mavlink->goto_sent && now_s() >= s.goto_time_s) {
+      mavlink->px4.send_from_gcs(SimMission::goto_command(1, 191, s.goto_position.cast<float>()));
+      mavlink->goto_sent = true;
+    }
     c.run_until_us(end_us);
     if (c.plan_periods() == mavlink->periods_seen) return;
     mavlink->periods_seen = c.plan_periods();
@@ -214,7 +227,11 @@ struct Loop {
       last.state = std::string("link:") + drivers::to_string(p.link);  // the autopilot flies itself
     }
     const bool autopilot_ends = s.mission_end == "land" || s.mission_end == "rtl";
-    if (r.outcome == "arrived" && (!autopilot_ends || !mavlink->px4.armed())) done = true;
+    if (r.outcome == "arrived" && (!autopilot_ends || !mavlink->px4.armed())) {
+      done = true;
+      // Two more link ticks, so what the last period queued (MISSION_ITEM_REACHED) goes out.
+      c.run_until_us(clock.now_us() + 2 * drivers::VehicleRuntime<profile::Tx2Uav>::kMaxTickUs);
+    }
     log_sample();
   }
 

@@ -231,7 +231,8 @@ Scenario from_yaml(const YAML::Node& root, const std::string& file) {
   s.file = file;
   const Fields f(root, file, "");
   f.only({"name", "vehicle", "seed", "start", "goal", "start_yaw_deg", "goal_tolerance", "time_limit",
-          "physics_hz", "world", "sensor", "estimate", "planner", "uav", "car", "mission_end", "waypoints"});
+          "physics_hz", "world", "sensor", "estimate", "planner", "uav", "car", "mission_end", "waypoints",
+          "mission_source", "goto"});
   s.name = f.has("name") ? f.text("name") : std::filesystem::path(file).stem().string();
   const auto v = f.text("vehicle");
   if (v == "uav") {
@@ -279,6 +280,19 @@ Scenario from_yaml(const YAML::Node& root, const std::string& file) {
     if (!known)
       f.fail(f.get("mission_end"), "mission_end",
              uav ? "a uav ends with 'hold', 'land' or 'rtl'" : "a car ends with 'hold' or 'disarm'");
+  }
+  if (f.has("mission_source")) {
+    s.mission_source = f.text("mission_source");
+    if (s.mission_source != "config" && s.mission_source != "autopilot")
+      f.fail(f.get("mission_source"), "mission_source", "must be 'config' or 'autopilot'");
+  }
+  if (f.has("goto")) {
+    const Fields g(f.get("goto"), file, "goto");
+    g.only({"time", "position"});
+    (void)g.need("time");
+    g.num("time", s.goto_time_s, 0.0);
+    s.goto_position = g.vec(g.need("position"), "goto.position", dims, 3);
+    if (s.vehicle == VehicleKind::Car) s.goto_position.z() = 0.0;
   }
   f.num("physics_hz", s.physics_hz, 20.0);
   read_world(s, Fields(f.need("world"), file, "world"));

@@ -71,7 +71,23 @@ void SimPx4::set_mode(std::uint8_t main_mode, std::uint16_t command, port::Micro
   if (with_ack) ack(command, static_cast<std::uint8_t>(mav::MavResult::Accepted));
 }
 
+void SimPx4::send_from_gcs(const mav::CommandInt& c) {
+  mav::FrameHeader h;
+  h.seq = gcs_seq_++;
+  h.sysid = 255;   // a ground station's, routed on by the autopilot
+  h.compid = 190;  // MAV_COMP_ID_MISSIONPLANNER
+  std::uint8_t buf[mav::kMaxFrameLen];
+  const std::size_t n = mav::encode_message(h, c, buf, sizeof buf);
+  std::size_t off = 0;
+  while (off < n) {
+    const auto io = serial_.write(buf + off, n - off);
+    if (io.status != port::SerialStatus::Ok || io.bytes == 0) break;
+    off += io.bytes;
+  }
+}
+
 void SimPx4::handle(const mav::Frame& f, port::Micros now, const Vec3d& est_position) {
+  if (mission.handle(f, [this](const auto& m) { send(m); })) return;
   mav::CommandLong cmd;
   mav::SetMode sm;
   mav::SetPositionTargetLocalNed sp;

@@ -252,6 +252,11 @@ std::optional<NodeConfig> load_node_config(IniFile& ini, ConfigError& error) {
       r.integer("planner", "stall_steps", 1, 60000, c.stall_steps) &&
       r.integer("planner", "escape_z_levels", 0, 8, c.escape_z_levels) &&
       r.text("mission", "waypoints", waypoints) &&
+      r.choice("mission", "source",
+               std::map<std::string, NodeConfig::MissionSource>{
+                   {"config", NodeConfig::MissionSource::Config},
+                   {"autopilot", NodeConfig::MissionSource::Autopilot}},
+               c.mission_source) &&
       r.choice("mission", "end",
                std::map<std::string, drivers::MissionEnd>{{"hold", drivers::MissionEnd::Hold},
                                                           {"land", drivers::MissionEnd::Land},
@@ -262,12 +267,19 @@ std::optional<NodeConfig> load_node_config(IniFile& ini, ConfigError& error) {
       r.number("goal", "z", -1e4, 1e4, c.goal_z);
   if (!ok) return std::nullopt;
 
-  if (ini.find("goal", "x") == nullptr || ini.find("goal", "y") == nullptr ||
-      ini.find("goal", "z") == nullptr) {
-    error.message = ini.name() + ": [goal] x, y and z are required";
+  const bool from_autopilot = c.mission_source == NodeConfig::MissionSource::Autopilot;
+  if (from_autopilot && ini.find("mission", "waypoints") != nullptr) {
+    error.message = where(ini, ini.find("mission", "waypoints")->line) +
+                    "[mission] waypoints: not with source = autopilot (the autopilot's mission is flown)";
     return std::nullopt;
   }
-  c.goal_set = true;
+  const bool goal_given = ini.find("goal", "x") != nullptr && ini.find("goal", "y") != nullptr &&
+                          ini.find("goal", "z") != nullptr;
+  if (!goal_given && !from_autopilot) {
+    error.message = ini.name() + ": [goal] x, y and z are required (or [mission] source = autopilot)";
+    return std::nullopt;
+  }
+  c.goal_set = goal_given;
   const bool uav = c.vehicle == VehicleType::Uav;
   if (uav ? c.mission_end == drivers::MissionEnd::Disarm
           : c.mission_end == drivers::MissionEnd::Land ||

@@ -107,6 +107,9 @@ struct NodeConfig {
   int stall_steps = 40;          ///< UAV: plan steps without progress before the dead-end escape
   int escape_z_levels = 0;       ///< UAV: escape lattice layers above and below the vehicle
   // [mission]
+  /// config: [mission] waypoints then [goal]; autopilot: the autopilot's own mission, downloaded
+  /// with the MAVLink mission protocol once it is up ([goal] and waypoints are not used then).
+  enum class MissionSource : std::uint8_t { Config, Autopilot } mission_source = MissionSource::Config;
   std::vector<std::array<double, 3>> waypoints;                 ///< flown in order before [goal] (ENU, m)
   drivers::MissionEnd mission_end = drivers::MissionEnd::Hold;  ///< at the goal and on shutdown
   // [goal] ENU, metres

@@ -116,6 +116,13 @@ std::unique_ptr<NodeLoop> NodeLoop::open(const NodeConfig& c, OpenError& error, 
   const drivers::OffboardConfig oc = offboard_config(c, *n->clock_);
   n->link_ = std::make_unique<drivers::OffboardLink>(*serial, *n->clock_, oc);
   n->link_->add_frame_sink(&n->obstacle_points_);
+  n->mission_ = std::make_unique<drivers::MissionClient>(*n->link_, *n->clock_);
+  drivers::MissionClientConfig mc;
+  mc.sysid = oc.sysid;
+  mc.compid = oc.compid;
+  if (n->mission_->configure(mc) != drivers::MissionClientError::None)
+    return fail(ExitCode::BadConfig, "[mavlink] sysid/compid: the mission client refuses them");
+  n->link_->add_frame_sink(n->mission_.get());
 
   // CAN actuation (car only).
   port::CanBus* can = devices.can;
@@ -159,13 +166,16 @@ std::unique_ptr<NodeLoop> NodeLoop::open(const NodeConfig& c, OpenError& error, 
   std::size_t count = 0;
   for (const auto& w : c.waypoints)
     mission[count++] = Vec3(static_cast<float>(w[0]), static_cast<float>(w[1]), static_cast<float>(w[2]));
-  mission[count++] =
-      Vec3(static_cast<float>(c.goal_x), static_cast<float>(c.goal_y), static_cast<float>(c.goal_z));
+  if (c.goal_set)
+    mission[count++] =
+        Vec3(static_cast<float>(c.goal_x), static_cast<float>(c.goal_y), static_cast<float>(c.goal_z));
+  const bool from_autopilot = c.mission_source == NodeConfig::MissionSource::Autopilot;
   auto start = [&](auto& rt) {
     rt->add_point_source(*points);
     rt->add_point_source(n->obstacle_points_);
     rt->set_observer(&n->observer_);
-    if (!rt->request_mission(mission, count)) return false;
+    rt->set_mission_client(n->mission_.get(), from_autopilot);
+    if (!from_autopilot && !rt->request_mission(mission, count)) return false;
     if (rt->configure(rc) != drivers::RuntimeError::None) return false;
     rt->start();
     return true;
@@ -261,6 +271,26 @@ void NodeLoop::Log::on_plan(const drivers::PlanReport& r) {
 
 void NodeLoop::Log::on_status() {
   loop_.status();
+}
+
+void NodeLoop::Log::on_mission(const drivers::MissionNote& m) {
+  using Kind = drivers::MissionNote::Kind;
+  const auto x = static_cast<double>(m.position.x()), y = static_cast<double>(m.position.y()),
+             z = static_cast<double>(m.position.z());
+  switch (m.kind) {
+    case Kind::Downloaded:
+      log_line("the autopilot's mission: %zu waypoints, then %s", m.count, drivers::to_string(m.end));
+      break;
+    case Kind::DownloadFailed:
+      log_line("mission download failed: %s (trying again in 5 s)", drivers::to_string(m.error));
+      break;
+    case Kind::GoTo:
+      log_line("go to (%.2f, %.2f, %.2f) from the ground station", x, y, z);
+      break;
+    case Kind::GoToRefused:
+      log_line("go to (%.2f, %.2f, %.2f) refused: the mission has ended", x, y, z);
+      break;
+  }
 }
 
 bool NodeLoop::pose(PoseEstimate& out) const {

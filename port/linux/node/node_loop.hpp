@@ -105,6 +105,7 @@ class NodeLoop {
   [[nodiscard]] const CarStack::Map& car_map() const { return car_->map(); }
   [[nodiscard]] MissionState mission_state() const;
   [[nodiscard]] const drivers::OffboardLink* link() const { return link_.get(); }
+  [[nodiscard]] const drivers::MissionClient* mission_client() const { return mission_.get(); }
   [[nodiscard]] const drivers::CarActuation* actuation() const { return actuation_.get(); }
   [[nodiscard]] const Scheduler<UavRuntime::kTaskCount>& scheduler() const {
     return uav_rt_ ? uav_rt_->scheduler() : car_rt_->scheduler();
@@ -142,6 +143,7 @@ class NodeLoop {
     void on_goal(const Vec3& goal, bool accepted, GoalError error) override;
     void on_plan(const drivers::PlanReport& r) override;
     void on_status() override;
+    void on_mission(const drivers::MissionNote& note) override;
     drivers::PlanReport last_plan{};
     std::uint64_t plan_periods = 0;  ///< reported plan periods (each with a pose)
 
@@ -162,6 +164,7 @@ class NodeLoop {
   ObstaclePoints obstacle_points_{*this};
   Log observer_{*this};
   std::unique_ptr<drivers::OffboardLink> link_;
+  std::unique_ptr<drivers::MissionClient> mission_;  ///< the autopilot's mission, a ground station's go-to
   std::unique_ptr<drivers::CarActuation> actuation_;
 
   std::unique_ptr<UavStack> uav_;  ///< the one of the two that the vehicle type names

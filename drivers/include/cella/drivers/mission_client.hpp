@@ -23,8 +23,9 @@
 //   - go to: COMMAND_INT MAV_CMD_DO_REPOSITION addressed to this component (a global or local
 //     frame; param1 ground speed and param4 yaw are not used) or a SET_POSITION_TARGET_LOCAL_NED
 //     addressed to it with the position bits set. Answered with COMMAND_ACK (ACCEPTED, or
-//     DENIED for a non-finite or unplaceable position, TEMPORARILY_REJECTED while the origin is
-//     unknown); take_goto() hands the destination to the caller once.
+//     DENIED for a non-finite or unplaceable position or when go-to is not allowed,
+//     TEMPORARILY_REJECTED while the origin is unknown); take_goto() hands the destination to
+//     the caller once.
 //
 // No heap: the items are in the object (kMaxItems). Errors are values; a refused item or
 // command leaves the current mission and destination as they were.
@@ -118,6 +119,9 @@ class MissionClient final : public AcceptedFrameSink {
   /// The mission is over (the goal reached, a go-to replaced it, or it was cancelled):
   /// MISSION_CURRENT stops. O(1).
   void finish() { flying_ = false; }
+  /// Whether a go-to can be flown (not after a landing or a disarm): refused ones are answered
+  /// DENIED. O(1).
+  void set_goto_allowed(bool allowed) { goto_allowed_ = allowed; }
 
   [[nodiscard]] const MissionClientCounters& counters() const { return counters_; }
   [[nodiscard]] bool origin_known() const { return origin_known_; }
@@ -182,6 +186,7 @@ class MissionClient final : public AcceptedFrameSink {
 
   Vec3 goto_ = Vec3::Zero();
   bool goto_fresh_ = false;
+  bool goto_allowed_ = true;
 
   MissionClientCounters counters_;
 };

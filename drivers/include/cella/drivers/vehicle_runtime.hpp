@@ -17,9 +17,16 @@
 //                          car on CAN); until then the navigator holds where the vehicle is,
 //                          which is what the link streams before it asks for OFFBOARD. When
 //                          the vehicle stops following (a pilot took over) the mission ends.
-//   status  5 s            RuntimeObserver::on_status (a platform's log line)
-// At the goal the mission ends as configured (RuntimeConfig::mission_end): hold, land or
-// return to launch (the link sends the command and stops streaming), or stop and disarm a car.
+//   status  5 s            RuntimeObserver::on_status (a platform's log line); a failed
+//                          mission download is tried again
+// At the goal the mission ends as configured (RuntimeConfig::mission_end, or the downloaded
+// mission's last NAV_LAND / NAV_RETURN_TO_LAUNCH): hold, land or return to launch (the link
+// sends the command and stops streaming), or stop and disarm a car.
+// With a MissionClient (set_mission_client) the link task also runs the mission protocol: the
+// autopilot's mission is downloaded once the autopilot is up and flown in place of the
+// requested one, its progress reported back (MISSION_CURRENT, MISSION_ITEM_REACHED); a ground
+// station's go-to replaces whatever is flown while the mission has not ended, or has ended in
+// a hold.
 // The base tick is the plan period split into ticks of at most kMaxTickUs.
 //
 // What a platform wants to know (log lines, a trajectory) it learns through RuntimeObserver.
@@ -31,6 +38,7 @@
 #include <cstdint>
 
 #include "cella/drivers/car_actuation.hpp"
+#include "cella/drivers/mission_client.hpp"
 #include "cella/drivers/offboard_link.hpp"
 #include "cella/drivers/point_feed.hpp"
 #include "cella/drivers/point_source.hpp"
@@ -86,6 +94,21 @@ struct PlanReport {
   bool final_waypoint = true;  ///< it is the goal: arriving there ends the mission
 };
 
+/// What happened to the mission at run time (MissionClient), for the platform's log.
+struct MissionNote {
+  enum class Kind : std::uint8_t {
+    Downloaded,      ///< the autopilot's mission: `count` waypoints, `end`
+    DownloadFailed,  ///< `error`; tried again at the next status period
+    GoTo,            ///< a ground station's destination `position`, flown now
+    GoToRefused,     ///< `position` not finite, or the mission ended in a landing / disarm
+  };
+  Kind kind = Kind::Downloaded;
+  std::size_t count = 0;
+  MissionEnd end = MissionEnd::Hold;
+  MissionClientError error = MissionClientError::None;
+  Vec3 position = Vec3::Zero();
+};
+
 /// What the runtime tells its platform. Every hook is optional (the defaults do nothing) and is
 /// called from inside a task, so it must be short and must not allocate.
 class RuntimeObserver {
@@ -98,6 +121,7 @@ class RuntimeObserver {
   virtual void on_plan_begin() {}
   virtual void on_plan(const PlanReport& /*report*/) {}
   virtual void on_status() {}
+  virtual void on_mission(const MissionNote& /*note*/) {}
 
  protected:
   ~RuntimeObserver() = default;
@@ -114,6 +138,7 @@ class VehicleRuntime {
   static constexpr std::uint32_t kStatusPeriodUs = 5000000;
   static constexpr std::size_t kTaskCount = 4;
   static constexpr std::size_t kMaxWaypoints = 16;  ///< a mission's waypoints, the goal included
+  static_assert(MissionClient::kMaxWaypoints <= kMaxWaypoints, "a downloaded mission fits");
 
   /// How often a task of the table runs.
   enum class TaskRate : std::uint8_t { EveryTick, PlanPeriod, StatusPeriod };
@@ -158,7 +183,15 @@ class VehicleRuntime {
     }
     if (scheduler_.configure(tasks_, kTaskCount, tick) != SchedulerError::None) return RuntimeError::BadRate;
     config_ = config;
+    mission_end_ = config.mission_end;
     return RuntimeError::None;
+  }
+
+  /// Runs `client` (which must also be one of the link's frame sinks) in the link task: go-to
+  /// always; with `download` the autopilot's mission replaces the requested one. O(1).
+  void set_mission_client(MissionClient* client, bool download) {
+    mission_ = client;
+    download_ = download;
   }
 
   /// Adds a source the points task polls; false when kMaxPointSources are taken. O(1).
@@ -181,12 +214,16 @@ class VehicleRuntime {
 
   /// A mission: the waypoints (ENU) in order, the last one the goal; each is handed to the
   /// stack when the vehicle has arrived at the one before, and the mission ends (as configured)
-  /// at the last. false, and nothing changes, when `count` is 0, above kMaxWaypoints, or a
-  /// waypoint is not finite. O(count).
+  /// at the last. It replaces the one flown, also one that ended in a hold. false, and nothing
+  /// changes, when `count` is 0, above kMaxWaypoints, a waypoint is not finite, or the mission
+  /// ended in a landing, a return or a disarm. O(count).
   bool request_mission(const Vec3* waypoints, std::size_t count) {
     if (waypoints == nullptr || count == 0 || count > kMaxWaypoints) return false;
     for (std::size_t i = 0; i < count; ++i)
       if (!all_finite(waypoints[i])) return false;
+    if (ended_ && mission_end_ != MissionEnd::Hold) return false;  // landed, returning or disarmed
+    ended_ = false;
+    from_autopilot_ = false;
     for (std::size_t i = 0; i < count; ++i) waypoints_[i] = waypoints[i];
     waypoint_count_ = count;
     waypoint_ = 0;
@@ -204,10 +241,16 @@ class VehicleRuntime {
   void end_mission() {
     if (ended_) return;
     ended_ = true;
-    if (config_.mission_end == MissionEnd::Hold) return;
-    if (!kCar || actuation_ == nullptr) link_.end_mission(config_.mission_end);
+    if (mission_ != nullptr) {
+      mission_->finish();
+      mission_->set_goto_allowed(mission_end_ == MissionEnd::Hold);
+    }
+    if (mission_end_ == MissionEnd::Hold) return;
+    if (!kCar || actuation_ == nullptr) link_.end_mission(mission_end_);
   }
   [[nodiscard]] bool mission_ended() const { return ended_; }
+  /// How the mission ends: the configured end, or the downloaded mission's. O(1).
+  [[nodiscard]] MissionEnd mission_end() const { return mission_end_; }
 
   /// Runs the schedule until `end_us` on the runtime's clock (blocks in its sleep). No heap.
   void run_until_us(port::Micros end_us) { scheduler_.run_until_us(clock_, end_us); }
@@ -246,6 +289,43 @@ class VehicleRuntime {
     if (link_.state() != last_link_state_) {
       if (observer_ != nullptr) observer_->on_link_state(last_link_state_, link_.state());
       last_link_state_ = link_.state();
+    }
+    if (mission_ != nullptr) run_mission_client();
+  }
+
+  void run_mission_client() {
+    mission_->poll();
+    if (download_ && !download_asked_ && mission_->download() == MissionClientError::None)
+      download_asked_ = true;
+    MissionNote note;
+    Vec3 wp[MissionClient::kMaxWaypoints];
+    std::size_t n = 0;
+    MissionClient::End end = MissionClient::End::None;
+    if (mission_->take_mission(wp, n, end)) {
+      if (request_mission(wp, n)) {
+        from_autopilot_ = true;
+        // The mission's own end where the vehicle can do it (a car neither lands nor returns).
+        if (!kCar && end == MissionClient::End::Land) mission_end_ = MissionEnd::Land;
+        if (!kCar && end == MissionClient::End::ReturnToLaunch) mission_end_ = MissionEnd::ReturnToLaunch;
+      }
+      note.kind = MissionNote::Kind::Downloaded;
+      note.count = n;
+      note.end = mission_end_;
+      if (observer_ != nullptr) observer_->on_mission(note);
+    } else if (download_asked_ && !download_failure_told_ &&
+               mission_->state() == MissionDownloadState::Failed) {
+      download_failure_told_ = true;
+      note.kind = MissionNote::Kind::DownloadFailed;
+      note.error = mission_->error();
+      if (observer_ != nullptr) observer_->on_mission(note);
+    }
+    Vec3 dest;
+    if (mission_->take_goto(dest)) {
+      const bool taken = request_mission(&dest, 1);
+      if (taken) mission_->finish();  // the downloaded mission is no longer flown
+      note.kind = taken ? MissionNote::Kind::GoTo : MissionNote::Kind::GoToRefused;
+      note.position = dest;
+      if (observer_ != nullptr) observer_->on_mission(note);
     }
   }
 
@@ -308,15 +388,17 @@ class VehicleRuntime {
     }
     r.waypoint = static_cast<std::uint8_t>(waypoint_);
     r.final_waypoint = waypoint_ + 1 >= waypoint_count_;
-    if (u.step.state == MissionState::Arrived && goal_handed_ && !stack_.goal_pending()) {
+    if (u.step.state == MissionState::Arrived && goal_handed_ && !stack_.goal_pending() && !ended_) {
+      if (from_autopilot_) mission_->reached(waypoint_);
       if (r.final_waypoint) {
         end_mission();
       } else {
         ++waypoint_;  // on to the next: the stack takes it in the next period
         stack_.request_goal(waypoints_[waypoint_]);
+        if (from_autopilot_) mission_->set_current(waypoint_);
       }
     }
-    if (!ended_ || config_.mission_end == MissionEnd::Hold) {
+    if (!ended_ || mission_end_ == MissionEnd::Hold) {
       send(u.step.setpoint);
     } else if (kCar && actuation_ != nullptr) {
       (void)actuation_->command(0.0f, 0.0f);  // stopped: neutral until the platform stops
@@ -355,6 +437,10 @@ class VehicleRuntime {
 
   void status() {
     if (observer_ != nullptr) observer_->on_status();
+    if (download_failure_told_) {  // try the download again
+      download_asked_ = false;
+      download_failure_told_ = false;
+    }
   }
 
   static constexpr TaskEntry kTaskTable[kTaskCount] = {
@@ -378,6 +464,10 @@ class VehicleRuntime {
   bool goal_wanted_ = false, goal_handed_ = false;
   bool followed_ = false;  ///< the vehicle followed in the last plan period
   bool ended_ = false;     ///< end_mission() ran
+  MissionEnd mission_end_ = MissionEnd::Hold;
+  MissionClient* mission_ = nullptr;
+  bool download_ = false, download_asked_ = false, download_failure_told_ = false;
+  bool from_autopilot_ = false;  ///< the mission flown is the downloaded one (progress is reported)
   float yaw_ = 0.0f;
   bool have_yaw_ = false;
   LinkState last_link_state_ = LinkState::WaitingForAutopilot;

@@ -131,6 +131,14 @@ struct Scenario {
   /// At the goal: hold (stream the hold), land or rtl (a UAV: the autopilot lands it, the run
   /// ends once it disarmed), disarm (a car). cella_node: [mission] end.
   std::string mission_end = "hold";
+  /// config: the companion is given `waypoints` and `goal`; autopilot (linked runs): they are
+  /// the simulated autopilot's mission, which the companion downloads (cella_node: [mission]
+  /// source).
+  std::string mission_source = "config";
+  /// A ground station's go-to (linked runs): at `goto_time_s` (>= 0) the companion is sent to
+  /// `goto_position`, which becomes the mission's end.
+  double goto_time_s = -1.0;
+  Vec3d goto_position = Vec3d::Zero();
   double physics_hz = 200.0;
   World world;
   DepthCameraConfig camera;    ///< the UAV's sensor

@@ -13,6 +13,7 @@
 //     first polled; it climbs to RTL_RETURN_ALT, 60 m, first, returns there, then lands),
 //     descending at MPC_Z_V_AUTO_DN (1 m/s) and MPC_LAND_SPEED (0.7 m/s) for the last 2 m to
 //     the ground (z = 0), disarming COM_DISARM_LAND (2 s) after touch-down;
+//   - the mission service (sim_mission.hpp): the uploaded mission, GPS_GLOBAL_ORIGIN, HOME_POSITION;
 //   - leaving OFFBOARD (mode change or loss) the vehicle brakes to a stop and holds there, as
 //     PX4's Position mode does ("actively brake and hold"): the hold setpoint decelerates at
 //     MPC_ACC_HOR (3 m/s^2, its default) from the velocity at the switch, then stays put.
@@ -25,6 +26,7 @@
 #include "cella/drivers/setpoint_hash.hpp"
 #include "cella/port/clock.hpp"
 #include "cella/port/serial_stream.hpp"
+#include "cella/sim/sim_mission.hpp"
 #include "cella/sim/vehicles.hpp"
 
 namespace cella::sim {
@@ -56,6 +58,12 @@ class SimPx4 {
   void set_clock_offset_us(std::int64_t offset_us) { clock_offset_us_ = offset_us; }
   /// Every SET_POSITION_TARGET_LOCAL_NED received (LOCAL_NED frame), in order.
   [[nodiscard]] const drivers::SetpointHash& setpoint_hash() const { return hash_; }
+  /// Sends `c` on to the companion as a ground station's command (sysid 255) the autopilot
+  /// routes. O(frame).
+  void send_from_gcs(const drivers::mavlink::CommandInt& c);
+
+  /// The mission service: the uploaded mission, origin and home, what the companion reported.
+  SimMission mission;
 
  private:
   void handle(const drivers::mavlink::Frame& f, port::Micros now, const Vec3d& est_position);
@@ -76,6 +84,7 @@ class SimPx4 {
   port::SerialStream& serial_;
   std::uint8_t sysid_;
   std::uint8_t seq_ = 0;
+  std::uint8_t gcs_seq_ = 0;
   drivers::mavlink::Parser parser_;
   bool offboard_ = false, armed_ = false, have_hold_ = false;
   bool have_setpoint_ = false;
