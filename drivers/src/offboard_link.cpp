@@ -14,6 +14,7 @@ constexpr std::uint8_t kMavFrameLocalNedChild = 1;
 constexpr std::uint8_t kPx4MainModeOffboard = 6;
 constexpr std::uint8_t kArduCopterGuided = 4;
 constexpr std::uint8_t kArduRoverGuided = 15;
+constexpr float kClimbDoneSpeed = 0.3f;            ///< m/s upwards at most: the take-off climb is over
 constexpr std::int64_t kTimesyncResetUs = 500000;  ///< a sample this far off: the autopilot restarted
 constexpr std::uint16_t kStreamIds[] = {mavlink::LocalPositionNed::kId, mavlink::Attitude::kId};
 
@@ -145,6 +146,8 @@ const char* to_string(LinkState s) {
       return "RequestingMode";
     case LinkState::Arming:
       return "Arming";
+    case LinkState::TakingOff:
+      return "TakingOff";
     case LinkState::Active:
       return "Active";
     case LinkState::Failed:
@@ -272,7 +275,11 @@ void OffboardLink::enter(LinkState s, port::Micros now) {
       break;
     case LinkState::RequestingMode:
     case LinkState::Arming:
+    case LinkState::TakingOff:
       start_request(now);
+      break;
+    case LinkState::Active:
+      climbed_ = true;
       break;
     default:
       break;
@@ -415,7 +422,7 @@ void OffboardLink::handle_ack(const mavlink::CommandAck& ack, port::Micros now) 
   const auto result = static_cast<mavlink::MavResult>(ack.result);
   const bool ends = end_command_ != 0 && ack.command == end_command_ && state_ == LinkState::Standby;
   if (ends || ack.command == mavlink::kCmdDoSetMode || ack.command == mavlink::kCmdComponentArmDisarm ||
-      ack.command == mavlink::kCmdSetMessageInterval) {
+      ack.command == mavlink::kCmdSetMessageInterval || ack.command == mavlink::kCmdNavTakeoff) {
     LinkEvent e;
     e.kind = LinkEvent::Kind::CommandAck;
     e.time_us = now;
@@ -456,7 +463,8 @@ void OffboardLink::handle_ack(const mavlink::CommandAck& ack, port::Micros now) 
     return;
   }
   const bool ours = (state_ == LinkState::RequestingMode && ack.command == mavlink::kCmdDoSetMode) ||
-                    (state_ == LinkState::Arming && ack.command == mavlink::kCmdComponentArmDisarm);
+                    (state_ == LinkState::Arming && ack.command == mavlink::kCmdComponentArmDisarm) ||
+                    (state_ == LinkState::TakingOff && ack.command == mavlink::kCmdNavTakeoff);
   if (!ours || !awaiting_ack_) return;
   if (result == mavlink::MavResult::InProgress) {
     request_deadline_ = now + config_.ack_timeout_us;
@@ -466,7 +474,8 @@ void OffboardLink::handle_ack(const mavlink::CommandAck& ack, port::Micros now) 
   if (result == mavlink::MavResult::Accepted) {
     ++counters_.acks_accepted;
     ack_accepted_ = true;
-    request_deadline_ = now + config_.confirm_timeout_us;
+    request_deadline_ =
+        now + (state_ == LinkState::TakingOff ? config_.takeoff_timeout_us : config_.confirm_timeout_us);
   } else {
     ++counters_.acks_rejected;
     retry_at_ = now + config_.retry_delay_us;
@@ -617,6 +626,21 @@ bool OffboardLink::armed_shown() const {
   return (autopilot_base_mode_ & mavlink::kModeFlagSafetyArmed) != 0;
 }
 
+bool OffboardLink::needs_takeoff() const {
+  if (!climb_pending()) return false;
+  // There, and the climb over: a target while ArduCopter still climbs would end the climb.
+  return !(pose_.valid && pose_.position.z() >= config_.takeoff_altitude - config_.takeoff_tolerance &&
+           std::fabs(pose_.velocity.z()) <= kClimbDoneSpeed);
+}
+
+void OffboardLink::enter_following(port::Micros now) {
+  if (needs_takeoff()) {
+    enter(LinkState::TakingOff, now);
+  } else {
+    enter(LinkState::Active, now);
+  }
+}
+
 void OffboardLink::start_request(port::Micros now) {
   attempts_ = 0;
   awaiting_ack_ = false;
@@ -634,7 +658,12 @@ void OffboardLink::send_request(port::Micros now) {
   cmd.target_system = target_sysid_;
   cmd.target_component = target_compid_;
   cmd.confirmation = attempts_;  // 0 first, then one more per retransmission
-  if (state_ == LinkState::RequestingMode) {
+  if (state_ == LinkState::TakingOff) {
+    // NAV_TAKEOFF: param7 the altitude (m above home); params 5, 6 (lat, lon) unused.
+    cmd.command = mavlink::kCmdNavTakeoff;
+    cmd.param[6] = config_.takeoff_altitude;
+    ++counters_.takeoff_attempts;
+  } else if (state_ == LinkState::RequestingMode) {
     cmd.command = mavlink::kCmdDoSetMode;
     cmd.param[0] = static_cast<float>(mavlink::kModeFlagCustomModeEnabled);
     cmd.param[1] = static_cast<float>(custom_mode_value(config_.profile));
@@ -666,7 +695,11 @@ void OffboardLink::run_state(port::Micros now) {
     case LinkState::PreStreaming:
       if (streaming_ && now - stream_started_ >= config_.prestream_us) {
         if (mode_shown()) {
-          enter(config_.arm ? LinkState::Arming : LinkState::Active, now);
+          if (config_.arm) {
+            enter(LinkState::Arming, now);
+          } else {
+            enter_following(now);
+          }
         } else {
           enter(LinkState::RequestingMode, now);
         }
@@ -680,7 +713,7 @@ void OffboardLink::run_state(port::Micros now) {
         if (state_ == LinkState::RequestingMode && config_.arm && !armed_shown()) {
           enter(LinkState::Arming, now);
         } else {
-          enter(LinkState::Active, now);
+          enter_following(now);
         }
         break;
       }
@@ -700,6 +733,28 @@ void OffboardLink::run_state(port::Micros now) {
       }
       break;
     }
+    case LinkState::TakingOff:
+      if (!mode_shown() || !armed_shown()) {
+        // Disarmed on the ground (DISARM_DELAY) or out of GUIDED before the climb: again.
+        enter(mode_shown() ? LinkState::Arming : LinkState::RequestingMode, now);
+        break;
+      }
+      if (!needs_takeoff()) {
+        awaiting_ack_ = false;
+        holding_ = false;  // a hold begins at the top of the climb, not on the ground
+        enter(LinkState::Active, now);
+        break;
+      }
+      if (retry_at_ != 0 && now >= retry_at_) {
+        send_request(now);
+      } else if (awaiting_ack_ && now >= request_deadline_) {
+        ++counters_.ack_timeouts;
+        send_request(now);
+      } else if (ack_accepted_ && now >= request_deadline_) {
+        ++counters_.confirm_timeouts;
+        send_request(now);
+      }
+      break;
     case LinkState::Active:
       if (!mode_shown() || (config_.arm && !armed_shown())) {
         ++counters_.mode_exits;
@@ -792,6 +847,7 @@ void OffboardLink::emit(port::Micros now) {
     if (send_message(req)) timesync_sent_ns_ = req.ts1;
     next_timesync_ = now + config_.timesync_period_us;
   }
+  // TakingOff streams nothing: a GUIDED target would end ArduCopter's climb.
   const bool stream = state_ == LinkState::PreStreaming || state_ == LinkState::RequestingMode ||
                       state_ == LinkState::Arming || state_ == LinkState::Active;
   if (stream && now >= next_setpoint_) {

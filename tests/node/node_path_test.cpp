@@ -4,11 +4,14 @@
 // that scenario (whose companion is the shared VehicleRuntime of the tx2_uav / tx2_car
 // profile). The hash is the vehicle's: the simulated PX4's over every
 // SET_POSITION_TARGET_LOCAL_NED it received, the simulated VESC and servo's over every CAN
-// frame.
+// frame. The vehicles also start on the ground and take off by each autopilot's own rules
+// (the simulated PX4 and ArduCopter, FromTheGround), checked from the run's .tlog.
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <iterator>
@@ -148,10 +151,18 @@ std::string capture_dir(const std::string& name) {
   return d.string();
 }
 
-// What the companion sent, read back from the run's .tlog (8-byte stamp + frame records).
+// What the companion sent, read back from the run's .tlog (8-byte stamp + frame records), and
+// the altitude the autopilot reported around it.
 struct Sent {
   int setpoints = 0, setpoints_after_end = 0, non_finite = 0, end_commands = 0;
   std::uint16_t end_command = 0;
+  int takeoff_commands = 0;
+  float takeoff_altitude = 0;
+  /// Setpoints sent after the first NAV_TAKEOFF before the reported altitude first came within
+  /// 0.3 m of the take-off altitude (ArduCopter would end its climb for them).
+  int setpoints_during_climb = 0;
+  bool climbed = false;
+  float max_reported_altitude = 0;  ///< m, ENU z from LOCAL_POSITION_NED
 };
 
 Sent read_tlog(const std::string& path, std::uint16_t end_command) {
@@ -161,21 +172,33 @@ Sent read_tlog(const std::string& path, std::uint16_t end_command) {
   mav::Parser parser;
   Sent out;
   std::size_t at = 0;
+  float altitude = 0;
   while (at + 8 + 12 <= bytes.size()) {
     const std::uint8_t* f = bytes.data() + at + 8;
     const std::size_t n = 10u + f[1] + 2u + ((f[2] & 1u) ? 13u : 0u);
     if (f[0] != 0xFD || at + 8 + n > bytes.size()) break;
     parser.push(f, n, [&](const mav::Frame& fr, mav::ParseResult r) {
-      if (r != mav::ParseResult::Frame || fr.compid != 191) return;  // the companion's frames only
+      if (r != mav::ParseResult::Frame) return;
+      mav::LocalPositionNed lp;
+      if (fr.compid == 1 && mav::decode_message(fr, lp)) {
+        altitude = -lp.z;
+        if (out.takeoff_commands > 0 && altitude >= out.takeoff_altitude - 0.3f) out.climbed = true;
+        out.max_reported_altitude = std::max(out.max_reported_altitude, altitude);
+      }
+      if (fr.compid != 191) return;  // the companion's frames
       mav::SetPositionTargetLocalNed sp;
       mav::CommandLong cmd;
       if (mav::decode_message(fr, sp)) {
         ++out.setpoints;
         if (out.end_commands > 0) ++out.setpoints_after_end;
+        if (out.takeoff_commands > 0 && !out.climbed) ++out.setpoints_during_climb;
         for (float v : {sp.x, sp.y, sp.z, sp.vx, sp.vy, sp.vz, sp.afx, sp.afy, sp.afz, sp.yaw})
           if (!std::isfinite(v)) ++out.non_finite;
       } else if (mav::decode_message(fr, cmd) && cmd.command == end_command) {
         ++out.end_commands;
+      } else if (mav::decode_message(fr, cmd) && cmd.command == mav::kCmdNavTakeoff) {
+        ++out.takeoff_commands;
+        out.takeoff_altitude = cmd.param[6];
       }
     });
     at += 8 + n;
@@ -251,5 +274,65 @@ TEST(Mission, WaypointsAreFlownInOrderThroughCellaNodesLoop) {
   // Without the waypoints the path is shorter: the mission really went around them.
   EXPECT_GT(node_run.path_length_m, flights("wall", "wall.conf").node_run.path_length_m + 1.0);
 }
+
+// --- from the ground, with each autopilot's own rules --------------------------------------
+
+struct GroundCase {
+  const char* name;
+  const char* autopilot;  ///< the scenario's and [mavlink] autopilot
+};
+
+class FromTheGround : public ::testing::TestWithParam<GroundCase> {};
+
+// The wall scenario from the ground, disarmed: cella_node's loop gets the autopilot to take
+// off (ArduCopter: NAV_TAKEOFF in GUIDED, no setpoint while it climbs; PX4: OFFBOARD and the
+// navigator's TakeOff climb), flies past the wall to the goal and lands there
+// ([mission] end = land); the autopilot disarms on the ground.
+TEST_P(FromTheGround, TakesOffArrivesAndLandsThroughCellaNodesLoop) {
+  const std::string ap = GetParam().autopilot;
+  sim::Scenario s = sim::load_scenario(std::string(CELLA_SCENARIOS) + "/wall.yaml");
+  s.start_on_ground = true;
+  s.start.z() = 0.0;
+  s.autopilot = ap;
+  s.mission_end = "land";
+  s.time_limit = 200.0;
+  std::string conf = read_text(std::string(CELLA_NODE_CONFS) + "/wall.conf");
+  const std::string px4_line = "autopilot = px4";
+  conf.replace(conf.find(px4_line), px4_line.size(), "autopilot = " + ap);
+  conf += "\n[mission]\nend = land\ntakeoff_altitude = 2.5\n";
+  const sim::RunResult sim_run = sim::run_scenario(s, s.seed, sim::RunOptions{});
+  const sim::RunResult run = fly_node(s, s.seed, conf, capture_dir(std::string("ground_") + GetParam().name));
+  EXPECT_EQ(run.outcome, "arrived");
+  EXPECT_EQ(run.collisions, 0);
+  EXPECT_EQ(run.setpoint_hash, sim_run.setpoint_hash) << "cella_node's loop and cella-sim's companion differ";
+  ASSERT_FALSE(run.trajectory.empty());
+  EXPECT_LT(run.trajectory.front().truth.z(), 0.05) << "starts on the ground";
+  const auto& last = run.trajectory.back();
+  EXPECT_LT(last.truth.z(), 0.1) << "landed";
+  EXPECT_LT(last.speed, 0.1);
+  EXPECT_LT((last.truth - s.goal).head<2>().norm(), 0.6) << "down at the goal";
+  const Sent sent = read_tlog(run.mavlink_capture, drivers::mavlink::kCmdNavLand);
+  EXPECT_GT(sent.setpoints, 100);
+  EXPECT_GE(sent.end_commands, 1);
+  EXPECT_EQ(sent.setpoints_after_end, 0);
+  EXPECT_EQ(sent.non_finite, 0);
+  EXPECT_GT(sent.max_reported_altitude, 2.2f) << "it climbed to the mission's altitude";
+  if (ap == "ardupilot") {
+    EXPECT_GE(sent.takeoff_commands, 1);
+    EXPECT_FLOAT_EQ(sent.takeoff_altitude, 2.5f);
+    EXPECT_EQ(sent.setpoints_during_climb, 0) << "a GUIDED target would end ArduCopter's climb";
+  } else {
+    EXPECT_EQ(sent.takeoff_commands, 0) << "PX4 takes off in OFFBOARD from the climb setpoint";
+  }
+  std::printf("[ measured ] %s from the ground: mission %.1f s, path %.1f m, %d setpoints, top %.2f m\n",
+              GetParam().name, run.mission_time_s, run.path_length_m, sent.setpoints,
+              static_cast<double>(sent.max_reported_altitude));
+}
+
+INSTANTIATE_TEST_SUITE_P(Autopilots, FromTheGround,
+                         ::testing::Values(GroundCase{"px4", "px4"}, GroundCase{"arducopter", "ardupilot"}),
+                         [](const ::testing::TestParamInfo<GroundCase>& i) {
+                           return std::string(i.param.name);
+                         });
 
 }  // namespace

@@ -5,7 +5,7 @@ if(NOT TARGET cella_sim)
 endif()
 find_package(octomap REQUIRED)
 set(sim_test_sources world_test.cpp scenario_test.cpp sensors_vehicles_test.cpp closed_loop_test.cpp
-                     sim_px4_test.cpp)
+                     sim_px4_test.cpp sim_ardupilot_test.cpp)
 cella_add_gtest(sim_test SOURCES ${sim_test_sources} LIBS cella_sim ${OCTOMAP_LIBRARIES} LABELS sim)
 target_include_directories(sim_test SYSTEM PRIVATE ${OCTOMAP_INCLUDE_DIRS})
 target_compile_definitions(sim_test PRIVATE CELLA_SOURCE_DIR="${PROJECT_SOURCE_DIR}"

@@ -91,6 +91,9 @@ TEST(Scenario, MistakesNameFileLineAndField) {
       {"time_limit: 90\n", "time_limit: 90\nmission_end: disarm\n", "mission_end", 8,
        "'hold', 'land' or 'rtl'"},
       {"time_limit: 90\n", "time_limit: 90\nwaypoints: [[1, 2]]\n", "waypoints[0]", 8, "list of 3"},
+      {"time_limit: 90\n", "time_limit: 90\nstart_on_ground: yes please\n", "start_on_ground", 8,
+       "true or false"},
+      {"time_limit: 90\n", "time_limit: 90\nautopilot: inav\n", "autopilot", 8, "'px4' or 'ardupilot'"},
   };
   for (const auto& c : cases) {
     const auto e = error_of(replace(kGood, c.from, c.to));
@@ -135,6 +138,17 @@ TEST(Scenario, WaypointsAndTheMissionEndAreRead) {
   ASSERT_EQ(s.waypoints.size(), 2u);
   EXPECT_EQ(s.waypoints[1], cella::sim::Vec3d(4, 5, 6));
   EXPECT_EQ(s.mission_end, "land");
+}
+
+TEST(Scenario, AUavStartsOnTheGroundWithItsAutopilot) {
+  const auto s = parse_scenario(
+      replace(kGood, "time_limit: 90\n", "time_limit: 90\nstart_on_ground: true\nautopilot: ardupilot\n"),
+      "g.yaml");
+  EXPECT_TRUE(s.start_on_ground);
+  EXPECT_EQ(s.start.z(), 0.0) << "on the ground, which is then no obstacle at the start";
+  EXPECT_EQ(s.autopilot, "ardupilot");
+  EXPECT_EQ(parse_scenario(kGood, "a.yaml").autopilot, "px4");
+  EXPECT_FALSE(parse_scenario(kGood, "a.yaml").start_on_ground);
 }
 
 TEST(Scenario, TheReadmeExampleIsAValidScenario) {

@@ -186,6 +186,24 @@ class StackPlanner final : public LocalPlanner {
   std::vector<Vec3> pts_;
 };
 
+// The altitude a UAV starting on the ground takes off to: its mission's first waypoint's (the
+// goal's when it has none); 0 for one that starts in the air.
+float takeoff_altitude(const Scenario& s) {
+  if (s.vehicle != VehicleKind::Uav || !s.start_on_ground) return 0.0f;
+  return static_cast<float>(s.waypoints.empty() ? s.goal.z() : s.waypoints.front().z());
+}
+
+// The link to the scenario's autopilot, as cella_node's [mavlink] autopilot and [mission]
+// takeoff_altitude set it up.
+drivers::OffboardConfig link_config(const Scenario& s) {
+  drivers::OffboardConfig c;
+  c.profile = s.autopilot == "px4"            ? drivers::AutopilotProfile::Px4
+              : s.vehicle == VehicleKind::Uav ? drivers::AutopilotProfile::ArduCopter
+                                              : drivers::AutopilotProfile::ArduRover;
+  c.takeoff_altitude = takeoff_altitude(s);
+  return c;
+}
+
 // A linked run's companion: the stack of profile P in the shared VehicleRuntime, on its own
 // OffboardLink over the simulated serial line and (a car) its own CarActuation on the simulated
 // CAN bus (the simulated VESC in RPM mode, 20,000 ERPM at car.max_speed), as cella_node
@@ -199,13 +217,15 @@ class RuntimeCompanion final : public Companion, private drivers::RuntimeObserve
   RuntimeCompanion(const Scenario& s, const CompanionLinks& l)
       : s_(s),
         stack_(std::make_unique<Stack>()),
-        link_(l.mavlink, l.clock, drivers::OffboardConfig{}),
+        link_(l.mavlink, l.clock, link_config(s)),
         actuation_(Stack::kCar && l.can != nullptr
                        ? std::make_unique<drivers::CarActuation>(*l.can, l.clock, vesc_in_rpm_mode())
                        : nullptr),
         runtime_(std::make_unique<Runtime>(l.clock, *stack_, link_, actuation_.get())) {
     // Centred at the origin as cella_node's: the first depth frame moves the window to the vehicle.
-    if (stack_->configure(stack_config<Stack>(settings_of(s)), Vec3::Zero()) != StackError::None)
+    auto sc = stack_config<Stack>(settings_of(s));
+    if constexpr (!Stack::kCar) sc.navigator.takeoff_altitude = takeoff_altitude(s);
+    if (stack_->configure(sc, Vec3::Zero()) != StackError::None)
       throw std::runtime_error(s.file + ": the vehicle stack refuses the planner/vehicle/sensor settings");
     drivers::RuntimeConfig rc;
     rc.plan_rate_hz = static_cast<float>(s.planner.rate_hz);
@@ -305,7 +325,8 @@ static_assert(kMaxMissionWaypoints == drivers::VehicleRuntime<profile::Tx2Uav>::
 
 std::unique_ptr<Companion> make_companion(const Scenario& s, const CompanionLinks& links) {
   if (s.vehicle == VehicleKind::Car) {
-    if (links.can == nullptr) throw std::runtime_error(s.file + ": a car's companion drives it on CAN");
+    if (links.can == nullptr && s.car.link != "mavlink")
+      throw std::runtime_error(s.file + ": a car's companion drives it on CAN or through ArduRover");
     if (s.planner.profile == profile::PaperCar::kName)
       return std::make_unique<RuntimeCompanion<profile::PaperCar>>(s, links);
     return std::make_unique<RuntimeCompanion<profile::Tx2Car>>(s, links);

@@ -21,6 +21,7 @@
 #include "cella/sim/fault_hooks.hpp"
 #include "cella/sim/local_planner.hpp"
 #include "cella/sim/sensors.hpp"
+#include "cella/sim/sim_ardupilot.hpp"
 #include "cella/sim/sim_car_can.hpp"
 #include "cella/sim/sim_px4.hpp"
 #include "cella/sim/vehicles.hpp"
@@ -59,9 +60,26 @@ class FileRecords final : public drivers::RecordSink {
   std::ofstream f_;
 };
 
+// The scenario's flight controller on the autopilot's end of the serial link: SimPx4, or
+// SimArduPilot as ArduCopter (a UAV) or ArduRover (a car on car.link: mavlink); on the
+// ground and disarmed when the scenario starts on the ground.
+std::unique_ptr<SimAutopilot> make_autopilot(const Scenario& s, port::SerialStream& serial) {
+  if (s.autopilot == "ardupilot") {
+    const auto frame =
+        s.vehicle == VehicleKind::Uav ? SimArduPilot::Frame::Copter : SimArduPilot::Frame::Rover;
+    auto ap = std::make_unique<SimArduPilot>(serial, frame, s.uav, s.car);
+    if (s.start_on_ground) ap->start_landed();
+    return ap;
+  }
+  auto px4 = std::make_unique<SimPx4>(serial);
+  if (s.start_on_ground) px4->start_landed();
+  return px4;
+}
+
 // A linked run's companion and its MAVLink path: the companion (VehicleRuntime's OffboardLink)
-// -> (tap -> .tlog) -> serial link -> SimPx4, which reports the pose (and flies a UAV); the
-// sensor's frames reach the companion as a point source, a car's commands go out on `can`.
+// -> (tap -> .tlog) -> serial link -> the simulated autopilot, which reports the pose (and
+// flies a UAV, drives a car on MAVLink); the sensor's frames reach the companion as a point
+// source, a car's commands on CAN go out on `can`.
 struct MavlinkPath {
   port::sim::SimSerialLink<16384> link;
   std::unique_ptr<FileRecords> records;
@@ -69,11 +87,11 @@ struct MavlinkPath {
   std::unique_ptr<port::SerialTap> tap;
   SensorPoints sensor_points;
   std::unique_ptr<Companion> companion;
-  SimPx4 px4;
+  std::unique_ptr<SimAutopilot> autopilot;
   std::uint64_t periods_seen = 0;
   MavlinkPath(const Scenario& s, port::Clock& clock, std::uint64_t seed, const std::string& tlog_path,
               port::CanBus* can, const CompanionFactory& factory)
-      : link(clock, seed), px4(link.b()) {
+      : link(clock, seed), autopilot(make_autopilot(s, link.b())) {
     port::SerialStream* companion_side = &link.a();
     if (!tlog_path.empty()) {
       records = std::make_unique<FileRecords>(tlog_path);
@@ -138,7 +156,7 @@ struct Loop {
     // A UAV on MAVLink or a car on CAN flies the companion (the shared runtime, as cella_node,
     // with the pose from the autopilot); a baseline or the no-avoidance reference is handed the
     // pose and flies the model in-process.
-    const bool linked = s.vehicle == VehicleKind::Uav ? s.uav.link == "mavlink" : s.car.link == "can";
+    const bool linked = s.vehicle == VehicleKind::Uav ? s.uav.link == "mavlink" : s.car.link != "direct";
     const bool companion_flies = linked && !o.planner && s.planner.kind == "cell_astar";
     if (!companion_flies) planner = o.planner ? o.planner(s) : make_planner(s);
     radius = s.vehicle == VehicleKind::Uav ? s.uav.radius : s.car.radius;
@@ -154,7 +172,11 @@ struct Loop {
       }
     } else {
       car = std::make_unique<CarModel>(s.car, s.start, s.start_yaw);
-      if (companion_flies) {
+      if (companion_flies && s.car.link == "mavlink") {
+        if (!o.capture_dir.empty()) r.mavlink_capture = o.capture_dir + "/mavlink.tlog";
+        mavlink =
+            std::make_unique<MavlinkPath>(s, clock, seed ^ 0x5EED, r.mavlink_capture, nullptr, o.companion);
+      } else if (companion_flies) {
         if (!o.capture_dir.empty()) r.can_capture = o.capture_dir + "/can.log";
         can = std::make_unique<CanPath>(clock, seed ^ 0xCA11, s.car, r.can_capture);
         mavlink = std::make_unique<MavlinkPath>(s, clock, seed ^ 0x5EED, std::string(), can->companion_side,
@@ -214,7 +236,7 @@ struct Loop {
       last.state = std::string("link:") + drivers::to_string(p.link);  // the autopilot flies itself
     }
     const bool autopilot_ends = s.mission_end == "land" || s.mission_end == "rtl";
-    if (r.outcome == "arrived" && (!autopilot_ends || !mavlink->px4.armed())) done = true;
+    if (r.outcome == "arrived" && (!autopilot_ends || !mavlink->autopilot->armed())) done = true;
     log_sample();
   }
 
@@ -262,19 +284,23 @@ struct Loop {
       // What the autopilot reports: its estimate, unless a fault takes the pose or the clock.
       PlanRequest reported{est, yaw(), now_s()};
       if (opt.faults) opt.faults->on_plan_request(reported);
-      mavlink->px4.set_clock_offset_us(std::llround((reported.time_s - now_s()) * 1e6));
+      SimAutopilot& ap = *mavlink->autopilot;
+      ap.set_clock_offset_us(std::llround((reported.time_s - now_s()) * 1e6));
       const Vec3d velocity =
           uav ? uav->velocity() : Vec3d(std::cos(car->yaw()), std::sin(car->yaw()), 0.0) * car->speed();
-      mavlink->px4.poll(clock.now_us(), reported.position, velocity, yaw());
-      if (uav) uav_sp = mavlink->px4.setpoint();
+      ap.poll(clock.now_us(), reported.position, velocity, yaw());
+      if (uav) uav_sp = ap.setpoint();
+      if (car && !can) car_cmd = ap.car_command();
     }
     if (can) {
       can->actuators.poll(clock.now_us());
       car_cmd = can->actuators.command();
     }
     if (uav) {
-      if (!mavlink || mavlink->px4.armed() || !mavlink->px4.landing())
-        uav->step(uav_sp, est, dt);  // landed: at rest
+      if (!mavlink || mavlink->autopilot->motors_driving()) {
+        uav->step(uav_sp, est, dt);
+        if (s.world.ground_z) uav->ground_contact(*s.world.ground_z);
+      }  // else on the ground with its motors idle: at rest
     } else {
       car->step(car_cmd, dt);
     }
@@ -285,8 +311,9 @@ struct Loop {
   double body_clearance() const {
     Vec3d p = truth();
     if (car) p.z() = s.scanner.mount_height;
-    // The ground is an obstacle except where the autopilot lands the vehicle.
-    const bool with_ground = uav != nullptr && !(mavlink && mavlink->px4.landing());
+    // The ground is an obstacle except where the autopilot keeps the vehicle on it, takes it
+    // off or lands it.
+    const bool with_ground = uav != nullptr && !(mavlink && mavlink->autopilot->ground_expected());
     return s.world.clearance(p, radius + opt.clearance_cap, with_ground) - radius;
   }
 
@@ -375,9 +402,9 @@ RunResult run_scenario(const Scenario& s, std::uint64_t seed, const RunOptions& 
     r.setpoints_sent = loop.can->actuators.counters().vesc_commands;
     r.setpoint_hash = loop.can->actuators.frame_hash();
   } else if (loop.mavlink) {
-    const SimPx4& px4 = loop.mavlink->px4;
-    r.setpoints_sent = px4.counters().setpoints;
-    r.setpoint_hash = px4.setpoint_hash().value();
+    const SimAutopilot& ap = *loop.mavlink->autopilot;
+    r.setpoints_sent = ap.setpoints_received();
+    r.setpoint_hash = ap.setpoint_hash().value();
   }
   if (loop.mavlink) {
     r.learned_occupied = loop.mavlink->companion->learned_occupied();

@@ -231,7 +231,8 @@ Scenario from_yaml(const YAML::Node& root, const std::string& file) {
   s.file = file;
   const Fields f(root, file, "");
   f.only({"name", "vehicle", "seed", "start", "goal", "start_yaw_deg", "goal_tolerance", "time_limit",
-          "physics_hz", "world", "sensor", "estimate", "planner", "uav", "car", "mission_end", "waypoints"});
+          "physics_hz", "world", "sensor", "estimate", "planner", "uav", "car", "mission_end", "waypoints",
+          "start_on_ground", "autopilot"});
   s.name = f.has("name") ? f.text("name") : std::filesystem::path(file).stem().string();
   const auto v = f.text("vehicle");
   if (v == "uav") {
@@ -279,6 +280,20 @@ Scenario from_yaml(const YAML::Node& root, const std::string& file) {
     if (!known)
       f.fail(f.get("mission_end"), "mission_end",
              uav ? "a uav ends with 'hold', 'land' or 'rtl'" : "a car ends with 'hold' or 'disarm'");
+  }
+  if (f.has("start_on_ground")) {
+    if (s.vehicle != VehicleKind::Uav)
+      f.fail(f.get("start_on_ground"), "start_on_ground", "only for vehicle: uav");
+    const auto n = f.get("start_on_ground");
+    if (!n.IsScalar() || (n.Scalar() != "true" && n.Scalar() != "false"))
+      f.fail(n, "start_on_ground", "expected true or false");
+    s.start_on_ground = n.Scalar() == "true";
+    if (s.start_on_ground) s.start.z() = 0.0;
+  }
+  if (f.has("autopilot")) {
+    s.autopilot = f.text("autopilot");
+    if (s.autopilot != "px4" && s.autopilot != "ardupilot")
+      f.fail(f.get("autopilot"), "autopilot", "must be 'px4' or 'ardupilot'");
   }
   f.num("physics_hz", s.physics_hz, 20.0);
   read_world(s, Fields(f.need("world"), file, "world"));
@@ -437,8 +452,10 @@ Scenario from_yaml(const YAML::Node& root, const std::string& file) {
     g.num("coast_decel", c.coast_decel, 0.0, true);
     if (g.has("link")) {
       c.link = g.text("link");
-      if (c.link != "can" && c.link != "direct")
-        g.fail(g.get("link"), "car.link", "must be 'can' or 'direct'");
+      if (c.link != "can" && c.link != "mavlink" && c.link != "direct")
+        g.fail(g.get("link"), "car.link", "must be 'can', 'mavlink' or 'direct'");
+      if (c.link == "mavlink" && s.autopilot != "ardupilot")
+        g.fail(g.get("link"), "car.link", "a car on mavlink is driven by 'autopilot: ardupilot' (ArduRover)");
     }
   }
 
@@ -451,7 +468,7 @@ Scenario from_yaml(const YAML::Node& root, const std::string& file) {
   if (s.world.clearance(probe(s.goal), radius, ground) < radius) {
     f.fail(f.get("goal"), "goal", "lies inside an obstacle (closer than the vehicle radius); refused");
   }
-  if (s.world.clearance(probe(s.start), radius, ground) < radius) {
+  if (s.world.clearance(probe(s.start), radius, ground && !s.start_on_ground) < radius) {
     f.fail(f.get("start"), "start", "lies inside an obstacle (closer than the vehicle radius); refused");
   }
   return s;

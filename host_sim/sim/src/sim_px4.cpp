@@ -9,16 +9,21 @@ namespace cella::sim {
 namespace mav = drivers::mavlink;
 
 namespace {
-constexpr port::Micros kOffboardLossUs = 1000000;     // COM_OF_LOSS_T
-constexpr port::Micros kStreamFreshUs = 500000;       // a setpoint this recent lets OFFBOARD in
-constexpr double kBrakeAccel = 3.0;                   // MPC_ACC_HOR, m/s^2
-constexpr double kLandSpeed = 0.7;                    // MPC_LAND_SPEED, m/s
-constexpr double kRtlSpeed = 2.0;                     // the return's horizontal speed, m/s
-constexpr double kRtlReturnAlt = 60.0;                // RTL_RETURN_ALT (PX4's default), m
-constexpr double kAutoClimbSpeed = 1.0;               // MPC_Z_V_AUTO_UP, m/s
-constexpr double kAutoDescentSpeed = 1.0;             // MPC_Z_V_AUTO_DN, m/s, down to 2 m
-constexpr double kLandedHeight = 0.05;                // m above the ground: touched down
-constexpr port::Micros kDisarmAfterLandUs = 2000000;  // COM_DISARM_LAND, 2 s
+constexpr port::Micros kOffboardLossUs = 1000000;      // COM_OF_LOSS_T
+constexpr port::Micros kStreamFreshUs = 500000;        // a setpoint this recent lets OFFBOARD in
+constexpr double kBrakeAccel = 3.0;                    // MPC_ACC_HOR, m/s^2
+constexpr double kLandSpeed = 0.7;                     // MPC_LAND_SPEED, m/s
+constexpr double kRtlSpeed = 2.0;                      // the return's horizontal speed, m/s
+constexpr double kRtlReturnAlt = 60.0;                 // RTL_RETURN_ALT (PX4's default), m
+constexpr double kAutoClimbSpeed = 1.0;                // MPC_Z_V_AUTO_UP, m/s
+constexpr double kAutoDescentSpeed = 1.0;              // MPC_Z_V_AUTO_DN, m/s, down to 2 m
+constexpr double kLandedHeight = 0.05;                 // m above the ground: touched down
+constexpr port::Micros kDisarmAfterLandUs = 2000000;   // COM_DISARM_LAND, 2 s
+constexpr port::Micros kSpoolupUs = 1000000;           // MPC_SPOOLUP_TIME, 1 s
+constexpr port::Micros kDisarmPreflightUs = 10000000;  // COM_DISARM_PRFLT, 10 s
+constexpr double kTakeoffMinAltitude = 0.2;            // _checkTakeoff: the setpoint this far above
+constexpr double kTakeoffMinClimbSpeed = 0.3;          // _checkTakeoff: or this fast upwards, m/s
+constexpr double kTakeoffClearHeight = 1.0;            // m up: the take-off has left the ground
 constexpr std::uint8_t kMainModeAuto = 4;
 constexpr std::uint8_t kSubModeRtl = 5, kSubModeLand = 6;  // PX4_CUSTOM_SUB_MODE_AUTO_*
 // PX4's NED <-> cella's ENU, written here on its own (the driver has its own copy).
@@ -81,7 +86,9 @@ void SimPx4::handle(const mav::Frame& f, port::Micros now, const Vec3d& est_posi
     if (cmd.command == mav::kCmdDoSetMode) {
       set_mode(static_cast<std::uint8_t>(std::lround(cmd.param[1])), cmd.command, now, est_position, true);
     } else if (cmd.command == mav::kCmdComponentArmDisarm) {
-      armed_ = cmd.param[0] > 0.5f;
+      const bool arm = cmd.param[0] > 0.5f;
+      if (arm && !armed_) armed_at_us_ = now;
+      armed_ = arm;
       ack(cmd.command, static_cast<std::uint8_t>(mav::MavResult::Accepted));
     } else if (cmd.command == mav::kCmdNavLand || cmd.command == mav::kCmdNavReturnToLaunch) {
       // AUTO.LAND where it is / AUTO.RTL: leave OFFBOARD, brake, then fly the auto mode.
@@ -173,9 +180,33 @@ void SimPx4::fly_auto(port::Micros now, const Vec3d& est_position) {
   }
   if (armed_ && est_position.z() <= kLandedHeight) {
     if (landed_since_us_ == 0) landed_since_us_ = now;
-    if (now - landed_since_us_ >= kDisarmAfterLandUs) armed_ = false;
+    if (now - landed_since_us_ >= kDisarmAfterLandUs) {
+      armed_ = false;
+      landed_ = true;
+    }
   } else {
     landed_since_us_ = 0;
+  }
+}
+
+// Landed: the land detector holds the vehicle down until an armed OFFBOARD setpoint asks for a
+// climb (and the motors have spun up); it disarms itself when nothing asks in time.
+void SimPx4::run_ground(port::Micros now, const Vec3d& est_position) {
+  if (climbing_ && est_position.z() >= kTakeoffClearHeight) climbing_ = false;
+  if (!landed_) return;
+  hold_sp_ = UavSetpoint{};
+  hold_sp_.position = est_position;
+  braking_ = false;
+  if (!armed_) return;
+  const bool wants_climb = offboard_ && have_setpoint_ &&
+                           (offboard_sp_.position.z() > est_position.z() + kTakeoffMinAltitude ||
+                            offboard_sp_.velocity.z() > kTakeoffMinClimbSpeed);
+  if (wants_climb && now - armed_at_us_ >= kSpoolupUs) {
+    landed_ = false;
+    climbing_ = true;
+    landed_since_us_ = 0;
+  } else if (now - armed_at_us_ >= kDisarmPreflightUs) {
+    armed_ = false;
   }
 }
 
@@ -202,6 +233,7 @@ void SimPx4::poll(port::Micros now, const Vec3d& est_position, const Vec3d& est_
     ++counters_.offboard_losses;
     begin_hold(est_position);
   }
+  run_ground(now, est_position);
   if (now >= next_heartbeat_us_) {
     mav::Heartbeat hb;
     hb.type = 2;        // MAV_TYPE_QUADROTOR
@@ -240,7 +272,7 @@ void SimPx4::poll(port::Micros now, const Vec3d& est_position, const Vec3d& est_
 }
 
 UavSetpoint SimPx4::setpoint() const {
-  return offboard_ && armed_ ? offboard_sp_ : hold_sp_;
+  return offboard_ && armed_ && !landed_ ? offboard_sp_ : hold_sp_;
 }
 
 }  // namespace cella::sim

@@ -77,6 +77,14 @@ void UavModel::step(const UavSetpoint& sp, const Vec3d& est_position, double dt)
   yaw_ = wrap_pi(yaw_ + std::clamp(wrap_pi(sp.yaw - yaw_), -max_step, max_step));
 }
 
+void UavModel::ground_contact(double ground_z) {
+  if (p_.z() > ground_z) return;
+  p_.z() = ground_z;
+  v_.z() = std::max(0.0, v_.z());
+  a_.z() = std::max(0.0, a_.z());
+  vel_int_.z() = std::max(0.0, vel_int_.z());
+}
+
 CarModel::CarModel(const CarConfig& config, const Vec3d& start, double yaw)
     : c_(config), x_(start.x()), y_(start.y()), theta_(yaw) {}
 

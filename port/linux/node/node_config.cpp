@@ -252,6 +252,7 @@ std::optional<NodeConfig> load_node_config(IniFile& ini, ConfigError& error) {
       r.integer("planner", "stall_steps", 1, 60000, c.stall_steps) &&
       r.integer("planner", "escape_z_levels", 0, 8, c.escape_z_levels) &&
       r.text("mission", "waypoints", waypoints) &&
+      r.number("mission", "takeoff_altitude", 0.0, 1e4, c.takeoff_altitude_m) &&
       r.choice("mission", "end",
                std::map<std::string, drivers::MissionEnd>{{"hold", drivers::MissionEnd::Hold},
                                                           {"land", drivers::MissionEnd::Land},
@@ -274,6 +275,11 @@ std::optional<NodeConfig> load_node_config(IniFile& ini, ConfigError& error) {
                 c.mission_end == drivers::MissionEnd::ReturnToLaunch) {
     error.message = where(ini, ini.find("mission", "end")->line) + "[mission] end: " +
                     (uav ? "a uav ends with hold, land or rtl" : "a car ends with hold or disarm");
+    return std::nullopt;
+  }
+  if (!uav && c.takeoff_altitude_m > 0.0) {
+    error.message = where(ini, ini.find("mission", "takeoff_altitude")->line) +
+                    "[mission] takeoff_altitude: only a uav takes off";
     return std::nullopt;
   }
   if (c.mavlink_device.empty() && c.can_interface.empty()) {

@@ -109,6 +109,9 @@ struct NodeConfig {
   // [mission]
   std::vector<std::array<double, 3>> waypoints;                 ///< flown in order before [goal] (ENU, m)
   drivers::MissionEnd mission_end = drivers::MissionEnd::Hold;  ///< at the goal and on shutdown
+  /// UAV starting on the ground: the altitude (m, ENU z above home) it takes off to (ArduCopter:
+  /// NAV_TAKEOFF; PX4: the navigator's TakeOff climb in OFFBOARD). 0: it starts in the air.
+  double takeoff_altitude_m = 0.0;
   // [goal] ENU, metres
   double goal_x = 0.0, goal_y = 0.0, goal_z = 0.0;
   bool goal_set = false;

@@ -25,6 +25,7 @@ drivers::OffboardConfig offboard_config(const NodeConfig& c, port::Clock& clock)
                                                     : drivers::AutopilotProfile::ArduRover;
   oc.sysid = c.system_id;
   oc.compid = c.component_id;
+  oc.takeoff_altitude = static_cast<float>(c.takeoff_altitude_m);
   if (c.signing_key) {
     oc.signing_key = &*c.signing_key;  // the link keeps a copy
     oc.signing_epoch_units = signing_epoch_units(clock.now_us());

@@ -92,7 +92,9 @@ std::unique_ptr<NodeLoop> NodeLoop::open(const NodeConfig& c, OpenError& error, 
   StackError stack_error = StackError::None;
   if (uav) {
     n->uav_ = std::make_unique<UavStack>();
-    stack_error = n->uav_->configure(stack_config<UavStack>(settings_of(c)), Vec3::Zero());
+    auto sc = stack_config<UavStack>(settings_of(c));
+    sc.navigator.takeoff_altitude = static_cast<float>(c.takeoff_altitude_m);  // PX4's climb
+    stack_error = n->uav_->configure(sc, Vec3::Zero());
   } else {
     n->car_ = std::make_unique<CarStack>();
     stack_error = n->car_->configure(stack_config<CarStack>(settings_of(c)), Vec3::Zero());

@@ -19,6 +19,7 @@ namespace cella::drivers::mavlink {
 // MAV_CMD, MAV_RESULT, MAV_MODE_FLAG, MAV_FRAME values used by the driver.
 constexpr std::uint16_t kCmdNavReturnToLaunch = 20;
 constexpr std::uint16_t kCmdNavLand = 21;
+constexpr std::uint16_t kCmdNavTakeoff = 22;
 constexpr std::uint16_t kCmdDoSetMode = 176;
 constexpr std::uint16_t kCmdComponentArmDisarm = 400;
 constexpr std::uint16_t kCmdSetMessageInterval = 511;

@@ -5,6 +5,8 @@
 //   WaitingForAutopilot --autopilot HEARTBEAT--> Standby --engage()--> PreStreaming
 //   PreStreaming --setpoints streamed for prestream_us--> RequestingMode
 //   RequestingMode --HEARTBEAT shows the mode--> Arming --HEARTBEAT shows armed--> Active
+//   (ArduCopter on the ground, takeoff_altitude > 0) Arming --armed--> TakingOff --the pose
+//   within takeoff_tolerance of takeoff_altitude, the climb over--> Active
 //   a denied / missing ack or an unconfirmed mode is retried up to max_attempts, then Failed
 //   any state --no autopilot HEARTBEAT for link_timeout_us--> LinkLost --HEARTBEAT--> Standby
 //   Active --HEARTBEAT shows another mode or disarmed (pilot took over)--> Standby
@@ -34,6 +36,17 @@
 // VehiclePose::stamp_us is the autopilot's sample time (LOCAL_POSITION_NED time_boot_ms,
 // ODOMETRY time_usec) moved into our clock by that offset; before the first estimate it is the
 // arrival time.
+//
+// Take-off from the ground (takeoff_altitude > 0): ArduCopter moves nothing in GUIDED while
+// landed and takes off only on MAV_CMD_NAV_TAKEOFF, in GUIDED, armed and landed
+// (Mode::do_user_takeoff); a position target during its climb ends the climb. So once armed the
+// link sends NAV_TAKEOFF (param7 the altitude, m above home) in TakingOff, retried like the mode
+// and arm requests, streams no setpoint while the vehicle climbs, and goes Active when the pose
+// is within takeoff_tolerance of the altitude and climbs at 0.3 m/s at most (the climb is over);
+// climb_pending() tells the caller that the climb is the autopilot's (VehicleRuntime starts planning at the
+// top of it). PX4 needs no command: OFFBOARD takes off when a setpoint asks for a climb
+// (FlightTask::_checkTakeoff), which the navigator's TakeOff state sends once the link is Active. A vehicle
+// already above the altitude skips TakingOff.
 //
 // A car (ArduRover profile, VelocityYawRate setpoints: the velocity along the path, as
 // rover_link_setpoint makes it) goes out as rover_target_message() says: Rover turns a plain
@@ -105,6 +118,11 @@ struct OffboardConfig {
   port::Micros stream_wait_us = 2000000;
   port::Micros timesync_period_us = 1000000;
   port::Micros timesync_max_rtt_us = 50000;  ///< slower answers say too little about the offset
+  /// ArduCopter starting on the ground: the NAV_TAKEOFF altitude (m above home, the ENU z of
+  /// the autopilot's local frame). 0: the vehicle is flying already, no take-off.
+  float takeoff_altitude = 0.0f;
+  float takeoff_tolerance = 0.2f;              ///< m below takeoff_altitude that counts as there
+  port::Micros takeoff_timeout_us = 60000000;  ///< after NAV_TAKEOFF is accepted, to get there
 };
 
 /// What the vehicle does when the mission ends (at the goal, or on shutdown).
@@ -126,6 +144,7 @@ enum class LinkState : std::uint8_t {
   PreStreaming,
   RequestingMode,
   Arming,
+  TakingOff,  ///< ArduCopter: NAV_TAKEOFF sent, the autopilot climbs; no setpoints
   Active,
   Failed,
   LinkLost,
@@ -223,6 +242,7 @@ struct OffboardCounters {
   std::uint32_t commands_sent = 0;
   std::uint32_t mode_attempts = 0;
   std::uint32_t arm_attempts = 0;
+  std::uint32_t takeoff_attempts = 0;
   std::uint32_t acks_accepted = 0;
   std::uint32_t acks_rejected = 0;  ///< denied, failed, temporarily rejected, unsupported
   std::uint32_t ack_timeouts = 0;
@@ -309,6 +329,11 @@ class OffboardLink {
   }
 
   [[nodiscard]] LinkState state() const { return state_; }
+  /// True while the autopilot will climb (or climbs) to takeoff_altitude by itself before the
+  /// link streams setpoints: ArduCopter with a take-off configured, not yet Active after it. O(1).
+  [[nodiscard]] bool climb_pending() const {
+    return config_.profile == AutopilotProfile::ArduCopter && config_.takeoff_altitude > 0.0f && !climbed_;
+  }
   [[nodiscard]] const OffboardCounters& counters() const { return counters_; }
   [[nodiscard]] const mavlink::ParserCounters& parser_counters() const { return parser_.counters(); }
   [[nodiscard]] const VehiclePose& pose() const { return pose_; }
@@ -343,6 +368,10 @@ class OffboardLink {
   void send_request(port::Micros now);
   [[nodiscard]] bool mode_shown() const;
   [[nodiscard]] bool armed_shown() const;
+  /// ArduCopter with a take-off configured and the pose below takeoff_altitude - tolerance.
+  [[nodiscard]] bool needs_takeoff() const;
+  /// Armed in the mode: Active, or TakingOff when the autopilot must climb first.
+  void enter_following(port::Micros now);
   bool stream_setpoint(port::Micros now);
   /// PX4 rover: true when `sp` moves forward (PX4 can follow it), false for a stop, a
   /// reverse (counted in rover_reverse_held) or an unknown heading. O(1).
@@ -366,6 +395,7 @@ class OffboardLink {
 
   LinkState state_ = LinkState::WaitingForAutopilot;
   bool engage_requested_ = false;
+  bool climbed_ = false;  ///< the take-off is done (or none was needed)
   // The end-of-mission command (end_mission): its own retries, beside the mode/arm requests.
   std::uint16_t end_command_ = 0;  ///< 0: none
   std::uint8_t end_attempts_ = 0;

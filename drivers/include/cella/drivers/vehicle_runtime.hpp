@@ -17,6 +17,9 @@
 //                          car on CAN); until then the navigator holds where the vehicle is,
 //                          which is what the link streams before it asks for OFFBOARD. When
 //                          the vehicle stops following (a pilot took over) the mission ends.
+//                          While the autopilot climbs by itself (ArduCopter's NAV_TAKEOFF,
+//                          OffboardLink::climb_pending) the stack does not run: its first
+//                          pose and setpoint are the top of the climb, not the ground.
 //   status  5 s            RuntimeObserver::on_status (a platform's log line)
 // At the goal the mission ends as configured (RuntimeConfig::mission_end): hold, land or
 // return to launch (the link sends the command and stops streaming), or stop and disarm a car.
@@ -291,6 +294,10 @@ class VehicleRuntime {
     r.link = link_.state();
     r.following = (kCar && actuation_ != nullptr) || r.link == LinkState::Active;
     ++counters_.plan_steps;
+    if (!r.following && link_.climb_pending()) {
+      if (observer_ != nullptr) observer_->on_plan(r);  // Idle: the autopilot takes off
+      return;
+    }
     if (r.following && goal_wanted_ && !goal_handed_) {
       stack_.request_goal(waypoints_[waypoint_]);
       goal_handed_ = true;

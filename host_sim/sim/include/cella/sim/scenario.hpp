@@ -79,7 +79,9 @@ struct CarConfig {
   double esc_timeout_brake = 0.0;
   double coast_decel = 0.5;  ///< m/s^2 rolling resistance with the motor released
   /// can: speed and steering go through the firmware's CarActuation on a simulated CAN bus to
-  /// a simulated VESC and DroneCAN servo; direct: handed to the bicycle model in-process.
+  /// a simulated VESC and DroneCAN servo; mavlink: velocity setpoints through the firmware's
+  /// OffboardLink to a simulated ArduRover (autopilot: ardupilot), which drives the car;
+  /// direct: handed to the bicycle model in-process.
   std::string link = "can";
 };
 
@@ -131,6 +133,14 @@ struct Scenario {
   /// At the goal: hold (stream the hold), land or rtl (a UAV: the autopilot lands it, the run
   /// ends once it disarmed), disarm (a car). cella_node: [mission] end.
   std::string mission_end = "hold";
+  /// A UAV that starts on the ground at the start's x, y (z = 0), disarmed: the autopilot takes
+  /// it off (ArduCopter: NAV_TAKEOFF; PX4: OFFBOARD with a climb setpoint) to the mission's
+  /// altitude (its first waypoint's z). false: it hovers at the start. cella_node: [mission]
+  /// takeoff_altitude.
+  bool start_on_ground = false;
+  /// The simulated flight controller: px4 (SimPx4) or ardupilot (SimArduPilot: ArduCopter for
+  /// a UAV, ArduRover for a car on car.link: mavlink). cella_node: [mavlink] autopilot.
+  std::string autopilot = "px4";
   double physics_hz = 200.0;
   World world;
   DepthCameraConfig camera;    ///< the UAV's sensor

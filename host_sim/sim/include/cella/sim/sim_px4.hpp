@@ -15,8 +15,18 @@
 //     the ground (z = 0), disarming COM_DISARM_LAND (2 s) after touch-down;
 //   - leaving OFFBOARD (mode change or loss) the vehicle brakes to a stop and holds there, as
 //     PX4's Position mode does ("actively brake and hold"): the hold setpoint decelerates at
-//     MPC_ACC_HOR (3 m/s^2, its default) from the velocity at the switch, then stays put.
-// Host only.
+//     MPC_ACC_HOR (3 m/s^2, its default) from the velocity at the switch, then stays put;
+//   - on the ground (start_landed(), or after a landing) it is landed, as its land detector
+//     says: armed in OFFBOARD it stays down until a setpoint asks for a climb, as
+//     FlightTask::_checkTakeoff (flight_mode_manager) and TakeoffHandling do: a position
+//     setpoint more than 0.2 m above it or an upward velocity setpoint beyond 0.3 m/s, and
+//     MPC_SPOOLUP_TIME (1 s) after arming; armed and still landed COM_DISARM_PRFLT (10 s) after
+//     arming, it disarms itself.
+// Sources followed: PX4-Autopilot src/modules/mavlink/mavlink_receiver.cpp
+// (handle_message_set_position_target_local_ned, handle_message_command_long),
+// src/modules/flight_mode_manager/tasks/FlightTask/FlightTask.cpp (_checkTakeoff),
+// src/modules/mc_pos_control/Takeoff/Takeoff.cpp, src/modules/commander/Commander.cpp
+// (COM_DISARM_LAND, COM_DISARM_PRFLT). Host only.
 #pragma once
 
 #include <cstdint>
@@ -25,6 +35,7 @@
 #include "cella/drivers/setpoint_hash.hpp"
 #include "cella/port/clock.hpp"
 #include "cella/port/serial_stream.hpp"
+#include "cella/sim/sim_autopilot.hpp"
 #include "cella/sim/vehicles.hpp"
 
 namespace cella::sim {
@@ -34,7 +45,7 @@ struct SimPx4Counters {
   std::uint32_t heartbeats_sent = 0, positions_sent = 0;
 };
 
-class SimPx4 {
+class SimPx4 final : public SimAutopilot {
  public:
   static constexpr std::uint8_t kMainModePosctl = 3;
   static constexpr std::uint8_t kMainModeOffboard = 6;
@@ -43,19 +54,25 @@ class SimPx4 {
 
   /// Reads what the companion sent, acts on it, sends what is due. `est_*`: the flight
   /// controller's own estimate (ENU; yaw rad from east, counter-clockwise). O(bytes waiting).
-  void poll(port::Micros now, const Vec3d& est_position, const Vec3d& est_velocity, double est_yaw);
-  /// What the position controller tracks now: the offboard setpoint while in OFFBOARD and armed,
-  /// else a hold where the vehicle was when it left (or before it entered) OFFBOARD.
-  [[nodiscard]] UavSetpoint setpoint() const;
+  void poll(port::Micros now, const Vec3d& est_position, const Vec3d& est_velocity, double est_yaw) override;
+  /// What the position controller tracks now: the offboard setpoint while in OFFBOARD, armed and
+  /// flying, else a hold where the vehicle was when it left (or before it entered) OFFBOARD.
+  [[nodiscard]] UavSetpoint setpoint() const override;
   [[nodiscard]] bool offboard() const { return offboard_; }
-  [[nodiscard]] bool armed() const { return armed_; }
+  [[nodiscard]] bool armed() const override { return armed_; }
+  /// The vehicle stands on the ground, disarmed: landed until a take-off.
+  void start_landed() { landed_ = true; }
+  [[nodiscard]] bool landed() const { return landed_; }
+  [[nodiscard]] bool motors_driving() const override { return !landed_ && (armed_ || !landing()); }
+  [[nodiscard]] bool ground_expected() const override { return landed_ || climbing_ || landing(); }
+  [[nodiscard]] std::uint32_t setpoints_received() const override { return counters_.setpoints; }
   /// In AUTO.LAND or AUTO.RTL (the ground is where it goes, not an obstacle).
   [[nodiscard]] bool landing() const { return auto_mode_ != AutoMode::None; }
   [[nodiscard]] const SimPx4Counters& counters() const { return counters_; }
   /// Shifts the time stamps it sends (time_boot_ms) by `offset_us` from `now` (a clock fault).
-  void set_clock_offset_us(std::int64_t offset_us) { clock_offset_us_ = offset_us; }
+  void set_clock_offset_us(std::int64_t offset_us) override { clock_offset_us_ = offset_us; }
   /// Every SET_POSITION_TARGET_LOCAL_NED received (LOCAL_NED frame), in order.
-  [[nodiscard]] const drivers::SetpointHash& setpoint_hash() const { return hash_; }
+  [[nodiscard]] const drivers::SetpointHash& setpoint_hash() const override { return hash_; }
 
  private:
   void handle(const drivers::mavlink::Frame& f, port::Micros now, const Vec3d& est_position);
@@ -67,6 +84,9 @@ class SimPx4 {
   double rtl_alt_ = 0.0;
   port::Micros landed_since_us_ = 0;
   void brake(port::Micros now);
+  void run_ground(port::Micros now, const Vec3d& est_position);
+  bool landed_ = false, climbing_ = false;
+  port::Micros armed_at_us_ = 0;
   void set_mode(std::uint8_t main_mode, std::uint16_t command, port::Micros now, const Vec3d& est_position,
                 bool ack);
   void ack(std::uint16_t command, std::uint8_t result);

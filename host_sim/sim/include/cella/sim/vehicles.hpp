@@ -25,7 +25,9 @@ class UavModel {
   /// One control + integration step of dt. The controller closes the loop on `est_position`
   /// (what the flight controller believes); the true state integrates the response. O(1).
   void step(const UavSetpoint& sp, const Vec3d& est_position, double dt);
-  /// Holds the current estimate (a hover setpoint where the vehicle believes it is).
+  /// The ground at `ground_z` carries the vehicle: it never sinks below it, and there it has no
+  /// downward speed or acceleration. O(1).
+  void ground_contact(double ground_z);
   [[nodiscard]] const Vec3d& position() const { return p_; }
   [[nodiscard]] const Vec3d& velocity() const { return v_; }
   [[nodiscard]] double yaw() const { return yaw_; }
