@@ -14,8 +14,10 @@ constexpr std::uint8_t kMavFrameLocalNedChild = 1;
 constexpr std::uint8_t kPx4MainModeOffboard = 6;
 constexpr std::uint8_t kArduCopterGuided = 4;
 constexpr std::uint8_t kArduRoverGuided = 15;
-constexpr float kClimbDoneSpeed = 0.3f;            ///< m/s upwards at most: the take-off climb is over
-constexpr std::int64_t kTimesyncResetUs = 500000;  ///< a sample this far off: the autopilot restarted
+constexpr float kCarStillSpeed = 0.05f;              ///< m/s: a car this slow has stopped
+constexpr port::Micros kCarStopTimeoutUs = 5000000;  ///< disarm anyway after this long stopping
+constexpr float kClimbDoneSpeed = 0.3f;              ///< m/s upwards at most: the take-off climb is over
+constexpr std::int64_t kTimesyncResetUs = 500000;    ///< a sample this far off: the autopilot restarted
 constexpr std::uint16_t kStreamIds[] = {mavlink::LocalPositionNed::kId, mavlink::Attitude::kId};
 
 // POSITION_TARGET_TYPEMASK: a set bit means "ignore".
@@ -220,7 +222,17 @@ bool mission_end_from_name(const char* name, MissionEnd& out) {
 
 void OffboardLink::end_mission(MissionEnd end) {
   if (end == MissionEnd::Hold) return;
-  disengage();
+  const bool car =
+      config_.profile == AutopilotProfile::ArduRover || vehicle_type_ == mavlink::kMavTypeGroundRover;
+  if (end == MissionEnd::Disarm && car && state_ == LinkState::Active) {
+    // Stop first: a disarmed car's output is neutral and it would roll on. The stream goes on
+    // with stops (no fresh setpoint) until the car is still; run_end_command() then disarms.
+    stopping_ = true;
+    stop_deadline_ = clock_.now_us() + kCarStopTimeoutUs;
+    have_setpoint_ = false;
+  } else {
+    disengage();
+  }
   end_command_ = end == MissionEnd::Land             ? mavlink::kCmdNavLand
                  : end == MissionEnd::ReturnToLaunch ? mavlink::kCmdNavReturnToLaunch
                                                      : mavlink::kCmdComponentArmDisarm;
@@ -230,6 +242,13 @@ void OffboardLink::end_mission(MissionEnd end) {
 }
 
 void OffboardLink::run_end_command(port::Micros now) {
+  if (stopping_) {
+    const float speed = pose_.velocity.head<2>().norm();
+    const bool still = pose_.valid && speed < kCarStillSpeed;
+    if (!still && now < stop_deadline_ && state_ == LinkState::Active) return;
+    stopping_ = false;
+    disengage();
+  }
   if (end_command_ == 0 || end_accepted_ || target_sysid_ == 0 || now < end_deadline_) return;
   if (end_attempts_ >= config_.max_attempts) return;
   mavlink::CommandLong cmd;

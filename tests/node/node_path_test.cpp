@@ -194,7 +194,8 @@ Sent read_tlog(const std::string& path, std::uint16_t end_command) {
         if (out.takeoff_commands > 0 && !out.climbed) ++out.setpoints_during_climb;
         for (float v : {sp.x, sp.y, sp.z, sp.vx, sp.vy, sp.vz, sp.afx, sp.afy, sp.afz, sp.yaw})
           if (!std::isfinite(v)) ++out.non_finite;
-      } else if (mav::decode_message(fr, cmd) && cmd.command == end_command) {
+      } else if (mav::decode_message(fr, cmd) && cmd.command == end_command &&
+                 !(end_command == mav::kCmdComponentArmDisarm && cmd.param[0] != 0.0f)) {  // a disarm
         ++out.end_commands;
       } else if (mav::decode_message(fr, cmd) && cmd.command == mav::kCmdNavTakeoff) {
         ++out.takeoff_commands;
@@ -334,5 +335,41 @@ INSTANTIATE_TEST_SUITE_P(Autopilots, FromTheGround,
                          [](const ::testing::TestParamInfo<GroundCase>& i) {
                            return std::string(i.param.name);
                          });
+
+// The shipped car scenario driven by ArduRover over MAVLink instead of its own VESC and servo:
+// cella_node's loop takes Rover to GUIDED, arms it, streams body-frame speed and heading
+// targets, and at the goal ([mission] end = disarm) stops streaming and disarms it; Rover's
+// output goes neutral and the car rolls to a stop there.
+TEST(ArduRover, DrivesToTheGoalStopsAndDisarmsThroughCellaNodesLoop) {
+  sim::Scenario s = sim::load_scenario(std::string(CELLA_SCENARIOS) + "/car_goal_30_43.yaml");
+  s.autopilot = "ardupilot";
+  s.car.link = "mavlink";
+  s.mission_end = "disarm";
+  std::string conf = read_text(std::string(CELLA_NODE_CONFS) + "/car_goal_30_43.conf");
+  const std::string px4_line = "autopilot = px4";
+  conf.replace(conf.find(px4_line), px4_line.size(), "autopilot = ardupilot");
+  const auto can_at = conf.find("[can]");
+  conf.erase(can_at, conf.find("[vehicle]") - can_at);  // no bus: Rover drives the car
+  conf += "\n[mission]\nend = disarm\n";
+  const sim::RunResult sim_run = sim::run_scenario(s, s.seed, sim::RunOptions{});
+  const sim::RunResult run = fly_node(s, s.seed, conf, capture_dir("ardurover"));
+  EXPECT_EQ(run.outcome, "arrived");
+  EXPECT_EQ(run.collisions, 0);
+  EXPECT_NE(run.setpoint_hash, 0u);
+  EXPECT_EQ(run.setpoint_hash, sim_run.setpoint_hash) << "cella_node's loop and cella-sim's companion differ";
+  ASSERT_FALSE(run.trajectory.empty());
+  EXPECT_LT(run.trajectory.front().speed, 0.01) << "starts at rest";
+  const auto& last = run.trajectory.back();
+  EXPECT_LT(last.speed, 0.01) << "stopped";
+  EXPECT_LT((last.truth - s.goal).head<2>().norm(), s.goal_tolerance + 1.0) << "at the goal";
+  const Sent sent = read_tlog(run.mavlink_capture, drivers::mavlink::kCmdComponentArmDisarm);
+  EXPECT_GT(sent.setpoints, 100);
+  EXPECT_GE(sent.end_commands, 1) << "the disarm";
+  EXPECT_EQ(sent.setpoints_after_end, 0);
+  EXPECT_EQ(sent.non_finite, 0);
+  std::printf(
+      "[ measured ] ArduRover: mission %.1f s, path %.1f m, %d setpoints, stopped %.2f m from the goal\n",
+      run.mission_time_s, run.path_length_m, sent.setpoints, (last.truth - s.goal).head<2>().norm());
+}
 
 }  // namespace

@@ -161,12 +161,16 @@ void SimArduPilot::position_target(const mav::SetPositionTargetLocalNed& p, port
     if (!yaw_ignore) sp_.yaw = M_PI / 2 - static_cast<double>(p.yaw);
     return;
   }
-  // Rover GUIDED (GCS_MAVLINK_Rover::handle_set_position_target_local_ned).
+  // Rover GUIDED (GCS_MAVLINK_Rover::handle_set_position_target_local_ned): 2-D, so only the
+  // x and y bits of position, velocity and acceleration count.
   if (mode_ != kRoverGuided) return;
+  const bool pos_ignore_xy = (p.type_mask & 0x0003u) != 0;
+  const bool vel_ignore_xy = (p.type_mask & 0x0018u) != 0;
+  const bool acc_ignore_xy = (p.type_mask & 0x00C0u) != 0;
   const bool body = p.coordinate_frame == mav::kFrameBodyNed || p.coordinate_frame == 9;
   const double yaw_ned = M_PI / 2 - est_yaw_;
   double speed = 0.0, heading_ned = yaw_ned;
-  if (!vel_ignore) {
+  if (!vel_ignore_xy) {
     speed = std::sqrt(static_cast<double>(p.vx * p.vx + p.vy * p.vy));
     heading_ned = std::atan2(static_cast<double>(p.vy), static_cast<double>(p.vx));
     if (body) heading_ned = wrap_pi(heading_ned + yaw_ned);
@@ -175,17 +179,17 @@ void SimArduPilot::position_target(const mav::SetPositionTargetLocalNed& p, port
     heading_ned = static_cast<double>(p.yaw);
     if (body) heading_ned = wrap_pi(heading_ned + yaw_ned);
   }
-  const double dir = !vel_ignore && (!yaw_ignore || !yaw_rate_ignore) && p.vx < 0.0f ? -1.0 : 1.0;
-  if (!pos_ignore || !acc_ignore) return;  // locations and accelerations: not sent by the link
-  if (!vel_ignore && yaw_rate_ignore) {
+  const double dir = !vel_ignore_xy && (!yaw_ignore || !yaw_rate_ignore) && p.vx < 0.0f ? -1.0 : 1.0;
+  if (!pos_ignore_xy || !acc_ignore_xy) return;  // locations and accelerations: not sent by the link
+  if (!vel_ignore_xy && yaw_rate_ignore) {
     rover_heading_mode_ = true;
     rover_heading_ = M_PI / 2 - heading_ned;
     rover_speed_ = dir * speed;
   } else if (!yaw_rate_ignore && yaw_ignore) {
     rover_heading_mode_ = false;
     rover_turn_rate_ = -static_cast<double>(p.yaw_rate);
-    rover_speed_ = vel_ignore ? 0.0 : dir * speed;
-  } else if (vel_ignore && !yaw_ignore) {
+    rover_speed_ = vel_ignore_xy ? 0.0 : dir * speed;
+  } else if (vel_ignore_xy && !yaw_ignore) {
     rover_heading_mode_ = true;
     rover_heading_ = M_PI / 2 - heading_ned;
     rover_speed_ = 0.0;

@@ -130,7 +130,9 @@ enum class MissionEnd : std::uint8_t {
   Hold,            ///< keep streaming the hold setpoint (the autopilot stays in OFFBOARD / GUIDED)
   Land,            ///< MAV_CMD_NAV_LAND (PX4 AUTO.LAND, ArduCopter LAND); the stream stops
   ReturnToLaunch,  ///< MAV_CMD_NAV_RETURN_TO_LAUNCH (PX4 AUTO.RTL, ArduPilot RTL); the stream stops
-  Disarm,          ///< a car: stop, then MAV_CMD_COMPONENT_ARM_DISARM 0; the stream stops
+  /// A car: stop (the stream goes on with stops until it is below 0.05 m/s, 5 s at most),
+  /// then MAV_CMD_COMPONENT_ARM_DISARM 0; the stream stops.
+  Disarm,
 };
 
 /// "hold", "land", "rtl", "disarm" (the configuration files' names), and back: false for any
@@ -293,7 +295,8 @@ class OffboardLink {
   void disengage();
   /// Ends the mission: Hold changes nothing; Land, ReturnToLaunch and Disarm stop the setpoint
   /// stream (as disengage()) and send their command until the autopilot accepts it (up to
-  /// max_attempts; end_command_accepted() says). O(1); the command goes out in poll().
+  /// max_attempts; end_command_accepted() says). Disarm of a car that follows streams stops
+  /// until the car is still first (MissionEnd::Disarm). O(1); the command goes out in poll().
   void end_mission(MissionEnd end);
   [[nodiscard]] bool end_command_accepted() const { return end_accepted_; }
   /// The next setpoint to stream. NaN / Inf are refused and the previous setpoint is kept. O(1).
@@ -401,6 +404,8 @@ class OffboardLink {
   std::uint8_t end_attempts_ = 0;
   bool end_accepted_ = false;
   port::Micros end_deadline_ = 0;
+  bool stopping_ = false;  ///< Disarm: streaming stops until the car is still
+  port::Micros stop_deadline_ = 0;
   void run_end_command(port::Micros now);
   std::uint8_t target_sysid_ = 0;
   std::uint8_t target_compid_ = 0;
