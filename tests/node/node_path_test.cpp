@@ -372,4 +372,45 @@ TEST(ArduRover, DrivesToTheGoalStopsAndDisarmsThroughCellaNodesLoop) {
       run.mission_time_s, run.path_length_m, sent.setpoints, (last.truth - s.goal).head<2>().norm());
 }
 
+// The shipped car on its own VESC and servo with the VESC firmware's defaults: its status
+// frames are off (SimCarCan sends none), so cella_node warns once in its log; the car still
+// arrives, and at the goal ([mission] end = disarm) every drive command is a stop (RPM 0)
+// until the car is at rest. Read back from the run's candump log.
+TEST(VescDefaults, CellaWarnsOfTheSilentVescAndTheCarStopsAtTheGoal) {
+  sim::Scenario s = sim::load_scenario(std::string(CELLA_SCENARIOS) + "/car_goal_30_43.yaml");
+  s.mission_end = "disarm";
+  const std::string conf =
+      read_text(std::string(CELLA_NODE_CONFS) + "/car_goal_30_43.conf") + "\n[mission]\nend = disarm\n";
+  ::testing::internal::CaptureStderr();
+  const sim::RunResult run = fly_node(s, s.seed, conf, capture_dir("vesc_defaults"));
+  const std::string log = ::testing::internal::GetCapturedStderr();
+  EXPECT_EQ(run.outcome, "arrived");
+  EXPECT_EQ(run.collisions, 0);
+  const std::string warning = "warning: no VESC status from controller 1";
+  const auto first = log.find(warning);
+  EXPECT_NE(first, std::string::npos) << "cella_node says the VESC's status is off";
+  EXPECT_EQ(log.find(warning, first + 1), std::string::npos) << "once, not every status period";
+  ASSERT_FALSE(run.trajectory.empty());
+  EXPECT_LT(run.trajectory.back().speed, 0.01) << "at rest";
+  // candump -L lines: "(seconds) can0 ID#DATA"; the VESC's SET_RPM is extended id 0x301.
+  std::ifstream in(run.can_capture);
+  std::string line;
+  int drive = 0, moving_after_end = 0, beyond_limit = 0;
+  while (std::getline(in, line)) {
+    double t = 0;
+    char id[16] = {}, data[32] = {};
+    if (std::sscanf(line.c_str(), "(%lf) can0 %15[0-9A-F]#%31[0-9A-F]", &t, id, data) != 3) continue;
+    if (std::string(id) != "00000301" || std::string(data).size() != 8) continue;
+    ++drive;
+    const auto erpm = static_cast<std::int32_t>(std::stoul(data, nullptr, 16));
+    if (std::abs(erpm) > 20000) ++beyond_limit;
+    if (t > run.mission_time_s + 0.25 && erpm != 0) ++moving_after_end;
+  }
+  EXPECT_GT(drive, 100);
+  EXPECT_EQ(beyond_limit, 0) << "every RPM within vesc_max_erpm";
+  EXPECT_EQ(moving_after_end, 0) << "after the goal only stops";
+  std::printf("[ measured ] VESC defaults: mission %.1f s, %d SET_RPM frames, stopped at %.1f s\n",
+              run.mission_time_s, drive, run.trajectory.back().t);
+}
+
 }  // namespace

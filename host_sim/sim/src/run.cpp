@@ -216,8 +216,8 @@ struct Loop {
 
   // A linked run's companion up to `end_us`; each plan period it ran is logged as the
   // in-process planner's are. The run ends at the goal, or (mission_end land / rtl) once the
-  // autopilot has landed the vehicle and disarmed, or (a car on MAVLink, disarm) once it is
-  // disarmed and at rest.
+  // autopilot has landed the vehicle and disarmed, or (a car, disarm) once it is at rest (and
+  // on MAVLink disarmed).
   void run_companion(port::Micros end_us) {
     Companion& c = *mavlink->companion;
     c.run_until_us(end_us);
@@ -239,8 +239,10 @@ struct Loop {
     // The autopilot ends it: a UAV lands and disarms, a car on MAVLink disarms and rolls to a stop.
     const bool autopilot_ends = s.mission_end == "land" || s.mission_end == "rtl" ||
                                 (car != nullptr && can == nullptr && s.mission_end == "disarm");
+    const bool stops = car != nullptr && s.mission_end == "disarm";
     const bool at_rest = car == nullptr || std::abs(car->speed()) < 0.01;
-    if (r.outcome == "arrived" && (!autopilot_ends || (!mavlink->autopilot->armed() && at_rest))) done = true;
+    if (r.outcome == "arrived" && (!autopilot_ends || !mavlink->autopilot->armed()) && (!stops || at_rest))
+      done = true;
     log_sample();
   }
 

@@ -307,7 +307,23 @@ MissionState NodeLoop::mission_state() const {
   return uav_ ? uav_->navigator().state() : car_->navigator().state();
 }
 
+void NodeLoop::watch_vesc_status() {
+  const bool missing = actuation_ != nullptr && config_.actuation == CarActuation::VescAndDroneCanServo &&
+                       actuation_->vesc_status_missing();
+  if (missing && !vesc_status_missing_) {
+    ++counters_.vesc_status_warnings;
+    log_line(
+        "warning: no VESC status from controller %u: status frames are off on a default VESC, so speed and "
+        "faults go unseen (VESC Tool: App Settings > General > CAN Status Message Mode, STATUS 1)",
+        static_cast<unsigned>(config_.vesc_id));
+  } else if (!missing && vesc_status_missing_) {
+    log_line("VESC status from controller %u again", static_cast<unsigned>(config_.vesc_id));
+  }
+  vesc_status_missing_ = missing;
+}
+
 void NodeLoop::status() {
+  watch_vesc_status();
   const UdpPointCounters u = point_counters();
   const SchedulerStats& s = scheduler().stats();
   const drivers::VehiclePose& vp = link_->pose();

@@ -52,6 +52,7 @@ struct NodeCounters : drivers::RuntimeCounters {
   std::uint64_t obstacle_messages = 0;     ///< OBSTACLE_DISTANCE handed to the map
   std::uint64_t obstacle_rejected = 0;     ///< OBSTACLE_DISTANCE with a bad frame/increment, or no pose
   std::uint64_t obstacle_overwritten = 0;  ///< replaced by a newer one before the points task ran
+  std::uint64_t vesc_status_warnings = 0;  ///< the VESC's status stream went missing (logged)
 };
 
 /// Devices to use instead of the ones the configuration names (tests, the simulator): each
@@ -152,6 +153,9 @@ class NodeLoop {
 
   bool pose(PoseEstimate& out) const;
   void status();
+  /// Logs once each time the VESC's status stream goes missing (off on a default VESC).
+  void watch_vesc_status();
+  bool vesc_status_missing_ = false;
 
   NodeConfig config_;
   port::linux_port::PosixClock posix_clock_;
