@@ -5,6 +5,9 @@
 //   - the ArduPilot-like peer (tests/drivers/sim_ardupilot.hpp): healthy, then with the pose
 //     stream refused or never answered, then against [mavlink] autopilot = px4: status 2 and
 //     the line that says what to set;
+//   - host_sim's ArduCopter (sim_ardupilot.hpp): healthy; as system 2 while [mavlink] system_id
+//     = 1: the SYSID_THISMAV line; with its receive wire cut (it never hears the requests): the
+//     streams never granted, status 2;
 //   - a car on CAN whose simulated VESC (host_sim's SimCarCan) sends no status: "no VESC
 //     status"; with status frames of the configured id: ok; of another id: "set vesc_id";
 //   - a STATUSTEXT: a note line, status still 0;
@@ -26,6 +29,7 @@
 #include "cella/port/sim/sim_can_bus.hpp"
 #include "cella/port/sim/sim_serial_link.hpp"
 #include "cella/port/sim/virtual_clock.hpp"
+#include "cella/sim/sim_ardupilot.hpp"
 #include "cella/sim/sim_car_can.hpp"
 #include "cella/sim/sim_px4.hpp"
 
@@ -365,6 +369,83 @@ TEST(BringUpCheck, NoiseOnTheSerialLineSaysCheckTheBaud) {
   EXPECT_LINE(o,
               "bytes but no MAVLink 2 frame on /dev/ttyTEST; check [mavlink] baud = 921600 against the "
               "port's rate (PX4: SER_*_BAUD; ArduPilot: SERIALn_BAUD, SERIALn_PROTOCOL = 2)\n");
+}
+
+// --- host_sim's ArduCopter personality ----------------------------------------------------
+
+// The autopilot's end of the serial line with its receive wire cut: it sends, never hears.
+class DeafEnd final : public port::SerialStream {
+ public:
+  explicit DeafEnd(port::SerialStream& s) : s_(s) {}
+  port::SerialIo read(std::uint8_t* buf, std::size_t n) override {
+    while (s_.read(buf, n).bytes != 0) {  // what arrives is lost on the cut wire
+    }
+    return port::SerialIo{};
+  }
+  port::SerialIo write(const std::uint8_t* buf, std::size_t n) override { return s_.write(buf, n); }
+  port::SerialCounters counters() const override { return s_.counters(); }
+
+ private:
+  port::SerialStream& s_;
+};
+
+struct CopterRun {
+  Outcome o;
+  sim::SimArduPilotCounters counters{};
+  bool armed = false;
+  std::uint32_t mode = 0;
+};
+
+// A landed ArduCopter (system `sysid`) at the origin; `deaf`: it never hears the check.
+CopterRun check_copter(const NodeConfig& c, std::uint8_t sysid, bool deaf) {
+  SteppedClock clock;
+  auto link = std::make_unique<SerialLink>(clock.virtual_clock());
+  DeafEnd deaf_end(link->b());
+  port::SerialStream& end = deaf ? static_cast<port::SerialStream&>(deaf_end) : link->b();
+  sim::SimArduPilot ap(end, sim::SimArduPilot::Frame::Copter, sim::UavConfig{}, sim::CarConfig{}, sysid);
+  ap.start_landed();
+  clock.step = [&](port::Micros now) { ap.poll(now, sim::Vec3d::Zero(), sim::Vec3d::Zero(), 0.0); };
+  CopterRun r;
+  r.o = run_check(c, clock, link->a(), nullptr);
+  r.counters = ap.counters();
+  r.armed = ap.armed();
+  r.mode = ap.mode();
+  return r;
+}
+
+TEST(BringUpCheck, ArduCopterPersonalityPasses) {
+  const CopterRun r = check_copter(uav_config(AutopilotProfile::ArduPilot), 1, false);
+  EXPECT_EQ(r.o.status, 0) << r.o.out;
+  EXPECT_LINE(r.o, "check: ok: HEARTBEAT from ArduPilot (MAV_AUTOPILOT 3, MAV_TYPE 2), system 1");
+  EXPECT_LINE(r.o, "check: ok: pose: LOCAL_POSITION_NED at 20 Hz");
+  EXPECT_LINE(r.o, "check: ok: attitude: ATTITUDE at 20 Hz");
+  EXPECT_EQ(r.counters.setpoints, 0u);
+  EXPECT_FALSE(r.armed);
+  EXPECT_EQ(r.mode, sim::SimArduPilot::kCopterStabilize) << "the check changes no mode";
+}
+
+TEST(BringUpCheck, ArduCopterOfAnotherSystemIdIsReported) {
+  const CopterRun r = check_copter(uav_config(AutopilotProfile::ArduPilot), 2, false);
+  EXPECT_EQ(r.o.status, 2) << r.o.out;
+  EXPECT_LINE(r.o, "check: ok: HEARTBEAT from ArduPilot (MAV_AUTOPILOT 3, MAV_TYPE 2), system 2");
+  EXPECT_LINE(r.o,
+              "check: FAIL: the autopilot is system 2 but [mavlink] system_id = 1 (cella_node takes the "
+              "autopilot's system id): set system_id = 2, or the autopilot's SYSID_THISMAV to 1");
+  EXPECT_LINE(r.o, "cella_node: check: failed (1 finding)");
+  EXPECT_EQ(r.counters.setpoints, 0u);
+  EXPECT_FALSE(r.armed);
+}
+
+TEST(BringUpCheck, ArduCopterThatNeverHearsTheStreamRequestsFails) {
+  const CopterRun r = check_copter(uav_config(AutopilotProfile::ArduPilot), 1, true);
+  EXPECT_EQ(r.o.status, 2) << r.o.out;
+  EXPECT_LINE(r.o, "check: ok: HEARTBEAT from ArduPilot");
+  EXPECT_LINE(r.o,
+              "check: FAIL: no pose in 5.0 s: LOCAL_POSITION_NED never came and its stream was never "
+              "granted (5 SET_MESSAGE_INTERVAL, none answered)");
+  EXPECT_LINE(r.o, "check: FAIL: no attitude in 5.0 s: ATTITUDE never came and its stream was never granted");
+  EXPECT_LINE(r.o, "cella_node: check: failed (2 findings)");
+  EXPECT_EQ(r.counters.commands, 0u);
 }
 
 }  // namespace
