@@ -355,7 +355,7 @@ TEST(ArduRover, DrivesToTheGoalStopsAndDisarmsThroughCellaNodesLoop) {
   const sim::RunResult run = fly_node(s, s.seed, conf, capture_dir("ardurover"));
   EXPECT_EQ(run.outcome, "arrived");
   EXPECT_EQ(run.collisions, 0);
-  EXPECT_NE(run.setpoint_hash, 0u);
+  EXPECT_GT(run.setpoints_sent, 100u);
   EXPECT_EQ(run.setpoint_hash, sim_run.setpoint_hash) << "cella_node's loop and cella-sim's companion differ";
   ASSERT_FALSE(run.trajectory.empty());
   EXPECT_LT(run.trajectory.front().speed, 0.01) << "starts at rest";

@@ -216,7 +216,7 @@ void SimArduPilot::handle(const mav::Frame& f, port::Micros now) {
   if (mav::decode_message(f, sp)) {
     if (sp.target_system != sysid_ && sp.target_system != 0) return;
     ++counters_.setpoints;
-    if (sp.coordinate_frame == mav::kFrameLocalNed) hash_.add(sp);
+    hash_.add(sp);  // every frame: Rover's targets are body-frame
     position_target(sp, now);
     return;
   }

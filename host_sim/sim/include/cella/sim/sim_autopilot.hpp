@@ -32,7 +32,8 @@ class SimAutopilot {
   [[nodiscard]] virtual bool ground_expected() const = 0;
   /// Shifts the time stamps it sends (time_boot_ms) by `offset_us` from `now` (a clock fault).
   virtual void set_clock_offset_us(std::int64_t offset_us) = 0;
-  /// Every SET_POSITION_TARGET_LOCAL_NED it received, in order, and how many.
+  /// Every SET_POSITION_TARGET_LOCAL_NED it took (SimPx4: LOCAL_NED frames; SimArduPilot:
+  /// every frame), in order, and how many it received.
   [[nodiscard]] virtual const drivers::SetpointHash& setpoint_hash() const = 0;
   [[nodiscard]] virtual std::uint32_t setpoints_received() const = 0;
 };
