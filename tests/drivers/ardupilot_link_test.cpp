@@ -294,6 +294,44 @@ TEST(ArduRoverLink, ForwardAndReverseKeepTheNoseWhereTheCarPoints) {
   EXPECT_EQ(rig.ap->last_sp.coordinate_frame, mav::kFrameBodyNed);
 }
 
+// The end of a car's mission (Disarm): stops go out (turn rate 0, speed 0) while the car still
+// moves, then the disarm, and nothing after it; a car that never comes to rest is disarmed
+// after 5 s of stops.
+TEST(ArduRoverLink, DisarmAtTheEndStopsTheCarFirst) {
+  for (const bool comes_to_rest : {true, false}) {
+    RoverRig rig;
+    rig.link->engage();
+    rig.run_until(6000000);
+    ASSERT_EQ(rig.link->state(), LinkState::Active);
+    rig.drive(cella::CarSetpoint{1.0f, 0.0f}, 200000);
+    ASSERT_EQ(rig.ap->rover_target.kind, RoverKind::HeadingAndSpeed);
+    const auto disarms = [&] {
+      int n = 0;
+      for (const auto& c : rig.ap->commands)
+        if (c.command == mav::kCmdComponentArmDisarm && c.param[0] == 0.0f) ++n;
+      return n;
+    };
+    const Micros ended = rig.clock.now;
+    rig.link->end_mission(MissionEnd::Disarm);
+    rig.run_until(ended + 1000000);  // the car still reports 0.5 m/s
+    EXPECT_EQ(disarms(), 0);
+    EXPECT_EQ(rig.link->state(), LinkState::Active);
+    EXPECT_EQ(rig.ap->rover_target.kind, RoverKind::TurnRateAndSpeed);
+    EXPECT_EQ(rig.ap->rover_target.speed, 0.0f);
+    EXPECT_TRUE(rig.ap->armed);
+    if (comes_to_rest) rig.ap->vx = 0.0f;
+    rig.run_until(ended + (comes_to_rest ? 1500000 : 4900000));
+    EXPECT_EQ(disarms(), comes_to_rest ? 1 : 0);
+    rig.run_until(ended + 5300000);
+    EXPECT_EQ(disarms(), 1);
+    EXPECT_FALSE(rig.ap->armed);
+    EXPECT_TRUE(rig.link->end_command_accepted());
+    const int at_disarm = rig.ap->setpoints;
+    rig.run_until(ended + 7000000);
+    EXPECT_EQ(rig.ap->setpoints, at_disarm) << "no setpoint after the disarm";
+  }
+}
+
 // Frames laid out by hand from common.xml (fields sorted by size, extensions last), so the
 // field lists are checked against the definition, not against themselves. CRC_EXTRA is
 // mavgen's (x25 over "NAME " and each base field's "type name " and array length):

@@ -57,7 +57,7 @@ class SimArduPilot {
       // The sample is pose_lag_us older than the frame (the EKF's delay, a slow link).
       lp.time_boot_ms = static_cast<std::uint32_t>((ap_us(now) - pose_lag_us) / 1000);
       lp.x = 2.0f, lp.y = 1.0f, lp.z = -0.5f;
-      lp.vx = 0.5f;
+      lp.vx = vx;
       send(lp);
       ++positions_sent;
       next_lp_ = now + lp_interval_us;
@@ -208,6 +208,7 @@ class SimArduPilot {
   std::uint32_t refuse_message = 0xFFFFFFFFu;  ///< answered FAILED
   bool ignore_interval_requests = false;
   float roll = 0, pitch = 0, yaw_ned = 0;
+  float vx = 0.5f;                ///< m/s north in LOCAL_POSITION_NED
   std::uint32_t custom_mode = 0;  // MANUAL / STABILIZE
   bool armed = false;
   int arm_requests = 0, setpoints = 0, positions_sent = 0, attitudes_sent = 0;
