@@ -127,4 +127,15 @@ TEST(NodeConfig, MissionWaypointsAndEndAreParsed) {
   expect_error(std::string(kMinimal) + "[mission]\nend = crash\n", "[mission] end: 'crash' is not one of");
 }
 
+TEST(NodeConfig, TakeoffAltitudeIsAUavsAndNotNegative) {
+  ConfigError e;
+  const auto c = parse(std::string(kMinimal) + "[mission]\ntakeoff_altitude = 2.5\n", e);
+  ASSERT_TRUE(c) << e.message;
+  EXPECT_DOUBLE_EQ(c->takeoff_altitude_m, 2.5);
+  EXPECT_DOUBLE_EQ(parse(kMinimal, e)->takeoff_altitude_m, 0.0) << "starts in the air by default";
+  expect_error(std::string(kMinimal) + "[mission]\ntakeoff_altitude = -1\n", "[mission] takeoff_altitude: -1");
+  expect_error(std::string(kMinimal) + "[vehicle]\ntype = car\n[mission]\ntakeoff_altitude = 1\n",
+               "[mission] takeoff_altitude: only a uav takes off");
+}
+
 }  // namespace

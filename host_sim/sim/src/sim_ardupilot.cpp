@@ -278,8 +278,7 @@ void SimArduPilot::fly_copter(port::Micros now, double dt) {
   }
 }
 
-void SimArduPilot::drive_rover(port::Micros now, double dt) {
-  (void)dt;
+void SimArduPilot::drive_rover(port::Micros now) {
   if (rover_target_ && now - rover_target_at_ > kRoverTargetTimeoutUs) rover_target_ = false;
   car_cmd_ = CarCommand{};
   if (!armed_) {
@@ -291,7 +290,7 @@ void SimArduPilot::drive_rover(port::Micros now, double dt) {
                                                             -kTurnRateMax, kTurnRateMax)
                                                : rover_turn_rate_;
   car_cmd_.speed = rover_speed_;
-  const double v = std::max(std::abs(est_v_.head<2>().norm()), 0.3);
+  const double v = std::max(est_v_.head<2>().norm(), 0.3);  // the bicycle: steer = atan(r L / v)
   const double steer = std::atan(turn_rate * car_.wheelbase / v);
   car_cmd_.steer = rover_speed_ < 0.0 ? -steer : steer;
 }
@@ -319,7 +318,7 @@ void SimArduPilot::poll(port::Micros now, const Vec3d& est_position, const Vec3d
   if (frame_ == Frame::Copter) {
     fly_copter(now, dt);
   } else {
-    drive_rover(now, dt);
+    drive_rover(now);
   }
   if (now >= next_hb_) {
     mav::Heartbeat hb;

@@ -87,7 +87,7 @@ class SimArduPilot final : public SimAutopilot {
   bool set_mode(std::uint32_t mode);
   void position_target(const drivers::mavlink::SetPositionTargetLocalNed& sp, port::Micros now);
   void fly_copter(port::Micros now, double dt);
-  void drive_rover(port::Micros now, double dt);
+  void drive_rover(port::Micros now);
   void hold_here();
 
   port::SerialStream& serial_;
