@@ -133,7 +133,8 @@ TEST(NodeConfig, TakeoffAltitudeIsAUavsAndNotNegative) {
   ASSERT_TRUE(c) << e.message;
   EXPECT_DOUBLE_EQ(c->takeoff_altitude_m, 2.5);
   EXPECT_DOUBLE_EQ(parse(kMinimal, e)->takeoff_altitude_m, 0.0) << "starts in the air by default";
-  expect_error(std::string(kMinimal) + "[mission]\ntakeoff_altitude = -1\n", "[mission] takeoff_altitude: -1");
+  expect_error(std::string(kMinimal) + "[mission]\ntakeoff_altitude = -1\n",
+               "[mission] takeoff_altitude: -1");
   expect_error(std::string(kMinimal) + "[vehicle]\ntype = car\n[mission]\ntakeoff_altitude = 1\n",
                "[mission] takeoff_altitude: only a uav takes off");
 }
