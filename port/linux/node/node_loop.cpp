@@ -92,7 +92,9 @@ std::unique_ptr<NodeLoop> NodeLoop::open(const NodeConfig& c, OpenError& error, 
   StackError stack_error = StackError::None;
   if (uav) {
     n->uav_ = std::make_unique<UavStack>();
-    stack_error = n->uav_->configure(stack_config<UavStack>(settings_of(c)), Vec3::Zero());
+    auto sc = stack_config<UavStack>(settings_of(c));
+    sc.navigator.takeoff_altitude = static_cast<float>(c.takeoff_altitude_m);  // PX4's climb
+    stack_error = n->uav_->configure(sc, Vec3::Zero());
   } else {
     n->car_ = std::make_unique<CarStack>();
     stack_error = n->car_->configure(stack_config<CarStack>(settings_of(c)), Vec3::Zero());
@@ -335,7 +337,23 @@ MissionState NodeLoop::mission_state() const {
   return uav_ ? uav_->navigator().state() : car_->navigator().state();
 }
 
+void NodeLoop::watch_vesc_status() {
+  const bool missing = actuation_ != nullptr && config_.actuation == CarActuation::VescAndDroneCanServo &&
+                       actuation_->vesc_status_missing();
+  if (missing && !vesc_status_missing_) {
+    ++counters_.vesc_status_warnings;
+    log_line(
+        "warning: no VESC status from controller %u: status frames are off on a default VESC, so speed and "
+        "faults go unseen (VESC Tool: App Settings > General > CAN Status Message Mode, STATUS 1)",
+        static_cast<unsigned>(config_.vesc_id));
+  } else if (!missing && vesc_status_missing_) {
+    log_line("VESC status from controller %u again", static_cast<unsigned>(config_.vesc_id));
+  }
+  vesc_status_missing_ = missing;
+}
+
 void NodeLoop::status() {
+  watch_vesc_status();
   const UdpPointCounters u = point_counters();
   const SchedulerStats& s = scheduler().stats();
   const drivers::VehiclePose& vp = link_->pose();

@@ -20,6 +20,7 @@ namespace cella::drivers::mavlink {
 constexpr std::uint16_t kCmdNavReturnToLaunch = 20;
 constexpr std::uint16_t kCmdNavLand = 21;
 constexpr std::uint16_t kCmdNavWaypoint = 16;
+constexpr std::uint16_t kCmdNavTakeoff = 22;
 constexpr std::uint16_t kCmdDoSetMode = 176;
 constexpr std::uint16_t kCmdDoReposition = 192;
 constexpr std::uint16_t kCmdComponentArmDisarm = 400;

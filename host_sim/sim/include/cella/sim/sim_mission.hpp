@@ -10,7 +10,8 @@
 //     routes them on to the ground station);
 //   - `drop_answers` loses that many answers (a lossy radio), to exercise the client's retries.
 // Also the ground station's side: goto_command() is the COMMAND_INT MAV_CMD_DO_REPOSITION a
-// GCS (sysid 255) sends to the companion and the autopilot forwards. Host only.
+// GCS (sysid 255) sends to the companion, send_as_ground_station() what the autopilot routes
+// on to it. Host only.
 #pragma once
 
 #include <cmath>
@@ -20,11 +21,16 @@
 #include "cella/drivers/mavlink.hpp"
 #include "cella/drivers/mavlink_messages.hpp"
 #include "cella/geometry.hpp"
+#include "cella/port/serial_stream.hpp"
 
 namespace cella::sim {
 
 class SimMission {
  public:
+  // PX4 SITL's default origin (Zurich), for missions in global frames.
+  static constexpr std::int32_t kOriginLatE7 = 473977420, kOriginLonE7 = 85455940, kOriginAltMm = 488000;
+  static constexpr double kEarthRadius = 6371000.0, kPi = 3.14159265358979323846;
+
   /// NAV_WAYPOINT items at ENU positions in MAV_FRAME_LOCAL_NED (x, y in 1e-4 m), the way a
   /// ground station uploads a mission for a flight without GPS.
   static std::vector<drivers::mavlink::MissionItemInt> local_ned_waypoints(const std::vector<Vec3>& enu) {
@@ -40,6 +46,55 @@ class SimMission {
       out.push_back(it);
     }
     return out;
+  }
+
+  /// ArduPilot's form of the same mission: item 0 is home (AP_Mission keeps it there), the
+  /// waypoints follow in MAV_FRAME_GLOBAL_RELATIVE_ALT_INT around `origin` (its EKF origin,
+  /// also home here, so relative altitudes are ENU z); sets `origin` and `home` to match.
+  std::vector<drivers::mavlink::MissionItemInt> ardupilot_waypoints(const std::vector<Vec3>& enu) {
+    namespace mav = drivers::mavlink;
+    has_origin = has_home = true;
+    origin.latitude = home.latitude = kOriginLatE7;
+    origin.longitude = home.longitude = kOriginLonE7;
+    origin.altitude = home.altitude = kOriginAltMm;
+    home.x = home.y = home.z = 0.0f;
+    std::vector<mav::MissionItemInt> out(1);
+    out[0].command = mav::kCmdNavWaypoint;
+    out[0].frame = mav::kFrameGlobalInt;
+    out[0].x = kOriginLatE7;
+    out[0].y = kOriginLonE7;
+    out[0].z = static_cast<float>(kOriginAltMm) * 1e-3f;
+    const double lat0 = kOriginLatE7 * 1e-7 * kPi / 180.0;
+    for (const Vec3& p : enu) {
+      mav::MissionItemInt it;
+      it.command = mav::kCmdNavWaypoint;
+      it.frame = mav::kFrameGlobalRelativeAltInt;
+      // Small offsets on a sphere of PX4's earth radius (what the companion projects with).
+      it.x = kOriginLatE7 + static_cast<std::int32_t>(std::lround(p.y() / kEarthRadius * 180.0 / kPi * 1e7));
+      it.y = kOriginLonE7 +
+             static_cast<std::int32_t>(std::lround(p.x() / (kEarthRadius * std::cos(lat0)) * 180.0 / kPi * 1e7));
+      it.z = p.z();
+      it.seq = static_cast<std::uint16_t>(out.size());
+      out.push_back(it);
+    }
+    return out;
+  }
+  /// Writes `m` to the companion as a ground station's message (sysid 255, compid 190) that
+  /// the autopilot routes on. O(frame).
+  template <class M>
+  static void send_as_ground_station(port::SerialStream& serial, std::uint8_t& seq, const M& m) {
+    drivers::mavlink::FrameHeader h;
+    h.seq = seq++;
+    h.sysid = 255;
+    h.compid = 190;  // MAV_COMP_ID_MISSIONPLANNER
+    std::uint8_t buf[drivers::mavlink::kMaxFrameLen];
+    const std::size_t n = drivers::mavlink::encode_message(h, m, buf, sizeof buf);
+    std::size_t off = 0;
+    while (off < n) {
+      const auto io = serial.write(buf + off, n - off);
+      if (io.status != port::SerialStatus::Ok || io.bytes == 0) break;  // link full: the frame is cut
+      off += io.bytes;
+    }
   }
 
   std::vector<drivers::mavlink::MissionItemInt> items;
