@@ -454,17 +454,30 @@ MissionFrames read_mission_frames(const std::string& path) {
 }
 
 // The wall scenario's mission of three waypoints as the simulated autopilot's own (uploaded
-// as a ground station does): cella_node's loop with [mission] source = autopilot downloads it,
-// flies it in order, reports each waypoint reached, and sends the same stream as cella-sim's
-// companion downloading the same mission.
-TEST(Mission, TheAutopilotsMissionIsDownloadedAndFlownInOrder) {
+// as a ground station does: PX4 in the local NED frame; ArduPilot with home as item 0 and the
+// waypoints in latitude, longitude and altitude above home): cella_node's loop with
+// [mission] source = autopilot downloads it, flies it in order, reports each item reached by
+// the autopilot's numbering, and sends the same stream as cella-sim's companion.
+struct MissionCase {
+  const char* autopilot;
+  int items;                           ///< MISSION_REQUEST_INTs: the mission's items
+  std::vector<std::uint16_t> reached;  ///< the waypoints' item numbers
+};
+
+class AutopilotMission : public ::testing::TestWithParam<MissionCase> {};
+
+TEST_P(AutopilotMission, IsDownloadedAndFlownInOrder) {
+  const std::string ap = GetParam().autopilot;
   sim::Scenario s = sim::load_scenario(std::string(CELLA_SCENARIOS) + "/wall.yaml");
   s.waypoints = {sim::Vec3d(2.0, -3.5, 2.5), sim::Vec3d(5.0, -3.5, 2.5)};
   s.mission_source = "autopilot";
-  const std::string conf =
-      read_text(std::string(CELLA_NODE_CONFS) + "/wall.conf") + "\n[mission]\nsource = autopilot\n";
+  s.autopilot = ap;
+  std::string conf = read_text(std::string(CELLA_NODE_CONFS) + "/wall.conf");
+  const std::string px4_line = "autopilot = px4";
+  conf.replace(conf.find(px4_line), px4_line.size(), "autopilot = " + ap);
+  conf += "\n[mission]\nsource = autopilot\n";
   const sim::RunResult sim_run = sim::run_scenario(s, s.seed, sim::RunOptions{});
-  const sim::RunResult node_run = fly_node(s, s.seed, conf, capture_dir("autopilot_mission"));
+  const sim::RunResult node_run = fly_node(s, s.seed, conf, capture_dir("autopilot_mission_" + ap));
   EXPECT_EQ(node_run.outcome, "arrived");
   EXPECT_EQ(node_run.collisions, 0);
   EXPECT_NE(node_run.setpoint_hash, 0u);
@@ -477,10 +490,17 @@ TEST(Mission, TheAutopilotsMissionIsDownloadedAndFlownInOrder) {
   EXPECT_LT((node_run.trajectory.back().truth - s.goal).norm(), s.goal_tolerance + 0.1);
   const MissionFrames m = read_mission_frames(node_run.mavlink_capture);
   EXPECT_EQ(m.list_requests, 1);
-  EXPECT_EQ(m.item_requests, 3);
+  EXPECT_EQ(m.item_requests, GetParam().items);
   EXPECT_EQ(m.acks_accepted, 1);
-  EXPECT_EQ(m.reached, (std::vector<std::uint16_t>{0, 1, 2}));
+  EXPECT_EQ(m.reached, GetParam().reached);
 }
+
+INSTANTIATE_TEST_SUITE_P(Autopilots, AutopilotMission,
+                         ::testing::Values(MissionCase{"px4", 3, {0, 1, 2}},
+                                           MissionCase{"ardupilot", 4, {1, 2, 3}}),
+                         [](const ::testing::TestParamInfo<MissionCase>& i) {
+                           return std::string(i.param.autopilot);
+                         });
 
 // A ground station's go-to in flight (COMMAND_INT DO_REPOSITION, routed by the autopilot) sends
 // the vehicle to a new destination on this side of the wall instead of the goal behind it;

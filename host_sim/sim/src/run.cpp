@@ -107,7 +107,8 @@ struct MavlinkPath {
       for (const Vec3d& w : s.waypoints) mission.push_back(w.cast<float>());
       mission.push_back(s.goal.cast<float>());
       SimMission& m = autopilot->mission;
-      m.items = s.autopilot == "ardupilot" ? m.ardupilot_waypoints(mission) : SimMission::local_ned_waypoints(mission);
+      m.items = s.autopilot == "ardupilot" ? m.ardupilot_waypoints(mission)
+                                           : SimMission::local_ned_waypoints(mission);
     }
     const CompanionLinks links{clock, *companion_side, sensor_points, can};
     companion = factory ? factory(s, links) : make_companion(s, links);

@@ -230,9 +230,11 @@ Scenario from_yaml(const YAML::Node& root, const std::string& file) {
   Scenario s;
   s.file = file;
   const Fields f(root, file, "");
-  f.only({"name", "vehicle", "seed", "start", "goal", "start_yaw_deg", "goal_tolerance", "time_limit",
-          "physics_hz", "world", "sensor", "estimate", "planner", "uav", "car", "mission_end", "waypoints",
-          "mission_source", "goto", "start_on_ground", "autopilot"});
+  f.only({"name",          "vehicle",        "seed",           "start",      "goal",
+          "start_yaw_deg", "goal_tolerance", "time_limit",     "physics_hz", "world",
+          "sensor",        "estimate",       "planner",        "uav",        "car",
+          "mission_end",   "waypoints",      "mission_source", "goto",       "start_on_ground",
+          "autopilot"});
   s.name = f.has("name") ? f.text("name") : std::filesystem::path(file).stem().string();
   const auto v = f.text("vehicle");
   if (v == "uav") {

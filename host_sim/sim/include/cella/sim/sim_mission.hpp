@@ -71,8 +71,8 @@ class SimMission {
       it.frame = mav::kFrameGlobalRelativeAltInt;
       // Small offsets on a sphere of PX4's earth radius (what the companion projects with).
       it.x = kOriginLatE7 + static_cast<std::int32_t>(std::lround(p.y() / kEarthRadius * 180.0 / kPi * 1e7));
-      it.y = kOriginLonE7 +
-             static_cast<std::int32_t>(std::lround(p.x() / (kEarthRadius * std::cos(lat0)) * 180.0 / kPi * 1e7));
+      it.y = kOriginLonE7 + static_cast<std::int32_t>(
+                                std::lround(p.x() / (kEarthRadius * std::cos(lat0)) * 180.0 / kPi * 1e7));
       it.z = p.z();
       it.seq = static_cast<std::uint16_t>(out.size());
       out.push_back(it);
