@@ -22,6 +22,7 @@
 #include <functional>
 #include <memory>
 #include <string>
+#include <vector>
 
 #include "../drivers/sim_ardupilot.hpp"
 #include "bring_up_check.hpp"
@@ -94,11 +95,13 @@ double number_after(const Outcome& o, const std::string& prefix) {
   EXPECT_EQ((outcome).out.find(text), std::string::npos) << "unwanted: " << (text) << "\noutput:\n" \
                                                          << (outcome).out
 
-// A hovering PX4 at (1, 2, 3) ENU on the far end of the link.
-Outcome check_px4(const NodeConfig& c, std::uint8_t px4_sysid, sim::SimPx4Counters& counters, bool& engaged) {
+// A hovering PX4 at (1, 2, 3) ENU on the far end of the link, holding `mission`.
+Outcome check_px4(const NodeConfig& c, std::uint8_t px4_sysid, sim::SimPx4Counters& counters, bool& engaged,
+                  const std::vector<drivers::mavlink::MissionItemInt>& mission = {}) {
   SteppedClock clock;
   auto link = std::make_unique<SerialLink>(clock.virtual_clock());
   sim::SimPx4 px4(link->b(), px4_sysid);
+  px4.mission.items = mission;
   clock.step = [&](port::Micros now) { px4.poll(now, sim::Vec3d(1, 2, 3), sim::Vec3d::Zero(), 0.5); };
   const Outcome o = run_check(c, clock, link->a(), nullptr);
   counters = px4.counters();
@@ -446,6 +449,34 @@ TEST(BringUpCheck, ArduCopterThatNeverHearsTheStreamRequestsFails) {
   EXPECT_LINE(r.o, "check: FAIL: no attitude in 5.0 s: ATTITUDE never came and its stream was never granted");
   EXPECT_LINE(r.o, "cella_node: check: failed (2 findings)");
   EXPECT_EQ(r.counters.commands, 0u);
+}
+
+// [mission] source = autopilot: the check downloads the autopilot's mission as cella_node
+// would and says what it holds, or why it cannot be flown; it still engages nothing.
+TEST(BringUpCheck, TheAutopilotsMissionIsReported) {
+  NodeConfig c = uav_config(AutopilotProfile::Px4);
+  c.mission_source = NodeConfig::MissionSource::Autopilot;
+  sim::SimPx4Counters counters;
+  bool engaged = true;
+  auto items = sim::SimMission::local_ned_waypoints({Vec3(1, 2, 3), Vec3(4, 5, 3)});
+  drivers::mavlink::MissionItemInt land;
+  land.command = drivers::mavlink::kCmdNavLand;
+  land.frame = drivers::mavlink::kFrameLocalNed;
+  items.push_back(land);
+  const Outcome ok = check_px4(c, 1, counters, engaged, items);
+  EXPECT_EQ(ok.status, 0) << ok.out;
+  EXPECT_LINE(ok, "check: ok: the autopilot's mission: 2 waypoints of 3 items, then land (its NAV_LAND)");
+  EXPECT_FALSE(engaged);
+  EXPECT_EQ(counters.setpoints, 0u);
+
+  const Outcome empty = check_px4(c, 1, counters, engaged);
+  EXPECT_EQ(empty.status, 2) << empty.out;
+  EXPECT_LINE(empty, "check: FAIL: the autopilot's mission cannot be flown: no NAV_WAYPOINT in the mission");
+
+  c.mission_source = NodeConfig::MissionSource::Config;  // not asked for: not downloaded
+  const Outcome config = check_px4(c, 1, counters, engaged, items);
+  EXPECT_EQ(config.status, 0) << config.out;
+  EXPECT_NO_LINE(config, "the autopilot's mission");
 }
 
 }  // namespace

@@ -74,6 +74,11 @@ BringUpCheck::BringUpCheck(const NodeConfig& config, port::SerialStream& serial,
       start_us_(clock.now_us()),
       link_(serial, clock, offboard_config(config, clock)) {
   link_.add_frame_sink(&counter_);
+  drivers::MissionClientConfig mc;
+  mc.sysid = static_cast<std::uint8_t>(config_.system_id);
+  mc.compid = static_cast<std::uint8_t>(config_.component_id);
+  (void)mission_.configure(mc);
+  link_.add_frame_sink(&mission_);
   if (can_ != nullptr && config_.vehicle == VehicleType::Car) {
     const drivers::CarActuationConfig ac = actuation_config(config_);
     actuation_error_ = drivers::check(ac);
@@ -83,6 +88,10 @@ BringUpCheck::BringUpCheck(const NodeConfig& config, port::SerialStream& serial,
 
 void BringUpCheck::poll() {
   link_.poll();
+  if (config_.mission_source == NodeConfig::MissionSource::Autopilot) {
+    mission_.poll();
+    if (!download_asked_) download_asked_ = mission_.download() == drivers::MissionClientError::None;
+  }
   take_events();
   if (actuation_) actuation_->poll();
 }
@@ -140,6 +149,34 @@ void BringUpCheck::finish() {
   take_events();
   check_autopilot();
   check_can();
+  check_mission();
+}
+
+void BringUpCheck::check_mission() {
+  if (config_.mission_source != NodeConfig::MissionSource::Autopilot ||
+      link_.counters().autopilot_heartbeats == 0)
+    return;
+  Vec3 wp[drivers::MissionClient::kMaxWaypoints];
+  std::size_t n = 0;
+  drivers::MissionClient::End end = drivers::MissionClient::End::None;
+  if (mission_.take_mission(wp, n, end)) {
+    add(CheckLine::Kind::Ok, "ok: the autopilot's mission: %zu waypoints of %u items, then %s", n,
+        static_cast<unsigned>(mission_.item_count()),
+        end == drivers::MissionClient::End::Land             ? "land (its NAV_LAND)"
+        : end == drivers::MissionClient::End::ReturnToLaunch ? "rtl (its NAV_RETURN_TO_LAUNCH)"
+                                                             : "[mission] end");
+  } else if (mission_.state() == drivers::MissionDownloadState::Failed) {
+    add(CheckLine::Kind::Fail,
+        "FAIL: the autopilot's mission cannot be flown: %s; upload a mission of NAV_WAYPOINTs (local "
+        "frame, or global with the EKF origin set) from the ground station, or set [mission] source = config",
+        drivers::to_string(mission_.error()));
+  } else {
+    add(CheckLine::Kind::Fail,
+        "FAIL: the autopilot's mission did not download in %.1f s (%u requests, %u items): check that "
+        "the autopilot forwards the mission protocol on this port",
+        kListenS, static_cast<unsigned>(mission_.counters().requests_sent),
+        static_cast<unsigned>(mission_.counters().items_received));
+  }
 }
 
 void BringUpCheck::check_autopilot() {

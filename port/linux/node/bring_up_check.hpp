@@ -7,11 +7,13 @@
 //     own);
 //   - the pose (LOCAL_POSITION_NED or ODOMETRY) and attitude (ATTITUDE or ODOMETRY) streams,
 //     with the autopilot's answer to the link's SET_MESSAGE_INTERVAL when one came;
-//   - a car on CAN: the bus state and the VESC's status frames (off on a default VESC).
-// The OffboardLink is never engaged, so it sends only its HEARTBEAT, TIMESYNC and the stream
-// requests: no mode change, no arming, no setpoint. CarActuation is never commanded: it sends
-// neutral drive (VESC zero current: the motor released) and NodeStatus.
-// Host code (TX2 Linux); the check allocates nothing after construction.
+//   - a car on CAN: the bus state and the VESC's status frames (off on a default VESC);
+//   - with [mission] source = autopilot: the autopilot's mission, downloaded as cella_node
+//     would (how many waypoints, how it ends, or why it cannot be flown).
+// The OffboardLink is never engaged, so it sends only its HEARTBEAT, TIMESYNC, the stream
+// requests and the mission download's: no mode change, no arming, no setpoint. CarActuation is never
+// commanded: it sends neutral drive (VESC zero current: the motor released) and NodeStatus. Host code (TX2
+// Linux); the check allocates nothing after construction.
 #pragma once
 
 #include <cstddef>
@@ -19,6 +21,7 @@
 #include <optional>
 
 #include "cella/drivers/car_actuation.hpp"
+#include "cella/drivers/mission_client.hpp"
 #include "cella/drivers/offboard_link.hpp"
 #include "cella/port/can_bus.hpp"
 #include "cella/port/clock.hpp"
@@ -86,6 +89,7 @@ class BringUpCheck {
   void check_stream(const char* what, const Stream& own, std::uint16_t own_id, Request request,
                     std::uint8_t result, const char* ardupilot_param);
   void check_can();
+  void check_mission();
 
   NodeConfig config_;
   port::Clock& clock_;
@@ -93,6 +97,8 @@ class BringUpCheck {
   port::Micros start_us_;
   StreamCounter counter_{*this};
   drivers::OffboardLink link_;
+  drivers::MissionClient mission_{link_, clock_};
+  bool download_asked_ = false;
   std::optional<drivers::CarActuation> actuation_;
   drivers::ConfigError actuation_error_ = drivers::ConfigError::None;
 
