@@ -41,10 +41,14 @@ std::string read_text(const std::string& path) {
   return s.str();
 }
 
-// cella_node's loop as the simulator's companion.
+// cella_node's loop as the simulator's companion. With `stop_at_us` the node is stopped then
+// as a signal stops it (NodeLoop::shutdown's steps on the simulator's clock); after that the
+// process has exited, and each step only reports a plan period with nobody following, so the
+// run keeps logging the vehicle.
 class NodeCompanion final : public sim::Companion {
  public:
-  NodeCompanion(const std::string& conf_text, const sim::CompanionLinks& links) {
+  NodeCompanion(const std::string& conf_text, const sim::CompanionLinks& links, port::Micros stop_at_us = 0)
+      : clock_(links.clock), stop_at_us_(stop_at_us) {
     node::ConfigError ce;
     auto ini = node::IniFile::parse(conf_text, "node.conf", ce);
     if (!ini) throw std::runtime_error(ce.message);
@@ -59,20 +63,46 @@ class NodeCompanion final : public sim::Companion {
     loop_ = node::NodeLoop::open(*config, oe, d);
     if (!loop_) throw std::runtime_error(oe.message);
   }
-  void run_until_us(port::Micros end_us) override { loop_->run_until_us(end_us); }
-  std::uint64_t plan_periods() const override { return loop_->plan_periods(); }
-  const drivers::PlanReport& last_plan() const override { return loop_->last_plan(); }
+  void run_until_us(port::Micros end_us) override {
+    if (stop_at_us_ == 0 || (!stopping_ && end_us <= stop_at_us_)) {
+      loop_->run_until_us(end_us);
+      return;
+    }
+    if (!stopping_) {
+      loop_->run_until_us(stop_at_us_);
+      loop_->begin_shutdown();
+      stopping_ = true;
+      running_ = true;
+    }
+    while (running_ && clock_.now_us() < end_us) {
+      running_ = loop_->shutdown_step();
+      clock_.sleep_until_us(std::min(clock_.now_us() + node::NodeLoop::kShutdownStepUs, end_us));
+    }
+    if (clock_.now_us() < end_us) clock_.sleep_until_us(end_us);
+    stopped_plan_ = loop_->last_plan();
+    stopped_plan_.following = false;
+    ++steps_after_stop_;
+  }
+  std::uint64_t plan_periods() const override { return loop_->plan_periods() + steps_after_stop_; }
+  const drivers::PlanReport& last_plan() const override {
+    return stopping_ ? stopped_plan_ : loop_->last_plan();
+  }
 
  private:
+  port::Clock& clock_;
+  port::Micros stop_at_us_;
+  bool stopping_ = false, running_ = false;
+  std::uint64_t steps_after_stop_ = 0;
+  drivers::PlanReport stopped_plan_{};
   std::unique_ptr<node::NodeLoop> loop_;
 };
 
 sim::RunResult fly_node(const sim::Scenario& s, std::uint64_t seed, const std::string& conf_text,
-                        const std::string& capture_dir = std::string()) {
+                        const std::string& capture_dir = std::string(), port::Micros stop_at_us = 0) {
   sim::RunOptions o;
   o.capture_dir = capture_dir;
   o.companion = [&](const sim::Scenario&, const sim::CompanionLinks& l) {
-    return std::make_unique<NodeCompanion>(conf_text, l);
+    return std::make_unique<NodeCompanion>(conf_text, l, stop_at_us);
   };
   return sim::run_scenario(s, seed, o);
 }
@@ -527,5 +557,91 @@ TEST(Mission, AGroundStationsGoToChangesTheDestinationInFlight) {
   EXPECT_LT(max_x, 3.5 - 0.35) << "it never went past the wall to the old goal";
   EXPECT_EQ(read_mission_frames(node_run.mavlink_capture).goto_acks_accepted, 1);
 }
+
+}  // namespace
+
+namespace {
+
+// --- stopping cella_node in flight (SIGINT / SIGTERM), per autopilot ------------------------
+
+struct StopCase {
+  const char* name;
+  const char* scenario;
+  const char* conf;
+  const char* autopilot;  ///< scenario and [mavlink] autopilot
+  bool car_on_mavlink;    ///< ArduRover drives the car (no CAN)
+  const char* end;        ///< [mission] end
+  std::uint16_t end_command;
+};
+
+class StopInFlight : public ::testing::TestWithParam<StopCase> {};
+
+// cella_node is stopped 12 s into the shipped flight or drive, as a signal stops it: it ends
+// the mission as configured (a UAV lands, a car stops and is disarmed), nothing non-finite
+// goes out, no setpoint follows the end command, and the vehicle comes to rest.
+TEST_P(StopInFlight, EndsTheMissionAndTheVehicleStops) {
+  const StopCase& k = GetParam();
+  sim::Scenario s = sim::load_scenario(std::string(CELLA_SCENARIOS) + "/" + k.scenario + ".yaml");
+  s.autopilot = k.autopilot;
+  s.mission_end = k.end;
+  s.time_limit = 40.0;
+  std::string conf = read_text(std::string(CELLA_NODE_CONFS) + "/" + k.conf);
+  const std::string px4_line = "autopilot = px4";
+  conf.replace(conf.find(px4_line), px4_line.size(), std::string("autopilot = ") + k.autopilot);
+  if (k.car_on_mavlink) {
+    s.car.link = "mavlink";
+    const auto can_at = conf.find("[can]");
+    conf.erase(can_at, conf.find("[vehicle]") - can_at);
+  }
+  conf += std::string("\n[mission]\nend = ") + k.end + "\n";
+  const port::Micros stop_at = 12000000;
+  const sim::RunResult run = fly_node(s, s.seed, conf, capture_dir(std::string("stop_") + k.name), stop_at);
+  EXPECT_EQ(run.collisions, 0);
+  ASSERT_FALSE(run.trajectory.empty());
+  double speed_at_stop = 0.0;
+  for (const auto& t : run.trajectory)
+    if (t.t <= 12.0) speed_at_stop = t.speed;
+  EXPECT_GT(speed_at_stop, 0.2) << "it was moving when it was stopped";
+  const auto& last = run.trajectory.back();
+  EXPECT_GT(last.t, 30.0);
+  EXPECT_LT(last.speed, 0.05) << "at rest";
+  if (s.vehicle == sim::VehicleKind::Uav) EXPECT_LT(last.truth.z(), 0.1) << "landed";
+  if (!run.mavlink_capture.empty() && (s.vehicle == sim::VehicleKind::Uav || k.car_on_mavlink)) {
+    const Sent sent = read_tlog(run.mavlink_capture, k.end_command);
+    EXPECT_GT(sent.setpoints, 50);
+    EXPECT_GE(sent.end_commands, 1);
+    EXPECT_EQ(sent.setpoints_after_end, 0);
+    EXPECT_EQ(sent.non_finite, 0);
+  }
+  if (!k.car_on_mavlink && s.vehicle == sim::VehicleKind::Car) {
+    std::ifstream in(run.can_capture);  // candump -L: after the stop only SET_RPM 0
+    std::string line;
+    int drive = 0, moving_after_stop = 0;
+    while (std::getline(in, line)) {
+      double t = 0;
+      char id[16] = {}, data[32] = {};
+      if (std::sscanf(line.c_str(), "(%lf) can0 %15[0-9A-F]#%31[0-9A-F]", &t, id, data) != 3) continue;
+      if (std::string(id) != "00000301" || std::string(data).size() != 8) continue;
+      ++drive;
+      if (t > 12.0 + 0.05 && std::stoul(data, nullptr, 16) != 0) ++moving_after_stop;
+    }
+    EXPECT_GT(drive, 100);
+    EXPECT_EQ(moving_after_stop, 0);
+  }
+  std::printf("[ measured ] %s stopped at 12 s moving at %.2f m/s: at rest by %.1f s at z %.2f m\n", k.name,
+              speed_at_stop, last.t, last.truth.z());
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    Autopilots, StopInFlight,
+    ::testing::Values(StopCase{"px4", "wall", "wall.conf", "px4", false, "land",
+                               drivers::mavlink::kCmdNavLand},
+                      StopCase{"arducopter", "wall", "wall.conf", "ardupilot", false, "land",
+                               drivers::mavlink::kCmdNavLand},
+                      StopCase{"ardurover", "car_goal_30_43", "car_goal_30_43.conf", "ardupilot", true,
+                               "disarm", drivers::mavlink::kCmdComponentArmDisarm},
+                      StopCase{"vesc", "car_goal_30_43", "car_goal_30_43.conf", "px4", false, "disarm",
+                               drivers::mavlink::kCmdComponentArmDisarm}),
+    [](const ::testing::TestParamInfo<StopCase>& i) { return std::string(i.param.name); });
 
 }  // namespace

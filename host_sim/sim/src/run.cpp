@@ -327,7 +327,9 @@ struct Loop {
       if (!mavlink || mavlink->autopilot->motors_driving()) {
         uav->step(uav_sp, est, dt);
         if (s.world.ground_z) uav->ground_contact(*s.world.ground_z);
-      }  // else on the ground with its motors idle: at rest
+      } else {
+        uav->rest();  // on the ground with its motors idle
+      }
     } else {
       car->step(car_cmd, dt);
     }

@@ -371,53 +371,63 @@ void NodeLoop::status() {
       static_cast<unsigned long long>(k.obstacle_messages), static_cast<unsigned>(s.load_permille));
 }
 
-void NodeLoop::shutdown() {
+void NodeLoop::begin_shutdown() {
   const bool uav = config_.vehicle == VehicleType::Uav;
   const drivers::MissionEnd end = config_.mission_end;
+  stop_.active = true;
+  stop_.by_link = false;
   if (end != drivers::MissionEnd::Hold) {
     // The configured end: the autopilot lands / returns / disarms; the stream stops first.
     log_line("stopping: mission end '%s'", drivers::to_string(end));
     if (uav_rt_) uav_rt_->end_mission();
     if (car_rt_) car_rt_->end_mission();
-    const bool by_link = uav || !actuation_;
-    const port::Micros deadline = clock_->now_us() + (by_link ? 2000000u : 300000u);
-    while (clock_->now_us() < deadline && !(by_link && link_->end_command_accepted())) {
-      if (actuation_) (void)actuation_->command(0.0f, 0.0f);
-      link_->poll();
-      if (actuation_) actuation_->poll();
-      clock_->sleep_until_us(clock_->now_us() + 5000u);
-    }
-    if (by_link && !link_->end_command_accepted())
-      log_line("the autopilot did not accept '%s': its own failsafe takes over", drivers::to_string(end));
-  } else {
-    PoseEstimate p;
-    const bool have_pose = pose(p);
-    drivers::SetpointEnu hold;
-    if (uav) {
-      hold.kind = drivers::SetpointEnu::Kind::PositionYaw;  // hover where it is now
-      hold.value = have_pose ? p.position : uav_->navigator().setpoint().position;
-      hold.use_yaw = false;
-      log_line("stopping: holding position at (%.2f, %.2f, %.2f)", static_cast<double>(hold.value.x()),
-               static_cast<double>(hold.value.y()), static_cast<double>(hold.value.z()));
-    } else {
-      hold.kind = drivers::SetpointEnu::Kind::VelocityYawRate;  // zero velocity (ArduRover)
-      hold.use_yaw = false;
-      log_line("stopping: zero throttle, steering centred");
-    }
-    // Long enough for several setpoint periods (20 Hz MAVLink, 50 Hz CAN) to reach the vehicle.
-    const port::Micros stop_at = clock_->now_us() + 300000u;
-    while (clock_->now_us() < stop_at) {
-      if (uav || !actuation_) (void)link_->set_setpoint(hold);
-      if (actuation_) (void)actuation_->command(0.0f, 0.0f);
-      link_->poll();
-      if (actuation_) actuation_->poll();
-      clock_->sleep_until_us(clock_->now_us() + 5000u);
-    }
+    stop_.by_link = uav || !actuation_;
+    stop_.deadline_us = clock_->now_us() + (stop_.by_link ? 2000000u : 300000u);
+    return;
   }
-  status();
-  log_line("stopped: %llu setpoints sent, %llu plan steps",
-           static_cast<unsigned long long>(link_->counters().setpoints_sent),
-           static_cast<unsigned long long>(counters().plan_steps));
+  PoseEstimate p;
+  const bool have_pose = pose(p);
+  stop_.hold = drivers::SetpointEnu{};
+  if (uav) {
+    stop_.hold.kind = drivers::SetpointEnu::Kind::PositionYaw;  // hover where it is now
+    stop_.hold.value = have_pose ? p.position : uav_->navigator().setpoint().position;
+    stop_.hold.use_yaw = false;
+    log_line("stopping: holding position at (%.2f, %.2f, %.2f)", static_cast<double>(stop_.hold.value.x()),
+             static_cast<double>(stop_.hold.value.y()), static_cast<double>(stop_.hold.value.z()));
+  } else {
+    stop_.hold.kind = drivers::SetpointEnu::Kind::VelocityYawRate;  // zero velocity (ArduRover)
+    stop_.hold.use_yaw = false;
+    log_line("stopping: zero throttle, steering centred");
+  }
+  // Long enough for several setpoint periods (20 Hz MAVLink, 50 Hz CAN) to reach the vehicle.
+  stop_.deadline_us = clock_->now_us() + 300000u;
+}
+
+bool NodeLoop::shutdown_step() {
+  if (!stop_.active) return false;
+  const bool hold = config_.mission_end == drivers::MissionEnd::Hold;
+  const bool accepted = stop_.by_link && link_->end_command_accepted();
+  if (clock_->now_us() >= stop_.deadline_us || accepted) {
+    if (stop_.by_link && !accepted)
+      log_line("the autopilot did not accept '%s': its own failsafe takes over",
+               drivers::to_string(config_.mission_end));
+    stop_.active = false;
+    status();
+    log_line("stopped: %llu setpoints sent, %llu plan steps",
+             static_cast<unsigned long long>(link_->counters().setpoints_sent),
+             static_cast<unsigned long long>(counters().plan_steps));
+    return false;
+  }
+  if (hold && (config_.vehicle == VehicleType::Uav || !actuation_)) (void)link_->set_setpoint(stop_.hold);
+  if (actuation_) (void)actuation_->command(0.0f, 0.0f);
+  link_->poll();
+  if (actuation_) actuation_->poll();
+  return true;
+}
+
+void NodeLoop::shutdown() {
+  begin_shutdown();
+  while (shutdown_step()) clock_->sleep_until_us(clock_->now_us() + kShutdownStepUs);
 }
 
 }  // namespace cella::node

@@ -92,8 +92,15 @@ class NodeLoop {
   /// reaches the vehicle: the UAV holds position where it is now (position setpoint at the
   /// current pose, no yaw), the car gets zero throttle and centred steering (~0.3 s). land /
   /// rtl / disarm: the stream stops and the command goes out until the autopilot accepts it
-  /// (at most 2 s; a car on CAN: neutral commands for 0.3 s). No heap.
+  /// (at most 2 s; a car on CAN: neutral commands for 0.3 s). No heap. It is begin_shutdown(),
+  /// then shutdown_step() every kShutdownStepUs until it returns false.
   void shutdown();
+  static constexpr port::Micros kShutdownStepUs = 5000;
+  /// Starts the end shutdown() describes (a simulator steps it with its own clock). O(1).
+  void begin_shutdown();
+  /// One step of the end begun: the hold or neutral output, the link and CAN polled; false
+  /// (and the log's last lines written) once it is over. O(OffboardLink::poll).
+  bool shutdown_step();
 
   [[nodiscard]] NodeCounters counters() const;
   /// The UDP feed's counters and port (zero when NodeDevices gave the points).
@@ -176,6 +183,12 @@ class NodeLoop {
   std::unique_ptr<UavRuntime> uav_rt_;
   std::unique_ptr<CarRuntime> car_rt_;
   NodeCounters counters_;  ///< the node's own (obstacle_*)
+  struct Stopping {
+    bool active = false;
+    bool by_link = false;  ///< the end command goes to the autopilot (not a car's own CAN)
+    port::Micros deadline_us = 0;
+    drivers::SetpointEnu hold{};
+  } stop_;
 };
 
 /// Writes one line "cella_node: <text>\n" to stderr with a single write(2); printf format,

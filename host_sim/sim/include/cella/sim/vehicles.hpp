@@ -28,6 +28,8 @@ class UavModel {
   /// The ground at `ground_z` carries the vehicle: it never sinks below it, and there it has no
   /// downward speed or acceleration. O(1).
   void ground_contact(double ground_z);
+  /// On the ground with its motors idle: still where it is. O(1).
+  void rest() { v_ = a_ = vel_int_ = Vec3d::Zero(); }
   [[nodiscard]] const Vec3d& position() const { return p_; }
   [[nodiscard]] const Vec3d& velocity() const { return v_; }
   [[nodiscard]] double yaw() const { return yaw_; }
