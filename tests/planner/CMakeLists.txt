@@ -1,6 +1,7 @@
 # Planner and navigator, one test program per unit: Cell A* (cell_search_test), the car
 # (car_search_test), the navigators and the shared scenario hashes (navigator_test), the
-# dead-end escape (escape_test), the vehicle stack (stack_test), plus the VoxelRing flights and
+# dead-end escape (escape_test), the vehicle stack (stack_test), the route guidance
+# (route_guidance_test), plus the VoxelRing flights and
 # the step budget. The fixed scenarios' setpoint hashes (expected_hash.hpp) are checked on host
 # and tx2 by navigator_test and on Cortex-M by the mcu_planner image.
 if(CELLA_PLATFORM STREQUAL "cortex_m")
@@ -8,7 +9,7 @@ if(CELLA_PLATFORM STREQUAL "cortex_m")
   target_include_directories(mcu_planner PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
   cella_add_mcu_test(mcu_planner mcu_planner)
 else()
-  foreach(unit cell_search car_search navigator escape stack budget)
+  foreach(unit cell_search car_search navigator escape stack budget route_guidance)
     cella_add_gtest(planner_${unit}_test SOURCES ${unit}_test.cpp LIBS cella_core LABELS "planner;core")
     target_include_directories(planner_${unit}_test PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
   endforeach()

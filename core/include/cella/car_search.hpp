@@ -136,6 +136,7 @@ class CarSearch : public PlannerBase<Capacity::visit_slots> {
     plane_z_ = start.z();
     goal_ = Vec3(goal.x(), goal.y(), plane_z_);
     cost_.reset(start, goal_, cfg_.w1, cfg_.w2, cfg_.clear_steps_to_restore);
+    this->target_ = goal_;
     for (std::size_t i = 0; i < SteerSamples; ++i) {
       const float t = static_cast<float>(i) / static_cast<float>(SteerSamples - 1);  // 0..1
       steer_[i] = -cfg_.max_steer + 2.0f * cfg_.max_steer * t;
@@ -164,8 +165,10 @@ class CarSearch : public PlannerBase<Capacity::visit_slots> {
                           cfg_.vehicle_radius, cfg_.goal_tolerance, plan, h))
       return plan;
     // Way ahead (swept at the full radius), and the sign flip with hysteresis.
-    const Vec3 to_goal = (goal_ - p) / h;
-    const float reach = cfg_.avoidance_range < h ? cfg_.avoidance_range : h;
+    const Vec3 aim = this->heading_point(p);
+    const float ha = (aim - p).norm();
+    const Vec3 to_goal = (aim - p) / ha;
+    const float reach = cfg_.avoidance_range < ha ? cfg_.avoidance_range : ha;
     bump(plan.map_queries, 1);
     this->observe_way(map.along(p, p + to_goal * reach, cfg_.vehicle_radius) == Occupancy::Occupied, plan);
 
@@ -204,6 +207,13 @@ class CarSearch : public PlannerBase<Capacity::visit_slots> {
       }
     }
     return plan;
+  }
+
+  /// Plans toward `target` (its z replaced by the plane's) from now on, as CellSearch::aim. O(1).
+  PlanError aim(const Vec3& from, const Vec3& target) {
+    if (!all_finite(from) || !all_finite(target)) return PlanError::NotFinite;
+    this->aim_at(Vec3(from.x(), from.y(), plane_z_), Vec3(target.x(), target.y(), plane_z_));
+    return PlanError::None;
   }
 
   /// The pose reached from `from` by the primitive (steer, direction d, arc length l).

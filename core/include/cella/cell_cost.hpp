@@ -34,6 +34,13 @@ class CellCost {
     line_start_ = line_start;
     restore();
   }
+  /// Aims at `goal` along the line from `line_start` (a route's sub-goal moved): keeps s and
+  /// its hysteresis, chooses the side again. O(1).
+  void aim(const Vec3& line_start, const Vec3& goal) {
+    line_start_ = line_start;
+    goal_ = goal;
+    side_ = Vec3::Zero();
+  }
   /// Feeds this step's way-ahead answer into the hysteresis. O(1).
   void observe(bool blocked) {
     if (blocked) {

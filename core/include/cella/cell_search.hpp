@@ -217,6 +217,7 @@ class CellSearch : public PlannerBase<Capacity::visit_slots> {
     goal_ = goal;
     if (cfg_.planar) goal_.z() = start.z();
     cost_.reset(start, goal_, cfg_.w1, cfg_.w2, cfg_.clear_steps_to_restore, cfg_.keep_side);
+    this->target_ = goal_;
     best_h_ = (start - goal_).norm();
     stall_count_ = 0;
     EscapeSettings e;
@@ -267,9 +268,11 @@ class CellSearch : public PlannerBase<Capacity::visit_slots> {
     if (!escape_.active() && cfg_.escape_enabled && stall_count_ >= cfg_.stall_steps) escape_.begin(p, goal_);
     if (escape_.active() && run_escape(map, p, plan)) return plan;
 
-    // Way ahead, and the sign flip with hysteresis.
-    const Vec3 to_goal = (goal_ - p) / h;
-    const float reach = cfg_.avoidance_range < h ? cfg_.avoidance_range : h;
+    // Way ahead (toward the target), and the sign flip with hysteresis.
+    const Vec3 aim = this->heading_point(p);
+    const float ha = (aim - p).norm();
+    const Vec3 to_goal = (aim - p) / ha;
+    const float reach = cfg_.avoidance_range < ha ? cfg_.avoidance_range : ha;
     this->observe_way(query_along(map, p, p + to_goal * reach, plan) == Occupancy::Occupied, plan);
 
     if (cost_.sign() > 0) {
@@ -278,6 +281,17 @@ class CellSearch : public PlannerBase<Capacity::visit_slots> {
     }
     plan_avoid(map, p, plan);
     return plan;
+  }
+
+  /// Plans toward `target` from now on (a route's sub-goal; on the plane when planar): H and the
+  /// line L (from `from`) use it, arrival and the dead-end escape still use the goal. NaN/Inf:
+  /// NotFinite, nothing changes. O(1).
+  PlanError aim(const Vec3& from, const Vec3& target) {
+    if (!all_finite(from) || !all_finite(target)) return PlanError::NotFinite;
+    Vec3 t = target;
+    if (cfg_.planar) t.z() = start_.z();
+    this->aim_at(from, t);
+    return PlanError::None;
   }
 
   // --- Introspection (O(1)) ---

@@ -75,6 +75,8 @@ class PlannerBase {
  public:
   /// The goal (on the plane for a planar vehicle). O(1).
   [[nodiscard]] const Vec3& goal() const { return goal_; }
+  /// The point H and the line L aim at: the goal, or the sub-goal of a route (aim()). O(1).
+  [[nodiscard]] const Vec3& target() const { return target_; }
   /// s of J (+1, or -1 while the way ahead is blocked or the hysteresis holds). O(1).
   [[nodiscard]] std::int8_t sign() const { return cost_.sign(); }
 
@@ -114,7 +116,20 @@ class PlannerBase {
     return from_radius_ < vehicle_radius && a == from_;
   }
 
+  /// Moves the target (a route's sub-goal; the goal decides arrival): the line L now runs from
+  /// `line_start` to it; nothing changes when it stays where it was. O(1).
+  void aim_at(const Vec3& line_start, const Vec3& target) {
+    if (target == target_) return;
+    target_ = target;
+    cost_.aim(line_start, target);
+  }
+  /// The target if it is not where the vehicle is (`p`), else the goal. O(1).
+  [[nodiscard]] const Vec3& heading_point(const Vec3& p) const {
+    return (target_ - p).squaredNorm() > 1.0e-6f ? target_ : goal_;
+  }
+
   Vec3 goal_ = Vec3::Zero();
+  Vec3 target_ = Vec3::Zero();
   CellCost cost_{};
   Vec3 from_ = Vec3::Zero();
   float from_radius_ = 0.0f;

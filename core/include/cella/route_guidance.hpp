@@ -1,0 +1,597 @@
+// Route guidance above Cell A*: a coarse 2-D grid around the vehicle (2.5-D for a UAV), a
+// budgeted Dijkstra wavefront from the goal over it, and each period a sub-goal for Cell A* on
+// the route's descending cost. Cell A* plans toward the sub-goal (H and the line L use it) and
+// stays the one that keeps the body out of obstacles; the guidance only says which way round.
+//
+// Grid: Capacity::cells_x x cells_y cells of edge `cell` metres (run time), ring-buffered like
+// VoxelRing: a cell's key is floor(p / cell), its slot key & (cells - 1); the window recentres
+// on the vehicle when it comes within a quarter of the window of an edge, and only the cells
+// that enter are reset. The grid may reach beyond the map's window: cells outside the refresh
+// square keep their last class (blocked / unknown / free), a bounded summary of what left the
+// map.
+//
+// Classes: each period up to Capacity::refresh_per_step map queries refresh the cells within
+// refresh_radius of the vehicle, round robin. A cell is blocked when the inflated body
+// (vehicle_radius) cannot stand at its centre at any of the `levels` altitudes of the flight
+// band (ref_z + (i - (levels - 1) / 2) * level_step, ref_z the goal's altitude; a car and a
+// planar UAV use one level), i.e. map.around(centre, vehicle_radius) is Occupied at every
+// level; it is free when one level is known free, else unknown. Unknown cells are traversable
+// at a cost slightly above free (optimism, as D* Lite's free-space assumption); blocked cells
+// are not. Diagonal moves need both side cells unblocked (no corner cutting).
+//
+// Route: a Dijkstra wavefront from the goal's cell (or, when the goal lies outside the window,
+// from every border cell, each seeded with its octile distance to the goal) expands at most
+// Capacity::expansions_per_step cells per period, reading the classes as they are when it
+// expands. It is published (used for sub-goals) once it has settled the vehicle's cell, and
+// goes on expanding in place until it has covered the window. A change of a cell's blockedness
+// marks the route stale; a stale published route starts a new wavefront in the second buffer
+// while the published one stays in use, so the vehicle always follows the latest complete
+// route and every wavefront runs to its publication.
+//
+// Sub-goal: from the vehicle's cell the route descends (least-cost unblocked neighbour, strictly
+// lower) for at most `lookahead` cells; the sub-goal is the farthest of these cells whose
+// straight line from the vehicle's cell crosses no blocked cell (supercover line), or the goal
+// itself when the descent reaches its cell. Until a route is published the goal is the target.
+//
+// Memory: all in the object, 9 bytes per cell (class, two cost fields, the heap and its
+// index). No heap, no exceptions, no libm transcendentals.
+#pragma once
+
+#include <cmath>
+#include <cstddef>
+#include <cstdint>
+
+#include "cella/geometry.hpp"
+#include "cella/map_query.hpp"
+
+namespace cella {
+
+/// The compile-time capacities of a RouteGuidance (a profile derives from this and overrides
+/// what it changes).
+struct RouteGuidanceCapacity {
+  /// Cells per axis (powers of two; cells_x * cells_y <= 65,535).
+  static constexpr std::size_t cells_x = 64;
+  static constexpr std::size_t cells_y = 64;
+  /// Wavefront expansions per period (each relaxes 8 neighbours): the bound of a period's search.
+  static constexpr std::size_t expansions_per_step = 256;
+  /// Map queries (map.around) per period to refresh the cells near the vehicle.
+  static constexpr std::size_t refresh_per_step = 128;
+  /// Altitude levels of the flight band at most (2.5-D for a UAV; 1 for a car). 1..3.
+  static constexpr std::size_t max_levels = 1;
+  /// Cells the sub-goal may lie ahead along the route at most.
+  static constexpr std::size_t max_lookahead = 16;
+};
+
+/// Tuning of a RouteGuidance. Lengths in metres.
+struct RouteGuidanceConfig {
+  bool enabled = true;           ///< false: the target is always the goal (nothing runs)
+  float cell = 0.5f;             ///< coarse cell edge
+  float vehicle_radius = 0.35f;  ///< the inflated body (the planner's vehicle_radius)
+  float refresh_radius = 6.0f;   ///< cells whose centre lies within this of the vehicle are refreshed
+  std::uint8_t lookahead = 0;    ///< cells along the route to the sub-goal at most; 0: max_lookahead
+  std::uint8_t levels = 1;       ///< altitude levels of the flight band (odd; <= max_levels)
+  float level_step = 0.5f;       ///< m between levels
+};
+
+/// Why RouteGuidance refused a call; the state is left as it was.
+enum class GuidanceError : std::uint8_t {
+  None = 0,
+  NotFinite = 1,  ///< goal or position has NaN/Inf
+  BadConfig = 2,  ///< a config value out of range
+  NoGoal = 3,     ///< step() before set_goal()
+};
+
+/// What one RouteGuidance::step() did.
+struct GuidanceStep {
+  Vec3 target = Vec3::Zero();     ///< where Cell A* should head this period
+  bool guided = false;            ///< target is a sub-goal of a published route (else the goal)
+  std::uint16_t expansions = 0;   ///< wavefront expansions made
+  std::uint16_t map_queries = 0;  ///< map.around queries made refreshing cells
+  GuidanceError error = GuidanceError::None;
+};
+
+template <class Capacity = RouteGuidanceCapacity>
+class RouteGuidance {
+  static constexpr std::size_t NX = Capacity::cells_x;
+  static constexpr std::size_t NY = Capacity::cells_y;
+  static constexpr std::size_t kCells = NX * NY;
+  static_assert(NX >= 4 && NY >= 4 && (NX & (NX - 1)) == 0 && (NY & (NY - 1)) == 0,
+                "cells_x and cells_y must be powers of two >= 4");
+  static_assert(kCells <= 65535u, "cell indices are 16-bit");
+  static_assert(Capacity::expansions_per_step >= 1 && Capacity::expansions_per_step <= 65535u,
+                "expansions_per_step must be 1..65535");
+  static_assert(Capacity::refresh_per_step >= 1 && Capacity::refresh_per_step <= 65535u,
+                "refresh_per_step must be 1..65535");
+  static_assert(Capacity::max_levels >= 1 && Capacity::max_levels <= 3, "max_levels must be 1..3");
+  static_assert(Capacity::max_lookahead >= 1 && Capacity::max_lookahead <= 255, "max_lookahead 1..255");
+
+ public:
+  static constexpr bool kEnabled = true;
+  static constexpr std::size_t kCellsX = NX;
+  static constexpr std::size_t kCellsY = NY;
+  static constexpr std::size_t kExpansionsPerStep = Capacity::expansions_per_step;
+  static constexpr std::size_t kRefreshPerStep = Capacity::refresh_per_step;
+  /// The cost of a step to a free neighbour (straight, diagonal) and to an unknown one.
+  static constexpr std::uint16_t kStraight = 10, kDiagonal = 14, kUnknownExtra = 1;
+  static constexpr std::uint16_t kInfinite = 0xFFFFu;
+
+  /// Whether configure() would take `c`. O(1).
+  [[nodiscard]] static bool valid(const RouteGuidanceConfig& c) {
+    return c.cell > 0.0f && c.cell < 1.0e3f && c.vehicle_radius >= 0.0f && c.vehicle_radius < 1.0e3f &&
+           c.refresh_radius >= 0.0f && c.refresh_radius < 1.0e4f && c.lookahead <= Capacity::max_lookahead &&
+           c.levels >= 1 && c.levels <= Capacity::max_levels && (c.levels % 2u) == 1u &&
+           c.level_step >= 0.0f && c.level_step < 1.0e3f;
+  }
+
+  /// Takes the tuning and forgets the grid and the goal (every cell unknown). On error nothing
+  /// changes. Cost: O(cells).
+  GuidanceError configure(const RouteGuidanceConfig& config) {
+    if (!valid(config)) return GuidanceError::BadConfig;
+    cfg_ = config;
+    if (cfg_.lookahead == 0) cfg_.lookahead = static_cast<std::uint8_t>(Capacity::max_lookahead);
+    inv_cell_ = 1.0f / cfg_.cell;
+    have_window_ = false;
+    have_goal_ = false;
+    for (std::size_t i = 0; i < kCells; ++i) cls_[i] = kUnknownClass;
+    drop_routes();
+    return GuidanceError::None;
+  }
+
+  /// A new goal (ENU; its z is the flight band's reference altitude): the routes are dropped
+  /// and a wavefront starts from it at the next step; the grid's classes stay. NaN/Inf: an
+  /// error, nothing changes. Cost: O(cells) (the wavefront's buffers are cleared).
+  GuidanceError set_goal(const Vec3& goal) {
+    if (!all_finite(goal)) return GuidanceError::NotFinite;
+    goal_ = goal;
+    goal_kx_ = key(goal.x());
+    goal_ky_ = key(goal.y());
+    have_goal_ = true;
+    drop_routes();
+    return GuidanceError::None;
+  }
+
+  /// Forgets the goal (the target is then the position itself). O(1).
+  void clear_goal() { have_goal_ = false; }
+
+  /// One period from the vehicle at `position`, reading `map` only through the query concept
+  /// (map_query.hpp). Cost: the window's recentring when the vehicle nears its edge (O(cells)
+  /// at most, resetting the cells that enter; then a new wavefront, O(cells) to clear its
+  /// buffer and O((cells_x + cells_y) log cells) to seed the border), at most refresh_per_step
+  /// map.around queries, at most expansions_per_step wavefront expansions (8 neighbours and
+  /// O(log cells) heap work each), and the sub-goal: at most lookahead descent steps, each with
+  /// a coarse line check of O(lookahead) cells. No heap, never blocks. NaN/Inf position or no
+  /// goal: an error value, nothing changes.
+  template <class Map>
+  GuidanceStep step(const Map& map, const Vec3& position) {
+    GuidanceStep out;
+    if (!all_finite(position)) {
+      out.error = GuidanceError::NotFinite;
+      out.target = have_goal_ ? goal_ : Vec3::Zero();
+      return out;
+    }
+    if (!have_goal_) {
+      out.error = GuidanceError::NoGoal;
+      out.target = position;
+      return out;
+    }
+    out.target = goal_;
+    if (!cfg_.enabled) return out;
+    follow(position);
+    refresh(map, position, out);
+    if (!building_ && stale_ && published_) start_wavefront();
+    if (!building_ && !published_) start_wavefront();
+    expand(position, out);
+    if (published_) choose_target(position, out);
+    return out;
+  }
+
+  // --- Introspection (O(1) unless stated) ---
+  [[nodiscard]] const RouteGuidanceConfig& config() const { return cfg_; }
+  /// A route is published: sub-goals come from it.
+  [[nodiscard]] bool route_ready() const { return published_; }
+  /// The published route has covered the whole window (its wavefront is empty).
+  [[nodiscard]] bool route_complete() const { return published_ && front_complete_; }
+  /// Wavefronts started since set_goal().
+  [[nodiscard]] std::uint32_t wavefronts() const { return wavefronts_; }
+  /// Whether the cell holding p is in the window.
+  [[nodiscard]] bool in_grid(const Vec3& p) const {
+    return have_window_ && all_finite(p) && inside(key(p.x()), key(p.y()));
+  }
+  /// The published route's cost from the cell holding p to the goal (in tenths of a cell;
+  /// kInfinite when not reached, outside the window or no route).
+  [[nodiscard]] std::uint16_t route_cost(const Vec3& p) const {
+    if (!published_ || !in_grid(p)) return kInfinite;
+    return dist_[front_][slot(key(p.x()), key(p.y()))];
+  }
+  /// The cell holding p is blocked (false outside the window).
+  [[nodiscard]] bool blocked(const Vec3& p) const {
+    return in_grid(p) && (cls_[slot(key(p.x()), key(p.y()))] & kClassMask) == kBlockedClass;
+  }
+  /// The centre of the cell holding p (z as given). O(1).
+  [[nodiscard]] Vec3 cell_centre(const Vec3& p) const {
+    return Vec3((static_cast<float>(key(p.x())) + 0.5f) * cfg_.cell,
+                (static_cast<float>(key(p.y())) + 0.5f) * cfg_.cell, p.z());
+  }
+
+ private:
+  static constexpr std::uint8_t kFreeClass = 0, kUnknownClass = 1, kBlockedClass = 2, kClassMask = 3;
+  static constexpr std::uint16_t kNone = 0xFFFFu;
+  static constexpr std::uint16_t kMaxCost = 60000u;
+  static constexpr std::int32_t kMaskX = static_cast<std::int32_t>(NX - 1);
+  static constexpr std::int32_t kMaskY = static_cast<std::int32_t>(NY - 1);
+
+  [[nodiscard]] std::int32_t key(float v) const {
+    const float k = std::floor(v * inv_cell_);
+    if (!(k > -1.0e9f)) return -1000000000;
+    if (!(k < 1.0e9f)) return 1000000000;
+    return static_cast<std::int32_t>(k);
+  }
+  [[nodiscard]] bool inside(std::int32_t kx, std::int32_t ky) const {
+    return kx >= ox_ && kx < ox_ + static_cast<std::int32_t>(NX) && ky >= oy_ &&
+           ky < oy_ + static_cast<std::int32_t>(NY);
+  }
+  [[nodiscard]] static std::size_t slot(std::int32_t kx, std::int32_t ky) {
+    return static_cast<std::size_t>(kx & kMaskX) + NX * static_cast<std::size_t>(ky & kMaskY);
+  }
+  // The key of a slot in the current window.
+  void key_of(std::size_t s, std::int32_t& kx, std::int32_t& ky) const {
+    const auto sx = static_cast<std::int32_t>(s % NX), sy = static_cast<std::int32_t>(s / NX);
+    kx = ox_ + ((sx - ox_) & kMaskX);
+    ky = oy_ + ((sy - oy_) & kMaskY);
+  }
+  [[nodiscard]] float level_z(std::size_t level) const {
+    const float half = static_cast<float>(cfg_.levels - 1u) * 0.5f;
+    return goal_.z() + (static_cast<float>(level) - half) * cfg_.level_step;
+  }
+  [[nodiscard]] Vec3 centre(std::int32_t kx, std::int32_t ky, std::size_t level) const {
+    return Vec3((static_cast<float>(kx) + 0.5f) * cfg_.cell, (static_cast<float>(ky) + 0.5f) * cfg_.cell,
+                level_z(level));
+  }
+  [[nodiscard]] std::uint8_t cls(std::int32_t kx, std::int32_t ky) const {
+    return static_cast<std::uint8_t>(cls_[slot(kx, ky)] & kClassMask);
+  }
+  [[nodiscard]] bool open(std::int32_t kx, std::int32_t ky) const {
+    return inside(kx, ky) && cls(kx, ky) != kBlockedClass;
+  }
+
+  void drop_routes() {
+    published_ = false;
+    building_ = false;
+    stale_ = false;
+    front_complete_ = false;
+    heap_size_ = 0;
+    wavefronts_ = 0;
+    for (std::size_t i = 0; i < kCells; ++i) {
+      dist_[0][i] = kInfinite;
+      dist_[1][i] = kInfinite;
+      pos_[i] = kNone;
+    }
+  }
+
+  // Keeps the vehicle away from the window's edges: recentres by whole cells, resetting the
+  // cells that enter (unknown, unreached in both fields).
+  void follow(const Vec3& p) {
+    const std::int32_t kx = key(p.x()), ky = key(p.y());
+    const auto qx = static_cast<std::int32_t>(NX / 4), qy = static_cast<std::int32_t>(NY / 4);
+    if (have_window_ && kx >= ox_ + qx && kx < ox_ + static_cast<std::int32_t>(NX) - qx && ky >= oy_ + qy &&
+        ky < oy_ + static_cast<std::int32_t>(NY) - qy)
+      return;
+    const std::int32_t nox = kx - static_cast<std::int32_t>(NX / 2),
+                       noy = ky - static_cast<std::int32_t>(NY / 2);
+    for (std::size_t s = 0; s < kCells; ++s) {
+      const auto sx = static_cast<std::int32_t>(s % NX), sy = static_cast<std::int32_t>(s / NX);
+      const std::int32_t nkx = nox + ((sx - nox) & kMaskX), nky = noy + ((sy - noy) & kMaskY);
+      std::int32_t okx = 0, oky = 0;
+      key_of(s, okx, oky);
+      if (have_window_ && okx == nkx && oky == nky) continue;  // the same cell stays
+      cls_[s] = kUnknownClass;
+      dist_[0][s] = kInfinite;
+      dist_[1][s] = kInfinite;
+    }
+    ox_ = nox;
+    oy_ = noy;
+    have_window_ = true;
+    building_ = false;  // the wavefront's seeds changed: start again (the published field stays)
+    heap_size_ = 0;
+    for (std::size_t i = 0; i < kCells; ++i) pos_[i] = kNone;
+    stale_ = true;
+  }
+
+  // Refreshes up to refresh_per_step queries' worth of the cells near the vehicle, round robin.
+  template <class Map>
+  void refresh(const Map& map, const Vec3& p, GuidanceStep& out) {
+    const auto r = static_cast<std::int32_t>(std::ceil(cfg_.refresh_radius * inv_cell_));
+    const std::int32_t side = 2 * r + 1;
+    const std::int32_t count = side * side;
+    const std::int32_t kx0 = key(p.x()) - r, ky0 = key(p.y()) - r;
+    const float r2 = (cfg_.refresh_radius + cfg_.cell) * (cfg_.refresh_radius + cfg_.cell);
+    const std::size_t levels = cfg_.levels;
+    std::size_t queries = 0;
+    for (std::int32_t visited = 0; visited < count && queries + levels <= Capacity::refresh_per_step;
+         ++visited) {
+      if (cursor_ >= count) cursor_ = 0;
+      const std::int32_t kx = kx0 + cursor_ % side, ky = ky0 + cursor_ / side;
+      ++cursor_;
+      if (!inside(kx, ky)) continue;
+      const Vec3 c = centre(kx, ky, (levels - 1u) / 2u);
+      const float dx = c.x() - p.x(), dy = c.y() - p.y();
+      if (dx * dx + dy * dy > r2) continue;
+      std::uint8_t best = kBlockedClass;
+      std::uint8_t best_level = 0;
+      // Levels from the band's middle outwards: the first known-free one wins.
+      for (std::size_t i = 0; i < levels && best != kFreeClass; ++i) {
+        const std::size_t mid = (levels - 1u) / 2u;
+        const std::size_t level = i == 0 ? mid : (i % 2u == 1u ? mid - (i + 1u) / 2u : mid + i / 2u);
+        ++queries;
+        const Occupancy o = map.around(centre(kx, ky, level), cfg_.vehicle_radius);
+        const std::uint8_t k =
+            o == Occupancy::Free ? kFreeClass : (o == Occupancy::Unknown ? kUnknownClass : kBlockedClass);
+        if (k < best) {
+          best = k;
+          best_level = static_cast<std::uint8_t>(level);
+        }
+      }
+      const std::size_t s = slot(kx, ky);
+      const std::uint8_t before = static_cast<std::uint8_t>(cls_[s] & kClassMask);
+      cls_[s] = static_cast<std::uint8_t>(best | (best_level << 2));
+      if ((before == kBlockedClass) != (best == kBlockedClass)) stale_ = true;
+    }
+    out.map_queries = static_cast<std::uint16_t>(queries);
+  }
+
+  // Octile cost between two keys, saturated at kMaxCost.
+  static std::uint16_t octile(std::int32_t ax, std::int32_t ay, std::int32_t bx, std::int32_t by) {
+    const std::int64_t dx = ax > bx ? ax - bx : bx - ax, dy = ay > by ? ay - by : by - ay;
+    const std::int64_t lo = dx < dy ? dx : dy, hi = dx < dy ? dy : dx;
+    const std::int64_t c = kStraight * hi + (kDiagonal - kStraight) * lo;
+    return static_cast<std::uint16_t>(c > kMaxCost ? kMaxCost : c);
+  }
+
+  void start_wavefront() {
+    back_ = published_ ? static_cast<std::uint8_t>(1u - front_) : front_;
+    std::uint16_t* d = dist_[back_];
+    for (std::size_t i = 0; i < kCells; ++i) {
+      d[i] = kInfinite;
+      pos_[i] = kNone;
+    }
+    heap_size_ = 0;
+    if (inside(goal_kx_, goal_ky_)) {
+      const std::size_t s = slot(goal_kx_, goal_ky_);
+      d[s] = 0;
+      push(s);
+    } else {  // every border cell, seeded with its octile distance to the goal's cell
+      const auto last_x = static_cast<std::int32_t>(NX - 1), last_y = static_cast<std::int32_t>(NY - 1);
+      for (std::int32_t i = 0; i < static_cast<std::int32_t>(NX); ++i) {
+        seed(ox_ + i, oy_);
+        seed(ox_ + i, oy_ + last_y);
+      }
+      for (std::int32_t j = 1; j < last_y; ++j) {
+        seed(ox_, oy_ + j);
+        seed(ox_ + last_x, oy_ + j);
+      }
+    }
+    building_ = true;
+    stale_ = false;
+    ++wavefronts_;
+  }
+
+  void seed(std::int32_t kx, std::int32_t ky) {
+    if (cls(kx, ky) == kBlockedClass) return;
+    const std::size_t s = slot(kx, ky);
+    dist_[back_][s] = octile(kx, ky, goal_kx_, goal_ky_);
+    push(s);
+  }
+
+  // Up to expansions_per_step wavefront expansions: into the building buffer, or, once that
+  // was published, on into the published one until the window is covered.
+  void expand(const Vec3& p, GuidanceStep& out) {
+    const bool in_front = published_ && !building_;
+    if (!building_ && (front_complete_ || !published_)) return;
+    if (in_front && heap_size_ == 0) {
+      front_complete_ = true;
+      return;
+    }
+    std::uint16_t* d = dist_[building_ ? back_ : front_];
+    const std::int32_t vx = key(p.x()), vy = key(p.y());
+    std::size_t n = 0;
+    while (n < Capacity::expansions_per_step && heap_size_ > 0) {
+      const std::size_t s = pop();
+      ++n;
+      std::int32_t kx = 0, ky = 0;
+      key_of(s, kx, ky);
+      const std::uint16_t base = d[s];
+      for (int dy = -1; dy <= 1; ++dy) {
+        for (int dx = -1; dx <= 1; ++dx) {
+          if (dx == 0 && dy == 0) continue;
+          const std::int32_t nx = kx + dx, ny = ky + dy;
+          if (!open(nx, ny)) continue;
+          const bool diagonal = dx != 0 && dy != 0;
+          if (diagonal && (!open(kx + dx, ky) || !open(kx, ky + dy))) continue;
+          const std::size_t t = slot(nx, ny);
+          const std::uint32_t step_cost =
+              (diagonal ? kDiagonal : kStraight) + (cls(nx, ny) == kUnknownClass ? kUnknownExtra : 0u);
+          const std::uint32_t c = base + step_cost;
+          const auto nc = static_cast<std::uint16_t>(c > kMaxCost ? kMaxCost : c);
+          if (nc < d[t]) {
+            d[t] = nc;
+            push_or_decrease(t);
+          }
+        }
+      }
+      // Published once the vehicle's cell or a neighbour of it is settled.
+      if (building_ && kx - vx <= 1 && vx - kx <= 1 && ky - vy <= 1 && vy - ky <= 1) publish();
+    }
+    if (building_ && heap_size_ == 0) publish();
+    if (!building_ && published_ && heap_size_ == 0) front_complete_ = true;
+    out.expansions = static_cast<std::uint16_t>(n);
+  }
+
+  void publish() {
+    front_ = back_;
+    published_ = true;
+    building_ = false;
+    front_complete_ = heap_size_ == 0;
+  }
+
+  // The sub-goal on the published route (the goal while it is unusable here).
+  void choose_target(const Vec3& p, GuidanceStep& out) const {
+    const std::uint16_t* d = dist_[front_];
+    const std::int32_t vx = key(p.x()), vy = key(p.y());
+    if (!inside(vx, vy)) return;
+    std::int32_t cx = vx, cy = vy;
+    std::uint16_t cd = open(vx, vy) ? d[slot(vx, vy)] : kInfinite;
+    if (cd == kInfinite) {  // the vehicle's own cell is blocked or unreached: its best neighbour
+      for (int dy = -1; dy <= 1; ++dy)
+        for (int dx = -1; dx <= 1; ++dx) {
+          const std::int32_t nx = vx + dx, ny = vy + dy;
+          if ((dx == 0 && dy == 0) || !open(nx, ny)) continue;
+          const std::uint16_t nd = d[slot(nx, ny)];
+          if (nd < cd) cd = nd, cx = nx, cy = ny;
+        }
+      if (cd == kInfinite) return;
+    }
+    std::int32_t sx = cx, sy = cy;  // the sub-goal's cell
+    bool have = cx != vx || cy != vy;
+    for (std::size_t k = 0; k < cfg_.lookahead && cd > 0; ++k) {
+      std::int32_t bx = cx, by = cy;
+      std::uint16_t bd = cd;
+      for (int dy = -1; dy <= 1; ++dy)
+        for (int dx = -1; dx <= 1; ++dx) {
+          const std::int32_t nx = cx + dx, ny = cy + dy;
+          if ((dx == 0 && dy == 0) || !open(nx, ny)) continue;
+          if (dx != 0 && dy != 0 && (!open(cx + dx, cy) || !open(cx, cy + dy))) continue;
+          const std::uint16_t nd = d[slot(nx, ny)];
+          if (nd < bd) bd = nd, bx = nx, by = ny;
+        }
+      if (bd >= cd) break;
+      cx = bx, cy = by, cd = bd;
+      if (!line_clear(vx, vy, cx, cy)) break;
+      sx = cx, sy = cy;
+      have = true;
+    }
+    if (sx == goal_kx_ && sy == goal_ky_) {
+      out.target = goal_;
+      out.guided = true;
+      return;
+    }
+    if (!have) return;
+    out.target = centre(sx, sy, (cls_[slot(sx, sy)] >> 2) & 3u);
+    out.guided = true;
+  }
+
+  // No blocked cell on the supercover line from cell a to cell b (a's own cell not checked).
+  [[nodiscard]] bool line_clear(std::int32_t ax, std::int32_t ay, std::int32_t bx, std::int32_t by) const {
+    const std::int32_t dx = bx - ax, dy = by - ay;
+    const std::int32_t nx = dx < 0 ? -dx : dx, ny = dy < 0 ? -dy : dy;
+    const std::int32_t sx = dx < 0 ? -1 : 1, sy = dy < 0 ? -1 : 1;
+    std::int32_t x = ax, y = ay;
+    for (std::int32_t ix = 0, iy = 0; ix < nx || iy < ny;) {
+      const std::int64_t decision =
+          static_cast<std::int64_t>(1 + 2 * ix) * ny - static_cast<std::int64_t>(1 + 2 * iy) * nx;
+      if (decision == 0) {  // through a corner: both side cells must be open
+        if (!open(x + sx, y) || !open(x, y + sy)) return false;
+        x += sx, y += sy, ++ix, ++iy;
+      } else if (decision < 0) {
+        x += sx, ++ix;
+      } else {
+        y += sy, ++iy;
+      }
+      if (!open(x, y)) return false;
+    }
+    return true;
+  }
+
+  // --- Indexed binary heap of slots, ordered by the building (or published) field.
+  [[nodiscard]] const std::uint16_t* heap_field() const { return dist_[building_ ? back_ : front_]; }
+  // A new wavefront's seeds go into back_, which is the field in use until publication.
+  [[nodiscard]] bool before(std::uint16_t a, std::uint16_t b) const {
+    const std::uint16_t* d = heap_field();
+    return d[a] < d[b] || (d[a] == d[b] && a < b);
+  }
+  void place(std::size_t i, std::uint16_t s) {
+    heap_[i] = s;
+    pos_[s] = static_cast<std::uint16_t>(i);
+  }
+  void sift_up(std::size_t i) {
+    const std::uint16_t s = heap_[i];
+    while (i > 0) {
+      const std::size_t parent = (i - 1) / 2;
+      if (!before(s, heap_[parent])) break;
+      place(i, heap_[parent]);
+      i = parent;
+    }
+    place(i, s);
+  }
+  void sift_down(std::size_t i) {
+    const std::uint16_t s = heap_[i];
+    for (;;) {
+      const std::size_t l = 2 * i + 1;
+      if (l >= heap_size_) break;
+      std::size_t c = l;
+      if (l + 1 < heap_size_ && before(heap_[l + 1], heap_[l])) c = l + 1;
+      if (!before(heap_[c], s)) break;
+      place(i, heap_[c]);
+      i = c;
+    }
+    place(i, s);
+  }
+  void push(std::size_t s) {
+    const auto v = static_cast<std::uint16_t>(s);
+    place(heap_size_, v);
+    ++heap_size_;
+    sift_up(heap_size_ - 1);
+  }
+  void push_or_decrease(std::size_t s) {
+    if (pos_[s] == kNone) {
+      push(s);
+    } else {
+      sift_up(pos_[s]);
+    }
+  }
+  std::size_t pop() {
+    const std::uint16_t top = heap_[0];
+    pos_[top] = kNone;
+    --heap_size_;
+    if (heap_size_ > 0) {
+      place(0, heap_[heap_size_]);
+      sift_down(0);
+    }
+    return top;
+  }
+
+  RouteGuidanceConfig cfg_{};
+  float inv_cell_ = 2.0f;
+  Vec3 goal_ = Vec3::Zero();
+  std::int32_t goal_kx_ = 0, goal_ky_ = 0;
+  std::int32_t ox_ = 0, oy_ = 0;  // key of the window's lowest cell
+  std::int32_t cursor_ = 0;       // the refresh's round robin
+  bool have_window_ = false;
+  bool have_goal_ = false;
+  bool published_ = false;       // dist_[front_] is a route in use
+  bool building_ = false;        // a wavefront runs into dist_[back_]
+  bool stale_ = false;           // a cell's blockedness changed since the building one started
+  bool front_complete_ = false;  // the published wavefront covered the window
+  std::uint8_t front_ = 0, back_ = 0;
+  std::size_t heap_size_ = 0;
+  std::uint32_t wavefronts_ = 0;
+  std::uint8_t cls_[kCells] = {};  // class (bits 0-1) and the level it is passable at (bits 2-3)
+  std::uint16_t dist_[2][kCells] = {};
+  std::uint16_t heap_[kCells] = {};
+  std::uint16_t pos_[kCells] = {};
+};
+
+/// The profile policy "no route guidance": the planner always heads for the goal. Empty.
+struct NoRouteGuidance {
+  static constexpr bool kEnabled = false;
+};
+
+/// One guidance period, then Cell A* aimed at its target (H and the line L use it; the
+/// planner's own goal still decides arrival). Cost: RouteGuidance::step plus Search::aim (O(1)).
+template <class Guidance, class Search, class Map>
+GuidanceStep guide(Guidance& guidance, Search& search, const Map& map, const Vec3& position) {
+  const GuidanceStep g = guidance.step(map, position);
+  if (g.error == GuidanceError::None) search.aim(position, g.target);
+  return g;
+}
+
+}  // namespace cella

@@ -1,0 +1,392 @@
+// RouteGuidance (route_guidance.hpp) against an independent reference: the route costs are
+// compared with a Bellman-Ford relaxation of the same 8-connected grid (no heap, no early
+// stop), and sub-goals are followed cell line by cell line on hand-drawn grids.
+#include "cella/route_guidance.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "grid_map.hpp"
+
+namespace {
+
+using cella::GuidanceError;
+using cella::Occupancy;
+using cella::RouteGuidance;
+using cella::RouteGuidanceCapacity;
+using cella::RouteGuidanceConfig;
+using cella::Vec3;
+
+// A hand-drawn 2-D grid of 1 m cells: '#' occupied, '.' free, '?' unknown; outside the drawing
+// is occupied (a known border). around(p, r) answers the cell holding p (r is 0 here).
+struct HandGrid {
+  std::vector<std::string> rows;  // rows[y][x]
+  [[nodiscard]] int width() const { return static_cast<int>(rows[0].size()); }
+  [[nodiscard]] int height() const { return static_cast<int>(rows.size()); }
+  [[nodiscard]] char cell(int x, int y) const {
+    if (x < 0 || y < 0 || x >= width() || y >= height()) return '#';
+    return rows[static_cast<std::size_t>(y)][static_cast<std::size_t>(x)];
+  }
+  void set(int x, int y, char c) { rows[static_cast<std::size_t>(y)][static_cast<std::size_t>(x)] = c; }
+  [[nodiscard]] Occupancy at(const Vec3& p) const {
+    const char c = cell(static_cast<int>(std::floor(p.x())), static_cast<int>(std::floor(p.y())));
+    return c == '#' ? Occupancy::Occupied : (c == '?' ? Occupancy::Unknown : Occupancy::Free);
+  }
+  [[nodiscard]] Occupancy around(const Vec3& p, float) const { return at(p); }
+  [[nodiscard]] Occupancy along(const Vec3& a, const Vec3&, float) const { return at(a); }
+  [[nodiscard]] float resolution() const { return 1.0f; }
+  [[nodiscard]] bool in_window(const Vec3& p) const {
+    return p.x() >= 0.0f && p.y() >= 0.0f && p.x() < static_cast<float>(width()) &&
+           p.y() < static_cast<float>(height());
+  }
+};
+
+// A map whose outside is occupied (a known border), so a route cannot leave the drawing.
+template <class Map>
+struct Bordered {
+  const Map& map;
+  [[nodiscard]] Occupancy around(const Vec3& p, float r) const {
+    return map.in_window(p) ? map.around(p, r) : Occupancy::Occupied;
+  }
+  [[nodiscard]] Occupancy at(const Vec3& p) const {
+    return map.in_window(p) ? map.at(p) : Occupancy::Occupied;
+  }
+  [[nodiscard]] Occupancy along(const Vec3& a, const Vec3& b, float r) const { return map.along(a, b, r); }
+  [[nodiscard]] float resolution() const { return map.resolution(); }
+  [[nodiscard]] bool in_window(const Vec3& p) const { return map.in_window(p); }
+};
+
+HandGrid blank(int w, int h) {
+  HandGrid g;
+  g.rows.assign(static_cast<std::size_t>(h), std::string(static_cast<std::size_t>(w), '.'));
+  return g;
+}
+
+Vec3 at_cell(int x, int y) {
+  return Vec3(static_cast<float>(x) + 0.5f, static_cast<float>(y) + 0.5f, 0.0f);
+}
+
+constexpr int kInf = 1 << 30;
+
+// Bellman-Ford over the window [x0, x0 + w) x [y0, y0 + h): 10 straight, 14 diagonal, +1 into an
+// unknown cell, no blocked cell, no corner cutting. Seeds: the goal's cell when it is inside,
+// else every unblocked border cell with its octile distance (10/14) to the goal's cell.
+std::vector<int> reference(const HandGrid& g, int x0, int y0, int w, int h, int gx, int gy) {
+  std::vector<int> d(static_cast<std::size_t>(w * h), kInf);
+  auto idx = [&](int x, int y) { return static_cast<std::size_t>((y - y0) * w + (x - x0)); };
+  auto in = [&](int x, int y) { return x >= x0 && y >= y0 && x < x0 + w && y < y0 + h; };
+  auto open = [&](int x, int y) { return in(x, y) && g.cell(x, y) != '#'; };
+  if (in(gx, gy)) {
+    d[idx(gx, gy)] = 0;
+  } else {
+    for (int y = y0; y < y0 + h; ++y)
+      for (int x = x0; x < x0 + w; ++x) {
+        const bool border = x == x0 || y == y0 || x == x0 + w - 1 || y == y0 + h - 1;
+        if (!border || !open(x, y)) continue;
+        const int dx = std::abs(x - gx), dy = std::abs(y - gy);
+        d[idx(x, y)] = 10 * std::max(dx, dy) + 4 * std::min(dx, dy);
+      }
+  }
+  for (bool changed = true; changed;) {
+    changed = false;
+    for (int y = y0; y < y0 + h; ++y)
+      for (int x = x0; x < x0 + w; ++x) {
+        if (d[idx(x, y)] == kInf) continue;
+        for (int dy = -1; dy <= 1; ++dy)
+          for (int dx = -1; dx <= 1; ++dx) {
+            if ((dx == 0 && dy == 0) || !open(x + dx, y + dy)) continue;
+            const bool diag = dx != 0 && dy != 0;
+            if (diag && (!open(x + dx, y) || !open(x, y + dy))) continue;
+            const int c = d[idx(x, y)] + (diag ? 14 : 10) + (g.cell(x + dx, y + dy) == '?' ? 1 : 0);
+            if (c < d[idx(x + dx, y + dy)]) {
+              d[idx(x + dx, y + dy)] = c;
+              changed = true;
+            }
+          }
+      }
+  }
+  return d;
+}
+
+struct Small : RouteGuidanceCapacity {
+  static constexpr std::size_t cells_x = 64, cells_y = 64;
+  static constexpr std::size_t expansions_per_step = 65535;
+  static constexpr std::size_t refresh_per_step = 8192;
+};
+struct SmallBudget : Small {
+  static constexpr std::size_t expansions_per_step = 7;
+};
+struct Tiny : Small {
+  static constexpr std::size_t cells_x = 16, cells_y = 16;
+};
+
+RouteGuidanceConfig unit_config() {
+  RouteGuidanceConfig c;
+  c.cell = 1.0f;
+  c.vehicle_radius = 0.0f;
+  c.refresh_radius = 200.0f;
+  c.lookahead = 8;
+  return c;
+}
+
+// Steps until the route covers the window (at most `limit` steps); returns the steps taken.
+template <class G, class Map>
+int run_to_completion(G& g, const Map& map, const Vec3& p, int limit = 100000) {
+  for (int i = 1; i <= limit; ++i) {
+    (void)g.step(map, p);
+    if (g.route_complete()) return i;
+  }
+  return -1;
+}
+
+// The window's extent, found through in_grid().
+template <class G>
+void window_of(const G& g, int& x0, int& y0, int& w, int& h) {
+  x0 = 1 << 20, y0 = 1 << 20;
+  int x1 = -(1 << 20), y1 = -(1 << 20);
+  for (int y = -200; y < 200; ++y)
+    for (int x = -200; x < 200; ++x)
+      if (g.in_grid(at_cell(x, y))) {
+        x0 = std::min(x0, x), y0 = std::min(y0, y), x1 = std::max(x1, x), y1 = std::max(y1, y);
+      }
+  w = x1 - x0 + 1, h = y1 - y0 + 1;
+}
+
+template <class G>
+void expect_matches_reference(const G& g, const HandGrid& map, int gx, int gy) {
+  int x0, y0, w, h;
+  window_of(g, x0, y0, w, h);
+  ASSERT_EQ(w, static_cast<int>(G::kCellsX));
+  const std::vector<int> ref = reference(map, x0, y0, w, h, gx, gy);
+  int compared = 0;
+  for (int y = y0; y < y0 + h; ++y)
+    for (int x = x0; x < x0 + w; ++x) {
+      const int r = ref[static_cast<std::size_t>((y - y0) * w + (x - x0))];
+      const std::uint16_t c = g.route_cost(at_cell(x, y));
+      if (r == kInf) {
+        EXPECT_EQ(c, G::kInfinite) << x << "," << y;
+      } else {
+        EXPECT_EQ(static_cast<int>(c), r) << x << "," << y;
+        ++compared;
+      }
+    }
+  EXPECT_GT(compared, 0);
+}
+
+// Follows the sub-goals (the vehicle jumps to each target) until it is within one cell of the
+// goal; returns the length walked (-1 if it never gets there or crosses a blocked cell).
+template <class G>
+float follow(G& g, const HandGrid& map, Vec3 p, const Vec3& goal, int max_steps = 200) {
+  float walked = 0.0f;
+  for (int i = 0; i < max_steps; ++i) {
+    if ((p - goal).norm() < 1.0f) return walked;
+    const cella::GuidanceStep s = g.step(map, p);
+    if (!s.guided) continue;
+    // Every cell on the way (sampled finely) is open.
+    for (int k = 1; k <= 50; ++k) {
+      const Vec3 q = p + (s.target - p) * (static_cast<float>(k) / 50.0f);
+      if (map.at(q) == Occupancy::Occupied) return -1.0f;
+    }
+    walked += (s.target - p).norm();
+    p = s.target;
+  }
+  return -1.0f;
+}
+
+// A wall from y = 0 to 23 at x = 16: the route goes over its top end.
+HandGrid wall_map() {
+  HandGrid g = blank(32, 32);
+  for (int y = 0; y < 24; ++y) g.set(16, y, '#');
+  return g;
+}
+
+TEST(RouteGuidance, RouteAroundAWallMatchesReference) {
+  static RouteGuidance<Small> g;
+  ASSERT_EQ(g.configure(unit_config()), GuidanceError::None);
+  const HandGrid map = wall_map();
+  const Vec3 start = at_cell(4, 12), goal = at_cell(28, 12);
+  ASSERT_EQ(g.set_goal(goal), GuidanceError::None);
+  ASSERT_GT(run_to_completion(g, map, start), 0);
+  expect_matches_reference(g, map, 28, 12);
+  // The first sub-goal leads toward the wall's open end (above y = 23), not into the wall.
+  const cella::GuidanceStep s = g.step(map, start);
+  EXPECT_TRUE(s.guided);
+  EXPECT_GT(s.target.y(), start.y());
+  // Following sub-goals arrives, never through the wall, no longer than the route itself
+  // (straight lines between the route's cells are no longer than the route).
+  const float walked = follow(g, map, start, goal);
+  ASSERT_GT(walked, 0.0f);
+  const std::vector<int> ref = reference(map, -28, -20, 64, 64, 28, 12);
+  const float route = static_cast<float>(ref[static_cast<std::size_t>((12 + 20) * 64 + (4 + 28))]) / 10.0f;
+  EXPECT_LE(walked, route + 1.0f);
+  EXPECT_GT(walked, 33.0f);  // over y = 24 and back down: two legs of about 17 cells
+}
+
+TEST(RouteGuidance, TakesAGapTwiceTheInflatedBodyWide) {
+  // Voxels of 0.1 m, inflated radius 0.3 m, cells of 0.3 m; a wall at x = 3 m across the whole
+  // map with a gap of 4 * 0.3 m between y = 2.4 and 3.6; the goal behind it.
+  using Grid = cella::test::GridMap<64, 64, 8>;
+  static Grid grid(Vec3(0.0f, 0.0f, -0.4f), 0.1f);
+  grid.add_box(Vec3(2.95f, 0.0f, -1.0f), Vec3(3.25f, 2.4f, 1.0f));
+  grid.add_box(Vec3(2.95f, 3.6f, -1.0f), Vec3(3.25f, 6.4f, 1.0f));
+  grid.fill_known();
+  const Bordered<Grid> map{grid};
+  static RouteGuidance<Small> g;
+  RouteGuidanceConfig c = unit_config();
+  c.cell = 0.3f;
+  c.vehicle_radius = 0.3f;
+  ASSERT_EQ(g.configure(c), GuidanceError::None);
+  const Vec3 start(1.0f, 0.8f, 0.0f), goal(5.5f, 0.8f, 0.0f);
+  ASSERT_EQ(g.set_goal(goal), GuidanceError::None);
+  ASSERT_GT(run_to_completion(g, map, start), 0);
+  EXPECT_TRUE(g.blocked(Vec3(3.1f, 1.0f, 0.0f)));
+  EXPECT_FALSE(g.blocked(Vec3(3.1f, 3.0f, 0.0f)));  // the gap's middle is passable
+  ASSERT_NE(g.route_cost(start), (RouteGuidance<Small>::kInfinite));
+  // Following the sub-goals crosses x = 3 m inside the gap, with the body clear of the wall.
+  Vec3 p = start;
+  bool crossed = false;
+  for (int i = 0; i < 100 && (p - goal).norm() > 0.5f; ++i) {
+    const cella::GuidanceStep s = g.step(map, p);
+    ASSERT_TRUE(s.guided);
+    for (int k = 1; k <= 40; ++k) {
+      const Vec3 q = p + (s.target - p) * (static_cast<float>(k) / 40.0f);
+      EXPECT_GE(grid.clearance(q, 1.0f), 0.1f) << q.transpose();
+      if (!crossed && q.x() >= 3.1f) {
+        crossed = true;
+        EXPECT_GT(q.y(), 2.4f);
+        EXPECT_LT(q.y(), 3.6f);
+      }
+    }
+    p = s.target;
+  }
+  EXPECT_TRUE(crossed);
+  EXPECT_LT((p - goal).norm(), 0.5f);
+}
+
+TEST(RouteGuidance, GoalOutsideTheWindowAimsAtItsBorder) {
+  // A 16-cell window over a 64 x 16 map; a wall at x = 10 leaves a gap at its top (y 13..15,
+  // inside the window); the goal lies 50 cells east, far outside the window.
+  HandGrid map = blank(64, 16);
+  for (int y = 0; y < 13; ++y) map.set(10, y, '#');
+  static RouteGuidance<Tiny> g;
+  ASSERT_EQ(g.configure(unit_config()), GuidanceError::None);
+  const Vec3 start = at_cell(5, 8), goal = at_cell(60, 4);
+  ASSERT_EQ(g.set_goal(goal), GuidanceError::None);
+  ASSERT_GT(run_to_completion(g, map, start), 0);
+  EXPECT_FALSE(g.in_grid(goal));
+  expect_matches_reference(g, map, 60, 4);
+  const cella::GuidanceStep s = g.step(map, start);
+  ASSERT_TRUE(s.guided);
+  EXPECT_GT(s.target.y(), 13.0f);  // to the wall's end first
+  EXPECT_LT(s.target.x(), 11.0f);
+  // Followed on (the window recentres as the vehicle moves), the sub-goals pass the wall's end
+  // and head east, never through a blocked cell.
+  Vec3 p = start;
+  for (int i = 0; i < 40; ++i) {
+    const cella::GuidanceStep t = g.step(map, p);
+    ASSERT_TRUE(t.guided);
+    for (int k = 1; k <= 50; ++k) {
+      const Vec3 q = p + (t.target - p) * (static_cast<float>(k) / 50.0f);
+      ASSERT_NE(map.at(q), Occupancy::Occupied) << q.transpose();
+    }
+    p = t.target;
+  }
+  EXPECT_GT(p.x(), 30.0f);
+}
+
+TEST(RouteGuidance, BudgetedExpansionsResumeToTheUnboundedRoute) {
+  const HandGrid map = wall_map();
+  static RouteGuidance<Small> full;
+  static RouteGuidance<SmallBudget> budgeted;
+  ASSERT_EQ(full.configure(unit_config()), GuidanceError::None);
+  ASSERT_EQ(budgeted.configure(unit_config()), GuidanceError::None);
+  const Vec3 start = at_cell(4, 12), goal = at_cell(28, 12);
+  ASSERT_EQ(full.set_goal(goal), GuidanceError::None);
+  ASSERT_EQ(budgeted.set_goal(goal), GuidanceError::None);
+  EXPECT_EQ(run_to_completion(full, map, start), 1);
+  const int steps = run_to_completion(budgeted, map, start);
+  // 32 x 32 - 24 reachable cells (the rest of the window is the drawing's border): each is
+  // expanded once, 7 per step.
+  EXPECT_GE(steps, (32 * 32 - 24) / 7);
+  const cella::GuidanceStep a = full.step(map, start);
+  const cella::GuidanceStep b = budgeted.step(map, start);
+  EXPECT_LE(b.expansions, 7);
+  EXPECT_EQ(a.target, b.target);
+  for (int y = -28; y < 60; ++y)
+    for (int x = -28; x < 60; ++x)
+      ASSERT_EQ(full.route_cost(at_cell(x, y)), budgeted.route_cost(at_cell(x, y)));
+  expect_matches_reference(budgeted, map, 28, 12);
+}
+
+TEST(RouteGuidance, MapChangeRepairsTheRoute) {
+  HandGrid map = wall_map();
+  static RouteGuidance<SmallBudget> g;
+  ASSERT_EQ(g.configure(unit_config()), GuidanceError::None);
+  const Vec3 start = at_cell(4, 12), goal = at_cell(28, 12);
+  ASSERT_EQ(g.set_goal(goal), GuidanceError::None);
+  ASSERT_GT(run_to_completion(g, map, start), 0);
+  const std::uint32_t before = g.wavefronts();
+  const std::uint16_t old_cost = g.route_cost(start);
+  // The top end closes; a door opens low in the wall.
+  for (int y = 24; y < 32; ++y) map.set(16, y, '#');
+  map.set(16, 2, '.');
+  map.set(16, 3, '.');
+  const int steps = run_to_completion(g, map, start);
+  ASSERT_GT(steps, 0);
+  // run_to_completion may stop at the old route's completion: step on until the repair lands.
+  for (int i = 0; i < 5000 && g.route_cost(start) == old_cost; ++i) (void)g.step(map, start);
+  (void)run_to_completion(g, map, start);
+  EXPECT_GT(g.wavefronts(), before);
+  EXPECT_NE(g.route_cost(start), old_cost);
+  expect_matches_reference(g, map, 28, 12);
+  const cella::GuidanceStep s = g.step(map, start);
+  ASSERT_TRUE(s.guided);
+  EXPECT_LT(s.target.y(), start.y());  // down toward the new door
+  EXPECT_GT(follow(g, map, start, goal), 0.0f);
+}
+
+TEST(RouteGuidance, UnknownCellsAreOptimisticButDearerThanFree) {
+  HandGrid map = blank(32, 32);
+  for (int x = 6; x < 26; ++x) map.set(x, 12, '?');  // an unknown band
+  static RouteGuidance<Small> g;
+  ASSERT_EQ(g.configure(unit_config()), GuidanceError::None);
+  ASSERT_EQ(g.set_goal(at_cell(16, 20)), GuidanceError::None);
+  ASSERT_GT(run_to_completion(g, map, at_cell(16, 4)), 0);
+  expect_matches_reference(g, map, 16, 20);
+  EXPECT_EQ(g.route_cost(at_cell(16, 4)), 16 * 10 + 1);  // straight through, one unknown cell
+}
+
+TEST(RouteGuidance, BadInputIsAnErrorAndLeavesStateIntact) {
+  const HandGrid map = wall_map();
+  static RouteGuidance<Small> g;
+  RouteGuidanceConfig bad = unit_config();
+  bad.cell = std::nanf("");
+  EXPECT_EQ(g.configure(bad), GuidanceError::BadConfig);
+  bad = unit_config();
+  bad.levels = 2;
+  EXPECT_EQ(g.configure(bad), GuidanceError::BadConfig);
+  ASSERT_EQ(g.configure(unit_config()), GuidanceError::None);
+  const Vec3 start = at_cell(4, 12), goal = at_cell(28, 12);
+  EXPECT_EQ(g.step(map, start).error, GuidanceError::NoGoal);
+  ASSERT_EQ(g.set_goal(goal), GuidanceError::None);
+  ASSERT_GT(run_to_completion(g, map, start), 0);
+  const cella::GuidanceStep before = g.step(map, start);
+  const std::uint16_t cost = g.route_cost(start);
+  const float nan = std::nanf("");
+  EXPECT_EQ(g.set_goal(Vec3(nan, 1.0f, 0.0f)), GuidanceError::NotFinite);
+  EXPECT_EQ(g.set_goal(Vec3(1.0f, INFINITY, 0.0f)), GuidanceError::NotFinite);
+  EXPECT_EQ(g.configure(bad), GuidanceError::BadConfig);
+  const cella::GuidanceStep nan_step = g.step(map, Vec3(nan, 0.0f, 0.0f));
+  EXPECT_EQ(nan_step.error, GuidanceError::NotFinite);
+  EXPECT_TRUE(g.route_ready());
+  EXPECT_EQ(g.route_cost(start), cost);
+  const cella::GuidanceStep after = g.step(map, start);
+  EXPECT_EQ(after.target, before.target);
+  EXPECT_EQ(after.error, GuidanceError::None);
+}
+
+}  // namespace
