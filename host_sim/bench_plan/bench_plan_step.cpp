@@ -180,6 +180,12 @@ struct Replayer {
   }
 };
 
+// CELLA_ROUTE_GUIDANCE=off in the environment: the navigators without route guidance.
+bool guidance_on() {
+  const char* g = std::getenv("CELLA_ROUTE_GUIDANCE");
+  return g == nullptr || std::string(g) != "off";
+}
+
 cella::UavNavigatorConfig uav_config() {
   cella::UavNavigatorConfig c;
   c.search.vehicle_radius = 0.35f;
@@ -189,6 +195,14 @@ cella::UavNavigatorConfig uav_config() {
   c.max_speed = 1.5f;
   c.max_accel = 1.5f;
   c.goal.max_goal_distance = 1000.0f;
+  // The route guidance as the stack sets it for a 3-D UAV (vehicle_stack.hpp): cells of the
+  // inflated radius, three levels, the sensor's range refreshed.
+  c.guidance.vehicle_radius = c.search.vehicle_radius;
+  c.guidance.cell = c.search.vehicle_radius;
+  c.guidance.levels = 3;
+  c.guidance.level_step = c.search.vehicle_radius;
+  c.guidance.refresh_radius = 4.5f;
+  c.guidance.enabled = guidance_on();
   return c;
 }
 
@@ -292,6 +306,10 @@ int main(int argc, char** argv) {
     cc.search.vehicle_radius = 0.3f;
     cc.search.layers = 5;  // the shipped car scenarios' cell size
     cc.goal.max_goal_distance = 1000.0f;
+    cc.guidance.vehicle_radius = cc.search.vehicle_radius;
+    cc.guidance.cell = cc.search.vehicle_radius;
+    cc.guidance.refresh_radius = 4.5f;
+    cc.guidance.enabled = guidance_on();
     (void)car->configure(cc);
     Vec3 p(0.0f, 0.0f, 1.0f);
     float theta = 0.0f;

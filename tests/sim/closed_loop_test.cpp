@@ -61,12 +61,13 @@ TEST_P(ShippedScenario, ArrivesWithZeroCollisions) {
 
 INSTANTIATE_TEST_SUITE_P(Paper, ShippedScenario,
                          ::testing::Values("wall", "long_distance", "car_goal_6_60", "car_goal_15_50",
-                                           "car_goal_30_43", "campus_scan", "u_trap"));
+                                           "car_goal_30_43", "campus_scan", "u_trap", "door_wall",
+                                           "window_wall"));
 
 TEST(ClosedLoop, ShippedScenariosUseTheKnownFreePolicy) {
   // The documented unknown-space policy is the default: no shipped scenario opts out of it.
   for (const char* name : {"wall", "long_distance", "car_goal_6_60", "car_goal_15_50", "car_goal_30_43",
-                           "campus_scan", "u_trap"}) {
+                           "campus_scan", "u_trap", "door_wall", "window_wall"}) {
     EXPECT_FALSE(load_scenario(scenario_path(name)).planner.unknown_is_free) << name;
   }
 }

@@ -209,8 +209,10 @@ class CarSearch : public PlannerBase<Capacity::visit_slots> {
     return plan;
   }
 
-  /// Plans toward `target` (its z replaced by the plane's) from now on, as CellSearch::aim. O(1).
-  PlanError aim(const Vec3& from, const Vec3& target) {
+  /// Plans toward `target` (its z replaced by the plane's) from now on, as CellSearch::aim (the
+  /// car has no dead-end watch, so the route's cost left is not used). O(1).
+  PlanError aim(const Vec3& from, const Vec3& target, float /*route_left*/ = -1.0f,
+                std::uint32_t /*route_id*/ = 0) {
     if (!all_finite(from) || !all_finite(target)) return PlanError::NotFinite;
     this->aim_at(Vec3(from.x(), from.y(), plane_z_), Vec3(target.x(), target.y(), plane_z_));
     return PlanError::None;

@@ -47,6 +47,7 @@
 // exceptions, no libm transcendentals.
 #pragma once
 
+#include <cmath>
 #include <cstddef>
 #include <cstdint>
 
@@ -220,6 +221,9 @@ class CellSearch : public PlannerBase<Capacity::visit_slots> {
     this->target_ = goal_;
     best_h_ = (start - goal_).norm();
     stall_count_ = 0;
+    route_left_ = -1.0f;
+    best_route_ = 0.0f;
+    route_id_ = 0;
     EscapeSettings e;
     e.grid = cfg_.escape_grid;
     e.z_levels = cfg_.escape_z_levels;
@@ -259,8 +263,19 @@ class CellSearch : public PlannerBase<Capacity::visit_slots> {
                           plan, h))
       return plan;
     // Progress watch for dead ends.
+    // Guided by a route (aim() with route_left >= 0), progress is along the route: its cost
+    // left drops by progress_min; a new route restarts that watch from its own cost.
+    const bool guided = route_left_ >= 0.0f;
+    bool progressed = false;
     if (h < best_h_ - cfg_.progress_min) {
       best_h_ = h;
+      progressed = !guided;
+    }
+    if (guided && route_left_ < best_route_ - cfg_.progress_min) {
+      best_route_ = route_left_;
+      progressed = true;
+    }
+    if (progressed) {
       stall_count_ = 0;
     } else if (stall_count_ < 0xFFFFu) {
       ++stall_count_;
@@ -284,13 +299,19 @@ class CellSearch : public PlannerBase<Capacity::visit_slots> {
   }
 
   /// Plans toward `target` from now on (a route's sub-goal; on the plane when planar): H and the
-  /// line L (from `from`) use it, arrival and the dead-end escape still use the goal. NaN/Inf:
-  /// NotFinite, nothing changes. O(1).
-  PlanError aim(const Vec3& from, const Vec3& target) {
-    if (!all_finite(from) || !all_finite(target)) return PlanError::NotFinite;
+  /// line L (from `from`) use it, arrival and the dead-end escape's search still use the goal.
+  /// `route_left` (m, the route's cost from here to the goal; negative: no route) replaces the
+  /// distance to the goal in the dead-end watch, so following a route that leads away from the
+  /// goal is progress; `route_id` names the route (a new one restarts the watch from its cost).
+  /// NaN/Inf: NotFinite, nothing changes. O(1).
+  PlanError aim(const Vec3& from, const Vec3& target, float route_left = -1.0f, std::uint32_t route_id = 0) {
+    if (!all_finite(from) || !all_finite(target) || std::isnan(route_left)) return PlanError::NotFinite;
     Vec3 t = target;
     if (cfg_.planar) t.z() = start_.z();
     this->aim_at(from, t);
+    if (route_left >= 0.0f && (route_left_ < 0.0f || route_id != route_id_)) best_route_ = route_left;
+    route_left_ = route_left;
+    route_id_ = route_id;
     return PlanError::None;
   }
 
@@ -503,6 +524,9 @@ class CellSearch : public PlannerBase<Capacity::visit_slots> {
   Vec3 start_ = Vec3::Zero();
   float best_h_ = 0.0f;
   std::uint16_t stall_count_ = 0;
+  float route_left_ = -1.0f;  // the route's cost left (m) when guided, else negative
+  float best_route_ = 0.0f;   // its least value since the route was published
+  std::uint32_t route_id_ = 0;
   Escape escape_{};
 };
 

@@ -54,6 +54,7 @@
 #include "cella/geometry.hpp"
 #include "cella/map_query.hpp"
 #include "cella/mission.hpp"
+#include "cella/route_guidance.hpp"
 
 namespace cella {
 
@@ -180,11 +181,14 @@ class MissionGate {
   std::uint32_t transitions_before_ = 0;
 };
 
-/// What both navigators hold and show: their limits, the planner, the mission gate, the goal
-/// and the setpoint. Every accessor is O(1).
-template <class Search, class Config, class Setpoint>
+/// What both navigators hold and show: their limits, the planner, the route guidance above it
+/// (Guidance: RouteGuidance<...>, or NoRouteGuidance), the mission gate, the goal and the
+/// setpoint. Every accessor is O(1).
+template <class Search, class Config, class Setpoint, class Guidance>
 class NavigatorCore {
  public:
+  /// The route guidance (meaningful when Guidance::kEnabled). O(1).
+  [[nodiscard]] const Guidance& guidance() const { return guidance_; }
   [[nodiscard]] MissionState state() const { return gate_.machine().state(); }
   [[nodiscard]] const Transition& last_transition() const { return gate_.machine().last_transition(); }
   /// Why the mission is in Hold (meaningful in Hold).
@@ -197,7 +201,9 @@ class NavigatorCore {
  protected:
   // The limits both navigators need: positive speed, acceleration and goal distance. O(1).
   static bool shared_limits_ok(const Config& c) {
-    return c.max_speed > 0.0f && c.max_accel > 0.0f && c.goal.max_goal_distance > 0.0f;
+    bool guidance_ok = true;
+    if constexpr (Guidance::kEnabled) guidance_ok = Guidance::valid(c.guidance);
+    return c.max_speed > 0.0f && c.max_accel > 0.0f && c.goal.max_goal_distance > 0.0f && guidance_ok;
   }
   // configure(): a config that passed valid(); Idle with no pose, no time and a zero setpoint.
   bool adopt(const Config& c, bool ok) {
@@ -205,7 +211,18 @@ class NavigatorCore {
     cfg_ = c;
     gate_.reset();
     sp_ = Setpoint{};
+    if constexpr (Guidance::kEnabled) (void)guidance_.configure(c.guidance);
     return true;
+  }
+  // The planner took a new mission: the guidance routes to its goal. O(guidance cells).
+  void route_to_goal() {
+    if constexpr (Guidance::kEnabled) (void)guidance_.set_goal(search_.goal());
+  }
+  // One guidance period, and the planner aimed at its target (route_guidance.hpp, guide()).
+  template <class Map>
+  GuidanceStep guide_planner(const Map& map, const Vec3& position) {
+    if constexpr (Guidance::kEnabled) return guide(guidance_, search_, map, position);
+    return GuidanceStep{};
   }
 
   Config cfg_{};
@@ -213,6 +230,7 @@ class NavigatorCore {
   MissionGate gate_{};
   Vec3 goal_ = Vec3::Zero();
   Setpoint sp_{};
+  Guidance guidance_{};
 };
 
 // ----------------------------------------------------------------------------------------
@@ -220,6 +238,8 @@ class NavigatorCore {
 
 struct UavNavigatorConfig {
   CellSearchConfig search{};
+  /// The route guidance above the planner (used when the navigator's Guidance has it).
+  RouteGuidanceConfig guidance{};
   PoseWatchConfig pose{};
   GoalLimits goal{};
   float max_speed = 1.0f;         ///< m/s of the setpoint
@@ -283,12 +303,14 @@ struct UavStep {
   /// Map queries of the navigator's own stopping check in this update (beside
   /// plan.map_queries); at most UavNavigator::kMaxGuardQueries.
   std::uint16_t guard_queries = 0;
+  /// The route guidance's period (target, expansions, map queries) when the planner ran.
+  GuidanceStep guidance{};
   Plan plan{};  ///< the planner step: mode, nodes_evaluated, map_queries, path
 };
 
-template <class Search = CellSearch<>>
-class UavNavigator : public NavigatorCore<Search, UavNavigatorConfig, UavSetpoint> {
-  using Core = NavigatorCore<Search, UavNavigatorConfig, UavSetpoint>;
+template <class Search = CellSearch<>, class Guidance = NoRouteGuidance>
+class UavNavigator : public NavigatorCore<Search, UavNavigatorConfig, UavSetpoint, Guidance> {
+  using Core = NavigatorCore<Search, UavNavigatorConfig, UavSetpoint, Guidance>;
   using Core::cfg_, Core::search_, Core::gate_, Core::goal_, Core::sp_;
 
  public:
@@ -330,6 +352,7 @@ class UavNavigator : public NavigatorCore<Search, UavNavigatorConfig, UavSetpoin
     if (!climb && search_.reset(at, goal, cfg_.search) != PlanError::None) {
       return GoalError::PlannerRejected;
     }
+    if (!climb) this->route_to_goal();
     goal_ = goal;
     takeoff_point_ = Vec3(at.x(), at.y(), cfg_.takeoff_altitude);
     gate_.accept_goal(climb ? MissionState::TakeOff : MissionState::Navigate, now_us);
@@ -343,8 +366,10 @@ class UavNavigator : public NavigatorCore<Search, UavNavigatorConfig, UavSetpoin
   }
 
   /// One control period. `pose`: latest estimate; `map`: the local map (map_query.hpp);
-  /// `now_us`: current time. Never blocks, no heap; cost: one planner step
-  /// (Search::kMaxNodesPerStep) plus O(MaxCellSize) plus at most five map queries (stop_guard).
+  /// `now_us`: current time. Never blocks, no heap; cost: one route guidance period when the
+  /// navigator has one (RouteGuidance::step: at most expansions_per_step expansions and
+  /// refresh_per_step map queries), one planner step (Search::kMaxNodesPerStep) plus
+  /// O(MaxCellSize) plus at most five map queries (stop_guard).
   template <class Map>
   Step update(const PoseEstimate& pose, const Map& map, std::uint64_t now_us) {
     Step out;
@@ -397,6 +422,7 @@ class UavNavigator : public NavigatorCore<Search, UavNavigatorConfig, UavSetpoin
             hold(dt);
             return;
           }
+          this->route_to_goal();
           (void)machine.go(MissionState::Navigate, TransitionReason::TakeOffDone, now_us);
         } else {
           track(takeoff_point_, pose, dt);
@@ -411,6 +437,7 @@ class UavNavigator : public NavigatorCore<Search, UavNavigatorConfig, UavSetpoin
       case MissionState::Hold:  // Hold(NoPath): keep planning
         break;
     }
+    out.guidance = this->guide_planner(map, pose.position);
     out.plan = search_.step(map, pose.position);
     out.planned = true;
     const Plan& plan = out.plan;
@@ -586,6 +613,8 @@ class UavNavigator : public NavigatorCore<Search, UavNavigatorConfig, UavSetpoin
 
 struct CarNavigatorConfig {
   CarSearchConfig search{};
+  /// The route guidance above the planner (used when the navigator's Guidance has it).
+  RouteGuidanceConfig guidance{};
   PoseWatchConfig pose{};
   GoalLimits goal{};
   float max_speed = 1.0f;  ///< m/s, forward and reverse
@@ -622,12 +651,14 @@ struct CarStep {
   /// Map queries of the stopping check in this update (beside plan.map_queries); at most
   /// CarNavigator::kMaxGuardQueries.
   std::uint16_t guard_queries = 0;
+  /// The route guidance's period (target, expansions, map queries) when the planner ran.
+  GuidanceStep guidance{};
   Plan plan{};
 };
 
-template <class Search = CarSearch<>>
-class CarNavigator : public NavigatorCore<Search, CarNavigatorConfig, CarSetpoint> {
-  using Core = NavigatorCore<Search, CarNavigatorConfig, CarSetpoint>;
+template <class Search = CarSearch<>, class Guidance = NoRouteGuidance>
+class CarNavigator : public NavigatorCore<Search, CarNavigatorConfig, CarSetpoint, Guidance> {
+  using Core = NavigatorCore<Search, CarNavigatorConfig, CarSetpoint, Guidance>;
   using Core::cfg_, Core::search_, Core::gate_, Core::goal_, Core::sp_;
 
  public:
@@ -657,6 +688,7 @@ class CarNavigator : public NavigatorCore<Search, CarNavigatorConfig, CarSetpoin
       return GoalError::InsideObstacle;
     }
     if (search_.reset(at, g, cfg_.search) != PlanError::None) return GoalError::PlannerRejected;
+    this->route_to_goal();
     goal_ = g;
     gate_.accept_goal(MissionState::Navigate, now_us);
     return GoalError::None;
@@ -667,8 +699,9 @@ class CarNavigator : public NavigatorCore<Search, CarNavigatorConfig, CarSetpoin
     (void)gate_.machine().go(MissionState::Idle, TransitionReason::Cancelled, now_us);
   }
 
-  /// One control period, as UavNavigator::update. Cost: one planner step
-  /// (Search::kMaxNodesPerStep) plus O(MaxLayers) plus at most six map queries (stopping check).
+  /// One control period, as UavNavigator::update. Cost: one route guidance period when the
+  /// navigator has one (RouteGuidance::step), one planner step (Search::kMaxNodesPerStep) plus
+  /// O(MaxLayers) plus at most six map queries (stopping check).
   template <class Map>
   Step update(const PoseEstimate& pose, const Map& map, std::uint64_t now_us) {
     Step out;
@@ -680,6 +713,7 @@ class CarNavigator : public NavigatorCore<Search, CarNavigatorConfig, CarSetpoin
     if (verdict != PoseVerdict::Usable || s == MissionState::Idle || s == MissionState::Arrived) {
       brake(dt);
     } else {
+      out.guidance = this->guide_planner(map, pose.position);
       out.plan = search_.step(map, pose.position, pose.yaw);
       out.planned = true;
       const Plan& plan = out.plan;

@@ -6,13 +6,14 @@
 //
 //   profile      vehicle  map window (voxels)  planner                         for
 //   mcu_uav      UAV      64 x 64 x 8          Cell A*, small escape, budget    Cortex-M4/M7 firmware
-//   tx2_uav      UAV      256 x 256 x 64       Cell A*, escape + visit + learn  cella_node (TX2), simulator
-//   tx2_car      car      256 x 256 x 4        car Cell A*, visit memory        cella_node (TX2), simulator
+//   tx2_uav      UAV      256 x 256 x 64       guidance, Cell A*, escape + ...  cella_node (TX2), simulator
+//   tx2_car      car      256 x 256 x 4        guidance, car Cell A*, visit     cella_node (TX2), simulator
 //   paper_uav    UAV      256 x 256 x 64       Cell A* as published             the paper tables' rows
 //   paper_car    car      256 x 256 x 4        car Cell A* as published         the paper tables' rows
 //
 // Each profile names: kName (as reports and configuration files spell it), kVehicle, Map,
-// Search (the planner type), Navigator, and the two policies its capacities imply (the stack
+// Search (the planner type), Guidance (the route guidance above it, route_guidance.hpp, or
+// NoRouteGuidance), Navigator, and the two policies its capacities imply (the stack
 // applies them whatever the configuration says): kPlanar (a UAV flies at its start altitude:
 // the window is too shallow for climbing) and kEscapeLookahead (escape waypoints a following
 // step tries; each is a long swept query, so a small MCU keeps it short). kPaperRules: the
@@ -29,6 +30,7 @@
 #include "cella/car_search.hpp"
 #include "cella/cell_search.hpp"
 #include "cella/navigator.hpp"
+#include "cella/route_guidance.hpp"
 #include "cella/voxel_ring.hpp"
 
 namespace cella {
@@ -57,7 +59,8 @@ struct McuUav {
   };
   using Map = VoxelRing<64, 64, 8>;
   using Search = CellSearch<SearchCapacity>;
-  using Navigator = UavNavigator<Search>;
+  using Guidance = NoRouteGuidance;
+  using Navigator = UavNavigator<Search, Guidance>;
   static constexpr bool kPlanar = true;                // the window is a 1.6 m slab
   static constexpr std::uint8_t kEscapeLookahead = 3;  // at most 4 long segment queries per step
   static constexpr bool kPaperRules = false;
@@ -75,9 +78,19 @@ struct Tx2Uav {
     static constexpr std::size_t visit_slots = 8192;
     static constexpr std::size_t learn_slots = 8192;
   };
+  /// Route guidance: 128 x 128 cells (83 m at the default 0.65 m cell), three altitude levels.
+  struct GuidanceCapacity : RouteGuidanceCapacity {
+    static constexpr std::size_t cells_x = 128;
+    static constexpr std::size_t cells_y = 128;
+    static constexpr std::size_t expansions_per_step = 512;
+    static constexpr std::size_t refresh_per_step = 192;
+    static constexpr std::size_t max_levels = 3;
+    static constexpr std::size_t max_lookahead = 16;
+  };
   using Map = VoxelRing<256, 256, 64>;
   using Search = CellSearch<SearchCapacity>;
-  using Navigator = UavNavigator<Search>;
+  using Guidance = RouteGuidance<GuidanceCapacity>;
+  using Navigator = UavNavigator<Search, Guidance>;
   static constexpr bool kPlanar = false;
   static constexpr std::uint8_t kEscapeLookahead = max_cell_size_of<Search>();
   static constexpr bool kPaperRules = false;
@@ -96,7 +109,8 @@ struct PaperUav {
   };
   using Map = VoxelRing<256, 256, 64>;
   using Search = CellSearch<SearchCapacity>;
-  using Navigator = UavNavigator<Search>;
+  using Guidance = NoRouteGuidance;
+  using Navigator = UavNavigator<Search, Guidance>;
   static constexpr bool kPlanar = false;
   static constexpr std::uint8_t kEscapeLookahead = max_cell_size_of<Search>();
   static constexpr bool kPaperRules = true;
@@ -112,9 +126,14 @@ struct Tx2Car {
     static constexpr std::size_t steer_samples = 7;
     static constexpr std::size_t visit_slots = 4096;
   };
+  /// Route guidance: tx2_uav's grid on the car's plane (one level).
+  struct GuidanceCapacity : Tx2Uav::GuidanceCapacity {
+    static constexpr std::size_t max_levels = 1;
+  };
   using Map = VoxelRing<256, 256, 4>;
   using Search = CarSearch<SearchCapacity>;
-  using Navigator = CarNavigator<Search>;
+  using Guidance = RouteGuidance<GuidanceCapacity>;
+  using Navigator = CarNavigator<Search, Guidance>;
   static constexpr bool kPlanar = true;                // a car's map is its plane
   static constexpr std::uint8_t kEscapeLookahead = 0;  // the car has no escape
   static constexpr bool kPaperRules = false;
@@ -128,7 +147,8 @@ struct PaperCar {
   using SearchCapacity = Tx2Car::SearchCapacity;
   using Map = Tx2Car::Map;
   using Search = Tx2Car::Search;
-  using Navigator = Tx2Car::Navigator;
+  using Guidance = NoRouteGuidance;
+  using Navigator = CarNavigator<Search, Guidance>;
   static constexpr bool kPlanar = true;
   static constexpr std::uint8_t kEscapeLookahead = 0;
   static constexpr bool kPaperRules = true;
@@ -140,6 +160,10 @@ inline constexpr std::size_t kMcuStateBudgetBytes = std::size_t{112} * 1024u;
 static_assert(sizeof(McuUav::Map) + sizeof(McuUav::Navigator) <= kMcuStateBudgetBytes,
               "mcu_uav's map and navigator must fit the MCU's RAM budget");
 static_assert(McuUav::Search::kMaxNodesPerStep == 24, "mcu_uav's step budget bounds the planner");
+/// The TX2 profiles' route guidance: 9 bytes per cell, 128 x 128 cells.
+inline constexpr std::size_t kTx2GuidanceBytes = std::size_t{9} * 128u * 128u + 256u;
+static_assert(sizeof(Tx2Uav::Guidance) <= kTx2GuidanceBytes, "tx2_uav's route guidance is 144 KiB");
+static_assert(sizeof(Tx2Car::Guidance) <= kTx2GuidanceBytes, "tx2_car's route guidance is 144 KiB");
 
 }  // namespace profile
 }  // namespace cella

@@ -83,8 +83,11 @@ enum class GuidanceError : std::uint8_t {
 
 /// What one RouteGuidance::step() did.
 struct GuidanceStep {
-  Vec3 target = Vec3::Zero();     ///< where Cell A* should head this period
-  bool guided = false;            ///< target is a sub-goal of a published route (else the goal)
+  Vec3 target = Vec3::Zero();  ///< where Cell A* should head this period
+  bool guided = false;         ///< target is a sub-goal of a published route (else the goal)
+  /// m, the published route's cost from the vehicle's cell to the goal; -1 without a route here
+  float route_left = -1.0f;
+  std::uint32_t route_id = 0;     ///< which published route (each wavefront's is new)
   std::uint16_t expansions = 0;   ///< wavefront expansions made
   std::uint16_t map_queries = 0;  ///< map.around queries made refreshing cells
   GuidanceError error = GuidanceError::None;
@@ -429,6 +432,7 @@ class RouteGuidance {
   void publish() {
     front_ = back_;
     published_ = true;
+    published_id_ = wavefronts_;
     building_ = false;
     front_complete_ = heap_size_ == 0;
   }
@@ -450,6 +454,7 @@ class RouteGuidance {
         }
       if (cd == kInfinite) return;
     }
+    const float route_left = static_cast<float>(cd) * (cfg_.cell / static_cast<float>(kStraight));
     std::int32_t sx = cx, sy = cy;  // the sub-goal's cell
     bool have = cx != vx || cy != vy;
     for (std::size_t k = 0; k < cfg_.lookahead && cd > 0; ++k) {
@@ -469,12 +474,14 @@ class RouteGuidance {
       sx = cx, sy = cy;
       have = true;
     }
+    out.route_left = route_left;
+    out.route_id = published_id_;
     if (sx == goal_kx_ && sy == goal_ky_) {
       out.target = goal_;
       out.guided = true;
       return;
     }
-    if (!have) return;
+    if (!have) return;  // the vehicle's cell is the route's lowest here: the goal's way
     out.target = centre(sx, sy, (cls_[slot(sx, sy)] >> 2) & 3u);
     out.guided = true;
   }
@@ -574,6 +581,7 @@ class RouteGuidance {
   std::uint8_t front_ = 0, back_ = 0;
   std::size_t heap_size_ = 0;
   std::uint32_t wavefronts_ = 0;
+  std::uint32_t published_id_ = 0;
   std::uint8_t cls_[kCells] = {};  // class (bits 0-1) and the level it is passable at (bits 2-3)
   std::uint16_t dist_[2][kCells] = {};
   std::uint16_t heap_[kCells] = {};
@@ -590,7 +598,9 @@ struct NoRouteGuidance {
 template <class Guidance, class Search, class Map>
 GuidanceStep guide(Guidance& guidance, Search& search, const Map& map, const Vec3& position) {
   const GuidanceStep g = guidance.step(map, position);
-  if (g.error == GuidanceError::None) search.aim(position, g.target);
+  if (g.error == GuidanceError::None) {
+    (void)search.aim(position, g.target, g.route_left, g.route_id);
+  }
   return g;
 }
 

@@ -77,6 +77,9 @@ struct VehicleSettings {
   float max_steer_rate = 1.5f;  ///< rad/s
   float max_brake = 3.0f;       ///< m/s^2, what the car really brakes at
   float plane_z = 0.0f;         ///< m, the car's scan plane in the map frame
+  // route guidance (profiles whose Guidance has it)
+  bool route_guidance = true;  ///< false: the planner heads for the goal itself
+  float guidance_cell = 0.0f;  ///< m, coarse cell edge; 0: body_radius + safety_margin (>= map_resolution)
 };
 
 /// The planner as published (profiles.hpp, kPaperRules): the sign follows each step's answer,
@@ -145,13 +148,16 @@ class VehicleStack {
     NavigatorConfig& n = next.navigator;
     n.search.vehicle_radius = config.body_radius + config.safety_margin;
     n.body_radius = config.body_radius;
+    n.guidance.vehicle_radius = n.search.vehicle_radius;
     if constexpr (!kCar) {
       n.search.known_radius = config.body_radius;
       n.search.planar = n.search.planar || Profile::kPlanar;
+      if (n.search.planar) n.guidance.levels = 1;
       if (n.search.escape_lookahead == 0 || n.search.escape_lookahead > Profile::kEscapeLookahead) {
         n.search.escape_lookahead = Profile::kEscapeLookahead;
       }
     }
+    if constexpr (kCar) n.guidance.levels = 1;
     if constexpr (Profile::kPaperRules) apply_paper_rules(n.search);
     if (!Navigator::valid(n)) return StackError::BadNavigator;
     const Vec3 c = kCar ? Vec3(centre.x(), centre.y(), config.plane_z) : centre;
@@ -275,6 +281,12 @@ typename Stack::Config stack_config(const VehicleSettings& v) {
   c.search.commit_unknown = v.unknown_is_free;
   c.max_speed = v.max_speed;
   c.max_accel = v.max_accel;
+  const float inflated = v.body_radius + v.safety_margin;
+  c.guidance.enabled = v.route_guidance;
+  c.guidance.cell =
+      v.guidance_cell > 0.0f ? v.guidance_cell : (inflated > v.map_resolution ? inflated : v.map_resolution);
+  c.guidance.refresh_radius = v.sensor_range;
+  c.guidance.level_step = inflated;
   const auto layers =
       static_cast<std::uint8_t>(v.cell_size < 0 ? 0 : (v.cell_size > 255 ? 255 : v.cell_size));
   if constexpr (Stack::kCar) {
@@ -292,6 +304,7 @@ typename Stack::Config stack_config(const VehicleSettings& v) {
     c.search.cell_size = layers;
     c.search.stall_steps = v.stall_steps;
     c.search.escape_z_levels = v.escape_z_levels;
+    c.guidance.levels = 3;  // the stack keeps one for a planar UAV
     c.max_yaw_rate = v.max_yaw_rate;
     c.view_half_angle = v.view_half_angle;
   }

@@ -22,8 +22,10 @@ CellSearchConfig CellAStarPlanner::grid_config(float resolution, bool planar) {
   float w = kVisitWeightCells;
   if (const char* env = std::getenv("CELLA_BENCH_VISIT_WEIGHT")) w = std::strtof(env, nullptr);
   c.visit_weight = w > 0.0f ? w * resolution : 0.0f;
-  if (const char* env = std::getenv("CELLA_BENCH_ESCAPE"))
+  if (const char* env = std::getenv("CELLA_BENCH_ESCAPE")) {
     c.escape_through_unknown = std::strcmp(env, "frontier") != 0;
+    c.escape_enabled = std::strcmp(env, "off") != 0;
+  }
   return c;
 }
 
@@ -33,19 +35,35 @@ CellSearchConfig CellAStarPlanner::paper_grid_config(float resolution, bool plan
   return c;
 }
 
+RouteGuidanceConfig CellAStarPlanner::guidance_config(float resolution, bool planar) {
+  RouteGuidanceConfig g;
+  g.cell = resolution;
+  g.vehicle_radius = 0.0f;
+  g.refresh_radius = 6.0f * resolution;
+  g.levels = planar ? 1 : 3;
+  g.level_step = resolution;
+  if (const char* env = std::getenv("CELLA_BENCH_GUIDANCE")) g.enabled = std::strcmp(env, "off") != 0;
+  return g;
+}
+
 CellAStarPlanner::CellAStarPlanner(const KnownGrid& known, bool paper)
     : config_(paper ? paper_grid_config(known.resolution(), !known.truth().three_d())
                     : grid_config(known.resolution(), !known.truth().three_d())),
-      paper_(paper) {}
+      paper_(paper) {
+  const RouteGuidanceConfig g = guidance_config(known.resolution(), !known.truth().three_d());
+  guided_ = !paper && g.enabled && guidance_.configure(g) == GuidanceError::None;
+}
 
 CellAStarPlanner::CellAStarPlanner(const KnownGrid&, const CellSearchConfig& config) : config_(config) {}
 
 void CellAStarPlanner::reset(const KnownGrid& known, const Cell& start, const Cell& goal) {
   search_.reset(known.centre(start), known.centre(goal), config_);
+  if (guided_) (void)guidance_.set_goal(search_.goal());
 }
 
 StepOutcome CellAStarPlanner::step(const KnownGrid& known, const Cell& current, const std::vector<Cell>&) {
   StepOutcome out;
+  if (guided_) (void)guide(guidance_, search_, known, known.centre(current));
   const Search::Plan plan = search_.step(known, known.centre(current));
   out.nodes = plan.nodes_evaluated;
   last_mode_ = plan.mode;

@@ -1,0 +1,21 @@
+# A tall, wide wall with one doorway, twice the inflated body wide (the UAV's 0.35 m radius
+# plus the 0.3 m safety margin: 2 x 1.3 m = 2.6 m), off the straight line; the goal lies behind
+# the wall. Going round the wall's ends is 24 m; the route guidance leads through the door.
+name: door_wall
+vehicle: uav
+seed: 5
+start: [0, 0, 2.5]
+goal: [8, 0, 2.5]
+goal_tolerance: 0.3
+time_limit: 200
+world:
+  ground: 0
+  primitives:
+    - wall: {from: [4, -12], to: [4, 2.0], thickness: 0.3, z: [0, 10]}
+    - wall: {from: [4, 4.6], to: [4, 12], thickness: 0.3, z: [0, 10]}
+    - wall: {from: [4, 2.0], to: [4, 4.6], thickness: 0.3, z: [4, 10]}
+sensor: {type: depth_camera, fov_deg: [87, 58], resolution: [24, 18], range: 5, rate_hz: 10,
+         noise_std: 0.005, dropout: 0.01}
+estimate: {noise_std: 0.01, drift_std: 0.01}
+planner: {kind: cell_astar, rate_hz: 10, grid: 0.25, big_step: 1.0, cell_size: 7, avoidance_range: 3.0}
+uav: {radius: 0.35, max_speed_xy: 1.0}
