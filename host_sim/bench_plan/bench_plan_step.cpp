@@ -5,8 +5,11 @@
 // preemption on a shared machine is not counted), not the sensor or the map update.
 //   fast_3d : open corridor flight, steps that ran in fast mode; flown in a 20 m and a 200 m
 //             world to show the cost does not depend on the world's size
-//   avoid_3d: a row of the paper's walls, steps that ran in avoidance mode (cell size 7)
+//   avoid_3d: a row of the paper's walls, steps that ran in avoidance mode (cell size 7),
+//             without the route guidance (it leads round the walls in fast mode)
 //   car_2d  : the Ackermann car through a field of blocks, every planning step
+// fast_3d and car_2d fly the TX2 profiles' route guidance (route_guidance.hpp) as the stack
+// configures it; CELLA_ROUTE_GUIDANCE=off in the environment flies them without it.
 // --replay N (default 0): each planning step is also run on N copies of the navigator with the
 // same input, and the least of those times goes to us_p50_replay_min / us_p99_replay_min: the
 // step's cost with warm caches and without the other processes' interference (on a loaded
@@ -211,7 +214,11 @@ bool fly(Ring& map, Sensor& sensor, const std::vector<Box>& world, const Vec3& s
          cella::PlanMode mode, Stats& out, DecisionHash& hash, int max_steps) {
   auto nav = std::make_unique<Uav>();
   auto replayer = std::make_unique<Replayer<Uav>>();
-  if (!nav->configure(uav_config())) return false;
+  cella::UavNavigatorConfig config = uav_config();
+  // The route guidance leads round the walls, so the avoidance mode would hardly run: the
+  // avoid_3d flight measures Cell A*'s avoidance steps without it.
+  if (mode == cella::PlanMode::Avoid) config.guidance.enabled = false;
+  if (!nav->configure(config)) return false;
   (void)map.configure(0.2f, cella::MapParams{}, start);
   Vec3 p = start;
   std::uint64_t now = 1000000;

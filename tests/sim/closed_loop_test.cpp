@@ -76,6 +76,12 @@ TEST(ClosedLoop, UTrapDeadEndIsDetectedAndLeftThroughTheMouth) {
   // The cup spans x 4..7.2, |y| <= 2.4 (walls 12 m tall); the goal (11, 0) lies behind its
   // closed end. Measured: when the vehicle enters the cup, when the escape starts (stall
   // detection), when it is out of the cup again (back through the mouth, x < 4) and arrival.
+  // The escape's own test: tx2_uav's route guidance leads out of the cup before the stall watch
+  // fires (ShippedScenario flies that), so this run flies without it.
+  struct NoGuidance {
+    NoGuidance() { ::setenv("CELLA_ROUTE_GUIDANCE", "off", 1); }
+    ~NoGuidance() { ::unsetenv("CELLA_ROUTE_GUIDANCE"); }
+  } no_guidance;
   const auto s = load_scenario(scenario_path("u_trap"));
   const auto r = run_scenario(s, s.seed, RunOptions{});
   ASSERT_EQ(r.outcome, "arrived");

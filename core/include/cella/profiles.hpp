@@ -47,7 +47,8 @@ constexpr std::uint8_t max_cell_size_of() {
 /// The firmware's UAV: the MCU map (12.8 x 12.8 x 1.6 m at 0.2 m, so it flies planar), the
 /// paper's cell size, a 256-node escape expanding 3 nodes per step and a budget of 24 nodes per
 /// step, so the Cortex-M4's worst planning step stays under 50,000 instructions (about 1,600
-/// instructions per short segment query, 5,300 for the escape's longest look-ahead).
+/// instructions per short segment query, 5,300 for the escape's longest look-ahead). No route
+/// guidance: its refresh queries alone would cost about 1,600 instructions each.
 struct McuUav {
   static constexpr const char* kName = "mcu_uav";
   static constexpr VehicleKind kVehicle = VehicleKind::Uav;
@@ -78,12 +79,13 @@ struct Tx2Uav {
     static constexpr std::size_t visit_slots = 8192;
     static constexpr std::size_t learn_slots = 8192;
   };
-  /// Route guidance: 128 x 128 cells (83 m at the default 0.65 m cell), three altitude levels.
+  /// Route guidance: 128 x 128 cells (83 m at the default 0.65 m cell), three altitude levels,
+  /// 256 wavefront expansions and 64 refresh queries per period.
   struct GuidanceCapacity : RouteGuidanceCapacity {
     static constexpr std::size_t cells_x = 128;
     static constexpr std::size_t cells_y = 128;
-    static constexpr std::size_t expansions_per_step = 512;
-    static constexpr std::size_t refresh_per_step = 192;
+    static constexpr std::size_t expansions_per_step = 256;
+    static constexpr std::size_t refresh_per_step = 64;
     static constexpr std::size_t max_levels = 3;
     static constexpr std::size_t max_lookahead = 16;
   };
@@ -160,10 +162,10 @@ inline constexpr std::size_t kMcuStateBudgetBytes = std::size_t{112} * 1024u;
 static_assert(sizeof(McuUav::Map) + sizeof(McuUav::Navigator) <= kMcuStateBudgetBytes,
               "mcu_uav's map and navigator must fit the MCU's RAM budget");
 static_assert(McuUav::Search::kMaxNodesPerStep == 24, "mcu_uav's step budget bounds the planner");
-/// The TX2 profiles' route guidance: 9 bytes per cell, 128 x 128 cells.
-inline constexpr std::size_t kTx2GuidanceBytes = std::size_t{9} * 128u * 128u + 256u;
-static_assert(sizeof(Tx2Uav::Guidance) <= kTx2GuidanceBytes, "tx2_uav's route guidance is 144 KiB");
-static_assert(sizeof(Tx2Car::Guidance) <= kTx2GuidanceBytes, "tx2_car's route guidance is 144 KiB");
+/// The TX2 profiles' route guidance: 13 bytes per cell, 128 x 128 cells.
+inline constexpr std::size_t kTx2GuidanceBytes = std::size_t{13} * 128u * 128u + 256u;
+static_assert(sizeof(Tx2Uav::Guidance) <= kTx2GuidanceBytes, "tx2_uav's route guidance is 208 KiB");
+static_assert(sizeof(Tx2Car::Guidance) <= kTx2GuidanceBytes, "tx2_car's route guidance is 208 KiB");
 
 }  // namespace profile
 }  // namespace cella

@@ -19,8 +19,9 @@
 // at a cost slightly above free (optimism, as D* Lite's free-space assumption); blocked cells
 // are not. Diagonal moves need both side cells unblocked (no corner cutting).
 //
-// Route: a Dijkstra wavefront from the goal's cell (or, when the goal lies outside the window,
-// from every border cell, each seeded with its octile distance to the goal) expands at most
+// Route: a wavefront from the goal's cell (or, when the goal lies outside the window, from every
+// border cell, each seeded with its octile distance to the goal), in A* order toward the
+// vehicle's cell (cost + octile distance to it), expands at most
 // Capacity::expansions_per_step cells per period, reading the classes as they are when it
 // expands. It is published (used for sub-goals) once it has settled the vehicle's cell, and
 // goes on expanding in place until it has covered the window. A change of a cell's blockedness
@@ -33,8 +34,8 @@
 // straight line from the vehicle's cell crosses no blocked cell (supercover line), or the goal
 // itself when the descent reaches its cell. Until a route is published the goal is the target.
 //
-// Memory: all in the object, 9 bytes per cell (class, two cost fields, the heap and its
-// index). No heap, no exceptions, no libm transcendentals.
+// Memory: all in the object, 13 bytes per cell (class, two cost fields, the heap, its index and
+// the queued priority). No heap, no exceptions, no libm transcendentals.
 #pragma once
 
 #include <cmath>
@@ -181,8 +182,8 @@ class RouteGuidance {
     if (!cfg_.enabled) return out;
     follow(position);
     refresh(map, position, out);
-    if (!building_ && stale_ && published_) start_wavefront();
-    if (!building_ && !published_) start_wavefront();
+    if (!building_ && stale_ && published_) start_wavefront(position);
+    if (!building_ && !published_) start_wavefront(position);
     expand(position, out);
     if (published_) choose_target(position, out);
     return out;
@@ -350,8 +351,11 @@ class RouteGuidance {
     return static_cast<std::uint16_t>(c > kMaxCost ? kMaxCost : c);
   }
 
-  void start_wavefront() {
+  void start_wavefront(const Vec3& p) {
+    aim_kx_ = key(p.x());
+    aim_ky_ = key(p.y());
     back_ = published_ ? static_cast<std::uint8_t>(1u - front_) : front_;
+    building_ = true;  // before seeding: the heap orders by the building field
     std::uint16_t* d = dist_[back_];
     for (std::size_t i = 0; i < kCells; ++i) {
       d[i] = kInfinite;
@@ -508,12 +512,21 @@ class RouteGuidance {
     return true;
   }
 
-  // --- Indexed binary heap of slots, ordered by the building (or published) field.
+  // --- Indexed binary heap of slots, ordered by cost + octile distance to the vehicle's cell
+  // when the wavefront started (A* toward it: the vehicle's cell is settled early; a fixed,
+  // consistent heuristic, so every settled cell's cost is exact and the wavefront, run on,
+  // settles the whole window).
   [[nodiscard]] const std::uint16_t* heap_field() const { return dist_[building_ ? back_ : front_]; }
-  // A new wavefront's seeds go into back_, which is the field in use until publication.
+  [[nodiscard]] std::uint32_t priority(std::uint16_t s, const std::uint16_t* d) const {
+    std::int32_t kx = 0, ky = 0;
+    key_of(s, kx, ky);
+    return static_cast<std::uint32_t>(d[s]) + octile(kx, ky, aim_kx_, aim_ky_);
+  }
   [[nodiscard]] bool before(std::uint16_t a, std::uint16_t b) const {
+    const std::uint32_t pa = prio_[a], pb = prio_[b];
+    if (pa != pb) return pa < pb;
     const std::uint16_t* d = heap_field();
-    return d[a] < d[b] || (d[a] == d[b] && a < b);
+    return d[a] > d[b] || (d[a] == d[b] && a < b);
   }
   void place(std::size_t i, std::uint16_t s) {
     heap_[i] = s;
@@ -544,6 +557,7 @@ class RouteGuidance {
   }
   void push(std::size_t s) {
     const auto v = static_cast<std::uint16_t>(s);
+    prio_[s] = priority(v, heap_field());
     place(heap_size_, v);
     ++heap_size_;
     sift_up(heap_size_ - 1);
@@ -552,6 +566,7 @@ class RouteGuidance {
     if (pos_[s] == kNone) {
       push(s);
     } else {
+      prio_[s] = priority(static_cast<std::uint16_t>(s), heap_field());
       sift_up(pos_[s]);
     }
   }
@@ -570,8 +585,9 @@ class RouteGuidance {
   float inv_cell_ = 2.0f;
   Vec3 goal_ = Vec3::Zero();
   std::int32_t goal_kx_ = 0, goal_ky_ = 0;
-  std::int32_t ox_ = 0, oy_ = 0;  // key of the window's lowest cell
-  std::int32_t cursor_ = 0;       // the refresh's round robin
+  std::int32_t aim_kx_ = 0, aim_ky_ = 0;  // the vehicle's cell when the wavefront started
+  std::int32_t ox_ = 0, oy_ = 0;          // key of the window's lowest cell
+  std::int32_t cursor_ = 0;               // the refresh's round robin
   bool have_window_ = false;
   bool have_goal_ = false;
   bool published_ = false;       // dist_[front_] is a route in use
@@ -586,6 +602,7 @@ class RouteGuidance {
   std::uint16_t dist_[2][kCells] = {};
   std::uint16_t heap_[kCells] = {};
   std::uint16_t pos_[kCells] = {};
+  std::uint32_t prio_[kCells] = {};  // a queued cell's priority (cost + heuristic)
 };
 
 /// The profile policy "no route guidance": the planner always heads for the goal. Empty.
