@@ -339,6 +339,13 @@ TEST(RouteGuidance, MapChangeRepairsTheRoute) {
   ASSERT_GT(steps, 0);
   // run_to_completion may stop at the old route's completion: step on until the repair lands.
   for (int i = 0; i < 5000 && g.route_cost(start) == old_cost; ++i) (void)g.step(map, start);
+  // Published as soon as the vehicle's cell is settled, and exact there already.
+  EXPECT_FALSE(g.route_complete());
+  {
+    const std::vector<int> ref = reference(map, -28, -20, 64, 64, 28, 12);
+    EXPECT_EQ(static_cast<int>(g.route_cost(start)),
+              ref[static_cast<std::size_t>((12 + 20) * 64 + (4 + 28))]);
+  }
   (void)run_to_completion(g, map, start);
   EXPECT_GT(g.wavefronts(), before);
   EXPECT_NE(g.route_cost(start), old_cost);
