@@ -219,6 +219,7 @@ class NavigatorCore {
     if constexpr (Guidance::kEnabled) (void)guidance_.set_goal(search_.goal());
   }
   // One guidance period, and the planner aimed at its target (route_guidance.hpp, guide()).
+  // Cost: RouteGuidance::step (nothing without guidance).
   template <class Map>
   GuidanceStep guide_planner(const Map& map, const Vec3& position) {
     if constexpr (Guidance::kEnabled) return guide(guidance_, search_, map, position);
