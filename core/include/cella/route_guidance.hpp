@@ -1,6 +1,6 @@
 // Route guidance above Cell A*: a coarse 2-D grid around the vehicle (2.5-D for a UAV), a
-// budgeted wavefront (A* toward the vehicle) from the goal over it, and each period a sub-goal for Cell A* on
-// the route's descending cost. Cell A* plans toward the sub-goal (H and the line L use it) and
+// budgeted wavefront (A* toward the vehicle) from the goal over it, and each period a sub-goal
+// for Cell A* on the route's descending cost. Cell A* plans toward the sub-goal (H and the line L use it) and
 // stays the one that keeps the body out of obstacles; the guidance only says which way round.
 //
 // Grid: Capacity::cells_x x cells_y cells of edge `cell` metres (run time), ring-buffered like
