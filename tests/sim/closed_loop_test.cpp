@@ -61,12 +61,13 @@ TEST_P(ShippedScenario, ArrivesWithZeroCollisions) {
 
 INSTANTIATE_TEST_SUITE_P(Paper, ShippedScenario,
                          ::testing::Values("wall", "long_distance", "car_goal_6_60", "car_goal_15_50",
-                                           "car_goal_30_43", "campus_scan", "u_trap"));
+                                           "car_goal_30_43", "campus_scan", "u_trap", "door_wall",
+                                           "window_wall"));
 
 TEST(ClosedLoop, ShippedScenariosUseTheKnownFreePolicy) {
   // The documented unknown-space policy is the default: no shipped scenario opts out of it.
   for (const char* name : {"wall", "long_distance", "car_goal_6_60", "car_goal_15_50", "car_goal_30_43",
-                           "campus_scan", "u_trap"}) {
+                           "campus_scan", "u_trap", "door_wall", "window_wall"}) {
     EXPECT_FALSE(load_scenario(scenario_path(name)).planner.unknown_is_free) << name;
   }
 }
@@ -75,6 +76,12 @@ TEST(ClosedLoop, UTrapDeadEndIsDetectedAndLeftThroughTheMouth) {
   // The cup spans x 4..7.2, |y| <= 2.4 (walls 12 m tall); the goal (11, 0) lies behind its
   // closed end. Measured: when the vehicle enters the cup, when the escape starts (stall
   // detection), when it is out of the cup again (back through the mouth, x < 4) and arrival.
+  // The escape's own test: tx2_uav's route guidance leads out of the cup before the stall watch
+  // fires (ShippedScenario flies that), so this run flies without it.
+  struct NoGuidance {
+    NoGuidance() { ::setenv("CELLA_ROUTE_GUIDANCE", "off", 1); }
+    ~NoGuidance() { ::unsetenv("CELLA_ROUTE_GUIDANCE"); }
+  } no_guidance;
   const auto s = load_scenario(scenario_path("u_trap"));
   const auto r = run_scenario(s, s.seed, RunOptions{});
   ASSERT_EQ(r.outcome, "arrived");
