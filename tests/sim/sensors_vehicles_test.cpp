@@ -98,6 +98,38 @@ TEST(DepthCamera, NoiseGrowsWithRangeSquaredAndDropoutsDropPixels) {
   EXPECT_NEAR(static_cast<double>(b.dropped) / 2500.0, 0.3, 0.04);
 }
 
+TEST(DepthCamera, DefaultIsADenseStereoCameraWithSeededNoiseAndDropouts) {
+  const DepthCameraConfig cfg;
+  EXPECT_EQ(cfg.width, 320);
+  EXPECT_EQ(cfg.height, 240);
+  EXPECT_DOUBLE_EQ(cfg.fov_h_deg, 87.0);
+  EXPECT_DOUBLE_EQ(cfg.fov_v_deg, 58.0);
+  // D435-class stereo: 0.08 px disparity error, 5 cm baseline, the focal length of 320 px over 87 deg.
+  const double focal = 160.0 / std::tan(43.5 * M_PI / 180.0);
+  EXPECT_NEAR(cfg.noise_at_1m(), 0.08 / (focal * 0.05), 1e-12);
+  DepthCamera cam(cfg);
+  const World w = wall_at_x(2.1);  // face at x = 2
+  Rng a(4), b(4);
+  PointBatch fa, fb;
+  cam.capture(w, {Vec3d(0, 0, 2), 0.0}, {Vec3d(0, 0, 2), 0.0}, a, fa);
+  cam.capture(w, {Vec3d(0, 0, 2), 0.0}, {Vec3d(0, 0, 2), 0.0}, b, fb);
+  EXPECT_EQ(fa.end.size() + fa.dropped, 320u * 240u);
+  EXPECT_NEAR(static_cast<double>(fa.dropped) / (320 * 240), cfg.dropout, 0.003);
+  ASSERT_EQ(fa.end.size(), fb.end.size());
+  for (std::size_t i = 0; i < fa.end.size(); ++i) ASSERT_EQ(fa.end[i], fb.end[i]) << "same seed, same frame";
+  // The field: the outermost pixel centres, and the depth spread of the wall at 2 m.
+  double max_y = 0, max_z = 0, sq = 0;
+  for (const auto& p : fa.end) {
+    max_y = std::max(max_y, std::abs(p.y()));
+    max_z = std::max(max_z, std::abs(p.z() - 2));
+    sq += (p.x() - 2.0) * (p.x() - 2.0);
+  }
+  EXPECT_NEAR(max_y, 2.0 * std::tan(43.5 * M_PI / 180) * 319.0 / 320.0, 0.2);
+  EXPECT_NEAR(max_z, 2.0 * std::tan(29.0 * M_PI / 180) * 239.0 / 240.0, 0.2);
+  EXPECT_NEAR(std::sqrt(sq / fa.end.size()), 4.0 * cfg.noise_at_1m(), 0.1 * 4.0 * cfg.noise_at_1m())
+      << "sigma = z^2 * subpixel / (focal * baseline) at z = 2 m";
+}
+
 TEST(DepthCamera, PointsArePlacedWithTheBelievedPose) {
   DepthCameraConfig cfg;
   cfg.width = cfg.height = 4;

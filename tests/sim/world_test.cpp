@@ -77,6 +77,114 @@ TEST(World, RayAndDistanceFieldAgreeOnRandomPrimitiveWorlds) {
   EXPECT_GT(hits, 100);
 }
 
+namespace {
+// Boxes, cylinders, poles, wires, beams and door frames scattered over 20 x 20 m, a ground.
+World thin_and_thick_world(cella::sim::Rng& rng) {
+  World w;
+  w.ground_z = 0.0;
+  auto u = [&](double a, double b) { return a + (b - a) * rng.uniform(); };
+  for (int i = 0; i < 10; ++i) {
+    w.boxes.push_back({Vec3d(u(-10, 10), u(-10, 10), 1.5), Vec3d(u(0.2, 1.2), u(0.2, 1.2), 1.5), u(0, 3)});
+    w.cylinders.push_back({u(-10, 10), u(-10, 10), u(0.1, 1.0), 0, 4});
+    w.cylinders.push_back({u(-10, 10), u(-10, 10), 0.01, 0, 3});  // a pole 2 cm across
+    const Vec3d a(u(-10, 10), u(-10, 10), u(0.5, 4)), b(u(-10, 10), u(-10, 10), u(0.5, 4));
+    w.wires.push_back({a, b, u(0.005, 0.05)});
+    w.add_beam(u(-10, 10), u(-10, 10), u(-10, 10), u(-10, 10), u(2, 4), 0.08, 0.12);
+    w.add_door_frame(u(-10, 10), u(-10, 10), u(0, 3), 0.9, 2.0, 0.08, 0.0);
+  }
+  return w;
+}
+}  // namespace
+
+TEST(World, WireAndPoleAreHitAtClosedFormDistances) {
+  World w;
+  w.wires.push_back({Vec3d(3, -5, 2), Vec3d(3, 5, 2), 0.01});  // a wire across the way, 2 cm thick
+  EXPECT_NEAR(*w.raycast(Vec3d(0, 0, 2), Vec3d(1, 0, 0), 10), 2.99, 1e-12);
+  EXPECT_FALSE(w.raycast(Vec3d(0, 0, 2.02), Vec3d(1, 0, 0), 10));             // 1 cm over it
+  EXPECT_NEAR(*w.raycast(Vec3d(3, 7, 2), Vec3d(0, -1, 0), 10), 1.99, 1e-12);  // onto its end cap
+  EXPECT_NEAR(w.clearance(Vec3d(3, 0, 3), 5), 0.99, 1e-12);
+  World b;
+  b.add_beam(-5, 1, 5, 1, 3.0, 0.1, 0.2);  // along x at y = 1, z from 2.9 to 3.1
+  EXPECT_NEAR(*b.raycast(Vec3d(0, 1, 1), Vec3d(0, 0, 1), 10), 1.9, 1e-12);
+  EXPECT_NEAR(*b.raycast(Vec3d(0, 0, 3), Vec3d(0, 1, 0), 10), 0.95, 1e-12);
+  World d;
+  d.add_door_frame(5, 0, 0.0, 1.0, 2.0, 0.1, 0.0);  // opening facing +x, y in [-0.5, 0.5], z in [0, 2]
+  EXPECT_FALSE(d.raycast(Vec3d(0, 0, 1), Vec3d(1, 0, 0), 10));                  // through the opening
+  EXPECT_NEAR(*d.raycast(Vec3d(0, 0, 2.05), Vec3d(1, 0, 0), 10), 4.95, 1e-12);  // the lintel
+  EXPECT_NEAR(*d.raycast(Vec3d(0, 0.55, 1), Vec3d(1, 0, 0), 10), 4.95, 1e-12);  // a post
+  EXPECT_FALSE(d.raycast(Vec3d(0, 0.61, 1), Vec3d(1, 0, 0), 10));               // beside it
+}
+
+TEST(RayCaster, GivesTheHitsOfEveryPrimitiveTestedOverRandomRays) {
+  cella::sim::Rng rng(21);
+  const World w = thin_and_thick_world(rng);
+  const cella::sim::RayCaster& caster = w.caster();
+  int hits = 0, thin_hits = 0;
+  for (int k = 0; k < 20000; ++k) {
+    const Vec3d o(rng.uniform() * 24 - 12, rng.uniform() * 24 - 12, 0.2 + rng.uniform() * 4.5);
+    const Vec3d d = Vec3d(rng.normal(), rng.normal(), rng.normal()).normalized();
+    const auto want = w.raycast(o, d, 8.0);
+    const auto got = caster.raycast(o, d, 8.0);
+    ASSERT_EQ(got.has_value(), want.has_value()) << "ray " << k;
+    if (!want) continue;
+    ++hits;
+    ASSERT_NEAR(*got, *want, 1e-9) << "ray " << k;
+    World only_thin;
+    only_thin.wires = w.wires;
+    const auto tw = only_thin.raycast(o, d, 8.0);
+    thin_hits += tw && std::abs(*tw - *want) < 1e-12;
+  }
+  EXPECT_GT(hits, 8000);
+  EXPECT_GT(thin_hits, 20) << "the wires are among the first hits";
+}
+
+TEST(RayCaster, DepthFramesGiveTheHitsOfEveryPrimitiveTestedPerRay) {
+  cella::sim::Rng rng(22);
+  const World w = thin_and_thick_world(rng);
+  cella::sim::DepthCameraConfig cfg;  // the dense default
+  std::vector<Vec3d> dirs;
+  std::vector<double> col_tan, row_tan;
+  const double tx = std::tan(0.5 * cfg.fov_h_deg * M_PI / 180),
+               ty = std::tan(0.5 * cfg.fov_v_deg * M_PI / 180);
+  for (int v = 0; v < cfg.height; ++v) {
+    row_tan.push_back(-(2.0 * (v + 0.5) / cfg.height - 1.0) * ty);
+    for (int u = 0; u < cfg.width; ++u) {
+      const double px = (2.0 * (u + 0.5) / cfg.width - 1.0) * tx;
+      if (v == 0) col_tan.push_back(-px);
+      dirs.push_back(Vec3d(1.0, -px, row_tan.back()).normalized());
+    }
+  }
+  std::vector<double> t;
+  long differ = 0, hits = 0;
+  for (int k = 0; k < 12; ++k) {
+    Vec3d o(rng.uniform() * 20 - 10, rng.uniform() * 20 - 10, 0.3 + rng.uniform() * 3.5);
+    if (k == 0) o = w.boxes[0].center;  // from inside a box: every pixel at 0
+    const double yaw = rng.uniform() * 2 * M_PI;
+    w.caster().cast_frame(o, yaw, dirs, col_tan, row_tan, 6.0, t);
+    ASSERT_EQ(t.size(), dirs.size());
+    const double c = std::cos(yaw), s = std::sin(yaw);
+    for (std::size_t i = 0; i < dirs.size(); i += 7) {
+      const Vec3d& r = dirs[i];
+      const auto want = w.raycast(o, Vec3d(c * r.x() - s * r.y(), s * r.x() + c * r.y(), r.z()), 6.0);
+      hits += want.has_value();
+      differ += want.has_value() != (t[i] >= 0) || (want && std::abs(*want - t[i]) > 1e-9);
+      if (k == 0) ASSERT_EQ(t[i], 0.0);
+    }
+  }
+  EXPECT_EQ(differ, 0);
+  EXPECT_GT(hits, 20000);
+}
+
+TEST(RayCaster, FollowsTheWorldItIndexes) {
+  World w;
+  w.boxes.push_back({Vec3d(5, 0, 1), Vec3d(1, 1, 1), 0.0});
+  EXPECT_NEAR(*w.caster().raycast(Vec3d(0, 0, 1), Vec3d(1, 0, 0), 10), 4.0, 1e-12);
+  w.boxes[0].center.x() = 7;  // moved in place: the index is rebuilt
+  EXPECT_NEAR(*w.caster().raycast(Vec3d(0, 0, 1), Vec3d(1, 0, 0), 10), 6.0, 1e-12);
+  w.wires.push_back({Vec3d(2, -1, 1), Vec3d(2, 1, 1), 0.02});
+  EXPECT_NEAR(*w.caster().raycast(Vec3d(0, 0, 1), Vec3d(1, 0, 0), 10), 1.98, 1e-12);
+}
+
 TEST(World, MovingAiGridColumnsAreHitExactly) {
   const auto path = temp_path("grid.map");
   {
@@ -171,6 +279,17 @@ TEST(World, OctomapRaysMatchBruteForceOverEveryLeaf) {
   }
   EXPECT_GT(hits, 60);
   EXPECT_GE(agree, n - 2) << "at most a grazing ray or two may differ";
+  // The voxel walk against OctoMap's own castRay.
+  int same = 0;
+  for (int k = 0; k < n; ++k) {
+    const Vec3d o(rng.uniform() * 2 - 1, rng.uniform() * 2 - 1, 0.5 + rng.uniform() * 2);
+    const Vec3d d = Vec3d(rng.normal(), rng.normal(), rng.normal()).normalized();
+    const auto a = layer.raycast(o + offset, d, 6.0), b = layer.raycast_octomap(o + offset, d, 6.0);
+    same += a.has_value() == b.has_value() && (!a || std::abs(*a - *b) < 1e-3);
+  }
+  EXPECT_GE(same, n - 2);
+  EXPECT_TRUE(layer.occupied_at(Vec3d(12.25, 0.05, 1.0)));
+  EXPECT_FALSE(layer.occupied_at(Vec3d(11.5, 0.05, 1.0)));
   // Clearance against the nearest occupied leaf cube, by brute force.
   for (int k = 0; k < 20; ++k) {
     const Vec3d p(rng.uniform() * 4, rng.uniform() * 4 - 2, rng.uniform() * 4);

@@ -267,6 +267,7 @@ std::string plan_state_text(MissionState state, bool planned, PlanMode mode) {
 
 void frame_points(const PointBatch& b, std::vector<Vec3>& out) {
   out.clear();
+  out.reserve(b.end.size());
   const Vec3 o = f(b.origin);
   for (std::size_t i = 0; i < b.end.size(); ++i) {
     Vec3 p = f(b.end[i]);
@@ -276,7 +277,7 @@ void frame_points(const PointBatch& b, std::vector<Vec3>& out) {
 }
 
 void SensorPoints::push(const PointBatch& frame) {
-  std::vector<Vec3> all;
+  thread_local std::vector<Vec3> all;  // a frame's points, kept between frames
   frame_points(frame, all);
   for (std::size_t i = 0; i < all.size(); i += drivers::PointFeed::kMaxPoints) {
     const std::size_t n = std::min(drivers::PointFeed::kMaxPoints, all.size() - i);

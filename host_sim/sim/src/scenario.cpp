@@ -142,7 +142,8 @@ void z_range(const Fields& f, const char* key, const std::string& field, double&
 void read_primitive(World& w, const YAML::Node& item, const std::string& file, const std::string& field) {
   if (!item.IsMap() || item.size() != 1) {
     throw ScenarioError(file, item.Mark().line + 1, field,
-                        "each primitive is one of: box: {...}, cylinder: {...}, wall: {...}");
+                        "each primitive is one of: box: {...}, cylinder: {...}, wall: {...}, pole: {...}, "
+                        "beam: {...}, wire: {...}, door_frame: {...}");
   }
   const auto kind = item.begin()->first.as<std::string>();
   const std::string p = field + "." + kind;
@@ -184,8 +185,49 @@ void read_primitive(World& w, const YAML::Node& item, const std::string& file, c
     f.num("thickness", t, 0.0, true);
     z_range(f, "z", p + ".z", z0, z1);
     w.add_wall(a.x(), a.y(), b.x(), b.y(), t, z0, z1);
+  } else if (kind == "pole") {
+    f.only({"center", "diameter", "z"});
+    Cylinder c;
+    const Vec3d xy = f.vec(f.need("center"), p + ".center", 2, 2);
+    c.x = xy.x();
+    c.y = xy.y();
+    double d = 0.05;
+    f.num("diameter", d, 0.0, true);
+    c.radius = 0.5 * d;
+    z_range(f, "z", p + ".z", c.z_min, c.z_max);
+    w.cylinders.push_back(c);
+  } else if (kind == "beam") {
+    f.only({"from", "to", "z", "width", "depth"});
+    const Vec3d a = f.vec(f.need("from"), p + ".from", 2, 2), b = f.vec(f.need("to"), p + ".to", 2, 2);
+    if ((a - b).norm() == 0) f.fail(f.get("to"), p + ".to", "a beam needs from != to");
+    double z = 0, width = 0.1, depth = 0.1;
+    f.need("z");
+    f.num("z", z);
+    f.num("width", width, 0.0, true);
+    f.num("depth", depth, 0.0, true);
+    w.add_beam(a.x(), a.y(), b.x(), b.y(), z, width, depth);
+  } else if (kind == "wire") {
+    f.only({"from", "to", "diameter"});
+    Wire x;
+    x.a = f.vec(f.need("from"), p + ".from", 3, 3);
+    x.b = f.vec(f.need("to"), p + ".to", 3, 3);
+    double d = 0.02;
+    f.num("diameter", d, 0.0, true);
+    x.radius = 0.5 * d;
+    w.wires.push_back(x);
+  } else if (kind == "door_frame") {
+    f.only({"center", "yaw_deg", "width", "height", "thickness", "floor"});
+    const Vec3d xy = f.vec(f.need("center"), p + ".center", 2, 2);
+    double yaw = 0, width = 0.9, height = 2.0, thickness = 0.1, floor = 0;
+    f.num("yaw_deg", yaw);
+    f.num("width", width, 0.0, true);
+    f.num("height", height, 0.0, true);
+    f.num("thickness", thickness, 0.0, true);
+    f.num("floor", floor);
+    w.add_door_frame(xy.x(), xy.y(), yaw * M_PI / 180.0, width, height, thickness, floor);
   } else {
-    f.fail(item.begin()->first, field, "unknown primitive '" + kind + "' (box, cylinder, wall)");
+    f.fail(item.begin()->first, field,
+           "unknown primitive '" + kind + "' (box, cylinder, wall, pole, beam, wire, door_frame)");
   }
 }
 
@@ -286,7 +328,8 @@ Scenario from_yaml(const YAML::Node& root, const std::string& file) {
   if (f.has("sensor")) {
     const Fields g(f.get("sensor"), file, "sensor");
     if (s.vehicle == VehicleKind::Uav) {
-      g.only({"type", "fov_deg", "resolution", "range", "rate_hz", "noise_std", "dropout"});
+      g.only({"type", "fov_deg", "resolution", "range", "rate_hz", "noise_std", "subpixel", "baseline",
+              "dropout"});
       if (g.has("type") && g.text("type") != "depth_camera") {
         g.fail(g.get("type"), "sensor.type", "a uav carries a depth_camera");
       }
@@ -311,6 +354,8 @@ Scenario from_yaml(const YAML::Node& root, const std::string& file) {
       g.num("range", c.range, 0.0, true);
       g.num("rate_hz", c.rate_hz, 0.0, true);
       g.num("noise_std", c.noise_std, 0.0);
+      g.num("subpixel", c.subpixel, 0.0);
+      g.num("baseline", c.baseline, 0.0, true);
       g.probability("dropout", c.dropout);
     } else {
       g.only({"type", "beams", "fov_deg", "range", "rate_hz", "noise_std", "dropout", "mount_height"});

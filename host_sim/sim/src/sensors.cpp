@@ -1,5 +1,6 @@
 #include "cella/sim/sensors.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 namespace cella::sim {
@@ -20,9 +21,12 @@ Vec3d to_world(const Vec3d& v, double yaw) {
   return {c * v.x() - s * v.y(), s * v.x() + c * v.y(), v.z()};
 }
 
-// Casts one ray from the true pose; places its end relative to the believed pose.
-void cast(const World& world, const SensorPose& truth, const SensorPose& believed, const Vec3d& dir_sensor,
-          double range, double noise_at_1m, bool noise_grows, double dropout, Rng& rng, PointBatch& out) {
+// Casts one ray from the true pose; places its end relative to the believed pose. With
+// `noise_grows` the noise is a depth camera's: on the z-depth (along the optical axis, the
+// sensor frame's x), sigma = noise * z^2; otherwise on the range, sigma = noise.
+void cast(const RayCaster& world, const SensorPose& truth, const SensorPose& believed,
+          const Vec3d& dir_sensor, double range, double noise, bool noise_grows, double dropout, Rng& rng,
+          PointBatch& out) {
   if (dropout > 0.0 && rng.uniform() < dropout) {
     ++out.dropped;
     return;
@@ -32,7 +36,14 @@ void cast(const World& world, const SensorPose& truth, const SensorPose& believe
   const Vec3d d_believed = to_world(dir_sensor, believed.yaw);
   if (t) {
     double r = *t;
-    if (noise_at_1m > 0.0) r += noise_at_1m * (noise_grows ? r * r : 1.0) * rng.normal();
+    if (noise > 0.0) {
+      if (noise_grows) {
+        const double z = r * dir_sensor.x();
+        r = (z + noise * z * z * rng.normal()) / dir_sensor.x();
+      } else {
+        r += noise * rng.normal();
+      }
+    }
     r = std::max(r, 0.0);
     out.end.push_back(believed.position + r * d_believed);
     out.hit.push_back(1);
@@ -77,6 +88,14 @@ double Rng::normal() {
   return r * std::cos(2.0 * M_PI * v);
 }
 
+double DepthCameraConfig::focal_px() const {
+  return 0.5 * width / std::tan(0.5 * fov_h_deg * M_PI / 180.0);
+}
+
+double DepthCameraConfig::noise_at_1m() const {
+  return noise_std >= 0.0 ? noise_std : subpixel / (focal_px() * baseline);
+}
+
 DepthCamera::DepthCamera(const DepthCameraConfig& config) : c_(config) {
   // Pinhole: pixel (u, v) at the centre of its cell on an image plane at focal length 1.
   const double tx = std::tan(0.5 * c_.fov_h_deg * M_PI / 180.0);
@@ -87,7 +106,9 @@ DepthCamera::DepthCamera(const DepthCameraConfig& config) : c_(config) {
       const double py = (2.0 * (v + 0.5) / c_.height - 1.0) * ty;
       // A depth camera measures z-depth; the range limit applies along the ray here.
       rays_.push_back(Vec3d(1.0, -px, -py).normalized());
+      if (v == 0) col_tan_.push_back(-px);
     }
+    row_tan_.push_back(-(2.0 * (v + 0.5) / c_.height - 1.0) * ty);
   }
 }
 
@@ -97,9 +118,35 @@ void DepthCamera::capture(const World& world, const SensorPose& truth, const Sen
   out.end.clear();
   out.hit.clear();
   out.dropped = 0;
-  const World local = world.near(truth.position, c_.range);
-  for (const auto& r : rays_)
-    cast(local, truth, believed, r, c_.range, c_.noise_std, true, c_.dropout, rng, out);
+  // One frame cast through the world's index; then, pixel by pixel, dropouts and noise.
+  world.caster().cast_frame(truth.position, truth.yaw, rays_, col_tan_, row_tan_, c_.range, depth_);
+  const double noise = c_.noise_at_1m();
+  const double cb = std::cos(believed.yaw), sb = std::sin(believed.yaw);
+  out.end.resize(rays_.size());
+  out.hit.resize(rays_.size());
+  std::size_t k = 0;
+  for (std::size_t i = 0; i < rays_.size(); ++i) {
+    if (c_.dropout > 0.0 && rng.uniform() < c_.dropout) {
+      ++out.dropped;
+      continue;
+    }
+    const Vec3d& r = rays_[i];
+    const Vec3d d_believed(cb * r.x() - sb * r.y(), sb * r.x() + cb * r.y(), r.z());
+    double t = c_.range;
+    const bool hit = depth_[i] >= 0.0;
+    if (hit) {
+      t = depth_[i];
+      if (noise > 0.0) {
+        const double z = t * r.x();  // z-depth along the optical axis
+        t = std::max((z + noise * z * z * rng.normal()) / r.x(), 0.0);
+      }
+    }
+    out.end[k] = believed.position + t * d_believed;
+    out.hit[k] = hit ? 1 : 0;
+    ++k;
+  }
+  out.end.resize(k);
+  out.hit.resize(k);
 }
 
 RangeScanner::RangeScanner(const RangeScannerConfig& config) : c_(config) {}
@@ -116,7 +163,7 @@ void RangeScanner::capture(const World& world, const SensorPose& truth, const Se
   const double fov = c_.fov_deg * M_PI / 180.0;
   const bool full_circle = c_.fov_deg >= 360.0;
   const int n = c_.beams;
-  const World local = world.near(t.position, c_.range);
+  const RayCaster& local = world.caster();
   for (int i = 0; i < n; ++i) {
     const double a = full_circle ? 2.0 * M_PI * i / n - M_PI : -0.5 * fov + fov * i / (n - 1);
     cast(local, t, b, Vec3d(std::cos(a), std::sin(a), 0.0), c_.range, c_.noise_std, false, c_.dropout, rng,

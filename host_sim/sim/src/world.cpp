@@ -41,10 +41,13 @@ Vec3d rotate_z(const Vec3d& v, double c, double s) {
   return {c * v.x() - s * v.y(), s * v.x() + c * v.y(), v.z()};
 }
 
-std::optional<double> ray_box(const Box& b, const Vec3d& o, const Vec3d& d) {
-  const double c = std::cos(b.yaw), s = std::sin(b.yaw);
+std::optional<double> ray_box(const Box& b, double c, double s, const Vec3d& o, const Vec3d& d) {
   const Vec3d lo = rotate_z(o - b.center, c, -s), ld = rotate_z(d, c, -s);
   return ray_aabb(lo, ld, -b.half_size, b.half_size);
+}
+
+std::optional<double> ray_box(const Box& b, const Vec3d& o, const Vec3d& d) {
+  return ray_box(b, std::cos(b.yaw), std::sin(b.yaw), o, d);
 }
 
 double box_distance(const Box& b, const Vec3d& p) {
@@ -90,6 +93,123 @@ double cylinder_distance(const Cylinder& cy, const Vec3d& p) {
 
 void keep_nearest(std::optional<double>& best, std::optional<double> t) {
   if (t && (!best || *t < *best)) best = t;
+}
+
+// First sphere entry at t >= 0 of a ray starting outside it; nullopt on a miss.
+std::optional<double> ray_sphere(const Vec3d& c, double r, const Vec3d& o, const Vec3d& d) {
+  const Vec3d oc = o - c;
+  const double b = d.dot(oc), cc = oc.squaredNorm() - r * r;
+  const double h = b * b - cc;
+  if (h < 0.0) return std::nullopt;
+  const double t = -b - std::sqrt(h);
+  if (t < 0.0) return std::nullopt;
+  return t;
+}
+
+double segment_distance(const Vec3d& a, const Vec3d& b, const Vec3d& p) {
+  const Vec3d ab = b - a;
+  const double l2 = ab.squaredNorm();
+  const double u = l2 > 0.0 ? std::clamp((p - a).dot(ab) / l2, 0.0, 1.0) : 0.0;
+  return (p - (a + u * ab)).norm();
+}
+
+double wire_distance(const Wire& w, const Vec3d& p) {
+  return std::max(segment_distance(w.a, w.b, p) - w.radius, 0.0);
+}
+
+// A capsule is the union of a finite cylinder and two end spheres; from outside, the entry
+// into the union is the earliest entry into any of them.
+std::optional<double> ray_wire(const Wire& w, const Vec3d& o, const Vec3d& d) {
+  if (segment_distance(w.a, w.b, o) <= w.radius) return 0.0;
+  std::optional<double> best;
+  const Vec3d ab = w.b - w.a;
+  const double len = ab.norm();
+  if (len > 0.0) {
+    const Vec3d axis = ab / len, oa = o - w.a;
+    const Vec3d dp = d - d.dot(axis) * axis, op = oa - oa.dot(axis) * axis;
+    const double a = dp.squaredNorm();
+    if (a > 1e-18) {
+      const double b = dp.dot(op), c = op.squaredNorm() - w.radius * w.radius;
+      const double h = b * b - a * c;
+      if (h >= 0.0) {
+        const double t = (-b - std::sqrt(h)) / a;
+        const double y = (oa + t * d).dot(axis);
+        if (t >= 0.0 && y >= 0.0 && y <= len) best = t;
+      }
+    }
+  }
+  keep_nearest(best, ray_sphere(w.a, w.radius, o, d));
+  keep_nearest(best, ray_sphere(w.b, w.radius, o, d));
+  return best;
+}
+
+Bounds box_bounds(const Box& b) {
+  const double c = std::abs(std::cos(b.yaw)), s = std::abs(std::sin(b.yaw));
+  const Vec3d e(c * b.half_size.x() + s * b.half_size.y(), s * b.half_size.x() + c * b.half_size.y(),
+                b.half_size.z());
+  Bounds r;
+  r.grow(b.center - e);
+  r.grow(b.center + e);
+  return r;
+}
+
+Bounds cylinder_bounds(const Cylinder& c) {
+  Bounds r;
+  r.grow(Vec3d(c.x - c.radius, c.y - c.radius, c.z_min));
+  r.grow(Vec3d(c.x + c.radius, c.y + c.radius, c.z_max));
+  return r;
+}
+
+Bounds wire_bounds(const Wire& w) {
+  Bounds r;
+  r.grow(w.a.cwiseMin(w.b) - Vec3d::Constant(w.radius));
+  r.grow(w.a.cwiseMax(w.b) + Vec3d::Constant(w.radius));
+  return r;
+}
+
+// Amanatides-Woo walk over the cells of a uniform grid (lower corner lo, edge h, n cells per
+// axis) along o + t*d from t0 (inside the grid box) to t1: calls visit(x, y, z, t_in, t_out)
+// per cell in order until it returns true. Returns whether it did.
+template <class Visit>
+bool walk_cells(const Vec3d& o, const Vec3d& d, double t0, double t1, const Vec3d& lo, double h,
+                const long n[3], Visit&& visit) {
+  long c[3], step[3];
+  double t_next[3], dt[3];
+  const Vec3d p = o + t0 * d;
+  for (int i = 0; i < 3; ++i) {
+    c[i] = std::clamp(static_cast<long>(std::floor((p[i] - lo[i]) / h)), 0L, n[i] - 1);
+    if (d[i] > 0.0) {
+      step[i] = 1;
+      t_next[i] = (lo[i] + static_cast<double>(c[i] + 1) * h - o[i]) / d[i];
+      dt[i] = h / d[i];
+    } else if (d[i] < 0.0) {
+      step[i] = -1;
+      t_next[i] = (lo[i] + static_cast<double>(c[i]) * h - o[i]) / d[i];
+      dt[i] = -h / d[i];
+    } else {
+      step[i] = 0;
+      t_next[i] = kInf;
+      dt[i] = kInf;
+    }
+  }
+  double t = t0;
+  for (;;) {
+    const int axis =
+        t_next[0] < t_next[1] ? (t_next[0] < t_next[2] ? 0 : 2) : (t_next[1] < t_next[2] ? 1 : 2);
+    const double t_out = std::min(t_next[axis], t1);
+    if (visit(c[0], c[1], c[2], t, t_out)) return true;
+    if (t_next[axis] >= t1) return false;
+    t = t_next[axis];
+    c[axis] += step[axis];
+    if (c[axis] < 0 || c[axis] >= n[axis]) return false;
+    t_next[axis] += dt[axis];
+  }
+}
+
+std::uint64_t fnv(std::uint64_t h, const void* data, std::size_t n) {
+  const auto* p = static_cast<const unsigned char*>(data);
+  for (std::size_t i = 0; i < n; ++i) h = (h ^ p[i]) * 0x100000001B3ull;
+  return h;
 }
 
 }  // namespace
@@ -218,6 +338,54 @@ OctreeLayer::OctreeLayer(const std::string& path, const Vec3d& offset) : offset_
   if (!tree_->readBinary(path) || tree_->size() == 0) {
     throw std::runtime_error(path + ": not a readable OctoMap binary (.bt) tree");
   }
+  // The flat grid of occupied leaves at the finest resolution (a pruned leaf fills its cube).
+  const double res = tree_->getResolution();
+  Bounds occ;
+  for (auto it = tree_->begin_leafs(), end = tree_->end_leafs(); it != end; ++it) {
+    if (!tree_->isNodeOccupied(*it)) continue;
+    const double h = 0.5 * it.getSize();
+    const Vec3d c(it.getX(), it.getY(), it.getZ());
+    occ.grow(c - Vec3d::Constant(h));
+    occ.grow(c + Vec3d::Constant(h));
+  }
+  if (occ.empty()) return;
+  lo_ = occ.min;
+  nx_ = std::max(1L, std::lround((occ.max.x() - occ.min.x()) / res));
+  ny_ = std::max(1L, std::lround((occ.max.y() - occ.min.y()) / res));
+  nz_ = std::max(1L, std::lround((occ.max.z() - occ.min.z()) / res));
+  const double cells = static_cast<double>(nx_) * static_cast<double>(ny_) * static_cast<double>(nz_);
+  if (cells > 8e9) {  // over 1 GiB of bits: walk the octree instead
+    nx_ = ny_ = nz_ = 0;
+    return;
+  }
+  bits_.assign(static_cast<std::size_t>((cells + 63) / 64), 0);
+  for (auto it = tree_->begin_leafs(), end = tree_->end_leafs(); it != end; ++it) {
+    if (!tree_->isNodeOccupied(*it)) continue;
+    const double h = 0.5 * it.getSize();
+    const long n = std::max(1L, std::lround(it.getSize() / res));
+    const long x0 = std::lround((it.getX() - h - lo_.x()) / res);
+    const long y0 = std::lround((it.getY() - h - lo_.y()) / res);
+    const long z0 = std::lround((it.getZ() - h - lo_.z()) / res);
+    for (long z = z0; z < z0 + n; ++z)
+      for (long y = y0; y < y0 + n; ++y)
+        for (long x = x0; x < x0 + n; ++x) {
+          const auto i = static_cast<std::size_t>((z * ny_ + y) * nx_ + x);
+          bits_[i >> 6] |= std::uint64_t{1} << (i & 63);
+        }
+  }
+}
+
+bool OctreeLayer::occupied_cell(long x, long y, long z) const {
+  if (x < 0 || y < 0 || z < 0 || x >= nx_ || y >= ny_ || z >= nz_) return false;
+  const auto i = static_cast<std::size_t>((z * ny_ + y) * nx_ + x);
+  return (bits_[i >> 6] >> (i & 63)) & 1u;
+}
+
+bool OctreeLayer::occupied_at(const Vec3d& p) const {
+  const double res = tree_->getResolution();
+  const Vec3d q = (p - offset_ - lo_) / res;
+  return occupied_cell(static_cast<long>(std::floor(q.x())), static_cast<long>(std::floor(q.y())),
+                       static_cast<long>(std::floor(q.z())));
 }
 
 OctreeLayer::~OctreeLayer() = default;
@@ -227,6 +395,35 @@ double OctreeLayer::resolution() const {
 }
 
 std::optional<double> OctreeLayer::raycast(const Vec3d& o, const Vec3d& d, double max_range) const {
+  if (nx_ == 0) return raycast_octomap(o, d, max_range);
+  const double res = tree_->getResolution();
+  const Vec3d os = o - offset_;
+  const Vec3d hi =
+      lo_ + res * Vec3d(static_cast<double>(nx_), static_cast<double>(ny_), static_cast<double>(nz_));
+  const auto enter = ray_aabb(os, d, lo_, hi);
+  if (!enter || *enter > max_range) return std::nullopt;
+  // The exit from the grid box bounds the walk.
+  double t_exit = kInf;
+  for (int i = 0; i < 3; ++i) {
+    if (d[i] > 0.0) t_exit = std::min(t_exit, (hi[i] - os[i]) / d[i]);
+    if (d[i] < 0.0) t_exit = std::min(t_exit, (lo_[i] - os[i]) / d[i]);
+  }
+  const double t1 = std::min(t_exit, max_range);
+  const long n[3] = {nx_, ny_, nz_};
+  std::optional<double> hit;
+  walk_cells(os, d, *enter, t1, lo_, res, n, [&](long x, long y, long z, double t_in, double) {
+    if (!occupied_cell(x, y, z)) return false;
+    const Vec3d c0 =
+        lo_ + res * Vec3d(static_cast<double>(x), static_cast<double>(y), static_cast<double>(z));
+    const auto t = ray_aabb(os, d, c0, c0 + Vec3d::Constant(res));
+    hit = t ? *t : t_in;
+    return true;
+  });
+  if (hit && *hit > max_range) return std::nullopt;
+  return hit;
+}
+
+std::optional<double> OctreeLayer::raycast_octomap(const Vec3d& o, const Vec3d& d, double max_range) const {
   const Vec3d os = o - offset_;
   octomap::point3d end;
   const octomap::point3d origin(static_cast<float>(os.x()), static_cast<float>(os.y()),
@@ -297,10 +494,40 @@ void World::add_wall(double x1, double y1, double x2, double y2, double thicknes
   boxes.push_back(b);
 }
 
+void World::add_beam(double x1, double y1, double x2, double y2, double z, double width, double depth) {
+  Box b;
+  const double len = std::hypot(x2 - x1, y2 - y1);
+  b.center = Vec3d(0.5 * (x1 + x2), 0.5 * (y1 + y2), z);
+  b.half_size = Vec3d(0.5 * len, 0.5 * width, 0.5 * depth);
+  b.yaw = std::atan2(y2 - y1, x2 - x1);
+  boxes.push_back(b);
+}
+
+void World::add_door_frame(double x, double y, double yaw, double width, double height, double thickness,
+                           double z0) {
+  // The frame's plane runs across the opening's facing direction.
+  const double c = std::cos(yaw), s = std::sin(yaw);
+  const Vec3d across(-s, c, 0.0);
+  const double off = 0.5 * (width + thickness);
+  for (const double side : {-1.0, 1.0}) {
+    Box post;
+    post.center = Vec3d(x, y, z0 + 0.5 * (height + thickness)) + side * off * across;
+    post.half_size = Vec3d(0.5 * thickness, 0.5 * thickness, 0.5 * (height + thickness));
+    post.yaw = yaw;
+    boxes.push_back(post);
+  }
+  Box lintel;
+  lintel.center = Vec3d(x, y, z0 + height + 0.5 * thickness);
+  lintel.half_size = Vec3d(0.5 * thickness, 0.5 * width, 0.5 * thickness);
+  lintel.yaw = yaw;
+  boxes.push_back(lintel);
+}
+
 std::optional<double> World::raycast(const Vec3d& o, const Vec3d& d, double max_range) const {
   std::optional<double> best;
   for (const auto& b : boxes) keep_nearest(best, ray_box(b, o, d));
   for (const auto& c : cylinders) keep_nearest(best, ray_cylinder(c, o, d));
+  for (const auto& w : wires) keep_nearest(best, ray_wire(w, o, d));
   if (ground_z) {
     if (o.z() <= *ground_z) {
       keep_nearest(best, 0.0);
@@ -319,6 +546,7 @@ double World::clearance(const Vec3d& p, double cap, bool with_ground) const {
   double best = cap;
   for (const auto& b : boxes) best = std::min(best, box_distance(b, p));
   for (const auto& c : cylinders) best = std::min(best, cylinder_distance(c, p));
+  for (const auto& w : wires) best = std::min(best, wire_distance(w, p));
   if (with_ground && ground_z) best = std::min(best, std::max(p.z() - *ground_z, 0.0));
   if (grid && best > 0.0) best = std::min(best, grid->clearance(p, best));
   if (octree && best > 0.0) best = std::min(best, octree->clearance(p, best));
@@ -336,7 +564,253 @@ World World::near(const Vec3d& p, double range) const {
   for (const auto& c : cylinders) {
     if (cylinder_distance(c, p) <= range) w.cylinders.push_back(c);
   }
+  for (const auto& x : wires) {
+    if (wire_distance(x, p) <= range) w.wires.push_back(x);
+  }
   return w;
+}
+
+std::uint64_t World::fingerprint() const {
+  std::uint64_t h = 0xCBF29CE484222325ull;
+  h = fnv(h, boxes.data(), boxes.size() * sizeof(Box));
+  h = fnv(h, cylinders.data(), cylinders.size() * sizeof(Cylinder));
+  h = fnv(h, wires.data(), wires.size() * sizeof(Wire));
+  const std::size_t n[3] = {boxes.size(), cylinders.size(), wires.size()};
+  h = fnv(h, n, sizeof n);
+  const double g = ground_z ? *ground_z : kInf;
+  h = fnv(h, &g, sizeof g);
+  const void* layers[2] = {grid.get(), octree.get()};
+  return fnv(h, layers, sizeof layers);
+}
+
+const RayCaster& World::caster() const {
+  const std::uint64_t print = fingerprint();
+  if (!caster_ || print != caster_print_) {
+    caster_ = std::make_shared<const RayCaster>(*this);
+    caster_print_ = print;
+  }
+  return *caster_;
+}
+
+// ---------------------------------------------------------------------------------------------
+// RayCaster
+
+RayCaster::RayCaster(const World& w)
+    : boxes_(w.boxes),
+      cylinders_(w.cylinders),
+      wires_(w.wires),
+      ground_z_(w.ground_z),
+      grid_(w.grid),
+      octree_(w.octree) {
+  for (const Box& b : boxes_) box_cs_.emplace_back(std::cos(b.yaw), std::sin(b.yaw));
+  std::vector<std::pair<Bounds, Ref>> items;
+  for (std::size_t i = 0; i < boxes_.size(); ++i)
+    items.push_back({box_bounds(boxes_[i]), {0, std::uint32_t(i)}});
+  for (std::size_t i = 0; i < cylinders_.size(); ++i)
+    items.push_back({cylinder_bounds(cylinders_[i]), {1, std::uint32_t(i)}});
+  for (std::size_t i = 0; i < wires_.size(); ++i)
+    items.push_back({wire_bounds(wires_[i]), {2, std::uint32_t(i)}});
+  if (items.empty()) return;
+  Bounds all;
+  for (auto& [b, r] : items) {
+    // A hair of padding: a hit on a cell face is binned on both sides.
+    b.min -= Vec3d::Constant(1e-9);
+    b.max += Vec3d::Constant(1e-9);
+    all.grow(b.min);
+    all.grow(b.max);
+  }
+  items_ = items;
+  // 1 m cells (a sensor's ray crosses a handful), coarser when the world is large.
+  const Vec3d ext = all.max - all.min;
+  cell_ = 1.0;
+  while ((ext.x() / cell_ + 1) * (ext.y() / cell_ + 1) * (ext.z() / cell_ + 1) > 4e6) cell_ *= 2;
+  lo_ = all.min;
+  nx_ = static_cast<long>(std::floor(ext.x() / cell_)) + 1;
+  ny_ = static_cast<long>(std::floor(ext.y() / cell_)) + 1;
+  nz_ = static_cast<long>(std::floor(ext.z() / cell_)) + 1;
+  const auto ncells = static_cast<std::size_t>(nx_ * ny_ * nz_);
+  auto span = [&](const Bounds& b, int axis, long n) {
+    const long a = std::clamp(static_cast<long>(std::floor((b.min[axis] - lo_[axis]) / cell_)), 0L, n - 1);
+    const long z = std::clamp(static_cast<long>(std::floor((b.max[axis] - lo_[axis]) / cell_)), 0L, n - 1);
+    return std::pair<long, long>(a, z);
+  };
+  std::vector<std::uint32_t> count(ncells + 1, 0);
+  for (int pass = 0; pass < 2; ++pass) {
+    for (const auto& [b, r] : items) {
+      const auto [x0, x1] = span(b, 0, nx_);
+      const auto [y0, y1] = span(b, 1, ny_);
+      const auto [z0, z1] = span(b, 2, nz_);
+      for (long z = z0; z <= z1; ++z)
+        for (long y = y0; y <= y1; ++y)
+          for (long x = x0; x <= x1; ++x) {
+            const auto c = static_cast<std::size_t>((z * ny_ + y) * nx_ + x);
+            if (pass == 0) {
+              ++count[c];
+            } else {
+              refs_[start_[c] + count[c]++] = r;
+            }
+          }
+    }
+    if (pass == 0) {
+      start_.assign(ncells + 1, 0);
+      for (std::size_t c = 0; c < ncells; ++c) start_[c + 1] = start_[c] + count[c];
+      refs_.resize(start_[ncells]);
+      std::fill(count.begin(), count.end(), 0);
+    }
+  }
+}
+
+std::optional<double> RayCaster::hit(const Ref& r, const Vec3d& o, const Vec3d& d) const {
+  switch (r.kind) {
+    case 0:
+      return ray_box(boxes_[r.index], box_cs_[r.index].first, box_cs_[r.index].second, o, d);
+    case 1:
+      return ray_cylinder(cylinders_[r.index], o, d);
+    default:
+      return ray_wire(wires_[r.index], o, d);
+  }
+}
+
+std::optional<double> RayCaster::raycast(const Vec3d& o, const Vec3d& d, double max_range) const {
+  std::optional<double> best;
+  // The ground first: its hit bounds the walk.
+  if (ground_z_) {
+    if (o.z() <= *ground_z_) return 0.0;
+    if (d.z() < 0.0) best = (*ground_z_ - o.z()) / d.z();
+  }
+  const double reach = best ? std::min(*best, max_range) : max_range;
+  if (nx_ > 0) {
+    const Vec3d hi =
+        lo_ + cell_ * Vec3d(static_cast<double>(nx_), static_cast<double>(ny_), static_cast<double>(nz_));
+    const auto enter = ray_aabb(o, d, lo_, hi);
+    if (enter && *enter <= reach) {
+      double t_exit = kInf;
+      for (int i = 0; i < 3; ++i) {
+        if (d[i] > 0.0) t_exit = std::min(t_exit, (hi[i] - o[i]) / d[i]);
+        if (d[i] < 0.0) t_exit = std::min(t_exit, (lo_[i] - o[i]) / d[i]);
+      }
+      const long n[3] = {nx_, ny_, nz_};
+      // A primitive spans several cells: each is tested once per ray (the last few remembered).
+      Ref seen[8];
+      std::size_t seen_n = 0;
+      walk_cells(o, d, *enter, std::min(t_exit, reach), lo_, cell_, n,
+                 [&](long x, long y, long z, double, double t_out) {
+                   const auto c = static_cast<std::size_t>((z * ny_ + y) * nx_ + x);
+                   for (std::uint32_t k = start_[c]; k < start_[c + 1]; ++k) {
+                     const Ref r = refs_[k];
+                     bool again = false;
+                     for (std::size_t j = 0; j < std::min<std::size_t>(seen_n, 8); ++j)
+                       again |= seen[j].kind == r.kind && seen[j].index == r.index;
+                     if (again) continue;
+                     seen[seen_n++ % 8] = r;
+                     keep_nearest(best, hit(r, o, d));
+                   }
+                   return best && *best <= t_out;
+                 });
+    }
+  }
+  if (grid_) keep_nearest(best, grid_->raycast(o, d, best ? std::min(*best, max_range) : max_range));
+  if (octree_) keep_nearest(best, octree_->raycast(o, d, best ? std::min(*best, max_range) : max_range));
+  if (best && *best > max_range) return std::nullopt;
+  return best;
+}
+
+void RayCaster::cast_frame(const Vec3d& o, double yaw, const std::vector<Vec3d>& dirs,
+                           const std::vector<double>& col_tan, const std::vector<double>& row_tan,
+                           double max_range, std::vector<double>& t) const {
+  const std::size_t cols = col_tan.size(), rows = row_tan.size(), n = dirs.size();
+  const double c = std::cos(yaw), s = std::sin(yaw);
+  t.assign(n, kInf);
+  thread_local std::vector<Vec3d> d;
+  d.resize(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    const Vec3d& r = dirs[i];
+    d[i] = Vec3d(c * r.x() - s * r.y(), s * r.x() + c * r.y(), r.z());  // as the sensors turn them
+  }
+  if (ground_z_) {
+    const double g = *ground_z_;
+    for (std::size_t i = 0; i < n; ++i) {
+      if (o.z() <= g) {
+        t[i] = 0.0;
+      } else if (d[i].z() < 0.0) {
+        t[i] = (g - o.z()) / d[i].z();
+      }
+    }
+  }
+  // Each primitive near enough: its bounds' corners in the camera frame give the range of
+  // tangents it can cover (a convex body ahead of the camera projects inside its corners' hull).
+  thread_local std::vector<unsigned char> col_in, row_in;
+  col_in.resize(cols);
+  row_in.resize(rows);
+  // A ray's hit lies at t >= the distance to the bounds, so at camera-frame x >= that times
+  // the least forward component of any ray: the part of the bounds nearer the camera plane is
+  // cut off (corners and edge crossings of the cut), which keeps beside-the-camera bodies from
+  // spanning the whole image.
+  double min_fwd = kInf;
+  for (const Vec3d& r : dirs) min_fwd = std::min(min_fwd, r.x());
+  for (const auto& [b, ref] : items_) {
+    const double dist = aabb_distance(o, b.min, b.max);
+    if (dist > max_range) continue;
+    double u_lo = kInf, u_hi = -kInf, v_lo = kInf, v_hi = -kInf;
+    Vec3d q[8];
+    for (int k = 0; k < 8; ++k) {
+      const Vec3d w =
+          Vec3d((k & 1 ? b.max : b.min).x(), (k & 2 ? b.max : b.min).y(), (k & 4 ? b.max : b.min).z()) - o;
+      q[k] = Vec3d(c * w.x() + s * w.y(), -s * w.x() + c * w.y(), w.z());
+    }
+    const double cut = dist * min_fwd * (1.0 - 1e-9);
+    auto take = [&](const Vec3d& p) {
+      u_lo = std::min(u_lo, p.y() / p.x());
+      u_hi = std::max(u_hi, p.y() / p.x());
+      v_lo = std::min(v_lo, p.z() / p.x());
+      v_hi = std::max(v_hi, p.z() / p.x());
+    };
+    bool any = false;
+    for (int k = 0; k < 8; ++k) {
+      if (q[k].x() >= cut && q[k].x() > 0.0) {
+        take(q[k]);
+        any = true;
+      }
+      for (int bit = 1; bit < 8; bit <<= 1) {  // the edges from corner k to a corner with that bit set
+        if (k & bit) continue;
+        const Vec3d& a = q[k];
+        const Vec3d& e = q[k | bit];
+        if ((a.x() < cut) == (e.x() < cut)) continue;
+        const double f = (cut - a.x()) / (e.x() - a.x());
+        Vec3d p = a + f * (e - a);
+        p.x() = cut;
+        if (cut > 0.0) {
+          take(p);
+          any = true;
+        }
+      }
+    }
+    const bool whole = dist <= 0.0;  // the camera inside the bounds: every pixel may see it
+    if (!any && !whole) continue;
+    const double pad = 1e-9;
+    for (std::size_t u = 0; u < cols; ++u)
+      col_in[u] = whole || (col_tan[u] >= u_lo - pad - pad * std::abs(u_lo) &&
+                            col_tan[u] <= u_hi + pad + pad * std::abs(u_hi));
+    for (std::size_t v = 0; v < rows; ++v)
+      row_in[v] = whole || (row_tan[v] >= v_lo - pad - pad * std::abs(v_lo) &&
+                            row_tan[v] <= v_hi + pad + pad * std::abs(v_hi));
+    for (std::size_t v = 0; v < rows; ++v) {
+      if (!row_in[v]) continue;
+      for (std::size_t u = 0; u < cols; ++u) {
+        if (!col_in[u]) continue;
+        const std::size_t i = v * cols + u;
+        const auto h = hit(ref, o, d[i]);
+        if (h && *h < t[i]) t[i] = *h;
+      }
+    }
+  }
+  for (std::size_t i = 0; i < n; ++i) {
+    std::optional<double> best;
+    if (t[i] < kInf) best = t[i];
+    if (grid_) keep_nearest(best, grid_->raycast(o, d[i], best ? std::min(*best, max_range) : max_range));
+    if (octree_) keep_nearest(best, octree_->raycast(o, d[i], best ? std::min(*best, max_range) : max_range));
+    t[i] = best && *best <= max_range ? *best : -1.0;
+  }
 }
 
 Bounds World::obstacle_bounds() const {
@@ -349,6 +823,11 @@ Bounds World::obstacle_bounds() const {
   for (const auto& c : cylinders) {
     b.grow(Vec3d(c.x - c.radius, c.y - c.radius, c.z_min));
     b.grow(Vec3d(c.x + c.radius, c.y + c.radius, c.z_max));
+  }
+  for (const auto& w : wires) {
+    const Bounds x = wire_bounds(w);
+    b.grow(x.min);
+    b.grow(x.max);
   }
   if (grid) {
     b.grow(Vec3d(grid->x0(), grid->y0(), 0.0));

@@ -21,13 +21,22 @@ class ScenarioError : public std::runtime_error {
 
 enum class VehicleKind { Uav, Car };
 
+/// A RealSense D435-class stereo depth camera by default: 320 x 240 rays over 87 x 58 degrees.
+/// Depth noise is a stereo matcher's: a disparity error of `subpixel` pixels gives a depth
+/// error sigma = z^2 * subpixel / (focal_px * baseline), focal_px = width / (2 tan(fov_h / 2)).
 struct DepthCameraConfig {
   double fov_h_deg = 87.0, fov_v_deg = 58.0;  ///< full field of view
-  int width = 64, height = 48;                ///< rays per frame (a down-sampled depth image)
+  int width = 320, height = 240;              ///< rays per frame (pixels)
   double range = 8.0;                         ///< returns beyond this are reported as free rays
   double rate_hz = 15.0;
-  double noise_std = 0.01;  ///< depth noise std at 1 m; grows with range^2 like stereo
-  double dropout = 0.0;     ///< probability that a pixel has no depth
+  double subpixel = 0.08;  ///< stereo disparity error std, pixels
+  double baseline = 0.05;  ///< stereo baseline, m
+  /// Depth noise std at 1 m (grows with z^2); negative: the stereo model's (noise_at_1m()).
+  double noise_std = -1.0;
+  double dropout = 0.01;  ///< probability that a pixel has no depth
+  [[nodiscard]] double focal_px() const;
+  /// sigma at z = 1 m: noise_std when set, else subpixel / (focal_px * baseline).
+  [[nodiscard]] double noise_at_1m() const;
 };
 
 struct RangeScannerConfig {

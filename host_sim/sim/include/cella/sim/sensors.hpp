@@ -42,18 +42,22 @@ struct SensorPose {
   double yaw = 0.0;
 };
 
-/// A pinhole depth camera looking along the heading: one ray per (down-sampled) pixel. Depth
-/// noise grows with range^2 (stereo); a dropout pixel returns nothing.
+/// A pinhole depth camera looking along the heading: one ray per pixel. Depth noise is on the
+/// z-depth and grows with z^2 (stereo, DepthCameraConfig::noise_at_1m); a dropout pixel
+/// returns nothing.
 class DepthCamera {
  public:
   explicit DepthCamera(const DepthCameraConfig& config);
-  /// Casts width*height rays from `truth`, reports them placed at `believed`. O(rays * world).
+  /// Casts width*height rays from `truth` through world.caster(), reports them placed at
+  /// `believed`. O(rays x RayCaster::raycast).
   void capture(const World& world, const SensorPose& truth, const SensorPose& believed, Rng& rng,
                PointBatch& out) const;
 
  private:
   DepthCameraConfig c_;
-  std::vector<Vec3d> rays_;  ///< unit directions in the camera frame (x forward, y left, z up)
+  std::vector<Vec3d> rays_;                ///< unit directions in the camera frame (x forward, y left, z up)
+  std::vector<double> col_tan_, row_tan_;  ///< y/x per pixel column, z/x per pixel row
+  mutable std::vector<double> depth_;      ///< the frame's hit distances (scratch)
 };
 
 /// A planar range scanner (the car's), level at mount height, beams across the field of view.

@@ -1,11 +1,15 @@
 // The simulated world: ground truth the sensors ray-cast against and the collision checker
 // measures clearance to. Host only (heap, exceptions, double precision). A world combines any
-// of: primitives (boxes, vertical cylinders for trees, walls, a ground plane), a Moving AI 2-D
-// `.map` grid extruded to a height, and an OctoMap `.bt` scan. Every query is exact against
-// the geometry it holds (analytic for primitives, cell/voxel boxes for grids and scans).
+// of: primitives (boxes, vertical cylinders for trees and poles, wires, walls, beams, door
+// frames, a ground plane), a Moving AI 2-D `.map` grid extruded to a height, and an OctoMap
+// `.bt` scan. Every query is exact against the geometry it holds (analytic for primitives,
+// cell/voxel boxes for grids and scans). Sensors cast through World::caster(), a uniform grid
+// over the primitives and a flat voxel grid of the scan walked cell by cell, which gives the
+// same hits as World::raycast (every primitive per ray) at a fraction of the cost.
 #pragma once
 
 #include <Eigen/Core>
+#include <cstdint>
 #include <memory>
 #include <optional>
 #include <string>
@@ -29,6 +33,12 @@ struct Box {
 /// A vertical cylinder (a tree trunk, a post): axis through (x, y), from z_min to z_max.
 struct Cylinder {
   double x = 0.0, y = 0.0, radius = 0.5, z_min = 0.0, z_max = 1.0;
+};
+
+/// A wire or cable: the segment a-b thickened by `radius` (a capsule).
+struct Wire {
+  Vec3d a = Vec3d::Zero(), b = Vec3d::UnitX();
+  double radius = 0.01;
 };
 
 /// Axis-aligned bounds.
@@ -77,9 +87,15 @@ class OctreeLayer {
   ~OctreeLayer();
   OctreeLayer(const OctreeLayer&) = delete;
   OctreeLayer& operator=(const OctreeLayer&) = delete;
-  /// OctoMap's castRay (voxel walk at the finest resolution), then the exact entry point into
-  /// the hit voxel's cube. O(voxels crossed).
+  /// A voxel walk (3-D DDA) over a flat bit grid of the occupied leaves at the finest
+  /// resolution, then the exact entry point into the hit voxel's cube. O(voxels crossed).
   [[nodiscard]] std::optional<double> raycast(const Vec3d& o, const Vec3d& dir, double max_range) const;
+  /// OctoMap's own castRay, then the entry point into the voxel it reports: the reference the
+  /// voxel walk is checked against. O(voxels crossed, each an octree descent).
+  [[nodiscard]] std::optional<double> raycast_octomap(const Vec3d& o, const Vec3d& dir,
+                                                      double max_range) const;
+  /// Whether the finest-resolution voxel holding world point p is occupied. O(1).
+  [[nodiscard]] bool occupied_at(const Vec3d& p) const;
   /// Distance to the nearest occupied leaf cube within cap (cap when none). O(leaves in the box).
   [[nodiscard]] double clearance(const Vec3d& p, double cap) const;
   [[nodiscard]] double resolution() const;
@@ -89,14 +105,63 @@ class OctreeLayer {
   [[nodiscard]] const Vec3d& offset() const { return offset_; }
 
  private:
+  [[nodiscard]] bool occupied_cell(long x, long y, long z) const;
   std::unique_ptr<octomap::OcTree> tree_;
   Vec3d offset_;
+  // The flat grid: cell (x, y, z) is the scan voxel whose lower corner is lo_ + (x, y, z) * res.
+  Vec3d lo_ = Vec3d::Zero();
+  long nx_ = 0, ny_ = 0, nz_ = 0;
+  std::vector<std::uint64_t> bits_;
+};
+
+class World;
+
+/// A world indexed for ray casting: the primitives binned into a uniform grid of cells (a ray
+/// walks the cells it crosses and tests only the primitives binned there, stopping at the
+/// first cell that ends beyond its nearest hit), the ground plane analytic, the grid and scan
+/// layers by their own voxel walks. Hits are those of World::raycast, bit for bit for the
+/// primitives. Holds a copy of the primitives: valid while it lives, whatever the world does.
+class RayCaster {
+ public:
+  /// O(primitives x cells each covers).
+  explicit RayCaster(const World& world);
+  /// As World::raycast. O(cells crossed + primitives in them + grid/scan voxels crossed).
+  [[nodiscard]] std::optional<double> raycast(const Vec3d& o, const Vec3d& dir, double max_range) const;
+  /// One pinhole frame from o: ray i = v * cols + u has the camera-frame unit direction
+  /// dirs[i] = normalize(1, col_tan[u], row_tan[v]) (x forward, y left, z up), turned by `yaw`
+  /// about +z as a level camera's; writes its hit distance to t[i], or -1 when nothing is hit
+  /// within max_range. The same hits as raycast() of each ray, found by projecting each
+  /// primitive's bounds into the image and testing only the pixels it may cover.
+  /// Cost: O(primitives x (cols + rows) + pixels each covers + rays x grid/scan voxels crossed).
+  void cast_frame(const Vec3d& o, double yaw, const std::vector<Vec3d>& dirs,
+                  const std::vector<double>& col_tan, const std::vector<double>& row_tan, double max_range,
+                  std::vector<double>& t) const;
+
+ private:
+  struct Ref {
+    std::uint32_t kind, index;  ///< kind 0 box, 1 cylinder, 2 wire
+  };
+  [[nodiscard]] std::optional<double> hit(const Ref& r, const Vec3d& o, const Vec3d& d) const;
+  std::vector<Box> boxes_;
+  std::vector<std::pair<double, double>> box_cs_;  ///< cos, sin of each box's yaw
+  std::vector<Cylinder> cylinders_;
+  std::vector<Wire> wires_;
+  std::optional<double> ground_z_;
+  std::shared_ptr<const GridLayer> grid_;
+  std::shared_ptr<const OctreeLayer> octree_;
+  Vec3d lo_ = Vec3d::Zero();
+  double cell_ = 1.0;
+  long nx_ = 0, ny_ = 0, nz_ = 0;
+  std::vector<std::uint32_t> start_;  ///< per cell, its first entry in refs_ (CSR), one extra at the end
+  std::vector<Ref> refs_;
+  std::vector<std::pair<Bounds, Ref>> items_;  ///< every primitive with its bounds
 };
 
 class World {
  public:
   std::vector<Box> boxes;
   std::vector<Cylinder> cylinders;
+  std::vector<Wire> wires;
   std::optional<double> ground_z;  ///< a ground plane at this height, when set
   std::shared_ptr<const GridLayer> grid;
   std::shared_ptr<const OctreeLayer> octree;
@@ -104,10 +169,25 @@ class World {
   /// A wall from (x1, y1) to (x2, y2): a turned box of the given thickness, z_min..z_max.
   void add_wall(double x1, double y1, double x2, double y2, double thickness, double z_min, double z_max);
 
+  /// A beam overhead: a box of cross-section width x depth (m) whose axis runs level from
+  /// (x1, y1) to (x2, y2) at height z (the axis's height; the box spans z +- depth/2).
+  void add_beam(double x1, double y1, double x2, double y2, double z, double width, double depth);
+
+  /// A door frame: two posts and a lintel, all `thickness` square, around an opening `width`
+  /// wide and `height` high (clear opening) centred at (x, y) on the floor z0, the opening
+  /// facing along `yaw` (rad; the frame's plane is across it).
+  void add_door_frame(double x, double y, double yaw, double width, double height, double thickness,
+                      double z0);
+
   /// Distance along the unit vector `dir` from `o` to the first surface within max_range;
-  /// nullopt when nothing is hit. A ray starting inside an obstacle hits at 0. O(primitives +
-  /// cells/voxels crossed).
+  /// nullopt when nothing is hit. A ray starting inside an obstacle hits at 0. Tests every
+  /// primitive: the reference for RayCaster. O(primitives + cells/voxels crossed).
   [[nodiscard]] std::optional<double> raycast(const Vec3d& o, const Vec3d& dir, double max_range) const;
+
+  /// The world indexed for ray casting, built on first use and again whenever the primitives,
+  /// ground or layers differ from those it was built from. O(primitives) to check; a build is
+  /// RayCaster's.
+  [[nodiscard]] const RayCaster& caster() const;
 
   /// Distance from p to the nearest obstacle surface (0 inside one), capped at `cap`.
   /// `with_ground` false leaves the ground plane out (a car drives on it). O(primitives +
@@ -120,6 +200,11 @@ class World {
 
   /// Bounds of the obstacles (primitives, grid, scan), for plots.
   [[nodiscard]] Bounds obstacle_bounds() const;
+
+ private:
+  [[nodiscard]] std::uint64_t fingerprint() const;
+  mutable std::shared_ptr<const RayCaster> caster_;
+  mutable std::uint64_t caster_print_ = 0;
 };
 
 }  // namespace cella::sim
