@@ -1,5 +1,5 @@
 // bench_monte_carlo: N seeded random worlds for the UAV and N for the car (monte_carlo.hpp).
-//   bench_monte_carlo --json OUT [--worlds N] [--first-seed S] [--out-dir DIR]
+//   bench_monte_carlo --json OUT [--worlds N] [--first-seed S] [--out-dir DIR] [--vehicles uav|car|both]
 // Writes {"monte_carlo": {"uav": {worlds, success_rate, collisions, arrived, no_path_exists,
 // planner_failed, mean_mission_time_s, mean_path_ratio, min_clearance_m (the least body
 // clearance over all worlds, truth) and min_clearance_seed, collision_seeds, no_path_seeds,
@@ -41,7 +41,7 @@ std::string list(const std::vector<std::uint64_t>& v) {
 
 VehicleResult run_vehicle(mc::Vehicle v, int worlds, std::uint64_t first, const std::string& dir) {
   const char* name = v == mc::Vehicle::Uav ? "uav" : "car";
-  int ok = 0, collisions = 0;
+  int ok = 0, collisions = 0, thin = 0, thin_ok = 0, thin_collisions = 0;
   std::vector<std::uint64_t> collided, no_path, failed;
   double time_sum = 0, ratio_sum = 0, least = 1e9;
   std::uint64_t least_seed = 0;
@@ -50,6 +50,9 @@ VehicleResult run_vehicle(mc::Vehicle v, int worlds, std::uint64_t first, const 
     const std::uint64_t seed = first + static_cast<std::uint64_t>(i);
     const mc::WorldRun w = mc::run_world(v, seed);
     collisions += w.collisions;
+    thin += w.thin;
+    thin_ok += w.thin && w.success;
+    thin_collisions += w.thin ? w.collisions : 0;
     profile = w.profile;
     if (w.min_clearance_m < least) least = w.min_clearance_m, least_seed = seed;
     if (w.collisions > 0) collided.push_back(seed);
@@ -61,8 +64,9 @@ VehicleResult run_vehicle(mc::Vehicle v, int worlds, std::uint64_t first, const 
       (w.failure == "no_path_exists" ? no_path : failed).push_back(seed);
       std::ofstream(dir + "/" + name + "_" + std::to_string(seed) + ".yaml") << mc::world_yaml(v, seed);
     }
-    std::printf("%s %4llu %-8s collisions %d oracle %s %s\n", name, static_cast<unsigned long long>(seed),
-                w.outcome.c_str(), w.collisions, w.oracle_path ? "path" : "none", w.failure.c_str());
+    std::printf("%s %4llu %-8s collisions %d oracle %s%s %s\n", name, static_cast<unsigned long long>(seed),
+                w.outcome.c_str(), w.collisions, w.oracle_path ? "path" : "none", w.thin ? " thin" : "",
+                w.failure.c_str());
     std::fflush(stdout);
   }
   // The tightest world too, so its closest pass can be replayed.
@@ -78,7 +82,14 @@ VehicleResult run_vehicle(mc::Vehicle v, int worlds, std::uint64_t first, const 
                 name, profile.c_str(), worlds, success_rate, collisions, ok, no_path.size(), failed.size(),
                 ok ? time_sum / ok : 0.0, ok ? ratio_sum / ok : 0.0, least,
                 static_cast<unsigned long long>(least_seed));
-  const std::string json = std::string(buf) + "\"collision_seeds\": " + list(collided) +
+  char thin_buf[160];
+  std::snprintf(thin_buf, sizeof thin_buf,
+                "\"thin_worlds\": %d, \"thin_arrived\": %d, \"thin_collisions\": %d, ", thin, thin_ok,
+                thin_collisions);
+  std::printf(
+      "%s: %d of %d worlds arrived, %d collisions; with thin obstacles %d of %d arrived, %d collisions\n",
+      name, ok, worlds, collisions, thin_ok, thin, thin_collisions);
+  const std::string json = std::string(buf) + thin_buf + "\"collision_seeds\": " + list(collided) +
                            ", \"no_path_seeds\": " + list(no_path) +
                            ", \"planner_failed_seeds\": " + list(failed) + ", \"replay\": \"cella-sim run " +
                            dir + "/" + name + "_<seed>.yaml --seed <seed>\"}";
@@ -106,6 +117,7 @@ int main(int argc, char** argv) {
   std::string json_path, dir = "out/bench/monte_carlo";
   int worlds = 1000;
   std::uint64_t first = 1;
+  std::string vehicles = "both";
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     if (a == "--json" && i + 1 < argc) {
@@ -116,13 +128,16 @@ int main(int argc, char** argv) {
       first = std::strtoull(argv[++i], nullptr, 10);
     } else if (a == "--out-dir" && i + 1 < argc) {
       dir = argv[++i];
+    } else if (a == "--vehicles" && i + 1 < argc) {
+      vehicles = argv[++i];
     } else {
       json_path.clear();
       break;
     }
   }
-  if (json_path.empty() || worlds < 1) {
-    std::cerr << "usage: bench_monte_carlo --json OUT [--worlds N] [--first-seed S] [--out-dir DIR]\n";
+  if (json_path.empty() || worlds < 1 || (vehicles != "uav" && vehicles != "car" && vehicles != "both")) {
+    std::cerr << "usage: bench_monte_carlo --json OUT [--worlds N] [--first-seed S] [--out-dir DIR] "
+                 "[--vehicles uav|car|both]\n";
     return 2;
   }
   std::ofstream out(json_path);  // opened first: an unwritable OUT fails before the long run
@@ -131,15 +146,17 @@ int main(int argc, char** argv) {
     return 1;
   }
   std::filesystem::create_directories(dir);
-  const VehicleResult uav = run_vehicle(mc::Vehicle::Uav, worlds, first, dir);
-  const VehicleResult car = run_vehicle(mc::Vehicle::Car, worlds, first, dir);
-  out << "{\"monte_carlo\": {" << uav.json << ",\n  " << car.json << "}}\n";
+  const bool do_uav = vehicles != "car", do_car = vehicles != "uav";
+  const VehicleResult uav = do_uav ? run_vehicle(mc::Vehicle::Uav, worlds, first, dir) : VehicleResult{};
+  const VehicleResult car = do_car ? run_vehicle(mc::Vehicle::Car, worlds, first, dir) : VehicleResult{};
+  out << "{\"monte_carlo\": {" << uav.json << (do_uav && do_car ? ",\n  " : "") << car.json << "}}\n";
   out.close();
   if (!out) {
     std::cerr << "bench_monte_carlo: cannot write " << json_path << "\n";
     return 1;
   }
-  const int missed = print_missed_goals("UAV", uav) + print_missed_goals("car", car);
+  const int missed =
+      (do_uav ? print_missed_goals("UAV", uav) : 0) + (do_car ? print_missed_goals("car", car) : 0);
   if (missed == 0)
     std::printf("bench_monte_carlo: every goal met (success >= %.3f, collisions <= %d per vehicle)\n",
                 kSuccessGoal, kCollisionsGoal);

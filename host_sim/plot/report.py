@@ -59,8 +59,9 @@ def row(r):
 
 
 def caption(r):
-    return "%s, %s: %s, path %.1f m, %.1f s." % (r["vehicle"], r["planner"], r["outcome"], r["path_length_m"],
-                                                 r["mission_time_s"])
+    return "%s, %s: %s, path %.1f m, %.1f s, %.0fx real time." % (
+        r["vehicle"], r["planner"], r["outcome"], r["path_length_m"], r["mission_time_s"],
+        r.get("realtime_factor", 0))
 
 
 def write_markdown(out, runs):

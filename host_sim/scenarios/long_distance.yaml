@@ -33,8 +33,7 @@ world:
     # The building: 12 m tall, its facade at x = 47, a balcony slab (floor at 6 m) on it.
     - box: {min: [47, -16, 0], max: [57, 6, 12]}
     - box: {min: [43.5, -8.5, 5.7], max: [47, -3.5, 6.0]}
-sensor: {type: depth_camera, fov_deg: [87, 58], resolution: [24, 18], range: 5, rate_hz: 10,
-         noise_std: 0.005, dropout: 0.01}
+sensor: {type: depth_camera, range: 5, rate_hz: 10}  # 320 x 240, 87 x 58 deg, stereo noise, 1 % dropouts
 estimate: {noise_std: 0.01, drift_std: 0.01}
 planner: {kind: cell_astar, rate_hz: 10, grid: 0.25, big_step: 1.0, cell_size: 7, avoidance_range: 3.0, map_resolution: 0.25}
 uav: {radius: 0.35, max_speed_xy: 1.0}

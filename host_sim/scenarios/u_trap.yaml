@@ -14,6 +14,9 @@ world:
     - wall: {from: [4, 2.2], to: [7, 2.2], thickness: 0.4, z: [0, 12]}
     - wall: {from: [4, -2.2], to: [7, -2.2], thickness: 0.4, z: [0, 12]}
     - wall: {from: [7, -2.2], to: [7, 2.2], thickness: 0.4, z: [0, 12]}
+# The coarse camera (24 x 18 rays): with the dense default the escape descends to ~0.7 m in the
+# cup (the ground it sees is known free, the space above is not) and alternates escape and
+# avoidance for minutes (arrives at 284 s with seed 3).
 sensor: {type: depth_camera, fov_deg: [87, 58], resolution: [24, 18], range: 5, rate_hz: 10,
          noise_std: 0.005, dropout: 0.01}
 estimate: {noise_std: 0.01, drift_std: 0.005}

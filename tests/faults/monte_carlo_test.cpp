@@ -33,6 +33,34 @@ TEST(MonteCarloOracle, AWallAcrossTheWorldHasNoPathAGapHasOne) {
   EXPECT_FALSE(mc::oracle_path_exists(uav_world(gap06)));
 }
 
+TEST(MonteCarlo, ASeededShareOfUavWorldsHoldsThinAndOverheadObstacles) {
+  int thin = 0;
+  for (std::uint64_t seed = 1; seed <= 200; ++seed) {
+    const std::string y = mc::world_yaml(mc::Vehicle::Uav, seed);
+    const bool has = y.find("pole:") != std::string::npos;
+    EXPECT_EQ(has, mc::thin_share(seed)) << seed;
+    thin += has;
+    if (has) EXPECT_NO_THROW(cella::sim::parse_scenario(y, "mc.yaml")) << seed;
+  }
+  EXPECT_NEAR(thin / 200.0, mc::kThinShare, 0.1);
+  EXPECT_EQ(mc::world_yaml(mc::Vehicle::Car, 1).find("pole:"), std::string::npos);
+}
+
+// The goal with thin obstacles: poles 2-6 cm, beams and wires overhead, door frames; the dense
+// camera maps them and the body never touches one (bench_monte_carlo --vehicles uav runs 300).
+TEST(MonteCarlo, ZeroCollisionsOverEightWorldsWithThinObstacles) {
+  int flown = 0, arrived = 0;
+  for (std::uint64_t seed = 1; flown < 8; ++seed) {
+    if (!mc::thin_share(seed)) continue;
+    const mc::WorldRun w = mc::run_world(mc::Vehicle::Uav, seed);
+    ++flown;
+    arrived += w.success;
+    EXPECT_EQ(w.collisions, 0) << "seed " << seed;
+    EXPECT_GT(w.min_clearance_m, 0.0) << "seed " << seed;
+  }
+  EXPECT_GE(arrived, 6);
+}
+
 TEST(MonteCarlo, AWorldReplaysExactlyFromItsSeed) {
   EXPECT_EQ(mc::world_yaml(mc::Vehicle::Uav, 42), mc::world_yaml(mc::Vehicle::Uav, 42));
   EXPECT_NE(mc::world_yaml(mc::Vehicle::Uav, 42), mc::world_yaml(mc::Vehicle::Uav, 43));

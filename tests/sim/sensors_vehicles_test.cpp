@@ -1,10 +1,15 @@
 // Sensors, pose estimate and vehicle models against closed-form expectations.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <utility>
+#include <vector>
 
+#include "cella/sim/companion.hpp"
 #include "cella/sim/sensors.hpp"
 #include "cella/sim/vehicles.hpp"
+#include "cella/voxel_ring.hpp"
 
 using namespace cella::sim;
 
@@ -245,4 +250,52 @@ TEST(CarModel, PursuitDrivesToATargetAndBacksUpToOneBehind) {
   EXPECT_LT((car.position() - target).norm(), 0.2);
   const auto back = pursue(cfg, Vec3d::Zero(), 0, Vec3d(-3, 0.1, 0), 1.0);
   EXPECT_LT(back.speed, 0.0);
+}
+
+namespace {
+// Flies a camera level at 2 m from x = 0 to 2.5 (0.1 m per frame) past a pole `diameter` wide
+// at (4, 0.5), inserting every frame into a 0.2 m map as the stack does (one insert per frame,
+// or the linked path's batches of at most `batch` points). Returns the pole voxel's state at
+// camera height and above it.
+template <class Map>
+std::pair<cella::Occupancy, cella::Occupancy> pass_pole(Map& map, const DepthCameraConfig& cfg,
+                                                        double diameter, std::size_t batch) {
+  World w;
+  w.ground_z = 0.0;
+  w.cylinders.push_back({4.0, 0.5, 0.5 * diameter, 0.0, 4.0});
+  cella::MapParams params;
+  params.max_range = 5.0f;
+  EXPECT_EQ(map.configure(0.2f, params, cella::Vec3(2, 0, 2)), cella::MapError::None);
+  DepthCamera cam(cfg);
+  Rng rng(13);
+  PointBatch b;
+  std::vector<cella::Vec3> pts;
+  for (int k = 0; k <= 25; ++k) {
+    const SensorPose pose{Vec3d(0.1 * k, 0, 2), 0.0};
+    cam.capture(w, pose, pose, rng, b);
+    frame_points(b, pts);
+    for (std::size_t i = 0; i < pts.size(); i += batch)
+      EXPECT_TRUE(
+          map.insert(b.origin.cast<float>(), pts.data() + i, std::min(batch, pts.size() - i)).has_value());
+  }
+  return {map.at(cella::Vec3(4.0f, 0.5f, 2.1f)), map.at(cella::Vec3(4.0f, 0.5f, 3.1f))};
+}
+}  // namespace
+
+TEST(DepthCamera, APoleTwoCentimetresWideIsInTheMapAfterAPass) {
+  static cella::VoxelRing<64, 64, 32> map;  // static: large
+  const DepthCameraConfig dense;
+  for (std::size_t batch :
+       {std::size_t{1} << 20, std::size_t{4096}}) {  // one insert, the linked path's batches
+    const auto [at_camera, above] = pass_pole(map, dense, 0.02, batch);
+    EXPECT_EQ(at_camera, cella::Occupancy::Occupied) << "batch " << batch;
+    EXPECT_EQ(above, cella::Occupancy::Occupied) << "batch " << batch;
+  }
+  // 24 x 18 rays are 0.2 m apart at 2.5 m: the few that touch the pole are outvoted by the
+  // misses that cross its voxel, frame after frame, and the map holds it free (measured for
+  // 2, 5 and 10 cm poles). Why the camera is dense by default.
+  DepthCameraConfig coarse;
+  coarse.width = 24;
+  coarse.height = 18;
+  EXPECT_NE(pass_pole(map, coarse, 0.02, std::size_t{1} << 20).first, cella::Occupancy::Occupied);
 }

@@ -1,6 +1,7 @@
 #include "cella/monte_carlo/monte_carlo.hpp"
 
 #include <cmath>
+#include <iomanip>
 #include <random>
 #include <sstream>
 
@@ -15,6 +16,12 @@ namespace {
 constexpr std::uint64_t kSeedSalt = 0x4D43ull;  // "MC": world seeds differ from run seeds' uses
 
 }  // namespace
+
+bool thin_share(std::uint64_t seed) {
+  // Its own stream: whether a world has thin obstacles does not shift the rest of its draws.
+  std::mt19937_64 rng(seed * 0xD1B54A32D192ED03ull + 0x7417ull);
+  return std::uniform_real_distribution<double>(0, 1)(rng) < kThinShare;
+}
 
 std::string world_yaml(Vehicle v, std::uint64_t seed) {
   std::mt19937_64 rng(seed * 0x9E3779B97F4A7C15ull + kSeedSalt + (v == Vehicle::Car ? 1u : 0u));
@@ -53,9 +60,40 @@ std::string world_yaml(Vehicle v, std::uint64_t seed) {
         << ", " << uni(0.4, 2.5) << ", " << z1 << "], yaw_deg: " << uni(-90, 90) << "}\n";
     }
   }
+  if (uav && thin_share(seed)) {
+    // Thin and overhead obstacles: poles 2-6 cm across, beams and wires above the flight
+    // altitude (the body's top is at 2.35 m), a door frame whose opening the body fits.
+    auto away = [&](double& cx, double& cy) {
+      do {
+        cx = uni(2.5, gx - 2.5);
+        cy = uni(-6, 6);
+      } while (std::hypot(cx, cy) <= 2.5 || std::hypot(cx - gx, cy - gy) <= 2.5);
+    };
+    double cx, cy;
+    for (int i = 0, k = static_cast<int>(uni(1, 4)); i < k; ++i) {
+      away(cx, cy);
+      y << "    - pole: {center: [" << cx << ", " << cy << "], diameter: " << std::setprecision(3)
+        << uni(0.02, 0.06) << std::setprecision(2) << ", z: [0, " << z1 << "]}\n";
+    }
+    for (int i = 0, k = static_cast<int>(uni(0, 3)); i < k; ++i) {
+      const double x0 = uni(3, gx - 3), x1 = x0 + uni(-2, 2);
+      y << "    - beam: {from: [" << x0 << ", -8], to: [" << x1 << ", 8], z: " << uni(2.6, 3.4)
+        << ", width: " << uni(0.05, 0.15) << ", depth: " << uni(0.05, 0.15) << "}\n";
+    }
+    for (int i = 0, k = static_cast<int>(uni(0, 3)); i < k; ++i) {
+      const double x0 = uni(3, gx - 3), x1 = x0 + uni(-3, 3);
+      y << "    - wire: {from: [" << x0 << ", -8, " << uni(2.6, 4.0) << "], to: [" << x1 << ", 8, "
+        << uni(2.6, 4.0) << "], diameter: " << std::setprecision(3) << uni(0.01, 0.03) << std::setprecision(2)
+        << "}\n";
+    }
+    if (uni(0, 1) < 0.5) {
+      away(cx, cy);
+      y << "    - door_frame: {center: [" << cx << ", " << cy << "], yaw_deg: " << uni(-90, 90)
+        << ", width: " << uni(1.2, 2.0) << ", height: 3.0, thickness: " << uni(0.05, 0.1) << "}\n";
+    }
+  }
   if (uav) {
-    y << "sensor: {type: depth_camera, fov_deg: [87, 58], resolution: [24, 18], range: 5, rate_hz: 10,\n"
-         "         noise_std: 0.005, dropout: 0.01}\n"
+    y << "sensor: {type: depth_camera, range: 5, rate_hz: 10}\n"
          "estimate: {noise_std: 0.01, drift_std: 0.01}\n"
          "planner: {kind: cell_astar, rate_hz: 10, grid: 0.25, big_step: 1.0, cell_size: 7, avoidance_range: "
          "3.0}\n"
@@ -97,6 +135,7 @@ WorldRun run_world(Vehicle v, std::uint64_t seed) {
   const sim::RunResult r = sim::run_scenario(s, seed, sim::RunOptions{});
   WorldRun w;
   w.seed = seed;
+  w.thin = v == Vehicle::Uav && thin_share(seed);
   w.profile = s.planner.profile;
   w.outcome = r.outcome;
   w.success = r.success;

@@ -167,6 +167,12 @@ Bounds wire_bounds(const Wire& w) {
   return r;
 }
 
+// floor() as an integer without a library call (the hot loops' voxel index).
+inline long floor_long(double x) {
+  const auto i = static_cast<long>(x);
+  return i - (x < static_cast<double>(i) ? 1 : 0);
+}
+
 // Amanatides-Woo walk over the cells of a uniform grid (lower corner lo, edge h, n cells per
 // axis) along o + t*d from t0 (inside the grid box) to t1: calls visit(x, y, z, t_in, t_out)
 // per cell in order until it returns true. Returns whether it did.
@@ -177,7 +183,7 @@ bool walk_cells(const Vec3d& o, const Vec3d& d, double t0, double t1, const Vec3
   double t_next[3], dt[3];
   const Vec3d p = o + t0 * d;
   for (int i = 0; i < 3; ++i) {
-    c[i] = std::clamp(static_cast<long>(std::floor((p[i] - lo[i]) / h)), 0L, n[i] - 1);
+    c[i] = std::clamp(floor_long((p[i] - lo[i]) / h), 0L, n[i] - 1);
     if (d[i] > 0.0) {
       step[i] = 1;
       t_next[i] = (lo[i] + static_cast<double>(c[i] + 1) * h - o[i]) / d[i];
@@ -359,6 +365,10 @@ OctreeLayer::OctreeLayer(const std::string& path, const Vec3d& offset) : offset_
     return;
   }
   bits_.assign(static_cast<std::size_t>((cells + 63) / 64), 0);
+  nbx_ = (nx_ + kBrick - 1) / kBrick;
+  nby_ = (ny_ + kBrick - 1) / kBrick;
+  nbz_ = (nz_ + kBrick - 1) / kBrick;
+  brick_bits_.assign(static_cast<std::size_t>((nbx_ * nby_ * nbz_ + 63) / 64), 0);
   for (auto it = tree_->begin_leafs(), end = tree_->end_leafs(); it != end; ++it) {
     if (!tree_->isNodeOccupied(*it)) continue;
     const double h = 0.5 * it.getSize();
@@ -371,6 +381,8 @@ OctreeLayer::OctreeLayer(const std::string& path, const Vec3d& offset) : offset_
         for (long x = x0; x < x0 + n; ++x) {
           const auto i = static_cast<std::size_t>((z * ny_ + y) * nx_ + x);
           bits_[i >> 6] |= std::uint64_t{1} << (i & 63);
+          const auto j = static_cast<std::size_t>(((z / kBrick) * nby_ + y / kBrick) * nbx_ + x / kBrick);
+          brick_bits_[j >> 6] |= std::uint64_t{1} << (j & 63);
         }
   }
 }
@@ -411,16 +423,38 @@ std::optional<double> OctreeLayer::raycast(const Vec3d& o, const Vec3d& d, doubl
   const double t1 = std::min(t_exit, max_range);
   const long n[3] = {nx_, ny_, nz_};
   std::optional<double> hit;
-  walk_cells(os, d, *enter, t1, lo_, res, n, [&](long x, long y, long z, double t_in, double) {
+  auto visit = [&](long x, long y, long z, double t_in, double) {
     if (!occupied_cell(x, y, z)) return false;
     const Vec3d c0 =
         lo_ + res * Vec3d(static_cast<double>(x), static_cast<double>(y), static_cast<double>(z));
     const auto t = ray_aabb(os, d, c0, c0 + Vec3d::Constant(res));
     hit = t ? *t : t_in;
     return true;
-  });
+  };
+  // Brick by brick: an empty brick is crossed in one step, an occupied one voxel by voxel.
+  const double bh = res * kBrick;
+  double t = *enter;
+  while (t <= t1) {
+    const Vec3d p = os + t * d;
+    long b[3];
+    double t_out = t1;
+    for (int i = 0; i < 3; ++i) {
+      const long c = std::clamp(floor_long((p[i] - lo_[i]) / res), 0L, n[i] - 1);
+      b[i] = c / kBrick;
+      if (d[i] > 0.0) t_out = std::min(t_out, (lo_[i] + static_cast<double>(b[i] + 1) * bh - os[i]) / d[i]);
+      if (d[i] < 0.0) t_out = std::min(t_out, (lo_[i] + static_cast<double>(b[i]) * bh - os[i]) / d[i]);
+    }
+    if (brick_occupied(b[0], b[1], b[2]) && walk_cells(os, d, t, t_out, lo_, res, n, visit)) break;
+    if (t_out >= t1) break;
+    t = std::max(t_out, t) + 1e-9;  // just past the brick's face
+  }
   if (hit && *hit > max_range) return std::nullopt;
   return hit;
+}
+
+bool OctreeLayer::brick_occupied(long x, long y, long z) const {
+  const auto i = static_cast<std::size_t>((z * nby_ + y) * nbx_ + x);
+  return (brick_bits_[i >> 6] >> (i & 63)) & 1u;
 }
 
 std::optional<double> OctreeLayer::raycast_octomap(const Vec3d& o, const Vec3d& d, double max_range) const {

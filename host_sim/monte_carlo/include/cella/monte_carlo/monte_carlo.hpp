@@ -1,8 +1,9 @@
 // Monte Carlo over seeded random worlds: for each seed a world of random boxes and cylinders
-// between a start and a goal, flown (UAV) or driven (car) by the firmware's planning stack in
-// the closed-loop simulator, and every failure classified with an oracle: grid A* (host_sim/
-// baselines) on the fully known world, obstacles inflated by the vehicle radius. No path there:
-// "no_path_exists"; a path there: "planner_failed". Host only.
+// (a UAV's, in a seeded share of the worlds, with thin and overhead obstacles as well: poles,
+// beams and wires above the flight altitude, door frames) between a start and a goal, flown (UAV) or driven
+// (car) by the firmware's planning stack in the closed-loop simulator, and every failure classified with an
+// oracle: grid A* (host_sim/ baselines) on the fully known world, obstacles inflated by the vehicle radius.
+// No path there: "no_path_exists"; a path there: "planner_failed". Host only.
 #pragma once
 
 #include <cstdint>
@@ -13,11 +14,19 @@ namespace cella::monte_carlo {
 
 enum class Vehicle { Uav, Car };
 
-/// The scenario YAML of world `seed` (the same text every time; cella-sim can run it).
+/// The share of UAV worlds with thin and overhead obstacles.
+inline constexpr double kThinShare = 0.5;
+
+/// Whether UAV world `seed` holds thin and overhead obstacles (a seeded draw, kThinShare of them).
+bool thin_share(std::uint64_t seed);
+
+/// The scenario YAML of world `seed` (the same text every time; cella-sim can run it). A UAV
+/// flies the simulator's default depth camera (320 x 240, stereo noise).
 std::string world_yaml(Vehicle v, std::uint64_t seed);
 
 struct WorldRun {
   std::uint64_t seed = 0;
+  bool thin = false;    ///< the world holds thin and overhead obstacles
   std::string profile;  ///< the vehicle stack's profile it flew (profiles.hpp)
   std::string outcome;  ///< arrived, timeout, gave_up
   bool success = false;

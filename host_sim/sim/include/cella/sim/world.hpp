@@ -88,7 +88,8 @@ class OctreeLayer {
   OctreeLayer(const OctreeLayer&) = delete;
   OctreeLayer& operator=(const OctreeLayer&) = delete;
   /// A voxel walk (3-D DDA) over a flat bit grid of the occupied leaves at the finest
-  /// resolution, then the exact entry point into the hit voxel's cube. O(voxels crossed).
+  /// resolution, empty 4^3 bricks crossed in one step, then the exact entry point into the hit
+  /// voxel's cube. O(bricks crossed + voxels crossed in occupied bricks).
   [[nodiscard]] std::optional<double> raycast(const Vec3d& o, const Vec3d& dir, double max_range) const;
   /// OctoMap's own castRay, then the entry point into the voxel it reports: the reference the
   /// voxel walk is checked against. O(voxels crossed, each an octree descent).
@@ -106,12 +107,16 @@ class OctreeLayer {
 
  private:
   [[nodiscard]] bool occupied_cell(long x, long y, long z) const;
+  [[nodiscard]] bool brick_occupied(long x, long y, long z) const;
+  static constexpr long kBrick = 4;  ///< voxels per brick edge: empty bricks are crossed in one step
   std::unique_ptr<octomap::OcTree> tree_;
   Vec3d offset_;
   // The flat grid: cell (x, y, z) is the scan voxel whose lower corner is lo_ + (x, y, z) * res.
   Vec3d lo_ = Vec3d::Zero();
   long nx_ = 0, ny_ = 0, nz_ = 0;
   std::vector<std::uint64_t> bits_;
+  long nbx_ = 0, nby_ = 0, nbz_ = 0;
+  std::vector<std::uint64_t> brick_bits_;  ///< per brick: any occupied voxel in it
 };
 
 class World;
