@@ -364,11 +364,10 @@ OctreeLayer::OctreeLayer(const std::string& path, const Vec3d& offset) : offset_
     nx_ = ny_ = nz_ = 0;
     return;
   }
-  bits_.assign(static_cast<std::size_t>((cells + 63) / 64), 0);
   nbx_ = (nx_ + kBrick - 1) / kBrick;
   nby_ = (ny_ + kBrick - 1) / kBrick;
   nbz_ = (nz_ + kBrick - 1) / kBrick;
-  brick_bits_.assign(static_cast<std::size_t>((nbx_ * nby_ * nbz_ + 63) / 64), 0);
+  bits_.assign(static_cast<std::size_t>(nbx_ * nby_ * nbz_), 0);
   for (auto it = tree_->begin_leafs(), end = tree_->end_leafs(); it != end; ++it) {
     if (!tree_->isNodeOccupied(*it)) continue;
     const double h = 0.5 * it.getSize();
@@ -379,18 +378,14 @@ OctreeLayer::OctreeLayer(const std::string& path, const Vec3d& offset) : offset_
     for (long z = z0; z < z0 + n; ++z)
       for (long y = y0; y < y0 + n; ++y)
         for (long x = x0; x < x0 + n; ++x) {
-          const auto i = static_cast<std::size_t>((z * ny_ + y) * nx_ + x);
-          bits_[i >> 6] |= std::uint64_t{1} << (i & 63);
-          const auto j = static_cast<std::size_t>(((z / kBrick) * nby_ + y / kBrick) * nbx_ + x / kBrick);
-          brick_bits_[j >> 6] |= std::uint64_t{1} << (j & 63);
+          bits_[brick_index(x >> 2, y >> 2, z >> 2)] |= std::uint64_t{1} << bit_in_brick(x, y, z);
         }
   }
 }
 
 bool OctreeLayer::occupied_cell(long x, long y, long z) const {
   if (x < 0 || y < 0 || z < 0 || x >= nx_ || y >= ny_ || z >= nz_) return false;
-  const auto i = static_cast<std::size_t>((z * ny_ + y) * nx_ + x);
-  return (bits_[i >> 6] >> (i & 63)) & 1u;
+  return (bits_[brick_index(x >> 2, y >> 2, z >> 2)] >> bit_in_brick(x, y, z)) & 1u;
 }
 
 bool OctreeLayer::occupied_at(const Vec3d& p) const {
@@ -432,29 +427,17 @@ std::optional<double> OctreeLayer::raycast(const Vec3d& o, const Vec3d& d, doubl
     return true;
   };
   // Brick by brick: an empty brick is crossed in one step, an occupied one voxel by voxel.
-  const double bh = res * kBrick;
-  double t = *enter;
-  while (t <= t1) {
-    const Vec3d p = os + t * d;
-    long b[3];
-    double t_out = t1;
-    for (int i = 0; i < 3; ++i) {
-      const long c = std::clamp(floor_long((p[i] - lo_[i]) / res), 0L, n[i] - 1);
-      b[i] = c / kBrick;
-      if (d[i] > 0.0) t_out = std::min(t_out, (lo_[i] + static_cast<double>(b[i] + 1) * bh - os[i]) / d[i]);
-      if (d[i] < 0.0) t_out = std::min(t_out, (lo_[i] + static_cast<double>(b[i]) * bh - os[i]) / d[i]);
-    }
-    if (brick_occupied(b[0], b[1], b[2]) && walk_cells(os, d, t, t_out, lo_, res, n, visit)) break;
-    if (t_out >= t1) break;
-    t = std::max(t_out, t) + 1e-9;  // just past the brick's face
-  }
+  const long nb[3] = {nbx_, nby_, nbz_};
+  walk_cells(os, d, *enter, t1, lo_, res * kBrick, nb,
+             [&](long bx, long by, long bz, double t_in, double t_out) {
+               return brick_occupied(bx, by, bz) && walk_cells(os, d, t_in, t_out, lo_, res, n, visit);
+             });
   if (hit && *hit > max_range) return std::nullopt;
   return hit;
 }
 
 bool OctreeLayer::brick_occupied(long x, long y, long z) const {
-  const auto i = static_cast<std::size_t>((z * nby_ + y) * nbx_ + x);
-  return (brick_bits_[i >> 6] >> (i & 63)) & 1u;
+  return bits_[brick_index(x, y, z)] != 0;
 }
 
 std::optional<double> OctreeLayer::raycast_octomap(const Vec3d& o, const Vec3d& d, double max_range) const {

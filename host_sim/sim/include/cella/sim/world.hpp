@@ -109,14 +109,20 @@ class OctreeLayer {
   [[nodiscard]] bool occupied_cell(long x, long y, long z) const;
   [[nodiscard]] bool brick_occupied(long x, long y, long z) const;
   static constexpr long kBrick = 4;  ///< voxels per brick edge: empty bricks are crossed in one step
+  [[nodiscard]] std::size_t brick_index(long bx, long by, long bz) const {
+    return static_cast<std::size_t>((bz * nby_ + by) * nbx_ + bx);
+  }
+  static unsigned bit_in_brick(long x, long y, long z) {
+    return static_cast<unsigned>(((z & 3) << 4) | ((y & 3) << 2) | (x & 3));
+  }
   std::unique_ptr<octomap::OcTree> tree_;
   Vec3d offset_;
-  // The flat grid: cell (x, y, z) is the scan voxel whose lower corner is lo_ + (x, y, z) * res.
+  // The flat grid: cell (x, y, z) is the scan voxel whose lower corner is lo_ + (x, y, z) * res,
+  // stored by 4 x 4 x 4 bricks, one 64-bit word each (a walk inside a brick reads one word).
   Vec3d lo_ = Vec3d::Zero();
   long nx_ = 0, ny_ = 0, nz_ = 0;
-  std::vector<std::uint64_t> bits_;
   long nbx_ = 0, nby_ = 0, nbz_ = 0;
-  std::vector<std::uint64_t> brick_bits_;  ///< per brick: any occupied voxel in it
+  std::vector<std::uint64_t> bits_;
 };
 
 class World;
