@@ -1,10 +1,15 @@
 // Sensors, pose estimate and vehicle models against closed-form expectations.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <utility>
+#include <vector>
 
+#include "cella/sim/companion.hpp"
 #include "cella/sim/sensors.hpp"
 #include "cella/sim/vehicles.hpp"
+#include "cella/voxel_ring.hpp"
 
 using namespace cella::sim;
 
@@ -96,6 +101,38 @@ TEST(DepthCamera, NoiseGrowsWithRangeSquaredAndDropoutsDropPixels) {
   lossy.capture(wall_at_x(3), {Vec3d::Zero(), 0}, {Vec3d::Zero(), 0}, rng, b);
   EXPECT_EQ(b.end.size() + b.dropped, 2500u);
   EXPECT_NEAR(static_cast<double>(b.dropped) / 2500.0, 0.3, 0.04);
+}
+
+TEST(DepthCamera, DefaultIsADenseStereoCameraWithSeededNoiseAndDropouts) {
+  const DepthCameraConfig cfg;
+  EXPECT_EQ(cfg.width, 320);
+  EXPECT_EQ(cfg.height, 240);
+  EXPECT_DOUBLE_EQ(cfg.fov_h_deg, 87.0);
+  EXPECT_DOUBLE_EQ(cfg.fov_v_deg, 58.0);
+  // D435-class stereo: 0.08 px disparity error, 5 cm baseline, the focal length of 320 px over 87 deg.
+  const double focal = 160.0 / std::tan(43.5 * M_PI / 180.0);
+  EXPECT_NEAR(cfg.noise_at_1m(), 0.08 / (focal * 0.05), 1e-12);
+  DepthCamera cam(cfg);
+  const World w = wall_at_x(2.1);  // face at x = 2
+  Rng a(4), b(4);
+  PointBatch fa, fb;
+  cam.capture(w, {Vec3d(0, 0, 2), 0.0}, {Vec3d(0, 0, 2), 0.0}, a, fa);
+  cam.capture(w, {Vec3d(0, 0, 2), 0.0}, {Vec3d(0, 0, 2), 0.0}, b, fb);
+  EXPECT_EQ(fa.end.size() + fa.dropped, 320u * 240u);
+  EXPECT_NEAR(static_cast<double>(fa.dropped) / (320 * 240), cfg.dropout, 0.003);
+  ASSERT_EQ(fa.end.size(), fb.end.size());
+  for (std::size_t i = 0; i < fa.end.size(); ++i) ASSERT_EQ(fa.end[i], fb.end[i]) << "same seed, same frame";
+  // The field: the outermost pixel centres, and the depth spread of the wall at 2 m.
+  double max_y = 0, max_z = 0, sq = 0;
+  for (const auto& p : fa.end) {
+    max_y = std::max(max_y, std::abs(p.y()));
+    max_z = std::max(max_z, std::abs(p.z() - 2));
+    sq += (p.x() - 2.0) * (p.x() - 2.0);
+  }
+  EXPECT_NEAR(max_y, 2.0 * std::tan(43.5 * M_PI / 180) * 319.0 / 320.0, 0.2);
+  EXPECT_NEAR(max_z, 2.0 * std::tan(29.0 * M_PI / 180) * 239.0 / 240.0, 0.2);
+  EXPECT_NEAR(std::sqrt(sq / fa.end.size()), 4.0 * cfg.noise_at_1m(), 0.1 * 4.0 * cfg.noise_at_1m())
+      << "sigma = z^2 * subpixel / (focal * baseline) at z = 2 m";
 }
 
 TEST(DepthCamera, PointsArePlacedWithTheBelievedPose) {
@@ -213,4 +250,52 @@ TEST(CarModel, PursuitDrivesToATargetAndBacksUpToOneBehind) {
   EXPECT_LT((car.position() - target).norm(), 0.2);
   const auto back = pursue(cfg, Vec3d::Zero(), 0, Vec3d(-3, 0.1, 0), 1.0);
   EXPECT_LT(back.speed, 0.0);
+}
+
+namespace {
+// Flies a camera level at 2 m from x = 0 to 2.5 (0.1 m per frame) past a pole `diameter` wide
+// at (4, 0.5), inserting every frame into a 0.2 m map as the stack does (one insert per frame,
+// or the linked path's batches of at most `batch` points). Returns the pole voxel's state at
+// camera height and above it.
+template <class Map>
+std::pair<cella::Occupancy, cella::Occupancy> pass_pole(Map& map, const DepthCameraConfig& cfg,
+                                                        double diameter, std::size_t batch) {
+  World w;
+  w.ground_z = 0.0;
+  w.cylinders.push_back({4.0, 0.5, 0.5 * diameter, 0.0, 4.0});
+  cella::MapParams params;
+  params.max_range = 5.0f;
+  EXPECT_EQ(map.configure(0.2f, params, cella::Vec3(2, 0, 2)), cella::MapError::None);
+  DepthCamera cam(cfg);
+  Rng rng(13);
+  PointBatch b;
+  std::vector<cella::Vec3> pts;
+  for (int k = 0; k <= 25; ++k) {
+    const SensorPose pose{Vec3d(0.1 * k, 0, 2), 0.0};
+    cam.capture(w, pose, pose, rng, b);
+    frame_points(b, pts);
+    for (std::size_t i = 0; i < pts.size(); i += batch)
+      EXPECT_TRUE(
+          map.insert(b.origin.cast<float>(), pts.data() + i, std::min(batch, pts.size() - i)).has_value());
+  }
+  return {map.at(cella::Vec3(4.0f, 0.5f, 2.1f)), map.at(cella::Vec3(4.0f, 0.5f, 3.1f))};
+}
+}  // namespace
+
+TEST(DepthCamera, APoleTwoCentimetresWideIsInTheMapAfterAPass) {
+  static cella::VoxelRing<64, 64, 32> map;  // static: large
+  const DepthCameraConfig dense;
+  for (std::size_t batch :
+       {std::size_t{1} << 20, std::size_t{4096}}) {  // one insert, the linked path's batches
+    const auto [at_camera, above] = pass_pole(map, dense, 0.02, batch);
+    EXPECT_EQ(at_camera, cella::Occupancy::Occupied) << "batch " << batch;
+    EXPECT_EQ(above, cella::Occupancy::Occupied) << "batch " << batch;
+  }
+  // 24 x 18 rays are 0.2 m apart at 2.5 m: the few that touch the pole are outvoted by the
+  // misses that cross its voxel, frame after frame, and the map holds it free (measured for
+  // 2, 5 and 10 cm poles). Why the camera is dense by default.
+  DepthCameraConfig coarse;
+  coarse.width = 24;
+  coarse.height = 18;
+  EXPECT_NE(pass_pole(map, coarse, 0.02, std::size_t{1} << 20).first, cella::Occupancy::Occupied);
 }
