@@ -2,6 +2,8 @@
 // run of 20 worlds per vehicle (bench_monte_carlo runs 500 each).
 #include <gtest/gtest.h>
 
+#include <cstdlib>
+
 #include <string>
 #include <vector>
 
@@ -112,17 +114,28 @@ TEST(MonteCarlo, ZeroCollisionsOverTwentyWorldsEach) {
   }
 }
 
-// Car world 519: greedy Cell A* sweeps to and fro in front of a gap for the whole 90 s; the
-// visit memory (planner.visit_weight, default 0.2) makes the swept cells dearer and it gets through.
+// Car world 519: without route guidance, greedy Cell A* sweeps to and fro in front of a gap for
+// the whole 90 s; the visit memory (planner.visit_weight, default 0.2) makes the swept cells
+// dearer and it gets through. The shipped profile's route guidance leads it through the gap
+// with or without the visit memory.
 TEST(MonteCarlo, TheCarsVisitMemoryEndsTheSweepInWorld519) {
   cella::sim::Scenario s = cella::sim::parse_scenario(mc::world_yaml(mc::Vehicle::Car, 519), "car_519.yaml");
   EXPECT_GT(s.planner.visit_weight, 0.0);
+  const cella::sim::RunResult guided = cella::sim::run_scenario(s, 519, cella::sim::RunOptions{});
+  ASSERT_EQ(::setenv("CELLA_ROUTE_GUIDANCE", "off", 1), 0);
   const cella::sim::RunResult with = cella::sim::run_scenario(s, 519, cella::sim::RunOptions{});
   s.planner.visit_weight = 0.0;
   const cella::sim::RunResult without = cella::sim::run_scenario(s, 519, cella::sim::RunOptions{});
+  const cella::sim::RunResult without_guided = [&] {
+    ::unsetenv("CELLA_ROUTE_GUIDANCE");
+    return cella::sim::run_scenario(s, 519, cella::sim::RunOptions{});
+  }();
   EXPECT_TRUE(with.success) << with.outcome;
   EXPECT_EQ(with.collisions, 0);
   EXPECT_FALSE(without.success) << "world 519 no longer shows the sweep: pick another";
+  EXPECT_TRUE(guided.success) << guided.outcome;
+  EXPECT_TRUE(without_guided.success) << without_guided.outcome;
+  EXPECT_EQ(guided.collisions + without_guided.collisions, 0);
 }
 
 }  // namespace

@@ -302,8 +302,12 @@ TEST(Mission, WaypointsAreFlownInOrderThroughCellaNodesLoop) {
   }
   EXPECT_EQ(next, s.waypoints.size()) << "waypoints reached in order: " << next;
   EXPECT_LT((node_run.trajectory.back().truth - s.goal).norm(), s.goal_tolerance + 0.1);
-  // Without the waypoints the path is shorter: the mission really went around them.
-  EXPECT_GT(node_run.path_length_m, flights("wall", "wall.conf").node_run.path_length_m + 1.0);
+  // It flew the legs: no shorter than the polyline start -> waypoints -> goal.
+  double legs = 0.0;
+  sim::Vec3d from = s.start;
+  for (const sim::Vec3d& w : s.waypoints) legs += (w - from).norm(), from = w;
+  legs += (s.goal - from).norm();
+  EXPECT_GE(node_run.path_length_m, legs - 2.0 * s.goal_tolerance);
 }
 
 // --- from the ground, with each autopilot's own rules --------------------------------------

@@ -168,8 +168,8 @@ TEST(Scenario, TheReadmeExampleIsAValidScenario) {
   EXPECT_EQ(s.name, "wall");
   EXPECT_TRUE(s.world.grid != nullptr);
   EXPECT_TRUE(s.world.octree != nullptr);
-  EXPECT_EQ(s.world.boxes.size(), 2u);
-  EXPECT_EQ(s.camera.width, 24);
+  EXPECT_EQ(s.world.boxes.size(), 6u);  // wall, box, beam and the door frame's two posts and lintel
+  EXPECT_EQ(s.camera.width, 320);
   EXPECT_FALSE(s.planner.unknown_is_free);  // the documented default: only known-free space is committed
   EXPECT_EQ(s.planner.escape_z_levels, 0);
 }
