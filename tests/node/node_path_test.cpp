@@ -195,45 +195,52 @@ struct Sent {
   float max_reported_altitude = 0;  ///< m, ENU z from LOCAL_POSITION_NED
 };
 
-Sent read_tlog(const std::string& path, std::uint16_t end_command) {
+// Each frame of a run's .tlog (8-byte stamp + frame records), in order.
+template <class F>
+void for_each_frame(const std::string& path, F&& f) {
   std::ifstream in(path, std::ios::binary);
   const std::vector<std::uint8_t> bytes{std::istreambuf_iterator<char>(in), {}};
-  namespace mav = drivers::mavlink;
-  mav::Parser parser;
-  Sent out;
+  drivers::mavlink::Parser parser;
   std::size_t at = 0;
-  float altitude = 0;
   while (at + 8 + 12 <= bytes.size()) {
-    const std::uint8_t* f = bytes.data() + at + 8;
-    const std::size_t n = 10u + f[1] + 2u + ((f[2] & 1u) ? 13u : 0u);
-    if (f[0] != 0xFD || at + 8 + n > bytes.size()) break;
-    parser.push(f, n, [&](const mav::Frame& fr, mav::ParseResult r) {
-      if (r != mav::ParseResult::Frame) return;
-      mav::LocalPositionNed lp;
-      if (fr.compid == 1 && mav::decode_message(fr, lp)) {
-        altitude = -lp.z;
-        if (out.takeoff_commands > 0 && altitude >= out.takeoff_altitude - 0.3f) out.climbed = true;
-        out.max_reported_altitude = std::max(out.max_reported_altitude, altitude);
-      }
-      if (fr.compid != 191) return;  // the companion's frames
-      mav::SetPositionTargetLocalNed sp;
-      mav::CommandLong cmd;
-      if (mav::decode_message(fr, sp)) {
-        ++out.setpoints;
-        if (out.end_commands > 0) ++out.setpoints_after_end;
-        if (out.takeoff_commands > 0 && !out.climbed) ++out.setpoints_during_climb;
-        for (float v : {sp.x, sp.y, sp.z, sp.vx, sp.vy, sp.vz, sp.afx, sp.afy, sp.afz, sp.yaw})
-          if (!std::isfinite(v)) ++out.non_finite;
-      } else if (mav::decode_message(fr, cmd) && cmd.command == end_command &&
-                 !(end_command == mav::kCmdComponentArmDisarm && cmd.param[0] != 0.0f)) {  // a disarm
-        ++out.end_commands;
-      } else if (mav::decode_message(fr, cmd) && cmd.command == mav::kCmdNavTakeoff) {
-        ++out.takeoff_commands;
-        out.takeoff_altitude = cmd.param[6];
-      }
+    const std::uint8_t* p = bytes.data() + at + 8;
+    const std::size_t n = 10u + p[1] + 2u + ((p[2] & 1u) ? 13u : 0u);
+    if (p[0] != 0xFD || at + 8 + n > bytes.size()) break;
+    parser.push(p, n, [&](const drivers::mavlink::Frame& fr, drivers::mavlink::ParseResult r) {
+      if (r == drivers::mavlink::ParseResult::Frame) f(fr);
     });
     at += 8 + n;
   }
+}
+
+Sent read_tlog(const std::string& path, std::uint16_t end_command) {
+  namespace mav = drivers::mavlink;
+  Sent out;
+  float altitude = 0;
+  for_each_frame(path, [&](const mav::Frame& fr) {
+    mav::LocalPositionNed lp;
+    if (fr.compid == 1 && mav::decode_message(fr, lp)) {
+      altitude = -lp.z;
+      if (out.takeoff_commands > 0 && altitude >= out.takeoff_altitude - 0.3f) out.climbed = true;
+      out.max_reported_altitude = std::max(out.max_reported_altitude, altitude);
+    }
+    if (fr.compid != 191) return;  // the companion's frames
+    mav::SetPositionTargetLocalNed sp;
+    mav::CommandLong cmd;
+    if (mav::decode_message(fr, sp)) {
+      ++out.setpoints;
+      if (out.end_commands > 0) ++out.setpoints_after_end;
+      if (out.takeoff_commands > 0 && !out.climbed) ++out.setpoints_during_climb;
+      for (float v : {sp.x, sp.y, sp.z, sp.vx, sp.vy, sp.vz, sp.afx, sp.afy, sp.afz, sp.yaw})
+        if (!std::isfinite(v)) ++out.non_finite;
+    } else if (mav::decode_message(fr, cmd) && cmd.command == end_command &&
+               !(end_command == mav::kCmdComponentArmDisarm && cmd.param[0] != 0.0f)) {  // a disarm
+      ++out.end_commands;
+    } else if (mav::decode_message(fr, cmd) && cmd.command == mav::kCmdNavTakeoff) {
+      ++out.takeoff_commands;
+      out.takeoff_altitude = cmd.param[6];
+    }
+  });
   return out;
 }
 
@@ -458,32 +465,22 @@ struct MissionFrames {
 };
 
 MissionFrames read_mission_frames(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  const std::vector<std::uint8_t> bytes{std::istreambuf_iterator<char>(in), {}};
   namespace mav = drivers::mavlink;
-  mav::Parser parser;
   MissionFrames out;
-  std::size_t at = 0;
-  while (at + 8 + 12 <= bytes.size()) {
-    const std::uint8_t* f = bytes.data() + at + 8;
-    const std::size_t n = 10u + f[1] + 2u + ((f[2] & 1u) ? 13u : 0u);
-    if (f[0] != 0xFD || at + 8 + n > bytes.size()) break;
-    parser.push(f, n, [&](const mav::Frame& fr, mav::ParseResult r) {
-      if (r != mav::ParseResult::Frame || fr.compid != 191) return;
-      mav::MissionRequestList list;
-      mav::MissionRequestInt req;
-      mav::MissionAck ack;
-      mav::MissionItemReached reached;
-      mav::CommandAck cack;
-      if (mav::decode_message(fr, list)) ++out.list_requests;
-      if (mav::decode_message(fr, req)) ++out.item_requests;
-      if (mav::decode_message(fr, ack) && ack.type == 0) ++out.acks_accepted;
-      if (mav::decode_message(fr, reached)) out.reached.push_back(reached.seq);
-      if (mav::decode_message(fr, cack) && cack.command == mav::kCmdDoReposition && cack.result == 0)
-        ++out.goto_acks_accepted;
-    });
-    at += 8 + n;
-  }
+  for_each_frame(path, [&](const mav::Frame& fr) {
+    if (fr.compid != 191) return;
+    mav::MissionRequestList list;
+    mav::MissionRequestInt req;
+    mav::MissionAck ack;
+    mav::MissionItemReached reached;
+    mav::CommandAck cack;
+    if (mav::decode_message(fr, list)) ++out.list_requests;
+    if (mav::decode_message(fr, req)) ++out.item_requests;
+    if (mav::decode_message(fr, ack) && ack.type == 0) ++out.acks_accepted;
+    if (mav::decode_message(fr, reached)) out.reached.push_back(reached.seq);
+    if (mav::decode_message(fr, cack) && cack.command == mav::kCmdDoReposition && cack.result == 0)
+      ++out.goto_acks_accepted;
+  });
   return out;
 }
 

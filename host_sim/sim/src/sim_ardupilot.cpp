@@ -34,18 +34,7 @@ double wrap_pi(double a) {
 
 template <class M>
 void SimArduPilot::send(const M& m) {
-  mav::FrameHeader h;
-  h.seq = seq_++;
-  h.sysid = sysid_;
-  h.compid = 1;  // MAV_COMP_ID_AUTOPILOT1
-  std::uint8_t buf[mav::kMaxFrameLen];
-  const std::size_t n = mav::encode_message(h, m, buf, sizeof buf);
-  std::size_t off = 0;
-  while (off < n) {
-    const auto io = serial_.write(buf + off, n - off);
-    if (io.status != port::SerialStatus::Ok || io.bytes == 0) break;
-    off += io.bytes;
-  }
+  write_mavlink(serial_, sysid_, 1, seq_, m);  // MAV_COMP_ID_AUTOPILOT1
 }
 
 void SimArduPilot::ack(std::uint16_t command, std::uint8_t result, const mav::Frame& to) {

@@ -34,18 +34,7 @@ Vec3d ned_to_enu(double n, double e, double d) {
 
 template <class M>
 void SimPx4::send(const M& m) {
-  mav::FrameHeader h;
-  h.seq = seq_++;
-  h.sysid = sysid_;
-  h.compid = 1;  // MAV_COMP_ID_AUTOPILOT1
-  std::uint8_t buf[mav::kMaxFrameLen];
-  const std::size_t n = mav::encode_message(h, m, buf, sizeof buf);
-  std::size_t off = 0;
-  while (off < n) {
-    const auto io = serial_.write(buf + off, n - off);
-    if (io.status != port::SerialStatus::Ok || io.bytes == 0) break;  // link full: the frame is cut
-    off += io.bytes;
-  }
+  write_mavlink(serial_, sysid_, 1, seq_, m);  // MAV_COMP_ID_AUTOPILOT1
 }
 
 void SimPx4::ack(std::uint16_t command, std::uint8_t result) {

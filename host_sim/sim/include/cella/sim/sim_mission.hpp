@@ -25,6 +25,26 @@
 
 namespace cella::sim {
 
+/// Writes `m` to `serial` as one MAVLink 2 frame from (sysid, compid), sequence `seq` (then
+/// counted on): how the simulated autopilots and their routed ground station send. A full link
+/// cuts the frame, as an overrun UART does. O(frame).
+template <class M>
+void write_mavlink(port::SerialStream& serial, std::uint8_t sysid, std::uint8_t compid, std::uint8_t& seq,
+                   const M& m) {
+  drivers::mavlink::FrameHeader h;
+  h.seq = seq++;
+  h.sysid = sysid;
+  h.compid = compid;
+  std::uint8_t buf[drivers::mavlink::kMaxFrameLen];
+  const std::size_t n = drivers::mavlink::encode_message(h, m, buf, sizeof buf);
+  std::size_t off = 0;
+  while (off < n) {
+    const auto io = serial.write(buf + off, n - off);
+    if (io.status != port::SerialStatus::Ok || io.bytes == 0) break;
+    off += io.bytes;
+  }
+}
+
 class SimMission {
  public:
   // PX4 SITL's default origin (Zurich), for missions in global frames.
@@ -83,18 +103,7 @@ class SimMission {
   /// the autopilot routes on. O(frame).
   template <class M>
   static void send_as_ground_station(port::SerialStream& serial, std::uint8_t& seq, const M& m) {
-    drivers::mavlink::FrameHeader h;
-    h.seq = seq++;
-    h.sysid = 255;
-    h.compid = 190;  // MAV_COMP_ID_MISSIONPLANNER
-    std::uint8_t buf[drivers::mavlink::kMaxFrameLen];
-    const std::size_t n = drivers::mavlink::encode_message(h, m, buf, sizeof buf);
-    std::size_t off = 0;
-    while (off < n) {
-      const auto io = serial.write(buf + off, n - off);
-      if (io.status != port::SerialStatus::Ok || io.bytes == 0) break;  // link full: the frame is cut
-      off += io.bytes;
-    }
+    write_mavlink(serial, 255, 190, seq, m);  // MAV_COMP_ID_MISSIONPLANNER
   }
 
   std::vector<drivers::mavlink::MissionItemInt> items;
