@@ -127,6 +127,17 @@ TEST(NodeConfig, MissionWaypointsAndEndAreParsed) {
   expect_error(std::string(kMinimal) + "[mission]\nend = crash\n", "[mission] end: 'crash' is not one of");
 }
 
+TEST(NodeConfig, GiveUpIsNeverOrAtLeastASecond) {
+  ConfigError e;
+  EXPECT_DOUBLE_EQ(parse(kMinimal, e)->give_up_after_s, 0.0) << "keeps trying by default";
+  const auto c = parse(std::string(kMinimal) + "[mission]\ngive_up_after = 30\n", e);
+  ASSERT_TRUE(c) << e.message;
+  EXPECT_DOUBLE_EQ(c->give_up_after_s, 30.0);
+  expect_error(std::string(kMinimal) + "[mission]\ngive_up_after = 0.5\n",
+               "t.conf:8: [mission] give_up_after: 0 (never) or 1 .. 3600 s");
+  expect_error(std::string(kMinimal) + "[mission]\ngive_up_after = 4000\n", "[mission] give_up_after: 4000");
+}
+
 TEST(NodeConfig, TheAutopilotsMissionNeedsNoGoal) {
   ConfigError e;
   EXPECT_EQ(parse(kMinimal, e)->mission_source, NodeConfig::MissionSource::Config);

@@ -646,3 +646,62 @@ INSTANTIATE_TEST_SUITE_P(
     [](const ::testing::TestParamInfo<StopCase>& i) { return std::string(i.param.name); });
 
 }  // namespace
+
+namespace {
+
+// A goal it cannot reach: the UAV starts inside a closed room (walls far taller than it may
+// climb). With [mission] give_up_after = 20 the planner gives up once 20 s pass without the
+// distance to the goal shrinking by 0.5 m, and the mission ends as configured: PX4 lands it in
+// the room. Without give_up_after it keeps trying until the run's time limit.
+TEST(GiveUp, ABoxedInUavEndsTheMissionAsConfigured) {
+  const std::string room = R"(name: room
+vehicle: uav
+seed: 3
+start: [0, 0, 2.5]
+goal: [7, 0, 2.5]
+time_limit: 90
+give_up_after: 20
+mission_end: land
+world:
+  ground: 0
+  primitives:
+    - box: {min: [2.0, -2.3, 0], max: [2.3, 2.3, 30]}
+    - box: {min: [-2.3, -2.3, 0], max: [-2.0, 2.3, 30]}
+    - box: {min: [-2.3, 2.0, 0], max: [2.3, 2.3, 30]}
+    - box: {min: [-2.3, -2.3, 0], max: [2.3, -2.0, 30]}
+sensor: {type: depth_camera, fov_deg: [87, 58], resolution: [24, 18], range: 5, rate_hz: 10,
+         noise_std: 0.005, dropout: 0.01}
+planner: {kind: cell_astar, rate_hz: 10, grid: 0.25, big_step: 1.0, cell_size: 7, avoidance_range: 3.0}
+uav: {radius: 0.35, max_speed_xy: 1.0}
+)";
+  const sim::Scenario s = sim::parse_scenario(room, std::string(CELLA_SCENARIOS) + "/room.yaml");
+  const std::string conf = read_text(std::string(CELLA_NODE_CONFS) + "/wall.conf") +
+                           "\n[mission]\nend = land\ngive_up_after = 20\n";
+  ::testing::internal::CaptureStderr();
+  const sim::RunResult run = fly_node(s, s.seed, conf, capture_dir("give_up"));
+  const std::string log = ::testing::internal::GetCapturedStderr();
+  EXPECT_NE(run.outcome, "arrived");
+  EXPECT_EQ(run.collisions, 0);
+  EXPECT_NE(log.find("giving up on (7.00, 0.00, 2.50): no progress"), std::string::npos) << log;
+  const Sent sent = read_tlog(run.mavlink_capture, drivers::mavlink::kCmdNavLand);
+  EXPECT_GE(sent.end_commands, 1);
+  EXPECT_EQ(sent.setpoints_after_end, 0);
+  EXPECT_EQ(sent.non_finite, 0);
+  ASSERT_FALSE(run.trajectory.empty());
+  const auto& last = run.trajectory.back();
+  EXPECT_LT(last.truth.z(), 0.1) << "landed in the room";
+  EXPECT_LT(last.truth.head<2>().norm(), 2.0);
+  // The same scenario without give-up keeps trying to the end: no end command at all.
+  sim::Scenario keep = s;
+  keep.give_up_after = 0.0;
+  const std::string keep_conf =
+      read_text(std::string(CELLA_NODE_CONFS) + "/wall.conf") + "\n[mission]\nend = land\n";
+  const sim::RunResult kept = fly_node(keep, keep.seed, keep_conf, capture_dir("keep_trying"));
+  EXPECT_EQ(read_tlog(kept.mavlink_capture, drivers::mavlink::kCmdNavLand).end_commands, 0);
+  EXPECT_GT(kept.trajectory.back().truth.z(), 1.0) << "still in the air, trying";
+  // cella-sim's companion gives up alike.
+  const sim::RunResult sim_run = sim::run_scenario(s, s.seed, sim::RunOptions{});
+  EXPECT_EQ(sim_run.setpoint_hash, run.setpoint_hash);
+}
+
+}  // namespace

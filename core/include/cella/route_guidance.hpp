@@ -614,7 +614,7 @@ struct NoRouteGuidance {
 /// planner's own goal still decides arrival). Cost: RouteGuidance::step plus Search::aim (O(1)).
 template <class Guidance, class Search, class Map>
 GuidanceStep guide(Guidance& guidance, Search& search, const Map& map, const Vec3& position) {
-  const GuidanceStep g = guidance.step(map, position);
+  GuidanceStep g = guidance.step(map, position);
   if (g.error == GuidanceError::None) {
     (void)search.aim(position, g.target, g.route_left, g.route_id);
   }

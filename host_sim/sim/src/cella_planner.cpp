@@ -237,6 +237,7 @@ class RuntimeCompanion final : public Companion, private drivers::RuntimeObserve
     rc.max_speed = static_cast<float>(s.car.max_speed);
     rc.max_steer = static_cast<float>(s.car.max_steer_deg * M_PI / 180.0);
     (void)drivers::mission_end_from_name(s.mission_end.c_str(), rc.mission_end);  // checked by the parser
+    rc.give_up_after_s = static_cast<float>(s.give_up_after);
     if (runtime_->configure(rc) != drivers::RuntimeError::None)
       throw std::runtime_error(s.file + ": planner.rate_hz: no schedule fits it");
     runtime_->add_point_source(l.points);

@@ -276,7 +276,7 @@ Scenario from_yaml(const YAML::Node& root, const std::string& file) {
           "start_yaw_deg", "goal_tolerance", "time_limit",     "physics_hz", "world",
           "sensor",        "estimate",       "planner",        "uav",        "car",
           "mission_end",   "waypoints",      "mission_source", "goto",       "start_on_ground",
-          "autopilot"});
+          "autopilot",     "give_up_after"});
   s.name = f.has("name") ? f.text("name") : std::filesystem::path(file).stem().string();
   const auto v = f.text("vehicle");
   if (v == "uav") {
@@ -330,6 +330,9 @@ Scenario from_yaml(const YAML::Node& root, const std::string& file) {
     if (s.mission_source != "config" && s.mission_source != "autopilot")
       f.fail(f.get("mission_source"), "mission_source", "must be 'config' or 'autopilot'");
   }
+  f.num("give_up_after", s.give_up_after, 0.0);
+  if (s.give_up_after != 0.0 && !(s.give_up_after >= 1.0 && s.give_up_after <= 3600.0))
+    f.fail(f.get("give_up_after"), "give_up_after", "must be 0 (never) or 1 .. 3600 s");
   if (f.has("goto")) {
     const Fields g(f.get("goto"), file, "goto");
     g.only({"time", "position"});

@@ -258,6 +258,7 @@ std::optional<NodeConfig> load_node_config(IniFile& ini, ConfigError& error) {
                    {"autopilot", NodeConfig::MissionSource::Autopilot}},
                c.mission_source) &&
       r.number("mission", "takeoff_altitude", 0.0, 1e4, c.takeoff_altitude_m) &&
+      r.number("mission", "give_up_after", 0.0, 3600.0, c.give_up_after_s) &&
       r.choice("mission", "end",
                std::map<std::string, drivers::MissionEnd>{{"hold", drivers::MissionEnd::Hold},
                                                           {"land", drivers::MissionEnd::Land},
@@ -268,6 +269,11 @@ std::optional<NodeConfig> load_node_config(IniFile& ini, ConfigError& error) {
       r.number("goal", "z", -1e4, 1e4, c.goal_z);
   if (!ok) return std::nullopt;
 
+  if (c.give_up_after_s > 0.0 && c.give_up_after_s < 1.0) {
+    error.message = where(ini, ini.find("mission", "give_up_after")->line) +
+                    "[mission] give_up_after: 0 (never) or 1 .. 3600 s";
+    return std::nullopt;
+  }
   const bool from_autopilot = c.mission_source == NodeConfig::MissionSource::Autopilot;
   if (from_autopilot && ini.find("mission", "waypoints") != nullptr) {
     error.message = where(ini, ini.find("mission", "waypoints")->line) +

@@ -112,6 +112,7 @@ struct NodeConfig {
   enum class MissionSource : std::uint8_t { Config, Autopilot } mission_source = MissionSource::Config;
   std::vector<std::array<double, 3>> waypoints;                 ///< flown in order before [goal] (ENU, m)
   drivers::MissionEnd mission_end = drivers::MissionEnd::Hold;  ///< at the goal and on shutdown
+  double give_up_after_s = 0.0;  ///< no progress for this long ends the mission (0: never)
   /// UAV starting on the ground: the altitude (m, ENU z above home) it takes off to (ArduCopter:
   /// NAV_TAKEOFF; PX4: the navigator's TakeOff climb in OFFBOARD). 0: it starts in the air.
   double takeoff_altitude_m = 0.0;

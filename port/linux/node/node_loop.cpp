@@ -161,6 +161,7 @@ std::unique_ptr<NodeLoop> NodeLoop::open(const NodeConfig& c, OpenError& error, 
   rc.max_speed = static_cast<float>(c.max_speed_mps);
   rc.max_steer = static_cast<float>(c.max_steer_rad);
   rc.mission_end = c.mission_end;
+  rc.give_up_after_s = static_cast<float>(c.give_up_after_s);
   static_assert(
       kMaxMissionWaypoints == UavRuntime::kMaxWaypoints && kMaxMissionWaypoints == CarRuntime::kMaxWaypoints,
       "[mission] waypoints' limit is the runtime's");
@@ -291,6 +292,10 @@ void NodeLoop::Log::on_mission(const drivers::MissionNote& m) {
       break;
     case Kind::GoToRefused:
       log_line("go to (%.2f, %.2f, %.2f) refused: the mission has ended", x, y, z);
+      break;
+    case Kind::GaveUp:
+      log_line("giving up on (%.2f, %.2f, %.2f): no progress in [mission] give_up_after; ending with %s", x,
+               y, z, drivers::to_string(m.end));
       break;
   }
 }

@@ -24,7 +24,8 @@
 //                          mission download is tried again
 // At the goal the mission ends as configured (RuntimeConfig::mission_end, or the downloaded
 // mission's last NAV_LAND / NAV_RETURN_TO_LAUNCH): hold, land or return to launch (the link
-// sends the command and stops streaming), or stop and disarm a car.
+// sends the command and stops streaming), or stop and disarm a car; the same when the planner
+// gives up (RuntimeConfig::give_up_after_s without progress).
 // With a MissionClient (set_mission_client) the link task also runs the mission protocol: the
 // autopilot's mission is downloaded once the autopilot is up and flown in place of the
 // requested one, its progress reported back (MISSION_CURRENT, MISSION_ITEM_REACHED); a ground
@@ -59,6 +60,10 @@ struct RuntimeConfig {
   /// At the goal: hold there (streaming), land or return to launch (UAV), stop and disarm
   /// (car). A UAV may not disarm in the air, a car cannot land: configure() refuses those.
   MissionEnd mission_end = MissionEnd::Hold;
+  /// The planner gives up (and the mission ends as configured) when, while the vehicle follows,
+  /// its distance to the waypoint flown to has not shrunk by kGiveUpProgress for this long:
+  /// boxed in, or circling a goal it cannot reach. 0: never (it keeps trying); else 1 .. 3600 s.
+  float give_up_after_s = 0.0f;
 };
 
 enum class RuntimeError : std::uint8_t {
@@ -66,6 +71,7 @@ enum class RuntimeError : std::uint8_t {
   BadRate = 1,        ///< plan_rate_hz outside 1 .. 1000 or not finite
   BadCarLimits = 2,   ///< a car's max_speed or max_steer not positive and finite
   BadMissionEnd = 3,  ///< Land / ReturnToLaunch for a car, Disarm for a UAV
+  BadGiveUp = 4,      ///< give_up_after_s not 0 and not in 1 .. 3600
 };
 
 struct RuntimeCounters {
@@ -104,6 +110,7 @@ struct MissionNote {
     DownloadFailed,  ///< `error`; tried again at the next status period
     GoTo,            ///< a ground station's destination `position`, flown now
     GoToRefused,     ///< `position` not finite, or the mission ended in a landing / disarm
+    GaveUp,          ///< no progress toward `position` for give_up_after_s: the mission ends
   };
   Kind kind = Kind::Downloaded;
   std::size_t count = 0;
@@ -141,6 +148,7 @@ class VehicleRuntime {
   static constexpr std::uint32_t kStatusPeriodUs = 5000000;
   static constexpr std::size_t kTaskCount = 4;
   static constexpr std::size_t kMaxWaypoints = 16;  ///< a mission's waypoints, the goal included
+  static constexpr float kGiveUpProgress = 0.5f;    ///< m closer that counts as progress
   static_assert(MissionClient::kMaxWaypoints <= kMaxWaypoints, "a downloaded mission fits");
 
   /// How often a task of the table runs.
@@ -171,6 +179,9 @@ class VehicleRuntime {
              : config.mission_end == MissionEnd::Disarm) {
       return RuntimeError::BadMissionEnd;
     }
+    if (config.give_up_after_s != 0.0f &&
+        !(config.give_up_after_s >= 1.0f && config.give_up_after_s <= 3600.0f))
+      return RuntimeError::BadGiveUp;
     const auto plan_period =
         static_cast<std::uint32_t>(std::lround(1.0e6 / static_cast<double>(config.plan_rate_hz)));
     const std::uint32_t per_plan = (plan_period + kMaxTickUs - 1u) / kMaxTickUs;
@@ -405,6 +416,7 @@ class VehicleRuntime {
         if (from_autopilot_) mission_->set_current(waypoint_);
       }
     }
+    watch_progress(r.following && !ended_ && goal_handed_, p.position, now);
     if (!ended_ || mission_end_ == MissionEnd::Hold) {
       send(u.step.setpoint);
     } else if (kCar && actuation_ != nullptr) {
@@ -442,6 +454,30 @@ class VehicleRuntime {
     }
   }
 
+  // The give-up watch: the least distance to the waypoint flown to, and when it last shrank by
+  // kGiveUpProgress. A new waypoint, or not following, starts it again. O(1).
+  void watch_progress(bool watching, const Vec3& position, port::Micros now) {
+    if (!watching || config_.give_up_after_s <= 0.0f) {
+      watch_waypoint_ = kNoWaypoint;
+      return;
+    }
+    const float d = (waypoints_[waypoint_] - position).norm();
+    if (watch_waypoint_ != waypoint_ || d <= best_distance_ - kGiveUpProgress) {
+      watch_waypoint_ = waypoint_;
+      best_distance_ = d;
+      progress_at_ = now;
+      return;
+    }
+    const auto limit = static_cast<port::Micros>(static_cast<double>(config_.give_up_after_s) * 1e6);
+    if (now - progress_at_ < limit) return;
+    MissionNote note;
+    note.kind = MissionNote::Kind::GaveUp;
+    note.position = waypoints_[waypoint_];
+    note.end = mission_end_;
+    if (observer_ != nullptr) observer_->on_mission(note);
+    end_mission();
+  }
+
   void status() {
     if (observer_ != nullptr) observer_->on_status();
     if (download_failure_told_) {  // try the download again
@@ -475,6 +511,10 @@ class VehicleRuntime {
   MissionClient* mission_ = nullptr;
   bool download_ = false, download_asked_ = false, download_failure_told_ = false;
   bool from_autopilot_ = false;  ///< the mission flown is the downloaded one (progress is reported)
+  static constexpr std::size_t kNoWaypoint = ~std::size_t{0};
+  std::size_t watch_waypoint_ = kNoWaypoint;  ///< the give-up watch's waypoint
+  float best_distance_ = 0.0f;
+  port::Micros progress_at_ = 0;
   float yaw_ = 0.0f;
   bool have_yaw_ = false;
   LinkState last_link_state_ = LinkState::WaitingForAutopilot;

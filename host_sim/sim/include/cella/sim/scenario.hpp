@@ -146,6 +146,9 @@ struct Scenario {
   /// the simulated autopilot's mission, which the companion downloads (cella_node: [mission]
   /// source).
   std::string mission_source = "config";
+  /// s without progress toward the waypoint flown to before the planner gives up and the
+  /// mission ends as mission_end says (linked runs; 0: never). cella_node: [mission] give_up_after.
+  double give_up_after = 0.0;
   /// A ground station's go-to (linked runs): at `goto_time_s` (>= 0) the companion is sent to
   /// `goto_position`, which becomes the mission's end.
   double goto_time_s = -1.0;
