@@ -305,6 +305,20 @@ void OffboardLink::enter(LinkState s, port::Micros now) {
   }
 }
 
+// The request in flight (mode, arm, take-off): sent again when its retry is due, its ack did not
+// come, or the HEARTBEAT never showed what was accepted. O(1).
+void OffboardLink::retry_request(port::Micros now) {
+  if (retry_at_ != 0 && now >= retry_at_) {
+    send_request(now);
+  } else if (awaiting_ack_ && now >= request_deadline_) {
+    ++counters_.ack_timeouts;
+    send_request(now);
+  } else if (ack_accepted_ && now >= request_deadline_) {
+    ++counters_.confirm_timeouts;
+    send_request(now);
+  }
+}
+
 void OffboardLink::poll() {
   const port::Micros now = clock_.now_us();
   std::uint8_t in[kMaxReadPerPoll];
@@ -741,15 +755,7 @@ void OffboardLink::run_state(port::Micros now) {
         enter(LinkState::RequestingMode, now);
         break;
       }
-      if (retry_at_ != 0 && now >= retry_at_) {
-        send_request(now);
-      } else if (awaiting_ack_ && now >= request_deadline_) {
-        ++counters_.ack_timeouts;
-        send_request(now);
-      } else if (ack_accepted_ && now >= request_deadline_) {
-        ++counters_.confirm_timeouts;
-        send_request(now);
-      }
+      retry_request(now);
       break;
     }
     case LinkState::TakingOff:
@@ -764,15 +770,7 @@ void OffboardLink::run_state(port::Micros now) {
         enter(LinkState::Active, now);
         break;
       }
-      if (retry_at_ != 0 && now >= retry_at_) {
-        send_request(now);
-      } else if (awaiting_ack_ && now >= request_deadline_) {
-        ++counters_.ack_timeouts;
-        send_request(now);
-      } else if (ack_accepted_ && now >= request_deadline_) {
-        ++counters_.confirm_timeouts;
-        send_request(now);
-      }
+      retry_request(now);
       break;
     case LinkState::Active:
       if (!mode_shown() || (config_.arm && !armed_shown())) {

@@ -325,15 +325,7 @@ void SimArduPilot::poll(port::Micros now, const Vec3d& est_position, const Vec3d
   const std::int64_t stamp_us = static_cast<std::int64_t>(now) + clock_offset_us_;
   const auto boot_ms = static_cast<std::uint32_t>((stamp_us > 0 ? stamp_us : 0) / 1000);
   if (lp_interval_ != 0 && now >= next_lp_) {
-    mav::LocalPositionNed lp;
-    lp.time_boot_ms = boot_ms;
-    lp.x = static_cast<float>(est_position.y());
-    lp.y = static_cast<float>(est_position.x());
-    lp.z = static_cast<float>(-est_position.z());
-    lp.vx = static_cast<float>(est_velocity.y());
-    lp.vy = static_cast<float>(est_velocity.x());
-    lp.vz = static_cast<float>(-est_velocity.z());
-    send(lp);
+    send(local_position_ned(est_position, est_velocity, boot_ms));
     ++counters_.positions_sent;
     next_lp_ = now + lp_interval_;
   }

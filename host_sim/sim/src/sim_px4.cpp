@@ -242,15 +242,9 @@ void SimPx4::poll(port::Micros now, const Vec3d& est_position, const Vec3d& est_
     next_heartbeat_us_ = now + 1000000;
   }
   if (now >= next_position_us_) {
-    mav::LocalPositionNed lp;
     const std::int64_t stamp_us = static_cast<std::int64_t>(now) + clock_offset_us_;
-    lp.time_boot_ms = static_cast<std::uint32_t>((stamp_us > 0 ? stamp_us : 0) / 1000);
-    lp.x = static_cast<float>(est_position.y());
-    lp.y = static_cast<float>(est_position.x());
-    lp.z = static_cast<float>(-est_position.z());
-    lp.vx = static_cast<float>(est_velocity.y());
-    lp.vy = static_cast<float>(est_velocity.x());
-    lp.vz = static_cast<float>(-est_velocity.z());
+    const mav::LocalPositionNed lp = local_position_ned(
+        est_position, est_velocity, static_cast<std::uint32_t>((stamp_us > 0 ? stamp_us : 0) / 1000));
     send(lp);
     mav::Attitude att;  // PX4 streams it with the position (yaw only: the model is level enough)
     att.time_boot_ms = lp.time_boot_ms;

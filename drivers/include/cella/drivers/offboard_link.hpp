@@ -375,6 +375,7 @@ class OffboardLink {
   void emit(port::Micros now);
   void start_request(port::Micros now);
   void send_request(port::Micros now);
+  void retry_request(port::Micros now);
   [[nodiscard]] bool mode_shown() const;
   [[nodiscard]] bool armed_shown() const;
   /// ArduCopter with a take-off configured and the pose below takeoff_altitude - tolerance.

@@ -6,12 +6,27 @@
 
 #include <cstdint>
 
+#include "cella/drivers/mavlink_messages.hpp"
 #include "cella/drivers/setpoint_hash.hpp"
 #include "cella/port/clock.hpp"
 #include "cella/sim/sim_mission.hpp"
 #include "cella/sim/vehicles.hpp"
 
 namespace cella::sim {
+
+/// LOCAL_POSITION_NED of an ENU estimate, as both autopilots report it. O(1).
+inline drivers::mavlink::LocalPositionNed local_position_ned(const Vec3d& p, const Vec3d& v,
+                                                             std::uint32_t time_boot_ms) {
+  drivers::mavlink::LocalPositionNed lp;
+  lp.time_boot_ms = time_boot_ms;
+  lp.x = static_cast<float>(p.y());
+  lp.y = static_cast<float>(p.x());
+  lp.z = static_cast<float>(-p.z());
+  lp.vx = static_cast<float>(v.y());
+  lp.vy = static_cast<float>(v.x());
+  lp.vz = static_cast<float>(-v.z());
+  return lp;
+}
 
 class SimAutopilot {
  public:
