@@ -30,6 +30,10 @@ TEST(NodeConfig, TheShippedExampleLoads) {
   EXPECT_EQ(c->cell_size, 7);
   EXPECT_DOUBLE_EQ(c->view_half_angle_rad, 0.75);
   EXPECT_DOUBLE_EQ(c->visit_weight, 0.2);
+  EXPECT_TRUE(c->route_guidance);
+  const auto unguided = parse(std::string(kMinimal) + "[planner]\nroute_guidance = off\n", e);
+  ASSERT_TRUE(unguided) << e.message;
+  EXPECT_FALSE(unguided->route_guidance);
   EXPECT_EQ(c->points_bind, "127.0.0.1");
   ASSERT_EQ(c->points_allow_from.size(), 1u);
 }
@@ -86,6 +90,8 @@ TEST(NodeConfig, ErrorsNameFileLineAndKey) {
                "[vehicle] view_half_angle: 0 is out of range");
   expect_error(std::string(kMinimal) + "[planner]\ncell_size = 1\n",
                "[planner] cell_size: 1 is out of range");
+  expect_error(std::string(kMinimal) + "[planner]\nroute_guidance = maybe\n",
+               "[planner] route_guidance: 'maybe' is not one of off, on");
   expect_error(std::string(kMinimal) + "[mavlink]\nsigning_key = 1234\n",
                "signing_key: must be 64 hex digits");
 }

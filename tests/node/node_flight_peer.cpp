@@ -135,7 +135,8 @@ int main(int argc, char** argv) {
       << "\nbig_step = " << s.planner.big_step << "\ngrid = " << s.planner.grid
       << "\navoidance_range = " << s.planner.avoidance_range
       << "\nsafety_margin = " << s.planner.safety_margin << "\ncell_size = " << s.planner.cell_size
-      << "\ngoal_tolerance = " << s.goal_tolerance << "\n"
+      << "\ngoal_tolerance = " << s.goal_tolerance
+      << "\nroute_guidance = " << (s.planner.route_guidance ? "on" : "off") << "\n"
       << "[goal]\nx = " << s.goal.x() << "\ny = " << s.goal.y() << "\nz = " << s.goal.z() << "\n";
   }
 

@@ -78,11 +78,8 @@ TEST(ClosedLoop, UTrapDeadEndIsDetectedAndLeftThroughTheMouth) {
   // detection), when it is out of the cup again (back through the mouth, x < 4) and arrival.
   // The escape's own test: tx2_uav's route guidance leads out of the cup before the stall watch
   // fires (ShippedScenario flies that), so this run flies without it.
-  struct NoGuidance {
-    NoGuidance() { ::setenv("CELLA_ROUTE_GUIDANCE", "off", 1); }
-    ~NoGuidance() { ::unsetenv("CELLA_ROUTE_GUIDANCE"); }
-  } no_guidance;
-  const auto s = load_scenario(scenario_path("u_trap"));
+  auto s = load_scenario(scenario_path("u_trap"));
+  s.planner.route_guidance = false;
   const auto r = run_scenario(s, s.seed, RunOptions{});
   ASSERT_EQ(r.outcome, "arrived");
   double t_enter = -1, t_escape = -1, t_out = -1;

@@ -66,6 +66,10 @@ TEST(Scenario, CompleteFileReadsEveryField) {
   EXPECT_EQ(s.planner.cell_size, 9);
   EXPECT_DOUBLE_EQ(s.planner.w2, 0.5);
   EXPECT_DOUBLE_EQ(s.planner.visit_weight, 0.4);
+  EXPECT_TRUE(s.planner.route_guidance);  // the profile's guidance unless turned off
+  EXPECT_FALSE(parse_scenario(replace(kGood, "visit_weight: 0.4}", "visit_weight: 0.4, route_guidance: false}"),
+                              "off.yaml")
+                   .planner.route_guidance);
   EXPECT_DOUBLE_EQ(s.uav.max_speed_xy, 1.5);
   EXPECT_NEAR(*s.world.raycast(s.start, cella::sim::Vec3d(1, 0, 0), 10), 3.35, 1e-12);
 }
@@ -94,6 +98,8 @@ TEST(Scenario, MistakesNameFileLineAndField) {
       {"time_limit: 90\n", "time_limit: 90\nstart_on_ground: yes please\n", "start_on_ground", 8,
        "true or false"},
       {"time_limit: 90\n", "time_limit: 90\nautopilot: inav\n", "autopilot", 8, "'px4' or 'ardupilot'"},
+      {"visit_weight: 0.4}", "visit_weight: 0.4, route_guidance: off}", "planner.route_guidance", 17,
+       "true or false"},
   };
   for (const auto& c : cases) {
     const auto e = error_of(replace(kGood, c.from, c.to));

@@ -104,9 +104,10 @@ VehicleSettings settings_of(const Scenario& s) {
   v.plane_z = static_cast<float>(s.scanner.mount_height);
   v.max_speed = static_cast<float>(uav ? s.uav.max_speed_xy : s.car.max_speed);
   v.max_accel = static_cast<float>(uav ? s.planner.max_accel : s.car.max_accel);
+  v.route_guidance = s.planner.route_guidance;
   // CELLA_ROUTE_GUIDANCE=off in the environment flies without route guidance (before/after runs).
   const char* guidance = std::getenv("CELLA_ROUTE_GUIDANCE");
-  v.route_guidance = guidance == nullptr || std::string(guidance) != "off";
+  if (guidance != nullptr && std::string(guidance) == "off") v.route_guidance = false;
   return v;
 }
 

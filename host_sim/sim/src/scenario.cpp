@@ -93,6 +93,15 @@ class Fields {
     }
     out = static_cast<int>(v);
   }
+  /// true or false.
+  void boolean(const char* key, bool& out) const {
+    if (!has(key)) return;
+    const auto n = get(key);
+    if (!n.IsScalar() || (n.Scalar() != "true" && n.Scalar() != "false")) {
+      fail(n, path(key), "expected true or false");
+    }
+    out = n.Scalar() == "true";
+  }
   void probability(const char* key, double& out) const {
     num(key, out, 0.0);
     if (has(key) && out >= 1.0) fail(get(key), path(key), "must be in [0, 1)");
@@ -344,10 +353,7 @@ Scenario from_yaml(const YAML::Node& root, const std::string& file) {
   if (f.has("start_on_ground")) {
     if (s.vehicle != VehicleKind::Uav)
       f.fail(f.get("start_on_ground"), "start_on_ground", "only for vehicle: uav");
-    const auto n = f.get("start_on_ground");
-    if (!n.IsScalar() || (n.Scalar() != "true" && n.Scalar() != "false"))
-      f.fail(n, "start_on_ground", "expected true or false");
-    s.start_on_ground = n.Scalar() == "true";
+    f.boolean("start_on_ground", s.start_on_ground);
     if (s.start_on_ground) s.start.z() = 0.0;
   }
   if (f.has("autopilot")) {
@@ -417,7 +423,7 @@ Scenario from_yaml(const YAML::Node& root, const std::string& file) {
     const Fields g(f.get("planner"), file, "planner");
     g.only({"kind", "profile", "rate_hz", "grid", "big_step", "cell_size", "avoidance_range", "w1", "w2",
             "map_resolution", "max_accel", "unknown_is_free", "safety_margin", "stall_steps",
-            "escape_z_levels", "visit_weight"});
+            "escape_z_levels", "visit_weight", "route_guidance"});
     auto& p = s.planner;
     if (g.has("kind")) {
       p.kind = g.text("kind");
@@ -457,13 +463,8 @@ Scenario from_yaml(const YAML::Node& root, const std::string& file) {
     g.integer("escape_z_levels", p.escape_z_levels, 0);
     g.num("visit_weight", p.visit_weight, 0.0);
     if (p.escape_z_levels > 8) g.fail(g.get("escape_z_levels"), "planner.escape_z_levels", "must be <= 8");
-    if (g.has("unknown_is_free")) {
-      const auto n = g.get("unknown_is_free");
-      if (!n.IsScalar() || (n.Scalar() != "true" && n.Scalar() != "false")) {
-        g.fail(n, "planner.unknown_is_free", "expected true or false");
-      }
-      p.unknown_is_free = n.Scalar() == "true";
-    }
+    g.boolean("unknown_is_free", p.unknown_is_free);
+    g.boolean("route_guidance", p.route_guidance);
   }
   if (f.has("uav")) {
     if (s.vehicle != VehicleKind::Uav) f.fail(f.get("uav"), "uav", "only for vehicle: uav");

@@ -251,6 +251,8 @@ std::optional<NodeConfig> load_node_config(IniFile& ini, ConfigError& error) {
       r.number("planner", "visit_weight", 0.0, 100.0, c.visit_weight) &&
       r.integer("planner", "stall_steps", 1, 60000, c.stall_steps) &&
       r.integer("planner", "escape_z_levels", 0, 8, c.escape_z_levels) &&
+      r.choice("planner", "route_guidance", std::map<std::string, bool>{{"on", true}, {"off", false}},
+               c.route_guidance) &&
       r.text("mission", "waypoints", waypoints) &&
       r.choice("mission", "source",
                std::map<std::string, NodeConfig::MissionSource>{

@@ -106,6 +106,7 @@ struct NodeConfig {
   double visit_weight = 0.2;     ///< car: J added per entry into a cell it was in (0: off)
   int stall_steps = 40;          ///< UAV: plan steps without progress before the dead-end escape
   int escape_z_levels = 0;       ///< UAV: escape lattice layers above and below the vehicle
+  bool route_guidance = true;    ///< the profile's route guidance above Cell A* (off: comparisons)
   // [mission]
   /// config: [mission] waypoints then [goal]; autopilot: the autopilot's own mission, downloaded
   /// with the MAVLink mission protocol once it is up ([goal] and waypoints are not used then).

@@ -43,6 +43,7 @@ VehicleSettings settings_of(const NodeConfig& c) {
   v.plane_z = static_cast<float>(c.map_plane_z_m);
   v.stall_steps = static_cast<std::uint16_t>(c.stall_steps);
   v.escape_z_levels = static_cast<std::uint8_t>(c.escape_z_levels);
+  v.route_guidance = c.route_guidance;
   return v;
 }
 

@@ -122,6 +122,9 @@ struct PlannerConfig {
   /// turns to look when it has no path. true: optimistic, Unknown counts as Free (PX4-Avoidance
   /// style); only for comparisons.
   bool unknown_is_free = false;
+  /// The profile's route guidance (core/include/cella/route_guidance.hpp) above Cell A*. false:
+  /// Cell A* heads for the goal itself, for comparisons; profiles without guidance ignore it.
+  bool route_guidance = true;
 };
 
 /// A mission's waypoints at most, the goal included (drivers::VehicleRuntime's capacity).
