@@ -1,6 +1,7 @@
 # A U-shaped trap: the open side faces the start, the goal lies behind its closed end, and the
-# walls are 12 m tall. The vehicle has to notice the
-# dead end and leave it (Cell A*'s dead-end escape), then go around.
+# walls are 12 m tall. tx2_uav's route guidance sees the closed end and leads round the outside;
+# without it (planner.route_guidance: false) Cell A* has to notice the dead end and leave it (the
+# dead-end escape), then go around.
 name: u_trap
 vehicle: uav
 seed: 3
@@ -14,13 +15,10 @@ world:
     - wall: {from: [4, 2.2], to: [7, 2.2], thickness: 0.4, z: [0, 12]}
     - wall: {from: [4, -2.2], to: [7, -2.2], thickness: 0.4, z: [0, 12]}
     - wall: {from: [7, -2.2], to: [7, 2.2], thickness: 0.4, z: [0, 12]}
-# The coarse camera (24 x 18 rays): with the dense default the escape descends to ~0.7 m in the
-# cup (the ground it sees is known free, the space above is not) and alternates escape and
-# avoidance for minutes (arrives at 284 s with seed 3).
-sensor: {type: depth_camera, fov_deg: [87, 58], resolution: [24, 18], range: 5, rate_hz: 10,
-         noise_std: 0.005, dropout: 0.01}
+sensor: {type: depth_camera, range: 5, rate_hz: 10}  # 320 x 240, 87 x 58 deg, stereo noise, 1 % dropouts
 estimate: {noise_std: 0.01, drift_std: 0.005}
 planner: {kind: cell_astar, rate_hz: 10, grid: 0.25, big_step: 1.0, cell_size: 7, avoidance_range: 3.0}
 uav: {radius: 0.35, max_speed_xy: 1.0}
-# Arrives: the escape explores frontier by frontier (turning to look at each) until a node closer
-# to the goal than the dead end is reachable, out through the mouth and round the outside.
+# Arrives: guided round the cup's outside. Without guidance the escape explores frontier by
+# frontier (turning to look at each) until a node closer to the goal than the dead end is
+# reachable, out through the mouth and round the outside.

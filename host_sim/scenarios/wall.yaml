@@ -12,11 +12,7 @@ world:
   ground: 0
   primitives:
     - wall: {from: [3.5, -2.5], to: [3.5, 2.5], thickness: 0.3, z: [0, 4]}
-# The coarse camera (24 x 18 rays), explicitly: cella_node's path tests (tests/node) fly this
-# scenario's missions and compare path lengths and landings against this flight; wall_mcu.yaml
-# flies the same wall with the dense default camera.
-sensor: {type: depth_camera, fov_deg: [87, 58], resolution: [24, 18], range: 5, rate_hz: 10,
-         noise_std: 0.005, dropout: 0.01}
+sensor: {type: depth_camera, range: 5, rate_hz: 10}  # 320 x 240, 87 x 58 deg, stereo noise, 1 % dropouts
 estimate: {noise_std: 0.01, drift_std: 0.01}
 planner: {kind: cell_astar, rate_hz: 10, grid: 0.25, big_step: 1.0, cell_size: 7, avoidance_range: 3.0}
 uav: {radius: 0.35, max_speed_xy: 1.0}

@@ -1,6 +1,6 @@
 # The paper's wall test flown by the Cortex-M firmware's profile (mcu_uav: a 64 x 64 x 8 voxel
 # window, so the UAV flies planar at its start altitude; a 256-node escape; 24 nodes a step).
-# The same world and vehicle as wall.yaml, with the dense default camera.
+# The same world, vehicle and camera as wall.yaml.
 name: wall_mcu
 vehicle: uav
 seed: 1
