@@ -48,6 +48,7 @@ SECTIONS = [
     ("targets", "bench_targets", "Targets: Cortex-M firmware budgets"),
     ("faults", "bench_faults", "Faults (checked at the wire)"),
     ("monte_carlo", "bench_monte_carlo", "Monte Carlo worlds"),
+    ("raycast", "bench_raycast", "World ray caster (simulator)"),
     ("astar_oracle", "bench_movingai", "A* oracle (Moving AI)"),
     ("online", "bench_movingai", "Online navigation (Moving AI)"),
     ("paper_tables", "bench_movingai", "Paper tables"),
@@ -124,6 +125,10 @@ def render(key, value):
     if key == "monte_carlo" and isinstance(value, dict):
         rows = [dict(value[v], vehicle=v) for v in sorted(value) if isinstance(value[v], dict)]
         return list_table(rows, ["vehicle", "profile", "worlds", "success_rate", "arrived", "collisions"])
+    if key == "raycast" and isinstance(value, dict):
+        rows = [dict(value[w], world=w) for w in sorted(value) if isinstance(value[w], dict)]
+        return list_table(rows, ["world", "rays", "differ", "frame_rays_per_s", "indexed_rays_per_s",
+                                 "reference_rays_per_s", "speedup"])
     if key == "online" and isinstance(value, list):
         return list_table(value, ONLINE_FIRST)
     if key == "paper_tables" and isinstance(value, dict):
