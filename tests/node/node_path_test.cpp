@@ -41,6 +41,37 @@ std::string read_text(const std::string& path) {
   return s.str();
 }
 
+// A shipped scenario (host_sim/scenarios/NAME.yaml) and its vehicle in cella_node's keys
+// (tests/node/NAME.conf), kept alike: flown with `autopilot` (both files name px4), a car on
+// MAVLink (ArduRover drives it, no CAN bus) with `car_on_mavlink`; mission() adds one [mission]
+// key to the file.
+struct NodeFlight {
+  sim::Scenario s;
+  std::string conf;
+  void mission(const std::string& key, const std::string& value) {
+    conf += "\n[mission]\n" + key + " = " + value + "\n";
+  }
+  void end(const std::string& how) {
+    s.mission_end = how;
+    mission("end", how);
+  }
+};
+
+NodeFlight shipped(const std::string& name, const std::string& autopilot = "px4",
+                   bool car_on_mavlink = false) {
+  NodeFlight x{sim::load_scenario(std::string(CELLA_SCENARIOS) + "/" + name + ".yaml"),
+               read_text(std::string(CELLA_NODE_CONFS) + "/" + name + ".conf")};
+  x.s.autopilot = autopilot;
+  const std::string px4_line = "autopilot = px4";
+  x.conf.replace(x.conf.find(px4_line), px4_line.size(), "autopilot = " + autopilot);
+  if (car_on_mavlink) {
+    x.s.car.link = "mavlink";
+    const auto can_at = x.conf.find("[can]");
+    x.conf.erase(can_at, x.conf.find("[vehicle]") - can_at);
+  }
+  return x;
+}
+
 // cella_node's loop as the simulator's companion. With `stop_at_us` the node is stopped then
 // as a signal stops it (NodeLoop::shutdown's steps on the simulator's clock); after that the
 // process has exited, and each step only reports a plan period with nobody following, so the
@@ -114,13 +145,14 @@ struct Flights {
 };
 
 // The shipped scenario and its vehicle in cella_node's keys, flown both ways once.
-const Flights& flights(const std::string& scenario, const std::string& conf) {
+const Flights& flights(const std::string& scenario) {
   static std::map<std::string, Flights> cache;
   auto it = cache.find(scenario);
   if (it != cache.end()) return it->second;
   Flights x;
-  x.scenario = sim::load_scenario(std::string(CELLA_SCENARIOS) + "/" + scenario + ".yaml");
-  x.conf = read_text(std::string(CELLA_NODE_CONFS) + "/" + conf);
+  NodeFlight setup = shipped(scenario);
+  x.scenario = std::move(setup.s);
+  x.conf = std::move(setup.conf);
   x.sim_run = sim::run_scenario(x.scenario, x.scenario.seed, sim::RunOptions{});
   x.node_run = fly_node(x.scenario, x.scenario.seed, x.conf);
   return cache.emplace(scenario, std::move(x)).first->second;
@@ -128,7 +160,6 @@ const Flights& flights(const std::string& scenario, const std::string& conf) {
 
 struct Case {
   const char* scenario;
-  const char* conf;
   const char* changed_key;  ///< a line of the file and its replacement
   const char* changed_to;
 };
@@ -136,14 +167,14 @@ struct Case {
 class NodePath : public ::testing::TestWithParam<Case> {};
 
 TEST_P(NodePath, ShippedScenarioArrivesThroughCellaNodesLoop) {
-  const auto& f = flights(GetParam().scenario, GetParam().conf);
+  const auto& f = flights(GetParam().scenario);
   EXPECT_EQ(f.node_run.outcome, "arrived");
   EXPECT_EQ(f.node_run.collisions, 0);
   EXPECT_GT(f.node_run.setpoints_sent, 100u);
 }
 
 TEST_P(NodePath, StreamEqualsTheSimulatorsBitForBit) {
-  const auto& f = flights(GetParam().scenario, GetParam().conf);
+  const auto& f = flights(GetParam().scenario);
   ASSERT_EQ(f.sim_run.outcome, "arrived");
   EXPECT_NE(f.sim_run.setpoint_hash, 0u);
   EXPECT_EQ(f.node_run.setpoints_sent, f.sim_run.setpoints_sent);
@@ -154,7 +185,7 @@ TEST_P(NodePath, StreamEqualsTheSimulatorsBitForBit) {
 
 // The comparison sees a one-key difference in the file.
 TEST_P(NodePath, OneChangedKeyChangesTheStream) {
-  const auto& f = flights(GetParam().scenario, GetParam().conf);
+  const auto& f = flights(GetParam().scenario);
   std::string conf = f.conf;
   const std::string key = GetParam().changed_key;
   const auto at = conf.find(key);
@@ -166,9 +197,8 @@ TEST_P(NodePath, OneChangedKeyChangesTheStream) {
 
 INSTANTIATE_TEST_SUITE_P(
     Shipped, NodePath,
-    ::testing::Values(Case{"wall", "wall.conf", "safety_margin = 0.3", "safety_margin = 0.4"},
-                      Case{"car_goal_30_43", "car_goal_30_43.conf", "safety_margin = 0.3",
-                           "safety_margin = 0.4"}),
+    ::testing::Values(Case{"wall", "safety_margin = 0.3", "safety_margin = 0.4"},
+                      Case{"car_goal_30_43", "safety_margin = 0.3", "safety_margin = 0.4"}),
     [](const ::testing::TestParamInfo<Case>& i) { return std::string(i.param.scenario); });
 
 // --- the end of the mission, through cella_node's loop ---------------------------------------
@@ -255,11 +285,11 @@ class MissionEnd : public ::testing::TestWithParam<EndCase> {};
 // cella-sim's companion send the same stream, the autopilot takes the vehicle down and
 // disarms, and after the end command no setpoint goes out.
 TEST_P(MissionEnd, TheAutopilotEndsTheMissionAsConfigured) {
-  sim::Scenario s = sim::load_scenario(std::string(CELLA_SCENARIOS) + "/wall.yaml");
-  s.mission_end = GetParam().end;
+  NodeFlight w = shipped("wall");
+  w.end(GetParam().end);
+  sim::Scenario& s = w.s;
+  const std::string& conf = w.conf;
   s.time_limit = 300.0;  // rtl climbs to PX4's RTL_RETURN_ALT (60 m) first
-  const std::string conf =
-      read_text(std::string(CELLA_NODE_CONFS) + "/wall.conf") + "\n[mission]\nend = " + GetParam().end + "\n";
   sim::RunOptions o;
   o.capture_dir = capture_dir(std::string("sim_") + GetParam().end);
   const sim::RunResult sim_run = sim::run_scenario(s, s.seed, o);
@@ -292,10 +322,11 @@ INSTANTIATE_TEST_SUITE_P(Px4, MissionEnd,
 // A mission of three waypoints (two, then the goal) in both files: cella_node's loop flies them
 // in order past the wall and sends the same stream as cella-sim's companion.
 TEST(Mission, WaypointsAreFlownInOrderThroughCellaNodesLoop) {
-  sim::Scenario s = sim::load_scenario(std::string(CELLA_SCENARIOS) + "/wall.yaml");
-  s.waypoints = {sim::Vec3d(2.0, -3.5, 2.5), sim::Vec3d(5.0, -3.5, 2.5)};  // around the wall's end
-  const std::string conf = read_text(std::string(CELLA_NODE_CONFS) + "/wall.conf") +
-                           "\n[mission]\nwaypoints = 2, -3.5, 2.5; 5, -3.5, 2.5\n";
+  NodeFlight w = shipped("wall");
+  w.s.waypoints = {sim::Vec3d(2.0, -3.5, 2.5), sim::Vec3d(5.0, -3.5, 2.5)};  // around the wall's end
+  w.mission("waypoints", "2, -3.5, 2.5; 5, -3.5, 2.5");
+  const sim::Scenario& s = w.s;
+  const std::string& conf = w.conf;
   const sim::RunResult sim_run = sim::run_scenario(s, s.seed, sim::RunOptions{});
   const sim::RunResult node_run = fly_node(s, s.seed, conf);
   EXPECT_EQ(node_run.outcome, "arrived");
@@ -332,16 +363,14 @@ class FromTheGround : public ::testing::TestWithParam<GroundCase> {};
 // ([mission] end = land); the autopilot disarms on the ground.
 TEST_P(FromTheGround, TakesOffArrivesAndLandsThroughCellaNodesLoop) {
   const std::string ap = GetParam().autopilot;
-  sim::Scenario s = sim::load_scenario(std::string(CELLA_SCENARIOS) + "/wall.yaml");
-  s.start_on_ground = true;
-  s.start.z() = 0.0;
-  s.autopilot = ap;
-  s.mission_end = "land";
-  s.time_limit = 200.0;
-  std::string conf = read_text(std::string(CELLA_NODE_CONFS) + "/wall.conf");
-  const std::string px4_line = "autopilot = px4";
-  conf.replace(conf.find(px4_line), px4_line.size(), "autopilot = " + ap);
-  conf += "\n[mission]\nend = land\ntakeoff_altitude = 2.5\n";
+  NodeFlight w = shipped("wall", ap);
+  w.s.start_on_ground = true;
+  w.s.start.z() = 0.0;
+  w.s.time_limit = 200.0;
+  w.end("land");
+  w.mission("takeoff_altitude", "2.5");
+  const sim::Scenario& s = w.s;
+  const std::string& conf = w.conf;
   const sim::RunResult sim_run = sim::run_scenario(s, s.seed, sim::RunOptions{});
   const sim::RunResult run = fly_node(s, s.seed, conf, capture_dir(std::string("ground_") + GetParam().name));
   EXPECT_EQ(run.outcome, "arrived");
@@ -382,16 +411,10 @@ INSTANTIATE_TEST_SUITE_P(Autopilots, FromTheGround,
 // targets, and at the goal ([mission] end = disarm) stops streaming and disarms it; Rover's
 // output goes neutral and the car rolls to a stop there.
 TEST(ArduRover, DrivesToTheGoalStopsAndDisarmsThroughCellaNodesLoop) {
-  sim::Scenario s = sim::load_scenario(std::string(CELLA_SCENARIOS) + "/car_goal_30_43.yaml");
-  s.autopilot = "ardupilot";
-  s.car.link = "mavlink";
-  s.mission_end = "disarm";
-  std::string conf = read_text(std::string(CELLA_NODE_CONFS) + "/car_goal_30_43.conf");
-  const std::string px4_line = "autopilot = px4";
-  conf.replace(conf.find(px4_line), px4_line.size(), "autopilot = ardupilot");
-  const auto can_at = conf.find("[can]");
-  conf.erase(can_at, conf.find("[vehicle]") - can_at);  // no bus: Rover drives the car
-  conf += "\n[mission]\nend = disarm\n";
+  NodeFlight c = shipped("car_goal_30_43", "ardupilot", /*car_on_mavlink=*/true);
+  c.end("disarm");
+  const sim::Scenario& s = c.s;
+  const std::string& conf = c.conf;
   const sim::RunResult sim_run = sim::run_scenario(s, s.seed, sim::RunOptions{});
   const sim::RunResult run = fly_node(s, s.seed, conf, capture_dir("ardurover"));
   EXPECT_EQ(run.outcome, "arrived");
@@ -418,10 +441,10 @@ TEST(ArduRover, DrivesToTheGoalStopsAndDisarmsThroughCellaNodesLoop) {
 // arrives, and at the goal ([mission] end = disarm) every drive command is a stop (RPM 0)
 // until the car is at rest. Read back from the run's candump log.
 TEST(VescDefaults, CellaWarnsOfTheSilentVescAndTheCarStopsAtTheGoal) {
-  sim::Scenario s = sim::load_scenario(std::string(CELLA_SCENARIOS) + "/car_goal_30_43.yaml");
-  s.mission_end = "disarm";
-  const std::string conf =
-      read_text(std::string(CELLA_NODE_CONFS) + "/car_goal_30_43.conf") + "\n[mission]\nend = disarm\n";
+  NodeFlight c = shipped("car_goal_30_43");
+  c.end("disarm");
+  const sim::Scenario& s = c.s;
+  const std::string& conf = c.conf;
   ::testing::internal::CaptureStderr();
   const sim::RunResult run = fly_node(s, s.seed, conf, capture_dir("vesc_defaults"));
   const std::string log = ::testing::internal::GetCapturedStderr();
@@ -499,14 +522,12 @@ class AutopilotMission : public ::testing::TestWithParam<MissionCase> {};
 
 TEST_P(AutopilotMission, IsDownloadedAndFlownInOrder) {
   const std::string ap = GetParam().autopilot;
-  sim::Scenario s = sim::load_scenario(std::string(CELLA_SCENARIOS) + "/wall.yaml");
-  s.waypoints = {sim::Vec3d(2.0, -3.5, 2.5), sim::Vec3d(5.0, -3.5, 2.5)};
-  s.mission_source = "autopilot";
-  s.autopilot = ap;
-  std::string conf = read_text(std::string(CELLA_NODE_CONFS) + "/wall.conf");
-  const std::string px4_line = "autopilot = px4";
-  conf.replace(conf.find(px4_line), px4_line.size(), "autopilot = " + ap);
-  conf += "\n[mission]\nsource = autopilot\n";
+  NodeFlight w = shipped("wall", ap);
+  w.s.waypoints = {sim::Vec3d(2.0, -3.5, 2.5), sim::Vec3d(5.0, -3.5, 2.5)};
+  w.s.mission_source = "autopilot";
+  w.mission("source", "autopilot");
+  const sim::Scenario& s = w.s;
+  const std::string& conf = w.conf;
   const sim::RunResult sim_run = sim::run_scenario(s, s.seed, sim::RunOptions{});
   const sim::RunResult node_run = fly_node(s, s.seed, conf, capture_dir("autopilot_mission_" + ap));
   EXPECT_EQ(node_run.outcome, "arrived");
@@ -537,10 +558,11 @@ INSTANTIATE_TEST_SUITE_P(Autopilots, AutopilotMission,
 // the vehicle to a new destination on this side of the wall instead of the goal behind it;
 // cella_node's loop and cella-sim's companion answer and fly it alike.
 TEST(Mission, AGroundStationsGoToChangesTheDestinationInFlight) {
-  sim::Scenario s = sim::load_scenario(std::string(CELLA_SCENARIOS) + "/wall.yaml");
-  s.goto_time_s = 8.0;
-  s.goto_position = sim::Vec3d(1.0, 3.5, 2.0);
-  const std::string conf = read_text(std::string(CELLA_NODE_CONFS) + "/wall.conf");
+  NodeFlight w = shipped("wall");
+  w.s.goto_time_s = 8.0;
+  w.s.goto_position = sim::Vec3d(1.0, 3.5, 2.0);
+  const sim::Scenario& s = w.s;
+  const std::string& conf = w.conf;
   const sim::RunResult sim_run = sim::run_scenario(s, s.seed, sim::RunOptions{});
   const sim::RunResult node_run = fly_node(s, s.seed, conf, capture_dir("goto"));
   EXPECT_EQ(node_run.outcome, "arrived");
@@ -568,7 +590,6 @@ namespace {
 struct StopCase {
   const char* name;
   const char* scenario;
-  const char* conf;
   const char* autopilot;  ///< scenario and [mavlink] autopilot
   bool car_on_mavlink;    ///< ArduRover drives the car (no CAN)
   const char* end;        ///< [mission] end
@@ -582,19 +603,11 @@ class StopInFlight : public ::testing::TestWithParam<StopCase> {};
 // goes out, no setpoint follows the end command, and the vehicle comes to rest.
 TEST_P(StopInFlight, EndsTheMissionAndTheVehicleStops) {
   const StopCase& k = GetParam();
-  sim::Scenario s = sim::load_scenario(std::string(CELLA_SCENARIOS) + "/" + k.scenario + ".yaml");
-  s.autopilot = k.autopilot;
-  s.mission_end = k.end;
-  s.time_limit = 40.0;
-  std::string conf = read_text(std::string(CELLA_NODE_CONFS) + "/" + k.conf);
-  const std::string px4_line = "autopilot = px4";
-  conf.replace(conf.find(px4_line), px4_line.size(), std::string("autopilot = ") + k.autopilot);
-  if (k.car_on_mavlink) {
-    s.car.link = "mavlink";
-    const auto can_at = conf.find("[can]");
-    conf.erase(can_at, conf.find("[vehicle]") - can_at);
-  }
-  conf += std::string("\n[mission]\nend = ") + k.end + "\n";
+  NodeFlight x = shipped(k.scenario, k.autopilot, k.car_on_mavlink);
+  x.s.time_limit = 40.0;
+  x.end(k.end);
+  const sim::Scenario& s = x.s;
+  const std::string& conf = x.conf;
   const port::Micros stop_at = 12000000;
   const sim::RunResult run = fly_node(s, s.seed, conf, capture_dir(std::string("stop_") + k.name), stop_at);
   EXPECT_EQ(run.collisions, 0);
@@ -635,14 +648,12 @@ TEST_P(StopInFlight, EndsTheMissionAndTheVehicleStops) {
 
 INSTANTIATE_TEST_SUITE_P(
     Autopilots, StopInFlight,
-    ::testing::Values(StopCase{"px4", "wall", "wall.conf", "px4", false, "land",
-                               drivers::mavlink::kCmdNavLand},
-                      StopCase{"arducopter", "wall", "wall.conf", "ardupilot", false, "land",
-                               drivers::mavlink::kCmdNavLand},
-                      StopCase{"ardurover", "car_goal_30_43", "car_goal_30_43.conf", "ardupilot", true,
-                               "disarm", drivers::mavlink::kCmdComponentArmDisarm},
-                      StopCase{"vesc", "car_goal_30_43", "car_goal_30_43.conf", "px4", false, "disarm",
-                               drivers::mavlink::kCmdComponentArmDisarm}),
+    ::testing::Values(
+        StopCase{"px4", "wall", "px4", false, "land", drivers::mavlink::kCmdNavLand},
+        StopCase{"arducopter", "wall", "ardupilot", false, "land", drivers::mavlink::kCmdNavLand},
+        StopCase{"ardurover", "car_goal_30_43", "ardupilot", true, "disarm",
+                 drivers::mavlink::kCmdComponentArmDisarm},
+        StopCase{"vesc", "car_goal_30_43", "px4", false, "disarm", drivers::mavlink::kCmdComponentArmDisarm}),
     [](const ::testing::TestParamInfo<StopCase>& i) { return std::string(i.param.name); });
 
 }  // namespace

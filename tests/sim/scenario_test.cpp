@@ -67,9 +67,10 @@ TEST(Scenario, CompleteFileReadsEveryField) {
   EXPECT_DOUBLE_EQ(s.planner.w2, 0.5);
   EXPECT_DOUBLE_EQ(s.planner.visit_weight, 0.4);
   EXPECT_TRUE(s.planner.route_guidance);  // the profile's guidance unless turned off
-  EXPECT_FALSE(parse_scenario(replace(kGood, "visit_weight: 0.4}", "visit_weight: 0.4, route_guidance: false}"),
-                              "off.yaml")
-                   .planner.route_guidance);
+  EXPECT_FALSE(
+      parse_scenario(replace(kGood, "visit_weight: 0.4}", "visit_weight: 0.4, route_guidance: false}"),
+                     "off.yaml")
+          .planner.route_guidance);
   EXPECT_DOUBLE_EQ(s.uav.max_speed_xy, 1.5);
   EXPECT_NEAR(*s.world.raycast(s.start, cella::sim::Vec3d(1, 0, 0), 10), 3.35, 1e-12);
 }

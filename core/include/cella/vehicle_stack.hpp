@@ -71,6 +71,7 @@ struct VehicleSettings {
   float view_half_angle = 0.75f;   ///< rad, half the depth camera's horizontal field
   std::uint16_t stall_steps = 40;  ///< steps without progress before the dead-end escape
   std::uint8_t escape_z_levels = 0;
+  float takeoff_altitude = 0.0f;  ///< m (world z): a UAV on the ground climbs here first; 0: none
   // car
   float wheelbase = 0.33f;
   float max_steer = 0.45f;      ///< rad
@@ -307,6 +308,7 @@ typename Stack::Config stack_config(const VehicleSettings& v) {
     c.guidance.levels = 3;  // the stack keeps one for a planar UAV
     c.max_yaw_rate = v.max_yaw_rate;
     c.view_half_angle = v.view_half_angle;
+    c.takeoff_altitude = v.takeoff_altitude;
   }
   return sc;
 }

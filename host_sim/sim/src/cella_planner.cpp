@@ -74,6 +74,13 @@ const char* goal_error_name(GoalError e) {
   return "?";
 }
 
+// The altitude a UAV starting on the ground takes off to: its mission's first waypoint's (the
+// goal's when it has none); 0 for one that starts in the air.
+float takeoff_altitude(const Scenario& s) {
+  if (s.vehicle != VehicleKind::Uav || !s.start_on_ground) return 0.0f;
+  return static_cast<float>(s.waypoints.empty() ? s.goal.z() : s.waypoints.front().z());
+}
+
 // The scenario's planner, vehicle and sensor keys as the settings every configuration file
 // carries (the same meanings as cella_node's INI keys).
 VehicleSettings settings_of(const Scenario& s) {
@@ -105,6 +112,7 @@ VehicleSettings settings_of(const Scenario& s) {
   v.max_speed = static_cast<float>(uav ? s.uav.max_speed_xy : s.car.max_speed);
   v.max_accel = static_cast<float>(uav ? s.planner.max_accel : s.car.max_accel);
   v.route_guidance = s.planner.route_guidance;
+  v.takeoff_altitude = takeoff_altitude(s);
   // CELLA_ROUTE_GUIDANCE=off in the environment flies without route guidance (before/after runs).
   const char* guidance = std::getenv("CELLA_ROUTE_GUIDANCE");
   if (guidance != nullptr && std::string(guidance) == "off") v.route_guidance = false;
@@ -191,13 +199,6 @@ class StackPlanner final : public LocalPlanner {
   std::vector<Vec3> pts_;
 };
 
-// The altitude a UAV starting on the ground takes off to: its mission's first waypoint's (the
-// goal's when it has none); 0 for one that starts in the air.
-float takeoff_altitude(const Scenario& s) {
-  if (s.vehicle != VehicleKind::Uav || !s.start_on_ground) return 0.0f;
-  return static_cast<float>(s.waypoints.empty() ? s.goal.z() : s.waypoints.front().z());
-}
-
 // The link to the scenario's autopilot, as cella_node's [mavlink] autopilot and [mission]
 // takeoff_altitude set it up.
 drivers::OffboardConfig link_config(const Scenario& s) {
@@ -229,9 +230,7 @@ class RuntimeCompanion final : public Companion, private drivers::RuntimeObserve
         runtime_(std::make_unique<Runtime>(l.clock, *stack_, link_, actuation_.get())),
         mission_(link_, l.clock) {
     // Centred at the origin as cella_node's: the first depth frame moves the window to the vehicle.
-    auto sc = stack_config<Stack>(settings_of(s));
-    if constexpr (!Stack::kCar) sc.navigator.takeoff_altitude = takeoff_altitude(s);
-    if (stack_->configure(sc, Vec3::Zero()) != StackError::None)
+    if (stack_->configure(stack_config<Stack>(settings_of(s)), Vec3::Zero()) != StackError::None)
       throw std::runtime_error(s.file + ": the vehicle stack refuses the planner/vehicle/sensor settings");
     drivers::RuntimeConfig rc;
     rc.plan_rate_hz = static_cast<float>(s.planner.rate_hz);

@@ -44,6 +44,7 @@ VehicleSettings settings_of(const NodeConfig& c) {
   v.stall_steps = static_cast<std::uint16_t>(c.stall_steps);
   v.escape_z_levels = static_cast<std::uint8_t>(c.escape_z_levels);
   v.route_guidance = c.route_guidance;
+  v.takeoff_altitude = static_cast<float>(c.takeoff_altitude_m);  // PX4's climb in OFFBOARD
   return v;
 }
 
@@ -93,9 +94,7 @@ std::unique_ptr<NodeLoop> NodeLoop::open(const NodeConfig& c, OpenError& error, 
   StackError stack_error = StackError::None;
   if (uav) {
     n->uav_ = std::make_unique<UavStack>();
-    auto sc = stack_config<UavStack>(settings_of(c));
-    sc.navigator.takeoff_altitude = static_cast<float>(c.takeoff_altitude_m);  // PX4's climb
-    stack_error = n->uav_->configure(sc, Vec3::Zero());
+    stack_error = n->uav_->configure(stack_config<UavStack>(settings_of(c)), Vec3::Zero());
   } else {
     n->car_ = std::make_unique<CarStack>();
     stack_error = n->car_->configure(stack_config<CarStack>(settings_of(c)), Vec3::Zero());
