@@ -346,6 +346,7 @@ OctreeLayer::OctreeLayer(const std::string& path, const Vec3d& offset) : offset_
   }
   // The flat grid of occupied leaves at the finest resolution (a pruned leaf fills its cube).
   const double res = tree_->getResolution();
+  res_ = res;
   Bounds occ;
   for (auto it = tree_->begin_leafs(), end = tree_->end_leafs(); it != end; ++it) {
     if (!tree_->isNodeOccupied(*it)) continue;
@@ -381,6 +382,61 @@ OctreeLayer::OctreeLayer(const std::string& path, const Vec3d& offset) : offset_
           bits_[brick_index(x >> 2, y >> 2, z >> 2)] |= std::uint64_t{1} << bit_in_brick(x, y, z);
         }
   }
+  build_empty_reach();
+}
+
+namespace {
+
+// One axis of a Chebyshev distance transform: g[i] = min_j max(|i - j|, f[j]) over a line
+// (f[j] a distance already found along the other axes). Forward and backward, each with a
+// deque of candidates j of rising f: a candidate with f no less than a later one's never wins
+// again, and the front gives way once the next one's f is reached. O(n).
+void chebyshev_line(std::vector<std::uint8_t>& f, std::vector<long>& q) {
+  const long n = static_cast<long>(f.size());
+  q.resize(static_cast<std::size_t>(n));
+  std::vector<std::uint8_t> g(f);
+  for (int dir = 0; dir < 2; ++dir) {
+    long head = 0, tail = 0;
+    for (long s = 0; s < n; ++s) {
+      const long i = dir == 0 ? s : n - 1 - s;
+      while (tail > head && f[static_cast<std::size_t>(q[tail - 1])] >= f[static_cast<std::size_t>(i)])
+        --tail;
+      q[tail++] = i;
+      auto far = [&](long j) { return dir == 0 ? i - j : j - i; };
+      while (tail - head >= 2 && far(q[head]) >= f[static_cast<std::size_t>(q[head + 1])]) ++head;
+      const long j = q[head];
+      const long v = std::max(far(j), static_cast<long>(f[static_cast<std::size_t>(j)]));
+      auto& out = g[static_cast<std::size_t>(i)];
+      out = static_cast<std::uint8_t>(std::min<long>(out, v));
+    }
+  }
+  f.swap(g);
+}
+
+}  // namespace
+
+void OctreeLayer::build_empty_reach() {
+  reach_.assign(bits_.size(), static_cast<std::uint8_t>(kReachCap));
+  for (std::size_t i = 0; i < bits_.size(); ++i)
+    if (bits_[i] != 0) reach_[i] = 0;
+  // Separable: min over bricks of max of the axis distances is three passes of one axis each.
+  const long n[3] = {nbx_, nby_, nbz_};
+  const long stride[3] = {1, nbx_, nbx_ * nby_};
+  std::vector<std::uint8_t> line;
+  std::vector<long> q;
+  for (int a = 0; a < 3; ++a) {
+    const int b = (a + 1) % 3, c = (a + 2) % 3;
+    line.resize(static_cast<std::size_t>(n[a]));
+    for (long u = 0; u < n[b]; ++u)
+      for (long v = 0; v < n[c]; ++v) {
+        const long base = u * stride[b] + v * stride[c];
+        for (long i = 0; i < n[a]; ++i)
+          line[static_cast<std::size_t>(i)] = reach_[static_cast<std::size_t>(base + i * stride[a])];
+        chebyshev_line(line, q);
+        for (long i = 0; i < n[a]; ++i)
+          reach_[static_cast<std::size_t>(base + i * stride[a])] = line[static_cast<std::size_t>(i)];
+      }
+  }
 }
 
 bool OctreeLayer::occupied_cell(long x, long y, long z) const {
@@ -403,41 +459,152 @@ double OctreeLayer::resolution() const {
 
 std::optional<double> OctreeLayer::raycast(const Vec3d& o, const Vec3d& d, double max_range) const {
   if (nx_ == 0) return raycast_octomap(o, d, max_range);
-  const double res = tree_->getResolution();
   const Vec3d os = o - offset_;
-  const Vec3d hi =
-      lo_ + res * Vec3d(static_cast<double>(nx_), static_cast<double>(ny_), static_cast<double>(nz_));
-  const auto enter = ray_aabb(os, d, lo_, hi);
-  if (!enter || *enter > max_range) return std::nullopt;
-  // The exit from the grid box bounds the walk.
-  double t_exit = kInf;
-  for (int i = 0; i < 3; ++i) {
-    if (d[i] > 0.0) t_exit = std::min(t_exit, (hi[i] - os[i]) / d[i]);
-    if (d[i] < 0.0) t_exit = std::min(t_exit, (lo_[i] - os[i]) / d[i]);
-  }
-  const double t1 = std::min(t_exit, max_range);
-  const long n[3] = {nx_, ny_, nz_};
-  std::optional<double> hit;
-  auto visit = [&](long x, long y, long z, double t_in, double) {
-    if (!occupied_cell(x, y, z)) return false;
-    const Vec3d c0 =
-        lo_ + res * Vec3d(static_cast<double>(x), static_cast<double>(y), static_cast<double>(z));
-    const auto t = ray_aabb(os, d, c0, c0 + Vec3d::Constant(res));
-    hit = t ? *t : t_in;
-    return true;
-  };
-  // Brick by brick: an empty brick is crossed in one step, an occupied one voxel by voxel.
+  const double brick = res_ * kBrick;
   const long nb[3] = {nbx_, nby_, nbz_};
-  walk_cells(os, d, *enter, t1, lo_, res * kBrick, nb,
-             [&](long bx, long by, long bz, double t_in, double t_out) {
-               return brick_occupied(bx, by, bz) && walk_cells(os, d, t_in, t_out, lo_, res, n, visit);
-             });
-  if (hit && *hit > max_range) return std::nullopt;
-  return hit;
+  const long nv[3] = {nx_, ny_, nz_};
+  // Entry into and exit from the grid box (slabs; a ray parallel to a slab outside it misses).
+  double inv[3], t0 = 0.0, t1 = max_range;
+  for (int i = 0; i < 3; ++i) {
+    const double hi = lo_[i] + res_ * static_cast<double>(nv[i]);
+    if (d[i] == 0.0) {
+      if (os[i] < lo_[i] || os[i] > hi) return std::nullopt;
+      inv[i] = kInf;
+      continue;
+    }
+    inv[i] = 1.0 / d[i];
+    double a = (lo_[i] - os[i]) * inv[i], b = (hi - os[i]) * inv[i];
+    if (a > b) std::swap(a, b);
+    t0 = std::max(t0, a);
+    t1 = std::min(t1, b);
+  }
+  if (t0 > t1) return std::nullopt;
+  // Brick by brick (Amanatides-Woo), jumping across empty cubes.
+  long c[3], step[3];
+  double t_next[3], dt[3];
+  auto face = [&](int i) {  // the next brick face along axis i
+    return (lo_[i] + static_cast<double>(c[i] + (step[i] > 0 ? 1 : 0)) * brick - os[i]) * inv[i];
+  };
+  for (int i = 0; i < 3; ++i) {
+    c[i] = std::clamp(floor_long((os[i] + t0 * d[i] - lo_[i]) / brick), 0L, nb[i] - 1);
+    step[i] = d[i] > 0.0 ? 1 : (d[i] < 0.0 ? -1 : 0);
+    t_next[i] = step[i] != 0 ? face(i) : kInf;
+    dt[i] = step[i] != 0 ? brick * std::abs(inv[i]) : kInf;
+  }
+  double t = t0;
+  for (;;) {
+    const std::size_t bi = brick_index(c[0], c[1], c[2]);
+    const unsigned reach = reach_[bi];
+    if (reach > 1) {
+      // Every brick within r of this one is empty: leave that cube through its far faces.
+      const long r = static_cast<long>(reach) - 1;
+      double t_jump = kInf;
+      int axis = 0;
+      for (int i = 0; i < 3; ++i) {
+        if (step[i] == 0) continue;
+        const long edge = step[i] > 0 ? c[i] + r + 1 : c[i] - r;
+        const double ti = (lo_[i] + static_cast<double>(edge) * brick - os[i]) * inv[i];
+        if (ti < t_jump) t_jump = ti, axis = i;
+      }
+      if (t_jump >= t1) return std::nullopt;
+      for (int i = 0; i < 3; ++i) {
+        if (i == axis) continue;
+        c[i] = std::clamp(floor_long((os[i] + t_jump * d[i] - lo_[i]) / brick), c[i] - r, c[i] + r);
+      }
+      c[axis] += step[axis] * (r + 1);
+      for (int i = 0; i < 3; ++i) {
+        if (c[i] < 0 || c[i] >= nb[i]) return std::nullopt;
+        if (step[i] != 0) t_next[i] = face(i);
+      }
+      t = t_jump;
+      continue;
+    }
+    const int axis =
+        t_next[0] < t_next[1] ? (t_next[0] < t_next[2] ? 0 : 2) : (t_next[1] < t_next[2] ? 1 : 2);
+    if (reach == 0) {
+      if (const auto hit = brick_hit(c, os, d, inv, t, std::min(t_next[axis], t1))) {
+        if (*hit > max_range) return std::nullopt;
+        return hit;
+      }
+    }
+    if (t_next[axis] >= t1) return std::nullopt;
+    t = t_next[axis];
+    c[axis] += step[axis];
+    if (c[axis] < 0 || c[axis] >= nb[axis]) return std::nullopt;
+    t_next[axis] += dt[axis];
+  }
 }
 
-bool OctreeLayer::brick_occupied(long x, long y, long z) const {
-  return bits_[brick_index(x, y, z)] != 0;
+namespace {
+
+// range_mask[a][b]: the bits of a 4^3 brick word whose coordinate along one axis (bit shift 0,
+// 2 or 4 for x, y, z) lies in [a, b].
+struct RangeMasks {
+  std::uint64_t m[3][4][4] = {};
+  RangeMasks() {
+    for (int axis = 0; axis < 3; ++axis)
+      for (int a = 0; a < 4; ++a)
+        for (int b = a; b < 4; ++b)
+          for (unsigned bit = 0; bit < 64; ++bit) {
+            const int v = static_cast<int>((bit >> (2 * axis)) & 3u);
+            if (v >= a && v <= b) m[axis][a][b] |= std::uint64_t{1} << bit;
+          }
+  }
+};
+const RangeMasks kRangeMasks;
+
+}  // namespace
+
+std::optional<double> OctreeLayer::brick_hit(const long b[3], const Vec3d& os, const Vec3d& d,
+                                             const double inv[3], double t_in, double t_out) const {
+  const std::uint64_t word = bits_[brick_index(b[0], b[1], b[2])];
+  const double inv_res = 1.0 / res_;
+  double base[3], pin[3];
+  std::uint64_t box = ~std::uint64_t{0};
+  // The voxels of the segment's bounding box (a hair wider than rounding): none occupied, no hit.
+  for (int i = 0; i < 3; ++i) {
+    base[i] = lo_[i] + static_cast<double>(b[i] * kBrick) * res_;
+    pin[i] = (os[i] + t_in * d[i] - base[i]) * inv_res;
+    const double pout = (os[i] + t_out * d[i] - base[i]) * inv_res;
+    const long a = std::clamp(floor_long(std::min(pin[i], pout) - 1e-6), 0L, kBrick - 1);
+    const long z = std::clamp(floor_long(std::max(pin[i], pout) + 1e-6), 0L, kBrick - 1);
+    box &= kRangeMasks.m[i][a][z];
+  }
+  if ((word & box) == 0) return std::nullopt;
+  long v[3], step[3];
+  double t_next[3], dt[3];
+  for (int i = 0; i < 3; ++i) {
+    v[i] = std::clamp(floor_long(pin[i]), 0L, kBrick - 1);
+    if (d[i] > 0.0) {
+      step[i] = 1;
+      t_next[i] = (base[i] + static_cast<double>(v[i] + 1) * res_ - os[i]) * inv[i];
+      dt[i] = res_ * inv[i];
+    } else if (d[i] < 0.0) {
+      step[i] = -1;
+      t_next[i] = (base[i] + static_cast<double>(v[i]) * res_ - os[i]) * inv[i];
+      dt[i] = -res_ * inv[i];
+    } else {
+      step[i] = 0;
+      t_next[i] = kInf;
+      dt[i] = kInf;
+    }
+  }
+  double t = t_in;
+  for (;;) {
+    if ((word >> ((v[2] << 4) | (v[1] << 2) | v[0])) & 1u) {
+      const Vec3d c0(base[0] + static_cast<double>(v[0]) * res_, base[1] + static_cast<double>(v[1]) * res_,
+                     base[2] + static_cast<double>(v[2]) * res_);
+      const auto hit = ray_aabb(os, d, c0, c0 + Vec3d::Constant(res_));
+      return hit ? *hit : t;
+    }
+    const int axis =
+        t_next[0] < t_next[1] ? (t_next[0] < t_next[2] ? 0 : 2) : (t_next[1] < t_next[2] ? 1 : 2);
+    if (t_next[axis] >= t_out) return std::nullopt;
+    t = t_next[axis];
+    v[axis] += step[axis];
+    if (v[axis] < 0 || v[axis] >= kBrick) return std::nullopt;
+    t_next[axis] += dt[axis];
+  }
 }
 
 std::optional<double> OctreeLayer::raycast_octomap(const Vec3d& o, const Vec3d& d, double max_range) const {

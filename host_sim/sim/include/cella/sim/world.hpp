@@ -88,8 +88,10 @@ class OctreeLayer {
   OctreeLayer(const OctreeLayer&) = delete;
   OctreeLayer& operator=(const OctreeLayer&) = delete;
   /// A voxel walk (3-D DDA) over a flat bit grid of the occupied leaves at the finest
-  /// resolution, empty 4^3 bricks crossed in one step, then the exact entry point into the hit
-  /// voxel's cube. O(bricks crossed + voxels crossed in occupied bricks).
+  /// resolution, stored as 4^3 bricks: empty space is crossed by jumps (each brick knows how
+  /// many bricks around it are empty), an occupied brick the ray's box in it misses is crossed
+  /// in one step, then the exact entry point into the hit voxel's cube.
+  /// O(jumps + bricks crossed near surfaces + voxels crossed in bricks the ray may touch).
   [[nodiscard]] std::optional<double> raycast(const Vec3d& o, const Vec3d& dir, double max_range) const;
   /// OctoMap's own castRay, then the entry point into the voxel it reports: the reference the
   /// voxel walk is checked against. O(voxels crossed, each an octree descent).
@@ -104,11 +106,18 @@ class OctreeLayer {
   /// Centres of occupied leaves (finest resolution) inside `box`, for plots. O(leaves in the box).
   [[nodiscard]] std::vector<Vec3d> occupied_centers(const Bounds& box) const;
   [[nodiscard]] const Vec3d& offset() const { return offset_; }
+  /// The scan's tree (world = tree + offset()), for searches over its free and unknown space.
+  [[nodiscard]] const octomap::OcTree& tree() const { return *tree_; }
 
  private:
   [[nodiscard]] bool occupied_cell(long x, long y, long z) const;
-  [[nodiscard]] bool brick_occupied(long x, long y, long z) const;
-  static constexpr long kBrick = 4;  ///< voxels per brick edge: empty bricks are crossed in one step
+  /// The first occupied voxel of brick b the ray os + t*d meets in [t_in, t_out] (scan frame),
+  /// as the entry parameter into it; nullopt when none. O(voxels crossed in the brick).
+  [[nodiscard]] std::optional<double> brick_hit(const long b[3], const Vec3d& os, const Vec3d& d,
+                                                const double inv[3], double t_in, double t_out) const;
+  void build_empty_reach();
+  static constexpr long kBrick = 4;           ///< voxels per brick edge
+  static constexpr unsigned kReachCap = 255;  ///< the most bricks an empty reach counts
   [[nodiscard]] std::size_t brick_index(long bx, long by, long bz) const {
     return static_cast<std::size_t>((bz * nby_ + by) * nbx_ + bx);
   }
@@ -117,12 +126,17 @@ class OctreeLayer {
   }
   std::unique_ptr<octomap::OcTree> tree_;
   Vec3d offset_;
+  double res_ = 0.1;
   // The flat grid: cell (x, y, z) is the scan voxel whose lower corner is lo_ + (x, y, z) * res,
   // stored by 4 x 4 x 4 bricks, one 64-bit word each (a walk inside a brick reads one word).
   Vec3d lo_ = Vec3d::Zero();
   long nx_ = 0, ny_ = 0, nz_ = 0;
   long nbx_ = 0, nby_ = 0, nbz_ = 0;
   std::vector<std::uint64_t> bits_;
+  /// Per brick, its empty reach: the Chebyshev distance (in bricks) to the nearest brick holding
+  /// an occupied voxel, capped at kReachCap; 0 for such a brick. Every brick within reach - 1
+  /// of it is empty, so a ray jumps to the far side of that cube.
+  std::vector<std::uint8_t> reach_;
 };
 
 class World;
