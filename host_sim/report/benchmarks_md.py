@@ -33,6 +33,7 @@ TARGET_FLASH_BYTES = 256 * 1024
 TARGET_STEP_INSTRUCTIONS = 50000
 MC_SUCCESS = 0.995
 MC_COLLISIONS = 0
+MC_SCAN_SUCCESS = 0.95  # bench_monte_carlo kScanSuccessGoal (collisions: kCollisionsGoal)
 MOVINGAI_SUCCESS = {"random": 0.99, "street": 0.99, "dao": 0.97, "rooms": 0.97, "mazes": 0.97}
 MOVINGAI_LENGTH_RATIO = 1.15
 MOVINGAI_STEP_RATIO = 10.0
@@ -48,6 +49,7 @@ SECTIONS = [
     ("targets", "bench_targets", "Targets: Cortex-M firmware budgets"),
     ("faults", "bench_faults", "Faults (checked at the wire)"),
     ("monte_carlo", "bench_monte_carlo", "Monte Carlo worlds"),
+    ("monte_carlo_scans", "bench_monte_carlo_scans", "Monte Carlo over the scans (OctoMap)"),
     ("astar_oracle", "bench_movingai", "A* oracle (Moving AI)"),
     ("online", "bench_movingai", "Online navigation (Moving AI)"),
     ("paper_tables", "bench_movingai", "Paper tables"),
@@ -113,8 +115,40 @@ def list_table(rows, first=()):
     return table(flat, columns_of(flat, first))
 
 
+def render_scan_monte_carlo(value):
+    """monte_carlo_scans: one row per scan and the total, then the failed flights and the replay."""
+    first = ["scan", "indoor", "flights", "arrived", "success_rate", "collisions", "min_clearance_m",
+             "min_clearance_flight", "mean_path_ratio", "failures.collision", "failures.gave_up",
+             "failures.timeout", "failures.refused", "unreachable_drawn", "wall_time_s", "realtime_factor"]
+    scans = value.get("scans") if isinstance(value.get("scans"), dict) else {}
+    rows = [dict(flatten(scans[n]), scan="`%s`" % n) for n in sorted(scans) if isinstance(scans[n], dict)]
+    total = {k: v for k, v in value.items() if k not in ("scans", "failed_flights", "replay", "profile")}
+    rows.append(dict(flatten(total), scan="**all** (%s)" % value.get("profile", "?")))
+    out = table(rows, columns_of(rows, first))
+    failed = value.get("failed_flights") or []
+    out += "\n\nFailed flights (scan, seed, class): %s." % (", ".join(failed) if failed else "none")
+    if value.get("replay"):
+        out += " Replay one: `%s`." % value["replay"]
+    return out
+
+
+def scan_monte_carlo_goals(results):
+    """The scan flights' goals as (goal, measured, verdict) rows."""
+    r = results.get("monte_carlo_scans")
+    r = r if isinstance(r, dict) else None
+    rate, c = (r.get("success_rate"), r.get("collisions")) if r else (None, None)
+    verdict = lambda ok: "not run" if ok is None else ("met" if ok else "**missed**")  # noqa: E731
+    return [("Monte Carlo scans success >= %g" % MC_SCAN_SUCCESS,
+             "-" if rate is None else "%s (%s of %s flights)" % (num(rate), num(r.get("arrived")), num(r.get("flights"))),
+             verdict(None if rate is None else rate >= MC_SCAN_SUCCESS)),
+            ("Monte Carlo scans collisions <= %d" % MC_COLLISIONS, "-" if c is None else num(c),
+             verdict(None if c is None else c <= MC_COLLISIONS))]
+
+
 def render(key, value):
     """One key of results.json as markdown."""
+    if key == "monte_carlo_scans" and isinstance(value, dict):
+        return render_scan_monte_carlo(value)
     if key == "plan_step" and isinstance(value, dict):
         kinds = [k for k in sorted(value) if isinstance(value[k], dict)]
         rows = [dict(value[k], step_kind="`%s`" % k) for k in kinds]
@@ -188,6 +222,8 @@ def goals(results):
         c = r.get("collisions") if r else None
         add("Monte Carlo %s collisions <= %d" % (vehicle, MC_COLLISIONS), None if c is None else c <= MC_COLLISIONS,
             "-" if c is None else num(c))
+
+    out += scan_monte_carlo_goals(results)
 
     online = results.get("online") if isinstance(results.get("online"), list) else []
 

@@ -1,7 +1,9 @@
-// The Monte Carlo harness (host_sim/monte_carlo): its oracle, its replayability, and a small
-// run of 20 worlds per vehicle (bench_monte_carlo runs 500 each).
+// The Monte Carlo harness (host_sim/monte_carlo): its oracle, its replayability, a small run of
+// 20 worlds per vehicle (bench_monte_carlo runs 500 each), and flights over a real scan
+// (../shared/datasets/octomap beside the clone; bench_monte_carlo --scans flies 200).
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <cstdlib>
 
 #include <string>
@@ -136,6 +138,59 @@ TEST(MonteCarlo, TheCarsVisitMemoryEndsTheSweepInWorld519) {
   EXPECT_TRUE(guided.success) << guided.outcome;
   EXPECT_TRUE(without_guided.success) << without_guided.outcome;
   EXPECT_EQ(guided.collisions + without_guided.collisions, 0);
+}
+
+const mc::Scan& geb079() {
+  static const mc::Scan scan = [] {
+    for (const mc::Scan& s : mc::shipped_scans(std::string(CELLA_SHARED_DIR) + "/datasets/octomap"))
+      if (s.name == "geb079") return s;
+    return mc::Scan{};
+  }();
+  return scan;
+}
+
+// The search on the scan: a drawn pair is reachable, no shorter than the straight line; a goal
+// inside a wall of the scan, or above its roof where the scan saw nothing, is not.
+TEST(ScanMonteCarlo, TheReachabilitySearchRejectsAGoalInAWallOrInUnseenSpace) {
+  const cella::sim::OctreeLayer layer(geb079().file, cella::sim::Vec3d::Zero());
+  const mc::ScanPair pair = mc::scan_pair(geb079(), layer, 1);
+  EXPECT_TRUE(geb079().indoor);
+  EXPECT_GE(pair.reference_m, (pair.goal - pair.start).norm() - 0.4);
+  cella::sim::Bounds box;
+  box.grow(pair.start.cwiseMin(pair.goal) - cella::sim::Vec3d(8, 8, 3));
+  box.grow(pair.start.cwiseMax(pair.goal) + cella::sim::Vec3d(8, 8, 4));
+  const mc::ScanReach reach(layer, box, 0.2, mc::scan_inflation(), 2.2);
+  const auto len = reach.path_length(pair.start, pair.goal);
+  ASSERT_TRUE(len.has_value());
+  EXPECT_NEAR(*len, pair.reference_m, 1e-9);
+  // A goal in the first wall level from the start: a voxel's depth past the ray's hit.
+  const cella::sim::Vec3d d = (pair.goal - pair.start).normalized();
+  const auto wall = layer.raycast(pair.start, cella::sim::Vec3d(d.x(), d.y(), 0).normalized(), 30.0);
+  ASSERT_TRUE(wall.has_value());
+  const cella::sim::Vec3d in_wall =
+      pair.start + (*wall + 0.5 * layer.resolution()) * cella::sim::Vec3d(d.x(), d.y(), 0).normalized();
+  EXPECT_TRUE(layer.occupied_at(in_wall));
+  EXPECT_FALSE(reach.path_length(pair.start, in_wall).has_value());
+  // Above the roof: the scan never saw it, and it is above the flight band.
+  const cella::sim::Vec3d above = pair.start + cella::sim::Vec3d(0, 0, 3.5);
+  EXPECT_FALSE(reach.open(above));
+  EXPECT_FALSE(reach.path_length(pair.start, above).has_value());
+}
+
+// Flights over an indoor scan arrive without touching it, as bench_monte_carlo --scans flies them.
+TEST(ScanMonteCarlo, ThreeFlightsOverAnIndoorScanArriveWithoutCollisions) {
+  const cella::sim::OctreeLayer layer(geb079().file, cella::sim::Vec3d::Zero());
+  for (std::uint64_t seed = 1; seed <= 3; ++seed) {
+    const mc::ScanFlight f = mc::run_scan_flight(geb079(), layer, seed);
+    EXPECT_EQ(f.profile, "tx2_uav");
+    EXPECT_TRUE(f.success) << "geb079 seed " << seed << ": " << f.outcome << " " << f.failure;
+    EXPECT_EQ(f.collisions, 0) << "geb079 seed " << seed;
+    EXPECT_GT(f.min_clearance_m, 0.0) << "geb079 seed " << seed;
+    EXPECT_GT(f.pair.reference_m, 2.5);
+  }
+  // The pair and the flight replay from the seed.
+  EXPECT_EQ(mc::scan_yaml(geb079(), mc::scan_pair(geb079(), layer, 2), 2),
+            mc::scan_yaml(geb079(), mc::scan_pair(geb079(), layer, 2), 2));
 }
 
 }  // namespace

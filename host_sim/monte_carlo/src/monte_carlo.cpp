@@ -17,6 +17,14 @@ constexpr std::uint64_t kSeedSalt = 0x4D43ull;  // "MC": world seeds differ from
 
 }  // namespace
 
+const char* uav_stack_yaml() {
+  return "sensor: {type: depth_camera, range: 5, rate_hz: 10}\n"
+         "estimate: {noise_std: 0.01, drift_std: 0.01}\n"
+         "planner: {kind: cell_astar, rate_hz: 10, grid: 0.25, big_step: 1.0, cell_size: 7, avoidance_range: "
+         "3.0}\n"
+         "uav: {radius: 0.35, max_speed_xy: 1.0, link: direct}\n";
+}
+
 bool thin_share(std::uint64_t seed) {
   // Its own stream: whether a world has thin obstacles does not shift the rest of its draws.
   std::mt19937_64 rng(seed * 0xD1B54A32D192ED03ull + 0x7417ull);
@@ -93,11 +101,7 @@ std::string world_yaml(Vehicle v, std::uint64_t seed) {
     }
   }
   if (uav) {
-    y << "sensor: {type: depth_camera, range: 5, rate_hz: 10}\n"
-         "estimate: {noise_std: 0.01, drift_std: 0.01}\n"
-         "planner: {kind: cell_astar, rate_hz: 10, grid: 0.25, big_step: 1.0, cell_size: 7, avoidance_range: "
-         "3.0}\n"
-         "uav: {radius: 0.35, max_speed_xy: 1.0, link: direct}\n";
+    y << uav_stack_yaml();
   } else {
     y << "sensor: {type: range_scanner, beams: 181, fov_deg: 270, range: 10, rate_hz: 10, noise_std: 0.02,\n"
          "         dropout: 0.01, mount_height: 0.3}\n"

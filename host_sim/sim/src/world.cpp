@@ -628,6 +628,38 @@ std::optional<double> OctreeLayer::raycast_octomap(const Vec3d& o, const Vec3d& 
 
 double OctreeLayer::clearance(const Vec3d& p, double cap) const {
   const Vec3d ps = p - offset_;
+  if (nx_ > 0) {
+    // Over the bricks of the box around p: empty ones and ones farther than the best so far are
+    // passed over, the occupied voxels of the rest measured (a leaf's cube is the union of its
+    // voxels' cubes).
+    const double brick = res_ * kBrick;
+    const long nb[3] = {nbx_, nby_, nbz_};
+    long b0[3], b1[3];
+    for (int i = 0; i < 3; ++i) {
+      b0[i] = std::max(0L, floor_long((ps[i] - cap - lo_[i]) / brick));
+      b1[i] = std::min(nb[i] - 1, floor_long((ps[i] + cap - lo_[i]) / brick));
+      if (b0[i] > b1[i]) return cap;
+    }
+    double best = cap;
+    for (long bz = b0[2]; bz <= b1[2]; ++bz)
+      for (long by = b0[1]; by <= b1[1]; ++by)
+        for (long bx = b0[0]; bx <= b1[0]; ++bx) {
+          std::uint64_t word = bits_[brick_index(bx, by, bz)];
+          if (word == 0) continue;
+          const Vec3d blo =
+              lo_ + brick * Vec3d(static_cast<double>(bx), static_cast<double>(by), static_cast<double>(bz));
+          if (aabb_distance(ps, blo, blo + Vec3d::Constant(brick)) >= best) continue;
+          while (word != 0) {
+            const auto bit = static_cast<unsigned>(__builtin_ctzll(word));
+            word &= word - 1;
+            const Vec3d vlo =
+                blo + res_ * Vec3d(static_cast<double>(bit & 3u), static_cast<double>((bit >> 2) & 3u),
+                                   static_cast<double>(bit >> 4));
+            best = std::min(best, aabb_distance(ps, vlo, vlo + Vec3d::Constant(res_)));
+          }
+        }
+    return best;
+  }
   const octomap::point3d lo(static_cast<float>(ps.x() - cap), static_cast<float>(ps.y() - cap),
                             static_cast<float>(ps.z() - cap));
   const octomap::point3d hi(static_cast<float>(ps.x() + cap), static_cast<float>(ps.y() + cap),

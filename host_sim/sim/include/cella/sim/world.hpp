@@ -99,7 +99,8 @@ class OctreeLayer {
                                                       double max_range) const;
   /// Whether the finest-resolution voxel holding world point p is occupied. O(1).
   [[nodiscard]] bool occupied_at(const Vec3d& p) const;
-  /// Distance to the nearest occupied leaf cube within cap (cap when none). O(leaves in the box).
+  /// Distance to the nearest occupied leaf cube within cap (cap when none), over the bit grid's
+  /// bricks. O(bricks in the box + occupied voxels of those nearer than the best so far).
   [[nodiscard]] double clearance(const Vec3d& p, double cap) const;
   [[nodiscard]] double resolution() const;
   [[nodiscard]] Bounds occupied_bounds() const;
