@@ -7,9 +7,10 @@
 // the least clearance as DIR/<vehicle>_<seed>.yaml, so that
 //   cella-sim run DIR/uav_17.yaml --seed 17
 // replays it exactly (the same world and the same run seed).
-//   bench_monte_carlo --json OUT --scans DIR [--flights N] [--first-seed S] [--out-dir DIR]
+//   bench_monte_carlo --json OUT --scans DIR [--flights N] [--only A,B] [--first-seed S] [--out-dir DIR]
 // flies N flights (default 200) over the five OctoMap scans in DIR instead (monte_carlo.hpp:
-// shipped_scans, run_scan_flight), N/5 per scan, and writes {"monte_carlo_scans": {flights,
+// shipped_scans, run_scan_flight), N/5 per scan (only the scans named by --only, if given), and
+// writes {"monte_carlo_scans": {flights,
 // arrived, success_rate, collisions, min_clearance_m and min_clearance_flight, mean_path_ratio
 // (walked / the reachability search's path), failures {collision, gave_up, timeout, refused},
 // unreachable_drawn, wall_time_s, realtime_factor, failed_flights, replay, scans: {<name>: the
@@ -160,10 +161,17 @@ struct ScanTotals {
 };
 
 // The scan flights; returns whether every scan could be read.
-bool run_scans(const std::string& scan_dir, int flights, std::uint64_t first, const std::string& dir,
-               std::ostream& out) {
-  const std::vector<mc::Scan> scans = mc::shipped_scans(scan_dir);
+bool run_scans(const std::string& scan_dir, int flights, const std::string& only, std::uint64_t first,
+               const std::string& dir, std::ostream& out) {
+  std::vector<mc::Scan> scans = mc::shipped_scans(scan_dir);
   const int per_scan = (flights + static_cast<int>(scans.size()) - 1) / static_cast<int>(scans.size());
+  if (!only.empty()) {
+    const std::string list = "," + only + ",";
+    scans.erase(
+        std::remove_if(scans.begin(), scans.end(),
+                       [&](const mc::Scan& s) { return list.find("," + s.name + ",") == std::string::npos; }),
+        scans.end());
+  }
   ScanTotals total;
   std::string per, failed, profile;
   for (const mc::Scan& scan : scans) {
@@ -218,7 +226,7 @@ int main(int argc, char** argv) {
   std::string json_path, dir = "out/bench/monte_carlo";
   int worlds = 1000;
   std::uint64_t first = 1;
-  std::string vehicles = "both", scan_dir;
+  std::string vehicles = "both", scan_dir, only;
   int flights = 200;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
@@ -234,6 +242,8 @@ int main(int argc, char** argv) {
       vehicles = argv[++i];
     } else if (a == "--scans" && i + 1 < argc) {
       scan_dir = argv[++i];
+    } else if (a == "--only" && i + 1 < argc) {
+      only = argv[++i];
     } else if (a == "--flights" && i + 1 < argc) {
       flights = std::atoi(argv[++i]);
     } else {
@@ -243,10 +253,10 @@ int main(int argc, char** argv) {
   }
   if (json_path.empty() || worlds < 1 || flights < 1 ||
       (vehicles != "uav" && vehicles != "car" && vehicles != "both")) {
-    std::cerr
-        << "usage: bench_monte_carlo --json OUT [--worlds N] [--first-seed S] [--out-dir DIR] "
-           "[--vehicles uav|car|both]\n"
-           "       bench_monte_carlo --json OUT --scans DIR [--flights N] [--first-seed S] [--out-dir DIR]\n";
+    std::cerr << "usage: bench_monte_carlo --json OUT [--worlds N] [--first-seed S] [--out-dir DIR] "
+                 "[--vehicles uav|car|both]\n"
+                 "       bench_monte_carlo --json OUT --scans DIR [--flights N] [--only A,B] "
+                 "[--first-seed S] [--out-dir DIR]\n";
     return 2;
   }
   std::ofstream out(json_path);  // opened first: an unwritable OUT fails before the long run
@@ -256,7 +266,7 @@ int main(int argc, char** argv) {
   }
   std::filesystem::create_directories(dir);
   if (!scan_dir.empty()) {
-    if (!run_scans(scan_dir, flights, first, dir, out)) return 1;
+    if (!run_scans(scan_dir, flights, only, first, dir, out)) return 1;
     out.close();
     if (!out) {
       std::cerr << "bench_monte_carlo: cannot write " << json_path << "\n";

@@ -460,8 +460,9 @@ double OctreeLayer::resolution() const {
 std::optional<double> OctreeLayer::raycast(const Vec3d& o, const Vec3d& d, double max_range) const {
   if (nx_ == 0) return raycast_octomap(o, d, max_range);
   const Vec3d os = o - offset_;
-  const double brick = res_ * kBrick;
+  const double brick = res_ * kBrick, inv_brick = 1.0 / brick;
   const long nb[3] = {nbx_, nby_, nbz_};
+  const long stride[3] = {1, nbx_, nbx_ * nby_};
   const long nv[3] = {nx_, ny_, nz_};
   // Entry into and exit from the grid box (slabs; a ray parallel to a slab outside it misses).
   double inv[3], t0 = 0.0, t1 = max_range;
@@ -479,22 +480,25 @@ std::optional<double> OctreeLayer::raycast(const Vec3d& o, const Vec3d& d, doubl
     t1 = std::min(t1, b);
   }
   if (t0 > t1) return std::nullopt;
-  // Brick by brick (Amanatides-Woo), jumping across empty cubes.
+  // Brick by brick (Amanatides-Woo), jumping across empty cubes; g is the ray's origin in the
+  // grid's brick coordinates and `index` the brick's flat index.
+  double g[3], t_next[3], dt[3];
   long c[3], step[3];
-  double t_next[3], dt[3];
-  auto face = [&](int i) {  // the next brick face along axis i
-    return (lo_[i] + static_cast<double>(c[i] + (step[i] > 0 ? 1 : 0)) * brick - os[i]) * inv[i];
-  };
   for (int i = 0; i < 3; ++i) {
-    c[i] = std::clamp(floor_long((os[i] + t0 * d[i] - lo_[i]) / brick), 0L, nb[i] - 1);
+    g[i] = (os[i] - lo_[i]) * inv_brick;
+    c[i] = std::clamp(floor_long(g[i] + t0 * d[i] * inv_brick), 0L, nb[i] - 1);
     step[i] = d[i] > 0.0 ? 1 : (d[i] < 0.0 ? -1 : 0);
-    t_next[i] = step[i] != 0 ? face(i) : kInf;
     dt[i] = step[i] != 0 ? brick * std::abs(inv[i]) : kInf;
   }
+  // The next brick face along axis i, as a ray parameter.
+  auto face = [&](int i) {
+    return step[i] == 0 ? kInf : (static_cast<double>(c[i] + (step[i] > 0 ? 1 : 0)) - g[i]) * brick * inv[i];
+  };
+  for (int i = 0; i < 3; ++i) t_next[i] = face(i);
+  long index = (c[2] * nby_ + c[1]) * nbx_ + c[0];
   double t = t0;
   for (;;) {
-    const std::size_t bi = brick_index(c[0], c[1], c[2]);
-    const unsigned reach = reach_[bi];
+    const unsigned reach = reach_[static_cast<std::size_t>(index)];
     if (reach > 1) {
       // Every brick within r of this one is empty: leave that cube through its far faces.
       const long r = static_cast<long>(reach) - 1;
@@ -503,19 +507,20 @@ std::optional<double> OctreeLayer::raycast(const Vec3d& o, const Vec3d& d, doubl
       for (int i = 0; i < 3; ++i) {
         if (step[i] == 0) continue;
         const long edge = step[i] > 0 ? c[i] + r + 1 : c[i] - r;
-        const double ti = (lo_[i] + static_cast<double>(edge) * brick - os[i]) * inv[i];
+        const double ti = (static_cast<double>(edge) - g[i]) * brick * inv[i];
         if (ti < t_jump) t_jump = ti, axis = i;
       }
       if (t_jump >= t1) return std::nullopt;
       for (int i = 0; i < 3; ++i) {
         if (i == axis) continue;
-        c[i] = std::clamp(floor_long((os[i] + t_jump * d[i] - lo_[i]) / brick), c[i] - r, c[i] + r);
+        c[i] = std::clamp(floor_long(g[i] + t_jump * d[i] * inv_brick), c[i] - r, c[i] + r);
       }
       c[axis] += step[axis] * (r + 1);
       for (int i = 0; i < 3; ++i) {
         if (c[i] < 0 || c[i] >= nb[i]) return std::nullopt;
-        if (step[i] != 0) t_next[i] = face(i);
+        t_next[i] = face(i);
       }
+      index = (c[2] * nby_ + c[1]) * nbx_ + c[0];
       t = t_jump;
       continue;
     }
@@ -531,6 +536,7 @@ std::optional<double> OctreeLayer::raycast(const Vec3d& o, const Vec3d& d, doubl
     t = t_next[axis];
     c[axis] += step[axis];
     if (c[axis] < 0 || c[axis] >= nb[axis]) return std::nullopt;
+    index += step[axis] * stride[axis];
     t_next[axis] += dt[axis];
   }
 }
