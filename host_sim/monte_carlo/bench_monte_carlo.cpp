@@ -140,7 +140,8 @@ struct ScanTotals {
     if (f.success) ratio_sum += f.path_length_m / f.pair.reference_m;
     wall += f.wall_time_s;
     simulated += f.mission_time_s;
-    if (f.min_clearance_m < least)
+    // A refused flight never flew: it has no clearance.
+    if (f.failure != "refused" && f.min_clearance_m < least)
       least = f.min_clearance_m, least_flight = f.scan + " " + std::to_string(f.seed);
   }
   [[nodiscard]] double success_rate() const { return flights ? static_cast<double>(arrived) / flights : 0.0; }
@@ -186,7 +187,7 @@ bool run_scans(const std::string& scan_dir, int flights, const std::string& only
     for (int i = 0; i < per_scan; ++i) {
       const std::uint64_t seed = first + static_cast<std::uint64_t>(i);
       const mc::ScanFlight f = mc::run_scan_flight(scan, *layer, seed);
-      const bool least = f.min_clearance_m < total.least;
+      const bool least = f.failure != "refused" && f.min_clearance_m < total.least;
       t.add(f);
       total.add(f);
       profile = f.profile;
@@ -197,9 +198,10 @@ bool run_scans(const std::string& scan_dir, int flights, const std::string& only
         failed += std::string(failed.empty() ? "" : ", ") + "\"" + scan.name + " " + std::to_string(seed) +
                   " " + f.failure + "\"";
       std::printf(
-          "%-13s %4llu %-8s collisions %d clearance %.3f path %.1f m / reference %.1f m wall %.1f s %s\n",
+          "%-13s %4llu %-8s collisions %d clearance %.3f path %.1f m / reference %.1f m wall %.1f s %s %s\n",
           scan.name.c_str(), static_cast<unsigned long long>(seed), f.outcome.c_str(), f.collisions,
-          f.min_clearance_m, f.path_length_m, f.pair.reference_m, f.wall_time_s, f.failure.c_str());
+          f.min_clearance_m, f.path_length_m, f.pair.reference_m, f.wall_time_s, f.failure.c_str(),
+          f.detail.c_str());
       std::fflush(stdout);
     }
     std::printf("%s: %d of %d flights arrived, %d collisions\n", scan.name.c_str(), t.arrived, t.flights,
