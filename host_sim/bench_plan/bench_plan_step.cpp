@@ -112,11 +112,18 @@ struct Stats {
   std::vector<double> nodes;
   std::vector<double> queries;
   std::vector<double> replay_min;
+  std::vector<double> guidance_expansions;
+  std::vector<double> guidance_queries;
+  std::uint32_t wavefronts = 0;  // route guidance wavefronts started over the flight
   void add(double t, double n, double q, double replay) {
     us.push_back(t);
     nodes.push_back(n);
     queries.push_back(q);
     if (replay >= 0.0) replay_min.push_back(replay);
+  }
+  void add_guidance(const cella::GuidanceStep& g) {
+    guidance_expansions.push_back(g.expansions);
+    guidance_queries.push_back(g.map_queries);
   }
   static double quantile(std::vector<double> v, double q) {
     if (v.empty()) return 0.0;
@@ -134,6 +141,15 @@ struct Stats {
         quantile(us, 0.5), quantile(us, 0.99), quantile(us, 1.0), quantile(nodes, 0.5), quantile(nodes, 1.0),
         quantile(queries, 0.5), quantile(queries, 1.0), us.size(), extra.c_str());
     std::string out = buf;
+    if (!guidance_expansions.empty()) {
+      std::snprintf(buf, sizeof buf,
+                    ", \"guidance_expansions_p50\": %.0f, \"guidance_expansions_max\": %.0f, "
+                    "\"guidance_map_queries_p50\": %.0f, \"guidance_map_queries_max\": %.0f, "
+                    "\"guidance_wavefronts\": %u}",
+                    quantile(guidance_expansions, 0.5), quantile(guidance_expansions, 1.0),
+                    quantile(guidance_queries, 0.5), quantile(guidance_queries, 1.0), wavefronts);
+      out = out.substr(0, out.size() - 1) + buf;
+    }
     if (!replay_min.empty()) {
       std::snprintf(buf, sizeof buf, ", \"us_p50_replay_min\": %.3f, \"us_p99_replay_min\": %.3f}",
                     quantile(replay_min, 0.5), quantile(replay_min, 0.99));
@@ -240,6 +256,7 @@ bool fly(Ring& map, Sensor& sensor, const std::vector<Box>& world, const Vec3& s
     const double replay = replayer->min_time(pose, map, now);
     if (s.planned && s.plan.mode == mode) {
       out.add(t1 - t0, s.plan.nodes_evaluated, s.plan.map_queries + s.guard_queries, replay);
+      if (config.guidance.enabled) out.add_guidance(s.guidance);
     }
     hash.add(s.setpoint.position);
     hash.add(s.setpoint.velocity);
@@ -247,7 +264,10 @@ bool fly(Ring& map, Sensor& sensor, const std::vector<Box>& world, const Vec3& s
     hash.add(s.plan.mode);
     for (const Vec3& n : s.plan.path) hash.add(n);
     p += (s.setpoint.position - p) * 0.35f;
-    if (s.state == cella::MissionState::Arrived) return true;
+    if (s.state == cella::MissionState::Arrived) {
+      out.wavefronts += nav->guidance().wavefronts();
+      return true;
+    }
   }
   return false;
 }
@@ -339,8 +359,10 @@ int main(int argc, char** argv) {
       const auto s = car->update(pose, *map, now);
       const auto t1 = Clock::now();
       const double replay = replayer->min_time(pose, *map, now);
-      if (s.planned)
+      if (s.planned) {
         car_stats.add(t1 - t0, s.plan.nodes_evaluated, s.plan.map_queries + s.guard_queries, replay);
+        if (cc.guidance.enabled) car_stats.add_guidance(s.guidance);
+      }
       hash.add(s.setpoint.speed);
       hash.add(s.setpoint.steer);
       hash.add(s.plan.mode);
@@ -349,6 +371,7 @@ int main(int argc, char** argv) {
       p += Vec3(dl * std::cos(theta), dl * std::sin(theta), 0.0f);
       theta += dl * std::tan(s.setpoint.steer) / cc.search.wheelbase;
       if (s.state == cella::MissionState::Arrived) {
+        car_stats.wavefronts += car->guidance().wavefronts();
         ++car_arrived;
         break;
       }

@@ -34,8 +34,10 @@
 // straight line from the vehicle's cell crosses no blocked cell (supercover line), or the goal
 // itself when the descent reaches its cell. Until a route is published the goal is the target.
 //
-// Memory: all in the object, 13 bytes per cell (class, two cost fields, the heap, its index and
-// the queued priority). No heap, no exceptions, no libm transcendentals.
+// Memory: all in the object, 11 bytes per cell (class, two cost fields, the queued priority and
+// its bucket list's two links) plus the bucket ring (2 bytes and a bit per bucket, a power of
+// two above twice the window's octile diameter: 4,096 buckets for 128 x 128 cells). No heap,
+// no exceptions, no libm transcendentals.
 #pragma once
 
 #include <cmath>
@@ -220,7 +222,18 @@ class RouteGuidance {
  private:
   static constexpr std::uint8_t kFreeClass = 0, kUnknownClass = 1, kBlockedClass = 2, kClassMask = 3;
   static constexpr std::uint16_t kNone = 0xFFFFu;
+  static constexpr std::uint16_t kNotQueued = 0xFFFFu;
   static constexpr std::uint16_t kMaxCost = 60000u;
+  // The bucket ring's size: a power of two above twice the window's octile diameter plus the
+  // largest step of priority (see the queue below).
+  static constexpr std::size_t ring_size(std::size_t span) {
+    return span <= 1 ? 1 : 2 * ring_size((span + 1) / 2);
+  }
+  static constexpr std::size_t kBuckets =
+      ring_size(2u * kStraight * ((NX > NY ? NX : NY) - 1u) +
+                2u * (kDiagonal - kStraight) * ((NX < NY ? NX : NY) - 1u) + 64u);
+  static constexpr std::size_t kBucketWords = kBuckets / 64u;
+  static_assert(kMaxCost + kBuckets / 2u < kNotQueued, "a priority must fit 16 bits below kNotQueued");
   static constexpr std::int32_t kMaskX = static_cast<std::int32_t>(NX - 1);
   static constexpr std::int32_t kMaskY = static_cast<std::int32_t>(NY - 1);
 
@@ -263,13 +276,12 @@ class RouteGuidance {
     building_ = false;
     stale_ = false;
     front_complete_ = false;
-    heap_size_ = 0;
     wavefronts_ = 0;
     for (std::size_t i = 0; i < kCells; ++i) {
       dist_[0][i] = kInfinite;
       dist_[1][i] = kInfinite;
-      pos_[i] = kNone;
     }
+    clear_queue();
   }
 
   // Keeps the vehicle away from the window's edges: recentres by whole cells, resetting the
@@ -296,8 +308,7 @@ class RouteGuidance {
     oy_ = noy;
     have_window_ = true;
     building_ = false;  // the wavefront's seeds changed: start again (the published field stays)
-    heap_size_ = 0;
-    for (std::size_t i = 0; i < kCells; ++i) pos_[i] = kNone;
+    clear_queue();
     stale_ = true;
   }
 
@@ -338,9 +349,50 @@ class RouteGuidance {
       const std::size_t s = slot(kx, ky);
       const std::uint8_t before = static_cast<std::uint8_t>(cls_[s] & kClassMask);
       cls_[s] = static_cast<std::uint8_t>(best | (best_level << 2));
-      if ((before == kBlockedClass) != (best == kBlockedClass)) stale_ = true;
+      // A cell freed that shortens a route (shortcut()): a new wavefront. A cell blocked matters only
+      // where it cuts the route ahead (choose_target()) or the wavefront still to come.
+      if (before == kBlockedClass && best != kBlockedClass &&
+          (shortcut(front_, kx, ky) || (building_ && shortcut(back_, kx, ky))))
+        stale_ = true;
     }
     out.map_queries = static_cast<std::uint16_t>(queries);
+  }
+
+  // Whether the freed cell (kx, ky) shortens a route of field f: a neighbour dearer than a way
+  // through the cell, or a diagonal the cell no longer blocks between two of its side
+  // neighbours (free costs; the unknown extra is no reason for a new wavefront). Cost: O(1),
+  // 8 neighbours and 4 diagonals.
+  [[nodiscard]] bool shortcut(std::uint8_t f, std::int32_t kx, std::int32_t ky) const {
+    const std::uint16_t* d = dist_[f];
+    std::uint32_t via = kInfinite;  // the cheapest way into the cell
+    std::uint32_t cost[3][3];
+    for (int dy = -1; dy <= 1; ++dy)
+      for (int dx = -1; dx <= 1; ++dx) {
+        const std::int32_t nx = kx + dx, ny = ky + dy;
+        cost[dy + 1][dx + 1] = kInfinite;
+        if ((dx == 0 && dy == 0) || !open(nx, ny)) continue;
+        const bool diagonal = dx != 0 && dy != 0;
+        if (diagonal && (!open(kx + dx, ky) || !open(kx, ky + dy))) continue;
+        const std::uint32_t step_cost = diagonal ? kDiagonal : kStraight;
+        cost[dy + 1][dx + 1] = step_cost;
+        const std::uint16_t nd = d[slot(nx, ny)];
+        if (nd != kInfinite && nd + step_cost < via) via = nd + step_cost;
+      }
+    for (int dy = -1; dy <= 1; ++dy)
+      for (int dx = -1; dx <= 1; ++dx) {
+        if (cost[dy + 1][dx + 1] == kInfinite || via == kInfinite) continue;
+        if (d[slot(kx + dx, ky + dy)] > via + cost[dy + 1][dx + 1]) return true;
+      }
+    // The diagonals between the cell's side neighbours it stood beside.
+    for (int sx = -1; sx <= 1; sx += 2)
+      for (int sy = -1; sy <= 1; sy += 2) {
+        const std::int32_t ax = kx + sx, ay = ky, bx = kx, by = ky + sy;
+        if (!open(ax, ay) || !open(bx, by) || !open(kx + sx, ky + sy)) continue;
+        const std::uint16_t da = d[slot(ax, ay)], db = d[slot(bx, by)];
+        if (da != kInfinite && db > da + kDiagonal) return true;
+        if (db != kInfinite && da > db + kDiagonal) return true;
+      }
+    return false;
   }
 
   // Octile cost between two keys, saturated at kMaxCost.
@@ -355,13 +407,11 @@ class RouteGuidance {
     aim_kx_ = key(p.x());
     aim_ky_ = key(p.y());
     back_ = published_ ? static_cast<std::uint8_t>(1u - front_) : front_;
-    building_ = true;  // before seeding: the heap orders by the building field
+    building_ = true;  // before seeding: the queue orders by the building field
     std::uint16_t* d = dist_[back_];
-    for (std::size_t i = 0; i < kCells; ++i) {
-      d[i] = kInfinite;
-      pos_[i] = kNone;
-    }
-    heap_size_ = 0;
+    for (std::size_t i = 0; i < kCells; ++i) d[i] = kInfinite;
+    clear_queue();
+    seeding_ = true;
     if (inside(goal_kx_, goal_ky_)) {
       const std::size_t s = slot(goal_kx_, goal_ky_);
       d[s] = 0;
@@ -377,6 +427,7 @@ class RouteGuidance {
         seed(ox_ + last_x, oy_ + j);
       }
     }
+    seeding_ = false;
     building_ = true;
     stale_ = false;
     ++wavefronts_;
@@ -394,14 +445,14 @@ class RouteGuidance {
   void expand(const Vec3& p, GuidanceStep& out) {
     const bool in_front = published_ && !building_;
     if (!building_ && (front_complete_ || !published_)) return;
-    if (in_front && heap_size_ == 0) {
+    if (in_front && queued_ == 0) {
       front_complete_ = true;
       return;
     }
     std::uint16_t* d = dist_[building_ ? back_ : front_];
     const std::int32_t vx = key(p.x()), vy = key(p.y());
     std::size_t n = 0;
-    while (n < Capacity::expansions_per_step && heap_size_ > 0) {
+    while (n < Capacity::expansions_per_step && queued_ > 0) {
       const std::size_t s = pop();
       ++n;
       std::int32_t kx = 0, ky = 0;
@@ -428,8 +479,8 @@ class RouteGuidance {
       // Published once the vehicle's cell or a neighbour of it is settled.
       if (building_ && kx - vx <= 1 && vx - kx <= 1 && ky - vy <= 1 && vy - ky <= 1) publish();
     }
-    if (building_ && heap_size_ == 0) publish();
-    if (!building_ && published_ && heap_size_ == 0) front_complete_ = true;
+    if (building_ && queued_ == 0) publish();
+    if (!building_ && published_ && queued_ == 0) front_complete_ = true;
     out.expansions = static_cast<std::uint16_t>(n);
   }
 
@@ -438,11 +489,11 @@ class RouteGuidance {
     published_ = true;
     published_id_ = wavefronts_;
     building_ = false;
-    front_complete_ = heap_size_ == 0;
+    front_complete_ = queued_ == 0;
   }
 
   // The sub-goal on the published route (the goal while it is unusable here).
-  void choose_target(const Vec3& p, GuidanceStep& out) const {
+  void choose_target(const Vec3& p, GuidanceStep& out) {
     const std::uint16_t* d = dist_[front_];
     const std::int32_t vx = key(p.x()), vy = key(p.y());
     if (!inside(vx, vy)) return;
@@ -461,23 +512,39 @@ class RouteGuidance {
     const float route_left = static_cast<float>(cd) * (cfg_.cell / static_cast<float>(kStraight));
     std::int32_t sx = cx, sy = cy;  // the sub-goal's cell
     bool have = cx != vx || cy != vy;
+    bool in_sight = true;  // every cell so far is in straight sight of the vehicle's cell
+    bool broken = false;   // a step of the descent is dearer than its cells' costs say
     for (std::size_t k = 0; k < cfg_.lookahead && cd > 0; ++k) {
       std::int32_t bx = cx, by = cy;
       std::uint16_t bd = cd;
+      std::uint32_t bstep = 0;
       for (int dy = -1; dy <= 1; ++dy)
         for (int dx = -1; dx <= 1; ++dx) {
           const std::int32_t nx = cx + dx, ny = cy + dy;
           if ((dx == 0 && dy == 0) || !open(nx, ny)) continue;
-          if (dx != 0 && dy != 0 && (!open(cx + dx, cy) || !open(cx, cy + dy))) continue;
+          const bool diagonal = dx != 0 && dy != 0;
+          if (diagonal && (!open(cx + dx, cy) || !open(cx, cy + dy))) continue;
           const std::uint16_t nd = d[slot(nx, ny)];
-          if (nd < bd) bd = nd, bx = nx, by = ny;
+          if (nd < bd) bd = nd, bx = nx, by = ny, bstep = diagonal ? kDiagonal : kStraight;
         }
-      if (bd >= cd) break;
+      if (bd >= cd) {  // a local minimum: a seed, or the route through here was cut
+        broken = !is_seed(cx, cy, cd);
+        break;
+      }
+      // A cell's cost came from a neighbour at its cost less the step (free cost; a cell that
+      // turned unknown since costs 1 more and is no reason for a new wavefront): a blocked cell
+      // on the route leaves a dearer step only.
+      if (static_cast<std::uint32_t>(bd) + bstep > cd) broken = true;
       cx = bx, cy = by, cd = bd;
-      if (!line_clear(vx, vy, cx, cy)) break;
-      sx = cx, sy = cy;
-      have = true;
+      if (in_sight && !line_clear(vx, vy, cx, cy)) in_sight = false;
+      if (in_sight) {
+        sx = cx, sy = cy;
+        have = true;
+      }
     }
+    // The published route is cut ahead of the vehicle by a cell blocked since it was built: a
+    // new wavefront (a cell blocked off the route changes no cost on the way the vehicle goes).
+    if (broken && !building_) stale_ = true;
     out.route_left = route_left;
     out.route_id = published_id_;
     if (sx == goal_kx_ && sy == goal_ky_) {
@@ -488,6 +555,15 @@ class RouteGuidance {
     if (!have) return;  // the vehicle's cell is the route's lowest here: the goal's way
     out.target = centre(sx, sy, (cls_[slot(sx, sy)] >> 2) & 3u);
     out.guided = true;
+  }
+
+  // The cell is one the wavefront started from at cost c: the goal's, or a border cell with
+  // its octile distance to the goal when the goal lies outside the window.
+  [[nodiscard]] bool is_seed(std::int32_t kx, std::int32_t ky, std::uint16_t c) const {
+    if (inside(goal_kx_, goal_ky_)) return kx == goal_kx_ && ky == goal_ky_ && c == 0;
+    const bool border = kx == ox_ || ky == oy_ || kx == ox_ + static_cast<std::int32_t>(NX) - 1 ||
+                        ky == oy_ + static_cast<std::int32_t>(NY) - 1;
+    return border && c == octile(kx, ky, goal_kx_, goal_ky_);
   }
 
   // No blocked cell on the supercover line from cell a to cell b (a's own cell not checked).
@@ -512,73 +588,82 @@ class RouteGuidance {
     return true;
   }
 
-  // --- Indexed binary heap of slots, ordered by cost + octile distance to the vehicle's cell
-  // when the wavefront started (A* toward it: the vehicle's cell is settled early; a fixed,
+  // --- Bucket queue of slots, ordered by cost + octile distance to the vehicle's cell when
+  // the wavefront started (A* toward it: the vehicle's cell is settled early; a fixed,
   // consistent heuristic, so every settled cell's cost is exact and the wavefront, run on,
-  // settles the whole window).
-  [[nodiscard]] const std::uint16_t* heap_field() const { return dist_[building_ ? back_ : front_]; }
-  [[nodiscard]] std::uint32_t priority(std::uint16_t s, const std::uint16_t* d) const {
+  // settles the whole window). With a consistent heuristic the popped priorities never
+  // decrease and a relaxed cell's priority is at most 29 above the popped one; the seeds span
+  // at most twice the window's octile diameter. So every queued priority lies within
+  // kBuckets of the least one, and a ring of kBuckets doubly linked lists (one per priority,
+  // last in first out, which favours the deepest cell among equals) replaces a heap: push,
+  // decrease and unlink are O(1), pop is O(kBuckets / 64) word tests at most (a bit per
+  // non-empty bucket). Priorities are clamped into the ring's span, so a saturated cost can
+  // only reorder, never index out of it.
+  [[nodiscard]] const std::uint16_t* queue_field() const { return dist_[building_ ? back_ : front_]; }
+  [[nodiscard]] std::uint32_t priority(std::size_t s, const std::uint16_t* d) const {
     std::int32_t kx = 0, ky = 0;
     key_of(s, kx, ky);
     return static_cast<std::uint32_t>(d[s]) + octile(kx, ky, aim_kx_, aim_ky_);
   }
-  [[nodiscard]] bool before(std::uint16_t a, std::uint16_t b) const {
-    const std::uint32_t pa = prio_[a], pb = prio_[b];
-    if (pa != pb) return pa < pb;
-    const std::uint16_t* d = heap_field();
-    return d[a] > d[b] || (d[a] == d[b] && a < b);
-  }
-  void place(std::size_t i, std::uint16_t s) {
-    heap_[i] = s;
-    pos_[s] = static_cast<std::uint16_t>(i);
-  }
-  void sift_up(std::size_t i) {
-    const std::uint16_t s = heap_[i];
-    while (i > 0) {
-      const std::size_t parent = (i - 1) / 2;
-      if (!before(s, heap_[parent])) break;
-      place(i, heap_[parent]);
-      i = parent;
+  void link(std::size_t s, std::uint32_t f) {
+    if (queued_ == 0) {
+      queue_min_ = f;
+    } else if (f < queue_min_) {
+      if (seeding_) {
+        queue_min_ = f;  // the seeds' span fits the ring (kBuckets)
+      } else {
+        f = queue_min_;  // only a saturated cost is below the popped priority
+      }
     }
-    place(i, s);
+    if (f > queue_min_ + (kBuckets - 1u)) f = queue_min_ + (kBuckets - 1u);
+    const auto b = static_cast<std::size_t>(f & (kBuckets - 1u));
+    prio_[s] = static_cast<std::uint16_t>(f);
+    const std::uint16_t head = bucket_[b];
+    next_[s] = head;
+    prev_[s] = kNone;
+    if (head != kNone) prev_[head] = static_cast<std::uint16_t>(s);
+    bucket_[b] = static_cast<std::uint16_t>(s);
+    nonempty_[b >> 6] |= std::uint64_t{1} << (b & 63u);
+    ++queued_;
   }
-  void sift_down(std::size_t i) {
-    const std::uint16_t s = heap_[i];
-    for (;;) {
-      const std::size_t l = 2 * i + 1;
-      if (l >= heap_size_) break;
-      std::size_t c = l;
-      if (l + 1 < heap_size_ && before(heap_[l + 1], heap_[l])) c = l + 1;
-      if (!before(heap_[c], s)) break;
-      place(i, heap_[c]);
-      i = c;
-    }
-    place(i, s);
-  }
-  void push(std::size_t s) {
-    const auto v = static_cast<std::uint16_t>(s);
-    prio_[s] = priority(v, heap_field());
-    place(heap_size_, v);
-    ++heap_size_;
-    sift_up(heap_size_ - 1);
-  }
-  void push_or_decrease(std::size_t s) {
-    if (pos_[s] == kNone) {
-      push(s);
+  void unlink(std::size_t s) {
+    const auto b = static_cast<std::size_t>(prio_[s] & (kBuckets - 1u));
+    const std::uint16_t p = prev_[s], n = next_[s];
+    if (p == kNone) {
+      bucket_[b] = n;
+      if (n == kNone) nonempty_[b >> 6] &= ~(std::uint64_t{1} << (b & 63u));
     } else {
-      prio_[s] = priority(static_cast<std::uint16_t>(s), heap_field());
-      sift_up(pos_[s]);
+      next_[p] = n;
     }
+    if (n != kNone) prev_[n] = p;
+    prio_[s] = kNotQueued;
+    --queued_;
+  }
+  void push(std::size_t s) { link(s, priority(s, queue_field())); }
+  void push_or_decrease(std::size_t s) {
+    if (prio_[s] != kNotQueued) unlink(s);
+    push(s);
   }
   std::size_t pop() {
-    const std::uint16_t top = heap_[0];
-    pos_[top] = kNone;
-    --heap_size_;
-    if (heap_size_ > 0) {
-      place(0, heap_[heap_size_]);
-      sift_down(0);
+    const auto b0 = static_cast<std::size_t>(queue_min_ & (kBuckets - 1u));
+    std::size_t w = b0 >> 6;
+    std::uint64_t bits = nonempty_[w] & (~std::uint64_t{0} << (b0 & 63u));
+    for (std::size_t i = 0; bits == 0 && i < kBucketWords; ++i) {
+      w = (w + 1u) & (kBucketWords - 1u);
+      bits = nonempty_[w];
     }
+    const std::size_t b = (w << 6) | static_cast<std::size_t>(__builtin_ctzll(bits));
+    queue_min_ += static_cast<std::uint32_t>((b - b0) & (kBuckets - 1u));
+    const std::uint16_t top = bucket_[b];
+    unlink(top);
     return top;
+  }
+  void clear_queue() {
+    for (std::size_t i = 0; i < kCells; ++i) prio_[i] = kNotQueued;
+    for (std::size_t b = 0; b < kBuckets; ++b) bucket_[b] = kNone;
+    for (std::size_t w = 0; w < kBucketWords; ++w) nonempty_[w] = 0;
+    queued_ = 0;
+    queue_min_ = 0;
   }
 
   RouteGuidanceConfig cfg_{};
@@ -595,14 +680,18 @@ class RouteGuidance {
   bool stale_ = false;           // a cell's blockedness changed since the building one started
   bool front_complete_ = false;  // the published wavefront covered the window
   std::uint8_t front_ = 0, back_ = 0;
-  std::size_t heap_size_ = 0;
+  std::size_t queued_ = 0;       // cells in the queue
+  std::uint32_t queue_min_ = 0;  // no queued priority is below this
+  bool seeding_ = false;         // start_wavefront() is seeding the border
   std::uint32_t wavefronts_ = 0;
   std::uint32_t published_id_ = 0;
   std::uint8_t cls_[kCells] = {};  // class (bits 0-1) and the level it is passable at (bits 2-3)
   std::uint16_t dist_[2][kCells] = {};
-  std::uint16_t heap_[kCells] = {};
-  std::uint16_t pos_[kCells] = {};
-  std::uint32_t prio_[kCells] = {};  // a queued cell's priority (cost + heuristic)
+  std::uint16_t prio_[kCells] = {};            // a queued cell's priority (cost + heuristic), kNotQueued
+  std::uint16_t next_[kCells] = {};            // its bucket's list, toward the tail
+  std::uint16_t prev_[kCells] = {};            // and toward the head (kNone at the head)
+  std::uint16_t bucket_[kBuckets] = {};        // each priority's list head (kNone: empty)
+  std::uint64_t nonempty_[kBucketWords] = {};  // a bit per non-empty bucket
 };
 
 /// The profile policy "no route guidance": the planner always heads for the goal. Empty.
