@@ -356,6 +356,75 @@ TEST(RouteGuidance, MapChangeRepairsTheRoute) {
   EXPECT_GT(follow(g, map, start, goal), 0.0f);
 }
 
+TEST(RouteGuidance, CellBlockedOffTheRouteStartsNoWavefront) {
+  HandGrid map = wall_map();
+  static RouteGuidance<Small> g;
+  ASSERT_EQ(g.configure(unit_config()), GuidanceError::None);
+  const Vec3 start = at_cell(4, 12), goal = at_cell(28, 12);
+  ASSERT_EQ(g.set_goal(goal), GuidanceError::None);
+  ASSERT_GT(run_to_completion(g, map, start), 0);
+  const std::uint32_t before = g.wavefronts();
+  const std::uint16_t cost = g.route_cost(start);
+  const Vec3 target = g.step(map, start).target;
+  map.set(4, 2, '#');  // below the vehicle; its route climbs to the wall's top end
+  for (int i = 0; i < 20; ++i) (void)g.step(map, start);
+  EXPECT_TRUE(g.blocked(at_cell(4, 2)));
+  EXPECT_EQ(g.wavefronts(), before);
+  EXPECT_EQ(g.route_cost(start), cost);
+  EXPECT_EQ(g.step(map, start).target, target);
+}
+
+TEST(RouteGuidance, CellBlockedOnTheRouteStartsAWavefront) {
+  HandGrid map = wall_map();
+  static RouteGuidance<Small> g;
+  ASSERT_EQ(g.configure(unit_config()), GuidanceError::None);
+  const Vec3 start = at_cell(4, 12), goal = at_cell(28, 12);
+  ASSERT_EQ(g.set_goal(goal), GuidanceError::None);
+  ASSERT_GT(run_to_completion(g, map, start), 0);
+  const std::uint32_t before = g.wavefronts();
+  // A bar across the climb from (4, 12) to the wall's top end: the way round is to its west.
+  for (int x = 6; x < 16; ++x) map.set(x, 17, '#');
+  int i = 0;
+  while (i < 20 && g.wavefronts() == before) (void)g.step(map, start), ++i;
+  EXPECT_GT(g.wavefronts(), before);
+  ASSERT_GT(run_to_completion(g, map, start), 0);
+  expect_matches_reference(g, map, 28, 12);
+  const float walked = follow(g, map, start, goal);
+  EXPECT_GT(walked, 0.0f);
+}
+
+// A wall three cells thick, x = 15..17, from y = 0 to 23.
+HandGrid thick_wall_map() {
+  HandGrid g = blank(32, 32);
+  for (int y = 0; y < 24; ++y)
+    for (int x = 15; x < 18; ++x) g.set(x, y, '#');
+  return g;
+}
+
+TEST(RouteGuidance, CellFreedStartsAWavefrontOnlyWhereItShortensARoute) {
+  HandGrid map = thick_wall_map();
+  static RouteGuidance<Small> g;
+  ASSERT_EQ(g.configure(unit_config()), GuidanceError::None);
+  const Vec3 start = at_cell(4, 12), goal = at_cell(28, 12);
+  ASSERT_EQ(g.set_goal(goal), GuidanceError::None);
+  ASSERT_GT(run_to_completion(g, map, start), 0);
+  const std::uint32_t before = g.wavefronts();
+  // Inside the wall: a free cell with no open neighbour shortens nothing.
+  map.set(16, 5, '.');
+  for (int i = 0; i < 20; ++i) (void)g.step(map, start);
+  EXPECT_FALSE(g.blocked(at_cell(16, 5)));
+  EXPECT_EQ(g.wavefronts(), before);
+  expect_matches_reference(g, map, 28, 12);
+  // A door through the wall's middle shortens the vehicle's route.
+  for (int x = 15; x < 18; ++x) map.set(x, 12, '.');
+  int i = 0;
+  while (i < 20 && g.wavefronts() == before) (void)g.step(map, start), ++i;
+  EXPECT_GT(g.wavefronts(), before);
+  ASSERT_GT(run_to_completion(g, map, start), 0);
+  expect_matches_reference(g, map, 28, 12);
+  EXPECT_EQ(g.route_cost(start), 24 * 10);  // straight east through the door
+}
+
 TEST(RouteGuidance, UnknownCellsAreOptimisticButDearerThanFree) {
   HandGrid map = blank(32, 32);
   for (int x = 6; x < 26; ++x) map.set(x, 12, '?');  // an unknown band

@@ -24,15 +24,21 @@
 // vehicle's cell (cost + octile distance to it), expands at most
 // Capacity::expansions_per_step cells per period, reading the classes as they are when it
 // expands. It is published (used for sub-goals) once it has settled the vehicle's cell, and
-// goes on expanding in place until it has covered the window. A change of a cell's blockedness
-// marks the route stale; a stale published route starts a new wavefront in the second buffer
-// while the published one stays in use, so the vehicle always follows the latest complete
-// route and every wavefront runs to its publication.
+// goes on expanding in place until it has covered the window. A new wavefront starts only when
+// the published route may be wrong where the vehicle goes: the window recentred, a cell freed
+// that shortens a route (a neighbour dearer than a way through it), or the sub-goal's descent
+// finding the route cut ahead (a step dearer than its cells' costs say, or a local minimum
+// that is no seed: a cell blocked since the route was built). A cell blocked off the route
+// changes no cost on the way the vehicle goes and starts nothing; should the vehicle later
+// come there, the descent finds the cut. A new wavefront runs in the second buffer while the
+// published one stays in use, so the vehicle always follows the latest complete route and
+// every wavefront runs to its publication.
 //
 // Sub-goal: from the vehicle's cell the route descends (least-cost unblocked neighbour, strictly
-// lower) for at most `lookahead` cells; the sub-goal is the farthest of these cells whose
+// lower) for at most `lookahead` cells; the sub-goal is the last of the leading cells whose
 // straight line from the vehicle's cell crosses no blocked cell (supercover line), or the goal
-// itself when the descent reaches its cell. Until a route is published the goal is the target.
+// itself when the descent reaches its cell. The descent goes on to `lookahead` cells past the
+// sight line to check the route ahead (above). Until a route is published the goal is the target.
 //
 // Memory: all in the object, 11 bytes per cell (class, two cost fields, the queued priority and
 // its bucket list's two links) plus the bucket ring (2 bytes and a bit per bucket, a power of
@@ -161,12 +167,14 @@ class RouteGuidance {
 
   /// One period from the vehicle at `position`, reading `map` only through the query concept
   /// (map_query.hpp). Cost: the window's recentring when the vehicle nears its edge (O(cells)
-  /// at most, resetting the cells that enter; then a new wavefront, O(cells) to clear its
-  /// buffer and O((cells_x + cells_y) log cells) to seed the border), at most refresh_per_step
-  /// map.around queries, at most expansions_per_step wavefront expansions (8 neighbours and
-  /// O(log cells) heap work each), and the sub-goal: at most lookahead descent steps, each with
-  /// a coarse line check of O(lookahead) cells. No heap, never blocks. NaN/Inf position or no
-  /// goal: an error value, nothing changes.
+  /// at most, resetting the cells that enter), a new wavefront when the route may be wrong
+  /// (O(cells) to clear its buffer and the queue, O(cells_x + cells_y) to seed the border), at
+  /// most refresh_per_step map.around queries (a freed cell's shortcut test: 8 neighbours and
+  /// 4 diagonals), at most expansions_per_step wavefront expansions (8 neighbours, O(1) queue
+  /// work each and a scan of at most kBuckets / 64 words per pop), and the sub-goal: at most
+  /// lookahead descent steps of 8 neighbours, each with a coarse line check of O(lookahead)
+  /// cells until one fails. No heap, never blocks. NaN/Inf position or no goal: an error
+  /// value, nothing changes.
   template <class Map>
   GuidanceStep step(const Map& map, const Vec3& position) {
     GuidanceStep out;
@@ -397,9 +405,13 @@ class RouteGuidance {
 
   // Octile cost between two keys, saturated at kMaxCost.
   static std::uint16_t octile(std::int32_t ax, std::int32_t ay, std::int32_t bx, std::int32_t by) {
-    const std::int64_t dx = ax > bx ? ax - bx : bx - ax, dy = ay > by ? ay - by : by - ay;
-    const std::int64_t lo = dx < dy ? dx : dy, hi = dx < dy ? dy : dx;
-    const std::int64_t c = kStraight * hi + (kDiagonal - kStraight) * lo;
+    // Keys differ by at most 2e9 (key() clamps to +-1e9): 32 bits unsigned, the sum 64.
+    const std::uint32_t dx = ax > bx ? static_cast<std::uint32_t>(ax) - static_cast<std::uint32_t>(bx)
+                                     : static_cast<std::uint32_t>(bx) - static_cast<std::uint32_t>(ax);
+    const std::uint32_t dy = ay > by ? static_cast<std::uint32_t>(ay) - static_cast<std::uint32_t>(by)
+                                     : static_cast<std::uint32_t>(by) - static_cast<std::uint32_t>(ay);
+    const std::uint64_t lo = dx < dy ? dx : dy, hi = dx < dy ? dy : dx;
+    const std::uint64_t c = kStraight * hi + (kDiagonal - kStraight) * lo;
     return static_cast<std::uint16_t>(c > kMaxCost ? kMaxCost : c);
   }
 
@@ -458,21 +470,27 @@ class RouteGuidance {
       std::int32_t kx = 0, ky = 0;
       key_of(s, kx, ky);
       const std::uint16_t base = d[s];
+      // The 3 x 3 block's classes once (blocked or outside: kBlockedClass).
+      std::uint8_t c3[3][3];
+      for (int dy = -1; dy <= 1; ++dy)
+        for (int dx = -1; dx <= 1; ++dx)
+          c3[dy + 1][dx + 1] = inside(kx + dx, ky + dy) ? cls(kx + dx, ky + dy) : kBlockedClass;
       for (int dy = -1; dy <= 1; ++dy) {
         for (int dx = -1; dx <= 1; ++dx) {
-          if (dx == 0 && dy == 0) continue;
-          const std::int32_t nx = kx + dx, ny = ky + dy;
-          if (!open(nx, ny)) continue;
+          const std::uint8_t k = c3[dy + 1][dx + 1];
+          if ((dx == 0 && dy == 0) || k == kBlockedClass) continue;
           const bool diagonal = dx != 0 && dy != 0;
-          if (diagonal && (!open(kx + dx, ky) || !open(kx, ky + dy))) continue;
+          if (diagonal && (c3[1][dx + 1] == kBlockedClass || c3[dy + 1][1] == kBlockedClass)) continue;
+          const std::int32_t nx = kx + dx, ny = ky + dy;
           const std::size_t t = slot(nx, ny);
           const std::uint32_t step_cost =
-              (diagonal ? kDiagonal : kStraight) + (cls(nx, ny) == kUnknownClass ? kUnknownExtra : 0u);
+              (diagonal ? kDiagonal : kStraight) + (k == kUnknownClass ? kUnknownExtra : 0u);
           const std::uint32_t c = base + step_cost;
           const auto nc = static_cast<std::uint16_t>(c > kMaxCost ? kMaxCost : c);
           if (nc < d[t]) {
             d[t] = nc;
-            push_or_decrease(t);
+            if (prio_[t] != kNotQueued) unlink(t);
+            link(t, static_cast<std::uint32_t>(nc) + octile(nx, ny, aim_kx_, aim_ky_));
           }
         }
       }
@@ -640,10 +658,6 @@ class RouteGuidance {
     --queued_;
   }
   void push(std::size_t s) { link(s, priority(s, queue_field())); }
-  void push_or_decrease(std::size_t s) {
-    if (prio_[s] != kNotQueued) unlink(s);
-    push(s);
-  }
   std::size_t pop() {
     const auto b0 = static_cast<std::size_t>(queue_min_ & (kBuckets - 1u));
     std::size_t w = b0 >> 6;
