@@ -114,7 +114,26 @@ struct Stats {
   std::vector<double> replay_min;
   std::vector<double> guidance_expansions;
   std::vector<double> guidance_queries;
-  std::uint32_t wavefronts = 0;  // route guidance wavefronts started over the flight
+  std::uint32_t wavefronts = 0;         // route guidance wavefronts started over the flight
+  std::vector<double> publish_periods;  // periods from a wavefront's start to its publication
+  // Call after every update: notes when a wavefront starts and when its route is published.
+  struct PublishClock {
+    std::uint32_t wavefronts = 0;
+    int started = 0;
+    bool pending = false;
+  } publish_clock;
+  void note_publication(std::uint32_t wavefronts_now, std::uint32_t route_id, int period) {
+    PublishClock& c = publish_clock;
+    if (wavefronts_now != c.wavefronts) {
+      c.wavefronts = wavefronts_now;
+      c.started = period;
+      c.pending = true;
+    }
+    if (c.pending && route_id == wavefronts_now) {
+      publish_periods.push_back(period - c.started + 1);
+      c.pending = false;
+    }
+  }
   void add(double t, double n, double q, double replay) {
     us.push_back(t);
     nodes.push_back(n);
@@ -133,7 +152,7 @@ struct Stats {
     return v[i];
   }
   std::string json(const std::string& extra = "") const {
-    char buf[512];
+    char buf[768];
     std::snprintf(
         buf, sizeof buf,
         "{\"us_p50\": %.3f, \"us_p99\": %.3f, \"us_max\": %.3f, \"nodes_p50\": %.0f, \"nodes_max\": %.0f, "
@@ -145,9 +164,11 @@ struct Stats {
       std::snprintf(buf, sizeof buf,
                     ", \"guidance_expansions_p50\": %.0f, \"guidance_expansions_max\": %.0f, "
                     "\"guidance_map_queries_p50\": %.0f, \"guidance_map_queries_max\": %.0f, "
-                    "\"guidance_wavefronts\": %u}",
+                    "\"guidance_wavefronts\": %u, \"guidance_publish_periods_p50\": %.0f, "
+                    "\"guidance_publish_periods_max\": %.0f}",
                     quantile(guidance_expansions, 0.5), quantile(guidance_expansions, 1.0),
-                    quantile(guidance_queries, 0.5), quantile(guidance_queries, 1.0), wavefronts);
+                    quantile(guidance_queries, 0.5), quantile(guidance_queries, 1.0), wavefronts,
+                    quantile(publish_periods, 0.5), quantile(publish_periods, 1.0));
       out = out.substr(0, out.size() - 1) + buf;
     }
     if (!replay_min.empty()) {
@@ -258,6 +279,7 @@ bool fly(Ring& map, Sensor& sensor, const std::vector<Box>& world, const Vec3& s
       out.add(t1 - t0, s.plan.nodes_evaluated, s.plan.map_queries + s.guard_queries, replay);
       if (config.guidance.enabled) out.add_guidance(s.guidance);
     }
+    if (config.guidance.enabled) out.note_publication(nav->guidance().wavefronts(), s.guidance.route_id, i);
     hash.add(s.setpoint.position);
     hash.add(s.setpoint.velocity);
     hash.add(s.setpoint.yaw);
@@ -363,6 +385,8 @@ int main(int argc, char** argv) {
         car_stats.add(t1 - t0, s.plan.nodes_evaluated, s.plan.map_queries + s.guard_queries, replay);
         if (cc.guidance.enabled) car_stats.add_guidance(s.guidance);
       }
+      if (cc.guidance.enabled)
+        car_stats.note_publication(car->guidance().wavefronts(), s.guidance.route_id, i);
       hash.add(s.setpoint.speed);
       hash.add(s.setpoint.steer);
       hash.add(s.plan.mode);

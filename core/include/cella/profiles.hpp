@@ -85,6 +85,7 @@ struct Tx2Uav {
     static constexpr std::size_t cells_x = 128;
     static constexpr std::size_t cells_y = 128;
     static constexpr std::size_t expansions_per_step = 96;
+    static constexpr std::size_t published_expansions_per_step = 32;
     static constexpr std::size_t refresh_per_step = 32;
     static constexpr std::size_t max_levels = 3;
     static constexpr std::size_t max_lookahead = 16;

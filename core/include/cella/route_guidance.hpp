@@ -63,6 +63,9 @@ struct RouteGuidanceCapacity {
   static constexpr std::size_t cells_y = 64;
   /// Wavefront expansions per period (each relaxes 8 neighbours): the bound of a period's search.
   static constexpr std::size_t expansions_per_step = 256;
+  /// Expansions per period once the wavefront is published (covering the rest of the window,
+  /// which the vehicle needs only when it leaves the route); expansions_per_step when larger.
+  static constexpr std::size_t published_expansions_per_step = 256;
   /// Map queries (map.around) per period to refresh the cells near the vehicle.
   static constexpr std::size_t refresh_per_step = 128;
   /// Altitude levels of the flight band at most (2.5-D for a UAV; 1 for a car). 1..3.
@@ -112,6 +115,12 @@ class RouteGuidance {
   static_assert(kCells <= 65535u, "cell indices are 16-bit");
   static_assert(Capacity::expansions_per_step >= 1 && Capacity::expansions_per_step <= 65535u,
                 "expansions_per_step must be 1..65535");
+  static_assert(Capacity::published_expansions_per_step >= 1, "published_expansions_per_step must be >= 1");
+  // A published wavefront's budget (never above a building one's).
+  static constexpr std::size_t kPublishedBudget =
+      Capacity::published_expansions_per_step < Capacity::expansions_per_step
+          ? Capacity::published_expansions_per_step
+          : Capacity::expansions_per_step;
   static_assert(Capacity::refresh_per_step >= 1 && Capacity::refresh_per_step <= 65535u,
                 "refresh_per_step must be 1..65535");
   static_assert(Capacity::max_levels >= 1 && Capacity::max_levels <= 3, "max_levels must be 1..3");
@@ -452,8 +461,9 @@ class RouteGuidance {
     push(s);
   }
 
-  // Up to expansions_per_step wavefront expansions: into the building buffer, or, once that
-  // was published, on into the published one until the window is covered.
+  // Up to expansions_per_step wavefront expansions into the building buffer, or, once that was
+  // published, up to published_expansions_per_step on into the published one until the window
+  // is covered.
   void expand(const Vec3& p, GuidanceStep& out) {
     const bool in_front = published_ && !building_;
     if (!building_ && (front_complete_ || !published_)) return;
@@ -464,7 +474,8 @@ class RouteGuidance {
     std::uint16_t* d = dist_[building_ ? back_ : front_];
     const std::int32_t vx = key(p.x()), vy = key(p.y());
     std::size_t n = 0;
-    while (n < Capacity::expansions_per_step && queued_ > 0) {
+    const std::size_t budget = in_front ? kPublishedBudget : Capacity::expansions_per_step;
+    while (n < budget && queued_ > 0) {
       const std::size_t s = pop();
       ++n;
       std::int32_t kx = 0, ky = 0;
