@@ -80,7 +80,9 @@ struct Tx2Uav {
     static constexpr std::size_t learn_slots = 8192;
   };
   /// Route guidance: 128 x 128 cells (83 m at the default 0.65 m cell), three altitude levels,
-  /// 256 wavefront expansions and 64 refresh queries per period.
+  /// 96 wavefront expansions per period while a wavefront builds, 32 once it is published, and
+  /// 32 refresh queries per period (in bench_plan_step's fast_3d flight a wavefront publishes in
+  /// 5 to 6 periods).
   struct GuidanceCapacity : RouteGuidanceCapacity {
     static constexpr std::size_t cells_x = 128;
     static constexpr std::size_t cells_y = 128;
@@ -163,10 +165,12 @@ inline constexpr std::size_t kMcuStateBudgetBytes = std::size_t{112} * 1024u;
 static_assert(sizeof(McuUav::Map) + sizeof(McuUav::Navigator) <= kMcuStateBudgetBytes,
               "mcu_uav's map and navigator must fit the MCU's RAM budget");
 static_assert(McuUav::Search::kMaxNodesPerStep == 24, "mcu_uav's step budget bounds the planner");
-/// The TX2 profiles' route guidance: 13 bytes per cell, 128 x 128 cells.
-inline constexpr std::size_t kTx2GuidanceBytes = std::size_t{13} * 128u * 128u + 256u;
-static_assert(sizeof(Tx2Uav::Guidance) <= kTx2GuidanceBytes, "tx2_uav's route guidance is 208 KiB");
-static_assert(sizeof(Tx2Car::Guidance) <= kTx2GuidanceBytes, "tx2_car's route guidance is 208 KiB");
+/// The TX2 profiles' route guidance: 11 bytes per cell, 128 x 128 cells, a ring of 4,096
+/// buckets (2 bytes and a bit each).
+inline constexpr std::size_t kTx2GuidanceBytes =
+    std::size_t{11} * 128u * 128u + std::size_t{4096} * 2u + 512u + 256u;
+static_assert(sizeof(Tx2Uav::Guidance) <= kTx2GuidanceBytes, "tx2_uav's route guidance is 185 KiB");
+static_assert(sizeof(Tx2Car::Guidance) <= kTx2GuidanceBytes, "tx2_car's route guidance is 185 KiB");
 
 }  // namespace profile
 }  // namespace cella

@@ -246,9 +246,10 @@ class RouteGuidance {
   static constexpr std::size_t ring_size(std::size_t span) {
     return span <= 1 ? 1 : 2 * ring_size((span + 1) / 2);
   }
-  static constexpr std::size_t kBuckets =
-      ring_size(2u * kStraight * ((NX > NY ? NX : NY) - 1u) +
-                2u * (kDiagonal - kStraight) * ((NX < NY ? NX : NY) - 1u) + 64u);
+  static constexpr std::size_t kOctileDiameter =
+      std::size_t{kStraight} * ((NX > NY ? NX : NY) - 1u) +
+      std::size_t{kDiagonal - kStraight} * ((NX < NY ? NX : NY) - 1u);
+  static constexpr std::size_t kBuckets = ring_size(std::size_t{2} * kOctileDiameter + 64u);
   static constexpr std::size_t kBucketWords = kBuckets / 64u;
   static_assert(kMaxCost + kBuckets / 2u < kNotQueued, "a priority must fit 16 bits below kNotQueued");
   static constexpr std::int32_t kMaskX = static_cast<std::int32_t>(NX - 1);
