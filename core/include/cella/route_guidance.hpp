@@ -177,13 +177,13 @@ class RouteGuidance {
   /// One period from the vehicle at `position`, reading `map` only through the query concept
   /// (map_query.hpp). Cost: the window's recentring when the vehicle nears its edge (O(cells)
   /// at most, resetting the cells that enter), a new wavefront when the route may be wrong
-  /// (O(cells) to clear its buffer and the queue, O(cells_x + cells_y) to seed the border), at
-  /// most refresh_per_step map.around queries (a freed cell's shortcut test: 8 neighbours and
-  /// 4 diagonals), at most expansions_per_step wavefront expansions (8 neighbours, O(1) queue
-  /// work each and a scan of at most kBuckets / 64 words per pop), and the sub-goal: at most
-  /// lookahead descent steps of 8 neighbours, each with a coarse line check of O(lookahead)
-  /// cells until one fails. No heap, never blocks. NaN/Inf position or no goal: an error
-  /// value, nothing changes.
+  /// (O(cells) to clear its cost buffer, O(cells queued) the queue, O(cells_x + cells_y) to
+  /// seed the border), at most refresh_per_step map.around queries (a freed cell's shortcut
+  /// test: 8 neighbours and 4 diagonals), at most expansions_per_step wavefront expansions (8
+  /// neighbours, O(1) queue work each and a scan of at most kBuckets / 64 words per pop), and
+  /// the sub-goal: at most lookahead descent steps of 8 neighbours, each with a coarse line
+  /// check of O(lookahead) cells until one fails. No heap, never blocks. NaN/Inf position or no
+  /// goal: an error value, nothing changes.
   template <class Map>
   GuidanceStep step(const Map& map, const Vec3& position) {
     GuidanceStep out;
@@ -299,7 +299,7 @@ class RouteGuidance {
       dist_[0][i] = kInfinite;
       dist_[1][i] = kInfinite;
     }
-    clear_queue();
+    reset_queue();
   }
 
   // Keeps the vehicle away from the window's edges: recentres by whole cells, resetting the
@@ -684,7 +684,24 @@ class RouteGuidance {
     unlink(top);
     return top;
   }
+  // Empties the queue: O(queued cells + kBuckets / 64), every queued cell found through its
+  // bucket.
   void clear_queue() {
+    for (std::size_t w = 0; w < kBucketWords; ++w) {
+      std::uint64_t bits = nonempty_[w];
+      while (bits != 0) {
+        const std::size_t b = (w << 6) | static_cast<std::size_t>(__builtin_ctzll(bits));
+        bits &= bits - 1u;
+        for (std::uint16_t s = bucket_[b]; s != kNone; s = next_[s]) prio_[s] = kNotQueued;
+        bucket_[b] = kNone;
+      }
+      nonempty_[w] = 0;
+    }
+    queued_ = 0;
+    queue_min_ = 0;
+  }
+  // The queue as construction leaves it (every cell unqueued, every bucket empty). O(cells).
+  void reset_queue() {
     for (std::size_t i = 0; i < kCells; ++i) prio_[i] = kNotQueued;
     for (std::size_t b = 0; b < kBuckets; ++b) bucket_[b] = kNone;
     for (std::size_t w = 0; w < kBucketWords; ++w) nonempty_[w] = 0;
