@@ -80,15 +80,15 @@ struct Tx2Uav {
     static constexpr std::size_t learn_slots = 8192;
   };
   /// Route guidance: 128 x 128 cells (83 m at the default 0.65 m cell), three altitude levels,
-  /// 96 wavefront expansions per period while a wavefront builds, 32 once it is published, and
-  /// 32 refresh queries per period (in bench_plan_step's fast_3d flight a wavefront publishes in
-  /// 5 to 6 periods).
+  /// 256 wavefront expansions per period while a wavefront builds (in bench_plan_step's
+  /// flights it publishes in 1 to 3 periods; with 96 bench_movingai arrives less often), 64
+  /// once it is published, and 64 refresh queries per period.
   struct GuidanceCapacity : RouteGuidanceCapacity {
     static constexpr std::size_t cells_x = 128;
     static constexpr std::size_t cells_y = 128;
-    static constexpr std::size_t expansions_per_step = 96;
-    static constexpr std::size_t published_expansions_per_step = 32;
-    static constexpr std::size_t refresh_per_step = 32;
+    static constexpr std::size_t expansions_per_step = 256;
+    static constexpr std::size_t published_expansions_per_step = 64;
+    static constexpr std::size_t refresh_per_step = 64;
     static constexpr std::size_t max_levels = 3;
     static constexpr std::size_t max_lookahead = 16;
   };
