@@ -9,7 +9,11 @@
 //             without the route guidance (it leads round the walls in fast mode)
 //   car_2d  : the Ackermann car through a field of blocks, every planning step
 // fast_3d and car_2d fly the TX2 profiles' route guidance (route_guidance.hpp) as the stack
-// configures it; CELLA_ROUTE_GUIDANCE=off in the environment flies them without it.
+// configures it; CELLA_ROUTE_GUIDANCE=off in the environment flies them without it. With it,
+// their figures add the guidance's expansions and map queries per planning step
+// (guidance_expansions_p50/max, guidance_map_queries_p50/max), the wavefronts started
+// (guidance_wavefronts) and the periods from a wavefront's start to its publication
+// (guidance_publish_periods_p50/max).
 // --replay N (default 0): each planning step is also run on N copies of the navigator with the
 // same input, and the least of those times goes to us_p50_replay_min / us_p99_replay_min: the
 // step's cost with warm caches and without the other processes' interference (on a loaded
