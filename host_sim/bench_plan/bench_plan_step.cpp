@@ -9,7 +9,11 @@
 //             without the route guidance (it leads round the walls in fast mode)
 //   car_2d  : the Ackermann car through a field of blocks, every planning step
 // fast_3d and car_2d fly the TX2 profiles' route guidance (route_guidance.hpp) as the stack
-// configures it; CELLA_ROUTE_GUIDANCE=off in the environment flies them without it.
+// configures it; CELLA_ROUTE_GUIDANCE=off in the environment flies them without it. With it,
+// their figures add the guidance's expansions and map queries per planning step
+// (guidance_expansions_p50/max, guidance_map_queries_p50/max), the wavefronts started
+// (guidance_wavefronts) and the periods from a wavefront's start to its publication
+// (guidance_publish_periods_p50/max).
 // --replay N (default 0): each planning step is also run on N copies of the navigator with the
 // same input, and the least of those times goes to us_p50_replay_min / us_p99_replay_min: the
 // step's cost with warm caches and without the other processes' interference (on a loaded
@@ -112,11 +116,37 @@ struct Stats {
   std::vector<double> nodes;
   std::vector<double> queries;
   std::vector<double> replay_min;
+  std::vector<double> guidance_expansions;
+  std::vector<double> guidance_queries;
+  std::uint32_t wavefronts = 0;         // route guidance wavefronts started over the flight
+  std::vector<double> publish_periods;  // periods from a wavefront's start to its publication
+  // Call after every update: notes when a wavefront starts and when its route is published.
+  struct PublishClock {
+    std::uint32_t wavefronts = 0;
+    int started = 0;
+    bool pending = false;
+  } publish_clock;
+  void note_publication(std::uint32_t wavefronts_now, std::uint32_t route_id, int period) {
+    PublishClock& c = publish_clock;
+    if (wavefronts_now != c.wavefronts) {
+      c.wavefronts = wavefronts_now;
+      c.started = period;
+      c.pending = true;
+    }
+    if (c.pending && route_id == wavefronts_now) {
+      publish_periods.push_back(period - c.started + 1);
+      c.pending = false;
+    }
+  }
   void add(double t, double n, double q, double replay) {
     us.push_back(t);
     nodes.push_back(n);
     queries.push_back(q);
     if (replay >= 0.0) replay_min.push_back(replay);
+  }
+  void add_guidance(const cella::GuidanceStep& g) {
+    guidance_expansions.push_back(g.expansions);
+    guidance_queries.push_back(g.map_queries);
   }
   static double quantile(std::vector<double> v, double q) {
     if (v.empty()) return 0.0;
@@ -126,7 +156,7 @@ struct Stats {
     return v[i];
   }
   std::string json(const std::string& extra = "") const {
-    char buf[512];
+    char buf[768];
     std::snprintf(
         buf, sizeof buf,
         "{\"us_p50\": %.3f, \"us_p99\": %.3f, \"us_max\": %.3f, \"nodes_p50\": %.0f, \"nodes_max\": %.0f, "
@@ -134,6 +164,17 @@ struct Stats {
         quantile(us, 0.5), quantile(us, 0.99), quantile(us, 1.0), quantile(nodes, 0.5), quantile(nodes, 1.0),
         quantile(queries, 0.5), quantile(queries, 1.0), us.size(), extra.c_str());
     std::string out = buf;
+    if (!guidance_expansions.empty()) {
+      std::snprintf(buf, sizeof buf,
+                    ", \"guidance_expansions_p50\": %.0f, \"guidance_expansions_max\": %.0f, "
+                    "\"guidance_map_queries_p50\": %.0f, \"guidance_map_queries_max\": %.0f, "
+                    "\"guidance_wavefronts\": %u, \"guidance_publish_periods_p50\": %.0f, "
+                    "\"guidance_publish_periods_max\": %.0f}",
+                    quantile(guidance_expansions, 0.5), quantile(guidance_expansions, 1.0),
+                    quantile(guidance_queries, 0.5), quantile(guidance_queries, 1.0), wavefronts,
+                    quantile(publish_periods, 0.5), quantile(publish_periods, 1.0));
+      out = out.substr(0, out.size() - 1) + buf;
+    }
     if (!replay_min.empty()) {
       std::snprintf(buf, sizeof buf, ", \"us_p50_replay_min\": %.3f, \"us_p99_replay_min\": %.3f}",
                     quantile(replay_min, 0.5), quantile(replay_min, 0.99));
@@ -240,14 +281,19 @@ bool fly(Ring& map, Sensor& sensor, const std::vector<Box>& world, const Vec3& s
     const double replay = replayer->min_time(pose, map, now);
     if (s.planned && s.plan.mode == mode) {
       out.add(t1 - t0, s.plan.nodes_evaluated, s.plan.map_queries + s.guard_queries, replay);
+      if (config.guidance.enabled) out.add_guidance(s.guidance);
     }
+    if (config.guidance.enabled) out.note_publication(nav->guidance().wavefronts(), s.guidance.route_id, i);
     hash.add(s.setpoint.position);
     hash.add(s.setpoint.velocity);
     hash.add(s.setpoint.yaw);
     hash.add(s.plan.mode);
     for (const Vec3& n : s.plan.path) hash.add(n);
     p += (s.setpoint.position - p) * 0.35f;
-    if (s.state == cella::MissionState::Arrived) return true;
+    if (s.state == cella::MissionState::Arrived) {
+      out.wavefronts += nav->guidance().wavefronts();
+      return true;
+    }
   }
   return false;
 }
@@ -339,8 +385,12 @@ int main(int argc, char** argv) {
       const auto s = car->update(pose, *map, now);
       const auto t1 = Clock::now();
       const double replay = replayer->min_time(pose, *map, now);
-      if (s.planned)
+      if (s.planned) {
         car_stats.add(t1 - t0, s.plan.nodes_evaluated, s.plan.map_queries + s.guard_queries, replay);
+        if (cc.guidance.enabled) car_stats.add_guidance(s.guidance);
+      }
+      if (cc.guidance.enabled)
+        car_stats.note_publication(car->guidance().wavefronts(), s.guidance.route_id, i);
       hash.add(s.setpoint.speed);
       hash.add(s.setpoint.steer);
       hash.add(s.plan.mode);
@@ -349,6 +399,7 @@ int main(int argc, char** argv) {
       p += Vec3(dl * std::cos(theta), dl * std::sin(theta), 0.0f);
       theta += dl * std::tan(s.setpoint.steer) / cc.search.wheelbase;
       if (s.state == cella::MissionState::Arrived) {
+        car_stats.wavefronts += car->guidance().wavefronts();
         ++car_arrived;
         break;
       }
