@@ -9,7 +9,7 @@
 //             without the route guidance (it leads round the walls in fast mode)
 //   car_2d  : the Ackermann car through a field of blocks, every planning step
 // fast_3d and car_2d fly the TX2 profiles' route guidance (route_guidance.hpp) as the stack
-// configures it; CELLA_ROUTE_GUIDANCE=off in the environment flies them without it. With it,
+// configures it; --no-guidance flies them without it (planner.route_guidance: false). With it,
 // their figures add the guidance's expansions and map queries per planning step
 // (guidance_expansions_p50/max, guidance_map_queries_p50/max), the wavefronts started
 // (guidance_wavefronts) and the periods from a wavefront's start to its publication
@@ -224,11 +224,7 @@ struct Replayer {
   }
 };
 
-// CELLA_ROUTE_GUIDANCE=off in the environment: the navigators without route guidance.
-bool guidance_on() {
-  const char* g = std::getenv("CELLA_ROUTE_GUIDANCE");
-  return g == nullptr || std::string(g) != "off";
-}
+bool g_guidance = true;  // --no-guidance: the navigators without route guidance
 
 cella::UavNavigatorConfig uav_config() {
   cella::UavNavigatorConfig c;
@@ -246,7 +242,7 @@ cella::UavNavigatorConfig uav_config() {
   c.guidance.levels = 3;
   c.guidance.level_step = c.search.vehicle_radius;
   c.guidance.refresh_radius = 4.5f;
-  c.guidance.enabled = guidance_on();
+  c.guidance.enabled = g_guidance;
   return c;
 }
 
@@ -306,10 +302,13 @@ int main(int argc, char** argv) {
     if (std::strcmp(argv[i], "--json") == 0 && i + 1 < argc) out_path = argv[++i];
     if (std::strcmp(argv[i], "--replay") == 0 && i + 1 < argc) g_replays = std::atoi(argv[++i]);
     if (std::strcmp(argv[i], "--only") == 0 && i + 1 < argc) g_only = argv[++i];
+    if (std::strcmp(argv[i], "--no-guidance") == 0) g_guidance = false;
   }
   if (out_path == nullptr ||
       (g_only != nullptr && !runs("fast_3d") && !runs("avoid_3d") && !runs("car_2d"))) {
-    std::fprintf(stderr, "usage: bench_plan_step --json OUT [--replay N] [--only fast_3d|avoid_3d|car_2d]\n");
+    std::fprintf(
+        stderr,
+        "usage: bench_plan_step --json OUT [--replay N] [--only fast_3d|avoid_3d|car_2d] [--no-guidance]\n");
     return 2;
   }
   auto map = std::make_unique<Ring>();
@@ -362,7 +361,7 @@ int main(int argc, char** argv) {
     cc.guidance.vehicle_radius = cc.search.vehicle_radius;
     cc.guidance.cell = cc.search.vehicle_radius;
     cc.guidance.refresh_radius = 4.5f;
-    cc.guidance.enabled = guidance_on();
+    cc.guidance.enabled = g_guidance;
     (void)car->configure(cc);
     Vec3 p(0.0f, 0.0f, 1.0f);
     float theta = 0.0f;

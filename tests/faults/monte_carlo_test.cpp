@@ -124,14 +124,12 @@ TEST(MonteCarlo, TheCarsVisitMemoryEndsTheSweepInWorld519) {
   cella::sim::Scenario s = cella::sim::parse_scenario(mc::world_yaml(mc::Vehicle::Car, 519), "car_519.yaml");
   EXPECT_GT(s.planner.visit_weight, 0.0);
   const cella::sim::RunResult guided = cella::sim::run_scenario(s, 519, cella::sim::RunOptions{});
-  ASSERT_EQ(::setenv("CELLA_ROUTE_GUIDANCE", "off", 1), 0);
+  s.planner.route_guidance = false;
   const cella::sim::RunResult with = cella::sim::run_scenario(s, 519, cella::sim::RunOptions{});
   s.planner.visit_weight = 0.0;
   const cella::sim::RunResult without = cella::sim::run_scenario(s, 519, cella::sim::RunOptions{});
-  const cella::sim::RunResult without_guided = [&] {
-    ::unsetenv("CELLA_ROUTE_GUIDANCE");
-    return cella::sim::run_scenario(s, 519, cella::sim::RunOptions{});
-  }();
+  s.planner.route_guidance = true;
+  const cella::sim::RunResult without_guided = cella::sim::run_scenario(s, 519, cella::sim::RunOptions{});
   EXPECT_TRUE(with.success) << with.outcome;
   EXPECT_EQ(with.collisions, 0);
   EXPECT_FALSE(without.success) << "world 519 no longer shows the sweep: pick another";

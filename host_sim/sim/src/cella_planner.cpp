@@ -113,9 +113,6 @@ VehicleSettings settings_of(const Scenario& s) {
   v.max_accel = static_cast<float>(uav ? s.planner.max_accel : s.car.max_accel);
   v.route_guidance = s.planner.route_guidance;
   v.takeoff_altitude = takeoff_altitude(s);
-  // CELLA_ROUTE_GUIDANCE=off in the environment flies without route guidance (before/after runs).
-  const char* guidance = std::getenv("CELLA_ROUTE_GUIDANCE");
-  if (guidance != nullptr && std::string(guidance) == "off") v.route_guidance = false;
   return v;
 }
 
