@@ -143,6 +143,14 @@ int run_to_completion(G& g, const Map& map, const Vec3& p, int limit = 100000) {
   return -1;
 }
 
+// g configured with unit_config() and its route from `start` to `goal` over `map` complete.
+template <class G, class Map>
+void route_over(G& g, const Map& map, const Vec3& start, const Vec3& goal) {
+  ASSERT_EQ(g.configure(unit_config()), GuidanceError::None);
+  ASSERT_EQ(g.set_goal(goal), GuidanceError::None);
+  ASSERT_GT(run_to_completion(g, map, start), 0);
+}
+
 // The window's extent, found through in_grid().
 template <class G>
 void window_of(const G& g, int& x0, int& y0, int& w, int& h) {
@@ -273,10 +281,8 @@ TEST(RouteGuidance, GoalOutsideTheWindowAimsAtItsBorder) {
   HandGrid map = blank(64, 16);
   for (int y = 0; y < 13; ++y) map.set(10, y, '#');
   static RouteGuidance<Tiny> g;
-  ASSERT_EQ(g.configure(unit_config()), GuidanceError::None);
   const Vec3 start = at_cell(5, 8), goal = at_cell(60, 4);
-  ASSERT_EQ(g.set_goal(goal), GuidanceError::None);
-  ASSERT_GT(run_to_completion(g, map, start), 0);
+  ASSERT_NO_FATAL_FAILURE(route_over(g, map, start, goal));
   EXPECT_FALSE(g.in_grid(goal));
   expect_matches_reference(g, map, 60, 4);
   const cella::GuidanceStep s = g.step(map, start);
@@ -325,10 +331,8 @@ TEST(RouteGuidance, BudgetedExpansionsResumeToTheUnboundedRoute) {
 TEST(RouteGuidance, MapChangeRepairsTheRoute) {
   HandGrid map = wall_map();
   static RouteGuidance<SmallBudget> g;
-  ASSERT_EQ(g.configure(unit_config()), GuidanceError::None);
   const Vec3 start = at_cell(4, 12), goal = at_cell(28, 12);
-  ASSERT_EQ(g.set_goal(goal), GuidanceError::None);
-  ASSERT_GT(run_to_completion(g, map, start), 0);
+  ASSERT_NO_FATAL_FAILURE(route_over(g, map, start, goal));
   const std::uint32_t before = g.wavefronts();
   const std::uint16_t old_cost = g.route_cost(start);
   // The top end closes; a door opens low in the wall.
@@ -359,10 +363,8 @@ TEST(RouteGuidance, MapChangeRepairsTheRoute) {
 TEST(RouteGuidance, CellBlockedOffTheRouteStartsNoWavefront) {
   HandGrid map = wall_map();
   static RouteGuidance<Small> g;
-  ASSERT_EQ(g.configure(unit_config()), GuidanceError::None);
   const Vec3 start = at_cell(4, 12), goal = at_cell(28, 12);
-  ASSERT_EQ(g.set_goal(goal), GuidanceError::None);
-  ASSERT_GT(run_to_completion(g, map, start), 0);
+  ASSERT_NO_FATAL_FAILURE(route_over(g, map, start, goal));
   const std::uint32_t before = g.wavefronts();
   const std::uint16_t cost = g.route_cost(start);
   const Vec3 target = g.step(map, start).target;
@@ -377,10 +379,8 @@ TEST(RouteGuidance, CellBlockedOffTheRouteStartsNoWavefront) {
 TEST(RouteGuidance, CellBlockedOnTheRouteStartsAWavefront) {
   HandGrid map = wall_map();
   static RouteGuidance<Small> g;
-  ASSERT_EQ(g.configure(unit_config()), GuidanceError::None);
   const Vec3 start = at_cell(4, 12), goal = at_cell(28, 12);
-  ASSERT_EQ(g.set_goal(goal), GuidanceError::None);
-  ASSERT_GT(run_to_completion(g, map, start), 0);
+  ASSERT_NO_FATAL_FAILURE(route_over(g, map, start, goal));
   const std::uint32_t before = g.wavefronts();
   // A bar across the climb from (4, 12) to the wall's top end: the way round is to its west.
   for (int x = 6; x < 16; ++x) map.set(x, 17, '#');
@@ -404,10 +404,8 @@ HandGrid thick_wall_map() {
 TEST(RouteGuidance, CellFreedStartsAWavefrontOnlyWhereItShortensARoute) {
   HandGrid map = thick_wall_map();
   static RouteGuidance<Small> g;
-  ASSERT_EQ(g.configure(unit_config()), GuidanceError::None);
   const Vec3 start = at_cell(4, 12), goal = at_cell(28, 12);
-  ASSERT_EQ(g.set_goal(goal), GuidanceError::None);
-  ASSERT_GT(run_to_completion(g, map, start), 0);
+  ASSERT_NO_FATAL_FAILURE(route_over(g, map, start, goal));
   const std::uint32_t before = g.wavefronts();
   // Inside the wall: a free cell with no open neighbour shortens nothing.
   map.set(16, 5, '.');
@@ -429,9 +427,7 @@ TEST(RouteGuidance, UnknownCellsAreOptimisticButDearerThanFree) {
   HandGrid map = blank(32, 32);
   for (int x = 6; x < 26; ++x) map.set(x, 12, '?');  // an unknown band
   static RouteGuidance<Small> g;
-  ASSERT_EQ(g.configure(unit_config()), GuidanceError::None);
-  ASSERT_EQ(g.set_goal(at_cell(16, 20)), GuidanceError::None);
-  ASSERT_GT(run_to_completion(g, map, at_cell(16, 4)), 0);
+  ASSERT_NO_FATAL_FAILURE(route_over(g, map, at_cell(16, 4), at_cell(16, 20)));
   expect_matches_reference(g, map, 16, 20);
   EXPECT_EQ(g.route_cost(at_cell(16, 4)), 16 * 10 + 1);  // straight through, one unknown cell
 }
