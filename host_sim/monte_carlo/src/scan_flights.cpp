@@ -67,12 +67,14 @@ ScanReach::ScanReach(const sim::OctreeLayer& scan, const sim::Bounds& box, doubl
                      double max_height)
     : lo_(box.min), cell_(cell) {
   const Vec3d ext = box.max - box.min;
-  nx_ = std::max(1, static_cast<int>(std::ceil(ext.x() / cell)));
-  ny_ = std::max(1, static_cast<int>(std::ceil(ext.y() / cell)));
-  nz_ = std::max(1, static_cast<int>(std::ceil(ext.z() / cell)));
-  const auto n = static_cast<std::size_t>(nx_) * ny_ * nz_;
+  grid_.resize(std::max(1, static_cast<int>(std::ceil(ext.x() / cell))),
+               std::max(1, static_cast<int>(std::ceil(ext.y() / cell))),
+               std::max(1, static_cast<int>(std::ceil(ext.z() / cell))));
+  const int nx = grid_.nx, ny = grid_.ny, nz = grid_.nz;
+  const auto n = static_cast<std::size_t>(grid_.cells());
   std::vector<std::uint8_t> seen(n, 0), occ(n, 0);
-  auto idx = [&](int x, int y, int z) { return (static_cast<std::size_t>(z) * ny_ + y) * nx_ + x; };
+  std::vector<std::uint8_t>& blocked = grid_.blocked;
+  auto idx = [&](int x, int y, int z) { return static_cast<std::size_t>(grid_.index({x, y, z})); };
   // Every leaf marks the cells its cube overlaps as seen, an occupied one as occupied too.
   const octomap::OcTree& tree = scan.tree();
   const Vec3d a = box.min - scan.offset(), b = box.max - scan.offset();
@@ -85,7 +87,7 @@ ScanReach::ScanReach(const sim::OctreeLayer& scan, const sim::Bounds& box, doubl
     const bool o = tree.isNodeOccupied(*it);
     int r0[3], r1[3];
     for (int i = 0; i < 3; ++i) {
-      const int nn = i == 0 ? nx_ : (i == 1 ? ny_ : nz_);
+      const int nn = i == 0 ? nx : (i == 1 ? ny : nz);
       r0[i] = std::clamp(static_cast<int>(std::floor((c[i] - h - lo_[i]) / cell + 1e-9)), 0, nn - 1);
       r1[i] = std::clamp(static_cast<int>(std::ceil((c[i] + h - lo_[i]) / cell - 1e-9)) - 1, 0, nn - 1);
     }
@@ -96,8 +98,7 @@ ScanReach::ScanReach(const sim::OctreeLayer& scan, const sim::Bounds& box, doubl
           if (o) occ[idx(x, y, z)] = 1;
         }
   }
-  blocked_.assign(n, 0);
-  for (std::size_t i = 0; i < n; ++i) blocked_[i] = !seen[i] || occ[i];
+  for (std::size_t i = 0; i < n; ++i) blocked[i] = !seen[i] || occ[i];
   // The inflation: every cell whose centre lies within `inflation` of an occupied cell's.
   const int k = static_cast<int>(std::floor(inflation / cell));
   std::vector<int> off;
@@ -106,52 +107,41 @@ ScanReach::ScanReach(const sim::OctreeLayer& scan, const sim::Bounds& box, doubl
       for (int dx = -k; dx <= k; ++dx)
         if (std::sqrt(double(dx * dx + dy * dy + dz * dz)) * cell <= inflation)
           off.insert(off.end(), {dx, dy, dz});
-  for (int z = 0; z < nz_; ++z)
-    for (int y = 0; y < ny_; ++y)
-      for (int x = 0; x < nx_; ++x) {
+  for (int z = 0; z < nz; ++z)
+    for (int y = 0; y < ny; ++y)
+      for (int x = 0; x < nx; ++x) {
         if (!occ[idx(x, y, z)]) continue;
         for (std::size_t j = 0; j < off.size(); j += 3) {
-          const int u = x + off[j], v = y + off[j + 1], w = z + off[j + 2];
-          if (u >= 0 && v >= 0 && w >= 0 && u < nx_ && v < ny_ && w < nz_) blocked_[idx(u, v, w)] = 1;
+          const baselines::Cell c{x + off[j], y + off[j + 1], z + off[j + 2]};
+          if (grid_.inside(c)) blocked[grid_.index(c)] = 1;
         }
       }
   // The band: a cell more than max_height above the occupied cell below it (or with none) is shut.
   const int levels = static_cast<int>(std::ceil(max_height / cell));
-  for (int y = 0; y < ny_; ++y)
-    for (int x = 0; x < nx_; ++x) {
+  for (int y = 0; y < ny; ++y)
+    for (int x = 0; x < nx; ++x) {
       int floor_z = -1 - levels - 1;
-      for (int z = 0; z < nz_; ++z) {
+      for (int z = 0; z < nz; ++z) {
         if (occ[idx(x, y, z)]) floor_z = z;
-        if (z - floor_z > levels) blocked_[idx(x, y, z)] = 1;
+        if (z - floor_z > levels) blocked[idx(x, y, z)] = 1;
       }
     }
 }
 
-long ScanReach::index(const Vec3d& p) const {
+baselines::Cell ScanReach::cell_of(const Vec3d& p) const {
   const Vec3d q = (p - lo_) / cell_;
-  const int x = static_cast<int>(std::floor(q.x())), y = static_cast<int>(std::floor(q.y())),
-            z = static_cast<int>(std::floor(q.z()));
-  if (x < 0 || y < 0 || z < 0 || x >= nx_ || y >= ny_ || z >= nz_) return -1;
-  return (static_cast<long>(z) * ny_ + y) * nx_ + x;
+  return baselines::Cell{static_cast<int>(std::floor(q.x())), static_cast<int>(std::floor(q.y())),
+                         static_cast<int>(std::floor(q.z()))};
 }
 
 bool ScanReach::open(const Vec3d& p) const {
-  const long i = index(p);
-  return i >= 0 && !blocked_[static_cast<std::size_t>(i)];
+  return !grid_.is_blocked(cell_of(p));
 }
 
 std::optional<double> ScanReach::path_length(const Vec3d& a, const Vec3d& b) const {
   if (!open(a) || !open(b)) return std::nullopt;
-  baselines::Grid g;
-  g.nx = nx_, g.ny = ny_, g.nz = nz_;
-  // baselines::Grid indexes x fastest, then y, then z: the same layout as blocked_.
-  g.blocked = blocked_;
-  auto cell = [&](const Vec3d& p) {
-    const Vec3d q = (p - lo_) / cell_;
-    return baselines::Cell{static_cast<int>(q.x()), static_cast<int>(q.y()), static_cast<int>(q.z())};
-  };
-  baselines::GridAStar astar(g);
-  const baselines::PathResult r = astar.plan(cell(a), cell(b), false);
+  baselines::GridAStar astar(grid_);
+  const baselines::PathResult r = astar.plan(cell_of(a), cell_of(b), false);
   if (!r.found) return std::nullopt;
   return r.length * cell_;
 }

@@ -527,7 +527,7 @@ std::optional<double> OctreeLayer::raycast(const Vec3d& o, const Vec3d& d, doubl
     const int axis =
         t_next[0] < t_next[1] ? (t_next[0] < t_next[2] ? 0 : 2) : (t_next[1] < t_next[2] ? 1 : 2);
     if (reach == 0) {
-      if (const auto hit = brick_hit(c, os, d, inv, t, std::min(t_next[axis], t1))) {
+      if (const auto hit = brick_hit(c, os, d, t, std::min(t_next[axis], t1))) {
         if (*hit > max_range) return std::nullopt;
         return hit;
       }
@@ -561,8 +561,8 @@ const RangeMasks kRangeMasks;
 
 }  // namespace
 
-std::optional<double> OctreeLayer::brick_hit(const long b[3], const Vec3d& os, const Vec3d& d,
-                                             const double inv[3], double t_in, double t_out) const {
+std::optional<double> OctreeLayer::brick_hit(const long b[3], const Vec3d& os, const Vec3d& d, double t_in,
+                                             double t_out) const {
   const std::uint64_t word = bits_[brick_index(b[0], b[1], b[2])];
   const double inv_res = 1.0 / res_;
   double base[3], pin[3];
@@ -577,40 +577,19 @@ std::optional<double> OctreeLayer::brick_hit(const long b[3], const Vec3d& os, c
     box &= kRangeMasks.m[i][a][z];
   }
   if ((word & box) == 0) return std::nullopt;
-  long v[3], step[3];
-  double t_next[3], dt[3];
-  for (int i = 0; i < 3; ++i) {
-    v[i] = std::clamp(floor_long(pin[i]), 0L, kBrick - 1);
-    if (d[i] > 0.0) {
-      step[i] = 1;
-      t_next[i] = (base[i] + static_cast<double>(v[i] + 1) * res_ - os[i]) * inv[i];
-      dt[i] = res_ * inv[i];
-    } else if (d[i] < 0.0) {
-      step[i] = -1;
-      t_next[i] = (base[i] + static_cast<double>(v[i]) * res_ - os[i]) * inv[i];
-      dt[i] = -res_ * inv[i];
-    } else {
-      step[i] = 0;
-      t_next[i] = kInf;
-      dt[i] = kInf;
-    }
-  }
-  double t = t_in;
-  for (;;) {
-    if ((word >> ((v[2] << 4) | (v[1] << 2) | v[0])) & 1u) {
-      const Vec3d c0(base[0] + static_cast<double>(v[0]) * res_, base[1] + static_cast<double>(v[1]) * res_,
-                     base[2] + static_cast<double>(v[2]) * res_);
-      const auto hit = ray_aabb(os, d, c0, c0 + Vec3d::Constant(res_));
-      return hit ? *hit : t;
-    }
-    const int axis =
-        t_next[0] < t_next[1] ? (t_next[0] < t_next[2] ? 0 : 2) : (t_next[1] < t_next[2] ? 1 : 2);
-    if (t_next[axis] >= t_out) return std::nullopt;
-    t = t_next[axis];
-    v[axis] += step[axis];
-    if (v[axis] < 0 || v[axis] >= kBrick) return std::nullopt;
-    t_next[axis] += dt[axis];
-  }
+  // The voxels inside the brick, in order: the first occupied one's cube is the hit.
+  const Vec3d lo(base[0], base[1], base[2]);
+  const long n[3] = {kBrick, kBrick, kBrick};
+  std::optional<double> hit;
+  walk_cells(os, d, t_in, t_out, lo, res_, n, [&](long x, long y, long z, double t, double) {
+    if (!((word >> ((z << 4) | (y << 2) | x)) & 1u)) return false;
+    const Vec3d c0 =
+        lo + res_ * Vec3d(static_cast<double>(x), static_cast<double>(y), static_cast<double>(z));
+    const auto entry = ray_aabb(os, d, c0, c0 + Vec3d::Constant(res_));
+    hit = entry ? *entry : t;
+    return true;
+  });
+  return hit;
 }
 
 std::optional<double> OctreeLayer::raycast_octomap(const Vec3d& o, const Vec3d& d, double max_range) const {

@@ -12,6 +12,7 @@
 #include <string>
 #include <vector>
 
+#include "cella/baselines/grid.hpp"
 #include "cella/sim/world.hpp"
 
 namespace cella::monte_carlo {
@@ -92,11 +93,11 @@ class ScanReach {
   [[nodiscard]] std::optional<double> path_length(const sim::Vec3d& a, const sim::Vec3d& b) const;
 
  private:
-  [[nodiscard]] long index(const sim::Vec3d& p) const;
+  /// The grid cell holding p (outside the grid when p is).
+  [[nodiscard]] baselines::Cell cell_of(const sim::Vec3d& p) const;
   sim::Vec3d lo_;
   double cell_;
-  int nx_ = 0, ny_ = 0, nz_ = 0;
-  std::vector<std::uint8_t> blocked_;
+  baselines::Grid grid_;  ///< blocked: unseen, occupied, within the inflation, or above the band
 };
 
 /// A start/goal pair of a scan with the reference (shortest open) path length between them.

@@ -114,8 +114,8 @@ class OctreeLayer {
   [[nodiscard]] bool occupied_cell(long x, long y, long z) const;
   /// The first occupied voxel of brick b the ray os + t*d meets in [t_in, t_out] (scan frame),
   /// as the entry parameter into it; nullopt when none. O(voxels crossed in the brick).
-  [[nodiscard]] std::optional<double> brick_hit(const long b[3], const Vec3d& os, const Vec3d& d,
-                                                const double inv[3], double t_in, double t_out) const;
+  [[nodiscard]] std::optional<double> brick_hit(const long b[3], const Vec3d& os, const Vec3d& d, double t_in,
+                                                double t_out) const;
   void build_empty_reach();
   static constexpr long kBrick = 4;           ///< voxels per brick edge
   static constexpr unsigned kReachCap = 255;  ///< the most bricks an empty reach counts
