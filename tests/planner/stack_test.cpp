@@ -64,7 +64,7 @@ TEST(VehicleStack, TheStartSpotOnceAndTheBodyEveryPeriodAreMarkedFree) {
   ASSERT_EQ(stack->configure(cfg, p0), StackError::None);
   const float body = stack->body_free_radius();
   EXPECT_GT(body, cfg.body_radius);
-  const Vec3 beside(0.0f, body + 0.3f, 0.0f);  // beyond the body, inside the start spot
+  const Vec3 beside(0.0f, body + 0.2f, 0.0f);  // beyond the body, inside the start spot
   ASSERT_EQ(stack->map().at(p0), Occupancy::Unknown);
   std::uint64_t now = 1000000;
   (void)stack->update(pose_at(p0, now), now);
@@ -75,6 +75,38 @@ TEST(VehicleStack, TheStartSpotOnceAndTheBodyEveryPeriodAreMarkedFree) {
   (void)stack->update(pose_at(p1, now), now);
   EXPECT_EQ(stack->map().at(p1), Occupancy::Free);
   EXPECT_EQ(stack->map().at(p1 + beside), Occupancy::Unknown);  // the start spot is cleared once
+}
+
+// The start spot is a column: clear beside the body, but above and below the body's height it
+// stays unknown, so a climb or descent from the start goes only where the camera has looked.
+// A UAV on the ground gets its take-off column up to the take-off altitude.
+TEST(VehicleStack, TheStartSpotIsAColumnOfTheBodysHeightOrUpToTheTakeOffAltitude) {
+  using TallStack = cella::VehicleStack<cella::profile::Tx2Uav>;  // a window 12.8 m tall
+  const Vec3 p0(0.0f, 0.0f, 1.5f);
+  TallStack::Config cfg;
+  auto hover = std::make_unique<TallStack>();
+  ASSERT_EQ(hover->configure(cfg, p0), StackError::None);
+  const float body = hover->body_free_radius();
+  const float across = 2.0f * cfg.body_radius;  // the default radius
+  std::uint64_t now = 1000000;
+  (void)hover->update(pose_at(p0, now), now);
+  const TallStack::Map& m = hover->map();
+  EXPECT_EQ(m.at(p0 + Vec3(across - 0.15f, 0.0f, 0.0f)), Occupancy::Free);
+  EXPECT_EQ(m.at(p0 + Vec3(across + 0.4f, 0.0f, 0.0f)), Occupancy::Unknown);  // beyond the radius
+  EXPECT_EQ(m.at(p0 + Vec3(0.0f, 0.0f, body - 0.15f)), Occupancy::Free);
+  EXPECT_EQ(m.at(p0 + Vec3(0.0f, 0.0f, body + 0.25f)), Occupancy::Unknown);
+  EXPECT_EQ(m.at(p0 - Vec3(0.0f, 0.0f, body + 0.25f)), Occupancy::Unknown);
+  EXPECT_EQ(m.at(p0 + Vec3(0.5f, 0.0f, -(body + 0.25f))), Occupancy::Unknown);
+
+  const Vec3 ground(0.0f, 0.0f, 0.1f);
+  cfg.navigator.takeoff_altitude = 2.0f;
+  auto landed = std::make_unique<TallStack>();
+  ASSERT_EQ(landed->configure(cfg, ground), StackError::None);
+  (void)landed->update(pose_at(ground, now), now);
+  const TallStack::Map& g = landed->map();
+  EXPECT_EQ(g.at(Vec3(0.5f, 0.0f, 2.0f + body - 0.15f)), Occupancy::Free);  // the whole climb
+  EXPECT_EQ(g.at(Vec3(0.0f, 0.0f, 2.0f + body + 0.25f)), Occupancy::Unknown);
+  EXPECT_EQ(g.at(Vec3(0.0f, 0.0f, 1.0f)), Occupancy::Free);
 }
 
 TEST(VehicleStack, ACarsPointsPoseAndGoalAreProjectedOntoItsPlane) {

@@ -153,6 +153,44 @@ TEST(BodyVolume, MarkFreeTurnsOnlyUnknownVoxelsFree) {
   EXPECT_EQ(map->mark_free(o, -1.0f), 0u);
 }
 
+// The column: voxels whose centre lies within the radius of the vertical and between the two
+// heights, counted against brute force over the keys; occupied evidence stays.
+TEST(BodyVolume, MarkFreeColumnClearsAVerticalCylinderOfUnknownVoxels) {
+  auto map = std::make_unique<Ring>();
+  const Vec3 o(0.05f, 0.05f, 0.05f);
+  ASSERT_EQ(map->configure(0.2f, cella::MapParams{}, o), cella::MapError::None);
+  const Vec3 hit(0.5f, 0.1f, 0.3f);
+  ASSERT_TRUE(map->insert(Vec3(0.5f, 0.1f, 1.5f), &hit, 1).has_value());
+  ASSERT_EQ(map->at(hit), cella::Occupancy::Occupied);
+  const float r = 0.7f, below = 0.3f, above = 0.9f;
+  std::uint32_t expect = 0;
+  for (int z = -6; z <= 8; ++z)
+    for (int y = -6; y <= 6; ++y)
+      for (int x = -6; x <= 6; ++x) {
+        const cella::VoxelKey k{x, y, z};
+        const Vec3 c((x + 0.5f) * 0.2f, (y + 0.5f) * 0.2f, (z + 0.5f) * 0.2f);
+        const float dx = c.x() - o.x(), dy = c.y() - o.y();
+        if (dx * dx + dy * dy <= r * r && c.z() >= o.z() - below && c.z() <= o.z() + above &&
+            map->at_key(k) == cella::Occupancy::Unknown)
+          ++expect;
+      }
+  ASSERT_GT(expect, 100u);
+  std::uint32_t changed = 0;
+  {
+    cella::test::AllocationGuard guard("mark_free_column");
+    changed = map->mark_free_column(o, r, below, above);
+  }
+  EXPECT_EQ(changed, expect);
+  EXPECT_EQ(map->at(hit), cella::Occupancy::Occupied);
+  EXPECT_EQ(map->at(Vec3(0.6f, 0.05f, 0.85f)), cella::Occupancy::Free);       // at the rim, near the top
+  EXPECT_EQ(map->at(Vec3(0.05f, 0.05f, 1.15f)), cella::Occupancy::Unknown);   // above it
+  EXPECT_EQ(map->at(Vec3(0.05f, 0.05f, -0.35f)), cella::Occupancy::Unknown);  // below it
+  EXPECT_EQ(map->at(Vec3(0.85f, 0.05f, 0.05f)), cella::Occupancy::Unknown);   // beyond the radius
+  EXPECT_EQ(map->mark_free_column(o, r, below, above), 0u);
+  EXPECT_EQ(map->mark_free_column(o, r, -0.1f, above), 0u);
+  EXPECT_EQ(map->mark_free_column(Vec3(0.0f, NAN, 0.0f), r, below, above), 0u);
+}
+
 // PlanarSlice: a 2-D scan leaves the layers above and below its plane unknown, so the 3-D
 // capsule query can never answer Free; the slice query does, and still sees obstacles.
 TEST(BodyVolume, PlanarSliceSeesTheScanPlaneOnly) {

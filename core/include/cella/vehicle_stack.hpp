@@ -5,7 +5,8 @@
 //   sense()   a batch of points from one sensor origin into the map; the window follows the
 //             sensor; a car's points, origin and pose are projected onto its plane (plane_z)
 //   update()  the vehicle's own volume is marked free in the map (no sensor sees it, nothing
-//             else can be there; at the first pose the start spot, start_clear_radius), then
+//             else can be there; at the first pose the start spot: the take-off column,
+//             start_clear_radius across and the body's height up to the take-off altitude), then
 //             one navigator period; a requested goal is handed to the navigator as soon as it
 //             has a pose, retried every period until accepted
 //
@@ -120,12 +121,16 @@ class VehicleStack {
     float map_resolution = 0.2f;
     MapParams map{};
     float plane_z = 0.0f;  ///< car: height of its plane (the scan plane) in the map frame
-    /// m: the start spot, kept clear before the vehicle starts (the take-off area, where the
-    /// car is set down). At the first good pose its unknown voxels become free (known ones stay
-    /// as they are). A forward camera never sees the band just above and below the body: a
-    /// point r above the course is in view only from r / tan(half vertical FOV) behind it (0.7 m
-    /// for a 0.39 m body capsule and a 58 degree field), so without the start spot the first
-    /// metre could never be known free. 0: twice body_radius + safety_margin.
+    /// m: the start spot's radius, kept clear before the vehicle starts (the take-off area,
+    /// where the car is set down). At the first good pose the unknown voxels of a vertical
+    /// cylinder become free (known ones stay as they are): this radius across, and from the
+    /// body's height below the pose to the body's height above it (for a UAV on the ground, above
+    /// the take-off altitude). A forward camera never sees the band just above and below the
+    /// body: a point r above the course is in view only from r / tan(half vertical FOV) behind
+    /// it (0.63 m for a 0.35 m body and a 58 degree field), so without the start spot the first
+    /// step could never be known free. Nothing above or below that band is assumed: a climb or
+    /// descent goes only into space the camera has seen. 0: twice body_radius (that distance for
+    /// a vertical field of 53 degrees or more).
     float start_clear_radius = 0.0f;
   };
 
@@ -135,6 +140,33 @@ class VehicleStack {
     bool goal_accepted = false;              ///< the requested goal was accepted in this update
     GoalError goal_error = GoalError::None;  ///< why it was refused in this update (retried)
   };
+
+  /// The start spot of `config` for a first pose at height `z` (m): the column marked free at
+  /// that pose, `radius` across, from `below` under the pose to `above` over it.
+  struct StartSpot {
+    float radius = 0.0f;
+    float below = 0.0f;
+    float above = 0.0f;
+  };
+  /// O(1); the values configure() and update() use (a test or a scenario generator that must
+  /// keep the spot clear reads them here).
+  static StartSpot start_spot(const Config& config, float z) {
+    StartSpot s;
+    s.radius = (config.start_clear_radius > 0.0f ? config.start_clear_radius : 2.0f * config.body_radius) +
+               0.87f * config.map_resolution;
+    s.below = body_free_radius(config);
+    float climb = 0.0f;  // a UAV on the ground: the column reaches the take-off altitude
+    if constexpr (!kCar) climb = config.navigator.takeoff_altitude - z;
+    s.above = s.below + (climb > 0.0f ? climb : 0.0f);
+    return s;
+  }
+  /// The radius marked free around every pose (m): what must be known free around the vehicle
+  /// (the body's capsule; a car's primitives need all of the inflation) plus half a voxel
+  /// diagonal, since the queries count every voxel whose cube comes within their radius. O(1).
+  static float body_free_radius(const Config& config) {
+    return (kCar ? config.body_radius + config.safety_margin : config.body_radius) +
+           0.87f * config.map_resolution;
+  }
 
   /// Takes the configuration, centres the map window on `centre` (all unknown) and resets the
   /// navigator (Idle, no goal). Everything is checked first: on error nothing changes (a
@@ -165,13 +197,7 @@ class VehicleStack {
     if (map_.configure(config.map_resolution, config.map, c) != MapError::None) return StackError::BadMap;
     (void)nav_.configure(n);  // valid(n): cannot refuse
     cfg_ = next;
-    // The body volume marked free: what must be known free around the vehicle (the body's
-    // capsule; a car's primitives need all of the inflation) plus half a voxel diagonal, since
-    // the queries count every voxel whose cube comes within their radius.
-    body_free_radius_ = (kCar ? n.search.vehicle_radius : config.body_radius) + 0.87f * config.map_resolution;
-    start_clear_radius_ =
-        (config.start_clear_radius > 0.0f ? config.start_clear_radius : 2.0f * n.search.vehicle_radius) +
-        0.87f * config.map_resolution;
+    body_free_radius_ = body_free_radius(config);
     started_ = false;
     goal_pending_ = false;
     return StackError::None;
@@ -207,14 +233,15 @@ class VehicleStack {
   /// One control period from the latest pose estimate at `now_us` (the caller's clock). Marks
   /// the body's volume free, runs the navigator and, with a goal pending, offers it (after a
   /// first good pose) and runs the navigator again at the same time so the goal's first plan
-  /// is this period's. Cost: VoxelRing::mark_free (O((2 * body_free_radius / resolution)^3))
-  /// plus one or two navigator updates (each one planner step, Search::kMaxNodesPerStep, plus
-  /// the stopping check's map queries). No heap.
+  /// is this period's. Cost: VoxelRing::mark_free (O((2 * body_free_radius / resolution)^3);
+  /// at the first pose mark_free_column over the start spot) plus one or two navigator updates (each one
+  /// planner step, Search::kMaxNodesPerStep, plus the stopping check's map queries). No heap.
   Update update(const PoseEstimate& pose, std::uint64_t now_us) {
     PoseEstimate p = pose;
     p.position = on_plane(pose.position);
     if (!started_ && all_finite(p.position)) {
-      (void)map_.mark_free(p.position, start_clear_radius_);
+      const StartSpot spot = start_spot(cfg_, p.position.z());
+      (void)map_.mark_free_column(p.position, spot.radius, spot.below, spot.above);
       started_ = true;
     }
     (void)map_.mark_free(p.position, body_free_radius_);
@@ -258,7 +285,6 @@ class VehicleStack {
   Map map_{};
   Navigator nav_{};
   float body_free_radius_ = 0.0f;
-  float start_clear_radius_ = 0.0f;
   bool started_ = false;
   Vec3 goal_ = Vec3::Zero();
   bool goal_pending_ = false;

@@ -478,27 +478,27 @@ class VoxelRing {
   /// allocates.
   std::uint32_t mark_free(const Vec3& centre, float radius) {
     if (!(radius >= 0.0f) || !std::isfinite(radius) || !all_finite(centre)) return 0;
-    VoxelKey lo;
-    VoxelKey hi;
-    const Vec3 r = Vec3::Constant(radius);
-    if (!voxel_key(centre - r, inv_resolution_, lo) || !voxel_key(centre + r, inv_resolution_, hi)) return 0;
     const float r2 = radius * radius;
-    std::uint32_t changed = 0;
-    for (std::int32_t z = lo.z; z <= hi.z; ++z)
-      for (std::int32_t y = lo.y; y <= hi.y; ++y)
-        for (std::int32_t x = lo.x; x <= hi.x; ++x) {
-          const VoxelKey k{x, y, z};
-          if (!key_in_window(k)) continue;
-          const std::uint32_t idx = index_of(k);
-          if (cells_[idx] != kUnknownLogOdds) continue;
-          const Vec3 c((static_cast<float>(x) + 0.5f) * resolution_,
-                       (static_cast<float>(y) + 0.5f) * resolution_,
-                       (static_cast<float>(z) + 0.5f) * resolution_);
-          if ((c - centre).squaredNorm() > r2) continue;
-          update_cell(brick_of(k), idx, miss_q_);
-          ++changed;
-        }
-    return changed;
+    return mark_free_in(centre - Vec3::Constant(radius), centre + Vec3::Constant(radius),
+                        [&](const Vec3& c) { return (c - centre).squaredNorm() <= r2; });
+  }
+
+  /// The same for a vertical cylinder: the unknown voxels whose centre lies within `radius` of
+  /// the vertical through `centre` and from `below` under it to `above` over it. For a take-off
+  /// spot, which is clear beside the vehicle but not necessarily above or below it. 0 for
+  /// non-finite input or a negative extent. Cost: O((2 * radius / resolution + 1)^2 x
+  /// ((below + above) / resolution + 1)), never allocates.
+  std::uint32_t mark_free_column(const Vec3& centre, float radius, float below, float above) {
+    if (!(radius >= 0.0f && below >= 0.0f && above >= 0.0f) || !std::isfinite(radius + below + above) ||
+        !all_finite(centre)) {
+      return 0;
+    }
+    const float r2 = radius * radius;
+    return mark_free_in(centre - Vec3(radius, radius, below), centre + Vec3(radius, radius, above),
+                        [&](const Vec3& c) {
+                          const float dx = c.x() - centre.x(), dy = c.y() - centre.y();
+                          return dx * dx + dy * dy <= r2;
+                        });
   }
 
   // ---- inspection (tests, benchmarks, telemetry) -------------------------------------------
@@ -722,6 +722,31 @@ class VoxelRing {
       mark_free((ux | uy | uz) ^ w.flip);
     }
     return s;
+  }
+
+  // One miss into each unknown voxel of the box lo..hi (map frame) whose centre `inside`
+  // accepts; the box's z bounds it exactly, `inside` shapes it across.
+  template <class Inside>
+  std::uint32_t mark_free_in(const Vec3& lo_m, const Vec3& hi_m, const Inside& inside) {
+    VoxelKey lo;
+    VoxelKey hi;
+    if (!voxel_key(lo_m, inv_resolution_, lo) || !voxel_key(hi_m, inv_resolution_, hi)) return 0;
+    std::uint32_t changed = 0;
+    for (std::int32_t z = lo.z; z <= hi.z; ++z)
+      for (std::int32_t y = lo.y; y <= hi.y; ++y)
+        for (std::int32_t x = lo.x; x <= hi.x; ++x) {
+          const VoxelKey k{x, y, z};
+          if (!key_in_window(k)) continue;
+          const std::uint32_t idx = index_of(k);
+          if (cells_[idx] != kUnknownLogOdds) continue;
+          const Vec3 c((static_cast<float>(x) + 0.5f) * resolution_,
+                       (static_cast<float>(y) + 0.5f) * resolution_,
+                       (static_cast<float>(z) + 0.5f) * resolution_);
+          if (c.z() < lo_m.z() || c.z() > hi_m.z() || !inside(c)) continue;
+          update_cell(brick_of(k), idx, miss_q_);
+          ++changed;
+        }
+    return changed;
   }
 
   void mark_free(std::uint32_t idx) { free_bits_[idx >> 6] |= std::uint64_t{1} << (idx & 63u); }

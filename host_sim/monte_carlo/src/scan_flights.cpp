@@ -13,6 +13,7 @@
 #include "cella/baselines/astar.hpp"
 #include "cella/baselines/grid.hpp"
 #include "cella/monte_carlo/monte_carlo.hpp"
+#include "cella/sim/local_planner.hpp"
 #include "cella/sim/run.hpp"
 #include "cella/sim/scenario.hpp"
 
@@ -37,6 +38,37 @@ std::optional<double> height_above_floor(const sim::OctreeLayer& layer, const Ve
   return layer.raycast(p, Vec3d(0, 0, -1), reach);
 }
 
+// The stack every flight flies, as a scenario (its planner and vehicle defaults).
+const sim::Scenario& flown_stack() {
+  static const sim::Scenario s = sim::parse_scenario(
+      std::string("vehicle: uav\nstart: [0, 0, 2]\ngoal: [1, 0, 2]\nworld: {ground: 0}\n") + uav_stack_yaml(),
+      "stack.yaml");
+  return s;
+}
+
+// Whether no occupied leaf of the scan reaches into the start spot around p: the column the
+// stack marks free at its first pose, grown by `grow` (a map voxel whose centre lies in the
+// column is marked free as a whole).
+bool start_spot_clear(const sim::OctreeLayer& layer, const Vec3d& p, const sim::StartSpot& spot,
+                      double grow) {
+  const octomap::OcTree& tree = layer.tree();
+  const Vec3d q = p - layer.offset();
+  const double r = spot.radius + grow;
+  const Vec3d lo = q - Vec3d(r, r, spot.below + grow), hi = q + Vec3d(r, r, spot.above + grow);
+  const octomap::point3d a(static_cast<float>(lo.x()), static_cast<float>(lo.y()),
+                           static_cast<float>(lo.z()));
+  const octomap::point3d b(static_cast<float>(hi.x()), static_cast<float>(hi.y()),
+                           static_cast<float>(hi.z()));
+  for (auto it = tree.begin_leafs_bbx(a, b), end = tree.end_leafs_bbx(); it != end; ++it) {
+    if (!tree.isNodeOccupied(*it)) continue;
+    const double h = 0.5 * it.getSize();
+    const double dx = std::max(0.0, std::fabs(it.getX() - q.x()) - h);
+    const double dy = std::max(0.0, std::fabs(it.getY() - q.y()) - h);
+    if (dx * dx + dy * dy <= r * r && it.getZ() + h >= lo.z() && it.getZ() - h <= hi.z()) return false;
+  }
+  return true;
+}
+
 // Whether the scan saw p and saw it free.
 bool known_free(const sim::OctreeLayer& layer, const Vec3d& p) {
   const Vec3d q = p - layer.offset();
@@ -57,9 +89,7 @@ std::vector<Scan> shipped_scans(const std::string& folder) {
 }
 
 double scan_inflation() {
-  const sim::Scenario s = sim::parse_scenario(
-      std::string("vehicle: uav\nstart: [0, 0, 2]\ngoal: [1, 0, 2]\nworld: {ground: 0}\n") + uav_stack_yaml(),
-      "inflation.yaml");
+  const sim::Scenario& s = flown_stack();
   return s.uav.radius + s.planner.safety_margin;
 }
 
@@ -151,6 +181,9 @@ ScanPair scan_pair(const Scan& scan, const sim::OctreeLayer& layer, std::uint64_
   auto uni = [&](double a, double b) { return std::uniform_real_distribution<double>(a, b)(rng); };
   const Band band = band_of(scan);
   const double inflation = scan_inflation();
+  // The start keeps the stack's start spot clear, as an operator keeps the take-off area clear.
+  const sim::StartSpot spot = sim::start_spot(flown_stack());
+  const double spot_grow = 0.71 * flown_stack().planner.map_resolution;
   const sim::Bounds all = layer.occupied_bounds();
   // A point in the band: seen free, clear of the scan by the inflation, band.low..band.high
   // above the occupied leaf below it.
@@ -168,7 +201,7 @@ ScanPair scan_pair(const Scan& scan, const sim::OctreeLayer& layer, std::uint64_
     bool found = false;
     for (int k = 0; k < 20000 && !found; ++k) {
       s = Vec3d(uni(all.min.x(), all.max.x()), uni(all.min.y(), all.max.y()), uni(all.min.z(), all.max.z()));
-      found = in_band(s);
+      found = in_band(s) && start_spot_clear(layer, s, spot, spot_grow);
     }
     if (!found) break;
     Vec3d g;

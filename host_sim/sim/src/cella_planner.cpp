@@ -6,6 +6,7 @@
 #include <cmath>
 #include <memory>
 #include <stdexcept>
+#include <type_traits>
 
 #include "cella/drivers/offboard_link.hpp"
 #include "cella/drivers/vehicle_runtime.hpp"
@@ -346,6 +347,18 @@ std::unique_ptr<Companion> make_companion(const Scenario& s, const CompanionLink
   if (s.planner.profile == profile::PaperUav::kName)
     return std::make_unique<RuntimeCompanion<profile::PaperUav>>(s, links);
   return std::make_unique<RuntimeCompanion<profile::Tx2Uav>>(s, links);
+}
+
+StartSpot start_spot(const Scenario& s) {
+  // The spot depends on the vehicle kind, not on the profile's capacities.
+  auto of = [&](auto* type) {  // a type tag: a stack object holds its whole map
+    using Stack = std::remove_pointer_t<decltype(type)>;
+    const auto c = stack_config<Stack>(settings_of(s));
+    const auto spot = Stack::start_spot(c, static_cast<float>(s.start.z()));
+    return StartSpot{spot.radius, spot.below, spot.above};
+  };
+  if (s.vehicle == VehicleKind::Car) return of(static_cast<VehicleStack<profile::Tx2Car>*>(nullptr));
+  return of(static_cast<VehicleStack<profile::Tx2Uav>*>(nullptr));
 }
 
 std::unique_ptr<LocalPlanner> make_cell_astar(const Scenario& s) {

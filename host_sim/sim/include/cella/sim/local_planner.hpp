@@ -64,6 +64,14 @@ class DirectPlanner final : public LocalPlanner {
 /// The trajectory log's state: "navigate/avoid" (state/mode when the planner ran) or "hold".
 std::string plan_state_text(MissionState state, bool planned, PlanMode mode);
 
+/// The start spot the scenario's stack marks free at its first pose (VehicleStack::start_spot):
+/// a vertical cylinder around the start, `radius` across, `below` under it to `above` over it,
+/// m. A world must keep it clear, as an operator keeps the take-off area clear.
+struct StartSpot {
+  double radius = 0.0, below = 0.0, above = 0.0;
+};
+StartSpot start_spot(const Scenario& s);
+
 /// The firmware's stack: VoxelRing + UavNavigator<CellSearch> or CarNavigator<CarSearch>.
 std::unique_ptr<LocalPlanner> make_cell_astar(const Scenario& s);
 
