@@ -275,6 +275,50 @@ TEST(RouteGuidance, TakesAGapTwiceTheInflatedBodyWide) {
   EXPECT_LT((p - goal).norm(), 0.5f);
 }
 
+TEST(RouteGuidance, TakesAGapTheBodyFitsThroughBetweenCellCentres) {
+  // The same wall with a gap of 9 voxels (voxel centres y 2.18 and 3.08 are the last occupied
+  // ones): the body fits (no voxel centre within 0.3 m plus half a voxel diagonal) with its
+  // centre in y (2.567, 2.693), which holds no cell centre (2.55, 2.85) but a quadrant's
+  // (2.625). The cells of the gap are passable and the route goes through it.
+  using Grid = cella::test::GridMap<64, 64, 8>;
+  static Grid grid(Vec3(0.0f, 0.03f, -0.4f), 0.1f);
+  grid.add_box(Vec3(2.95f, 0.0f, -1.0f), Vec3(3.25f, 2.2f, 1.0f));
+  grid.add_box(Vec3(2.95f, 3.05f, -1.0f), Vec3(3.25f, 6.4f, 1.0f));
+  grid.fill_known();
+  const Bordered<Grid> map{grid};
+  ASSERT_EQ(map.around(Vec3(3.15f, 2.55f, 0.0f), 0.3f), Occupancy::Occupied);  // no centre fits
+  ASSERT_EQ(map.around(Vec3(3.15f, 2.85f, 0.0f), 0.3f), Occupancy::Occupied);
+  ASSERT_EQ(map.around(Vec3(3.15f, 2.625f, 0.0f), 0.3f), Occupancy::Free);
+  static RouteGuidance<Small> g;
+  RouteGuidanceConfig c = unit_config();
+  c.cell = 0.3f;
+  c.vehicle_radius = 0.3f;
+  ASSERT_EQ(g.configure(c), GuidanceError::None);
+  const Vec3 start(1.0f, 0.8f, 0.0f), goal(5.5f, 0.8f, 0.0f);
+  ASSERT_EQ(g.set_goal(goal), GuidanceError::None);
+  ASSERT_GT(run_to_completion(g, map, start), 0);
+  EXPECT_TRUE(g.blocked(Vec3(3.1f, 1.0f, 0.0f)));
+  EXPECT_FALSE(g.blocked(Vec3(3.1f, 2.5f, 0.0f)));
+  ASSERT_NE(g.route_cost(start), (RouteGuidance<Small>::kInfinite));
+  Vec3 p = start;
+  bool crossed = false;
+  for (int i = 0; i < 100 && (p - goal).norm() > 0.5f; ++i) {
+    const cella::GuidanceStep s = g.step(map, p);
+    ASSERT_TRUE(s.guided);
+    for (int k = 1; k <= 40; ++k) {
+      const Vec3 q = p + (s.target - p) * (static_cast<float>(k) / 40.0f);
+      if (!crossed && q.x() >= 3.1f) {
+        crossed = true;
+        EXPECT_GT(q.y(), 2.2f);
+        EXPECT_LT(q.y(), 3.05f);
+      }
+    }
+    p = s.target;
+  }
+  EXPECT_TRUE(crossed);
+  EXPECT_LT((p - goal).norm(), 0.5f);
+}
+
 TEST(RouteGuidance, GoalOutsideTheWindowAimsAtItsBorder) {
   // A 16-cell window over a 64 x 16 map; a wall at x = 10 leaves a gap at its top (y 13..15,
   // inside the window); the goal lies 50 cells east, far outside the window.

@@ -9,6 +9,7 @@
 #include <filesystem>
 #include <fstream>
 #include <sstream>
+#include <string>
 
 #include "cella/drivers/mavlink.hpp"
 #include "cella/sim/output.hpp"
@@ -57,6 +58,28 @@ TEST_P(ShippedScenario, ArrivesWithZeroCollisions) {
   EXPECT_GE(r.path_length_m, r.straight_line_m * 0.95);
   EXPECT_GT(r.nodes_evaluated, 0u);
   EXPECT_GT(r.sensor_batches, 0u);
+  // The opening scenarios: the wall (x = 4, 0.3 m thick) is crossed through its door or window
+  // (the bounds in door_wall.yaml and window_wall.yaml), not flown round at its end.
+  struct Opening {
+    const char* name;
+    double y_lo, y_hi, z_lo, z_hi;
+  };
+  for (const Opening& o :
+       {Opening{"door_wall", 2.0, 4.6, 0.0, 4.0}, Opening{"window_wall", 0.7, 3.3, 1.3, 3.7}}) {
+    if (std::string(GetParam()) != o.name) continue;
+    const TrajectorySample* crossing = nullptr;
+    for (const auto& sample : r.trajectory) {
+      if (sample.truth.x() >= 4.0) {
+        crossing = &sample;
+        break;
+      }
+    }
+    ASSERT_NE(crossing, nullptr) << o.name;
+    EXPECT_GT(crossing->truth.y(), o.y_lo) << o.name << " crosses the wall at t " << crossing->t;
+    EXPECT_LT(crossing->truth.y(), o.y_hi) << o.name << " crosses the wall at t " << crossing->t;
+    EXPECT_GT(crossing->truth.z(), o.z_lo) << o.name;
+    EXPECT_LT(crossing->truth.z(), o.z_hi) << o.name;
+  }
 }
 
 INSTANTIATE_TEST_SUITE_P(Paper, ShippedScenario,

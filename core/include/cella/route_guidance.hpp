@@ -12,12 +12,14 @@
 //
 // Classes: each period up to Capacity::refresh_per_step map queries refresh the cells within
 // refresh_radius of the vehicle, round robin. A cell is blocked when the inflated body
-// (vehicle_radius) cannot stand at its centre at any of the `levels` altitudes of the flight
-// band (ref_z + (i - (levels - 1) / 2) * level_step, ref_z the goal's altitude; a car and a
-// planar UAV use one level), i.e. map.around(centre, vehicle_radius) is Occupied at every
-// level; it is free when one level is known free, else unknown. Unknown cells are traversable
-// at a cost slightly above free (optimism, as D* Lite's free-space assumption); blocked cells
-// are not. Diagonal moves need both side cells unblocked (no corner cutting).
+// (vehicle_radius) can stand neither at its centre nor at one of its quadrants' centres at any
+// of the `levels` altitudes of the flight band (ref_z + (i - (levels - 1) / 2) * level_step,
+// ref_z the goal's altitude; a car and a planar UAV use one level), i.e. map.around(point,
+// vehicle_radius) is Occupied at all of them; it is free when one is known free, else unknown.
+// The quadrants let a gap 2 * vehicle_radius + cell / 2 wide through wherever it lies on the
+// grid (a depth camera's noise narrows a doorway by a voxel or two on each side). Unknown cells are
+// traversable at a cost slightly above free (optimism, as D* Lite's free-space assumption); blocked cells are
+// not. Diagonal moves need both side cells unblocked (no corner cutting).
 //
 // Route: a wavefront from the goal's cell (or, when the goal lies outside the window, from every
 // border cell, each seeded with its octile distance to the goal), in A* order toward the
@@ -238,6 +240,7 @@ class RouteGuidance {
 
  private:
   static constexpr std::uint8_t kFreeClass = 0, kUnknownClass = 1, kBlockedClass = 2, kClassMask = 3;
+  static constexpr std::size_t kSamples = 6;  // map queries per cell and level at most (level_class)
   static constexpr std::uint16_t kNone = 0xFFFFu;
   static constexpr std::uint16_t kNotQueued = 0xFFFFu;
   static constexpr std::uint16_t kMaxCost = 60000u;
@@ -340,8 +343,8 @@ class RouteGuidance {
     const float r2 = (cfg_.refresh_radius + cfg_.cell) * (cfg_.refresh_radius + cfg_.cell);
     const std::size_t levels = cfg_.levels;
     std::size_t queries = 0;
-    for (std::int32_t visited = 0; visited < count && queries + levels <= Capacity::refresh_per_step;
-         ++visited) {
+    for (std::int32_t visited = 0;
+         visited < count && queries + kSamples * levels <= Capacity::refresh_per_step; ++visited) {
       if (cursor_ >= count) cursor_ = 0;
       const std::int32_t kx = kx0 + cursor_ % side, ky = ky0 + cursor_ / side;
       ++cursor_;
@@ -355,10 +358,7 @@ class RouteGuidance {
       for (std::size_t i = 0; i < levels && best != kFreeClass; ++i) {
         const std::size_t mid = (levels - 1u) / 2u;
         const std::size_t level = i == 0 ? mid : (i % 2u == 1u ? mid - (i + 1u) / 2u : mid + i / 2u);
-        ++queries;
-        const Occupancy o = map.around(centre(kx, ky, level), cfg_.vehicle_radius);
-        const std::uint8_t k =
-            o == Occupancy::Free ? kFreeClass : (o == Occupancy::Unknown ? kUnknownClass : kBlockedClass);
+        const std::uint8_t k = level_class(map, centre(kx, ky, level), queries);
         if (k < best) {
           best = k;
           best_level = static_cast<std::uint8_t>(level);
@@ -374,6 +374,34 @@ class RouteGuidance {
         stale_ = true;
     }
     out.map_queries = static_cast<std::uint16_t>(queries);
+  }
+
+  // The class of a cell at one level: free when the inflated body fits at its centre or, failing
+  // that, at one of its four quadrants' centres (a gap the body fits through need not hold a
+  // cell centre: the centre alone needs it 2 * vehicle_radius + cell wide); unknown when none is
+  // free but one is unknown; blocked when the body fits at none. An obstacle within
+  // vehicle_radius - cell * 0.354 of the centre is within vehicle_radius of every quadrant's
+  // centre: such a cell is blocked after two queries. 1, 2 or kSamples map queries, counted in
+  // `queries`.
+  template <class Map>
+  std::uint8_t level_class(const Map& map, const Vec3& c, std::size_t& queries) const {
+    ++queries;
+    const Occupancy o = map.around(c, cfg_.vehicle_radius);
+    if (o != Occupancy::Occupied) return o == Occupancy::Free ? kFreeClass : kUnknownClass;
+    const float q = 0.25f * cfg_.cell;
+    const float inner = cfg_.vehicle_radius - 1.4143f * q;
+    ++queries;
+    if (map.around(c, inner > 0.0f ? inner : 0.0f) == Occupancy::Occupied) return kBlockedClass;
+    std::uint8_t best = kBlockedClass;
+    const Vec3 quadrant[4] = {c + Vec3(q, q, 0.0f), c + Vec3(-q, q, 0.0f), c + Vec3(-q, -q, 0.0f),
+                              c + Vec3(q, -q, 0.0f)};
+    for (std::size_t i = 0; i < 4 && best != kFreeClass; ++i) {
+      ++queries;
+      const Occupancy k = map.around(quadrant[i], cfg_.vehicle_radius);
+      if (k == Occupancy::Free) best = kFreeClass;
+      if (k == Occupancy::Unknown) best = kUnknownClass;
+    }
+    return best;
   }
 
   // Whether the freed cell (kx, ky) shortens a route of field f: a neighbour dearer than a way
