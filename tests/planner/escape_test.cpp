@@ -171,6 +171,35 @@ TEST(EscapeThroughUnknown, AShortLookAheadBoundsTheFollowingStepsAndStillArrives
   EXPECT_LE(run.max_follow_checks, 3u);
 }
 
+// Guided by a route (aim() with its cost left), progress along the route ends a running
+// escape: the route leads on from there, so the escape's own measure (a new least distance to
+// the goal) must not keep it in charge.
+TEST(EscapeThroughUnknown, ProgressAlongTheRouteEndsTheEscape) {
+  auto map = make_trap();
+  static Search search;
+  const cella::CellSearchConfig cfg = grid_config(true);
+  const Vec3 start(4.0f, 15.0f, 1.0f), goal(36.0f, 15.0f, 1.0f);
+  map->reveal(start, kSensor);
+  ASSERT_EQ(search.reset(start, goal, cfg), cella::PlanError::None);
+  Vec3 p = start;
+  int steps = 0;
+  for (; steps < 400 && !search.escaping(); ++steps) {  // into the pocket, until it stalls
+    const auto plan = search.step(*map, p);
+    if (!plan.path.empty()) p = plan.path[0];
+    map->reveal(p, kSensor);
+  }
+  ASSERT_TRUE(search.escaping()) << "no dead end after " << steps << " steps";
+  // A route round the wall's top end: its cost left drops as the vehicle goes on.
+  const Vec3 sub_goal = p + Vec3(-1.0f, 1.0f, 0.0f);
+  ASSERT_EQ(search.aim(p, sub_goal, 30.0f, 7u), cella::PlanError::None);
+  (void)search.step(*map, p);
+  EXPECT_TRUE(search.escaping());  // the route's first cost is no progress yet
+  ASSERT_EQ(search.aim(p, sub_goal, 30.0f - 2.0f * cfg.progress_min, 7u), cella::PlanError::None);
+  const auto plan = search.step(*map, p);
+  EXPECT_FALSE(search.escaping());
+  EXPECT_NE(plan.mode, PlanMode::Escape);
+}
+
 TEST(EscapeThroughUnknown, ConfigIsChecked) {
   auto search = std::make_unique<Search>();
   cella::CellSearchConfig c = grid_config(true);

@@ -123,6 +123,9 @@ struct SmallBudget : Small {
 struct Tiny : Small {
   static constexpr std::size_t cells_x = 16, cells_y = 16;
 };
+struct TinySlow : Tiny {  // a new route takes several periods to publish
+  static constexpr std::size_t expansions_per_step = 3;
+};
 
 RouteGuidanceConfig unit_config() {
   RouteGuidanceConfig c;
@@ -421,6 +424,46 @@ TEST(RouteGuidance, CellFreedStartsAWavefrontOnlyWhereItShortensARoute) {
   ASSERT_GT(run_to_completion(g, map, start), 0);
   expect_matches_reference(g, map, 28, 12);
   EXPECT_EQ(g.route_cost(start), 24 * 10);  // straight east through the door
+}
+
+// The vehicle's cell becomes a dead end of the published route (every cell of its way on is
+// blocked at once) while the new wavefront still builds (7 expansions a period): the vehicle
+// is led out by a neighbour, never sent to the goal through the cup, and never back and forth
+// between two cells; it arrives along the sub-goals.
+TEST(RouteGuidance, ADeadEndAtTheVehicleLeadsOutWhileTheRouteRebuilds) {
+  HandGrid map = wall_map();
+  static RouteGuidance<TinySlow> g;
+  Vec3 p = at_cell(8, 16);
+  const Vec3 goal = at_cell(12, 10);
+  ASSERT_NO_FATAL_FAILURE(route_over(g, map, p, goal));
+  const std::uint32_t old_route = g.step(map, p).route_id;
+  // A cup round (8, 16), open to the west only: the route led south-east.
+  for (int x = 7; x <= 9; ++x) map.set(x, 15, '#');
+  for (int y = 15; y <= 17; ++y) map.set(9, y, '#');
+  map.set(8, 17, '#');
+  int led_out = 0, flips = 0;
+  int previous_x = -1, previous_y = -1;
+  int steps = 0;
+  for (; steps < 200 && (p - goal).norm() >= 1.0f; ++steps) {
+    const cella::GuidanceStep s = g.step(map, p);
+    if (s.route_id == old_route) {
+      // The cut route until the new one publishes: out of the cup by its one free neighbour
+      // first, then on along what is left of the route; never to the goal through the cup.
+      EXPECT_TRUE(s.guided) << "step " << steps;
+      if (led_out == 0) EXPECT_EQ(s.target, at_cell(7, 16));
+      ++led_out;
+    }
+    if (!s.guided) continue;
+    ASSERT_NE(map.at(s.target), Occupancy::Occupied);
+    const int x = static_cast<int>(std::floor(s.target.x())), y = static_cast<int>(std::floor(s.target.y()));
+    if (x == previous_x && y == previous_y) ++flips;  // back to the cell it just left
+    previous_x = static_cast<int>(std::floor(p.x()));
+    previous_y = static_cast<int>(std::floor(p.y()));
+    p = s.target;
+  }
+  EXPECT_GE(led_out, 2);
+  EXPECT_LT((p - goal).norm(), 1.0f) << "after " << steps << " steps";
+  EXPECT_EQ(flips, 0);
 }
 
 TEST(RouteGuidance, UnknownCellsAreOptimisticButDearerThanFree) {

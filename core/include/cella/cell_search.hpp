@@ -35,7 +35,9 @@
 // not dropped by `progress_min` for `stall_steps` steps, a bounded best-first escape search
 // runs (the vehicle holds while it searches, then follows its path). At real progress Cell A*
 // takes over again with the start-goal line re-anchored at that node (so L no longer pulls
-// back into the trap).
+// back into the trap). Guided by a route (aim() with its cost left), progress along the route
+// ends the escape too: the route may have to lead away from the goal for a while, where the
+// escape's own measure (a new least distance to the goal) would keep it in charge.
 //
 // Visit memory (beyond the paper, visit_memory.hpp): with VisitSlots > 0 and visit_weight > 0,
 // every candidate's J gets visit_weight * (entries the vehicle made into its lattice cell), so
@@ -280,6 +282,8 @@ class CellSearch : public PlannerBase<Capacity::visit_slots> {
     } else if (stall_count_ < 0xFFFFu) {
       ++stall_count_;
     }
+    // Guided, progress along the route ends an escape (the route leads on from here).
+    if (escape_.active() && guided && progressed) escape_.stop();
     if (!escape_.active() && cfg_.escape_enabled && stall_count_ >= cfg_.stall_steps) escape_.begin(p, goal_);
     if (escape_.active() && run_escape(map, p, plan)) return plan;
 

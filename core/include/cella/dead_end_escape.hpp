@@ -116,6 +116,12 @@ class DeadEndEscape {
     return follow(along, p, goal, nodes, path);
   }
 
+  /// Ends the escape (its planner takes over from here); the learned cost stays. O(1).
+  void stop() {
+    state_ = State::Off;
+    visited_count_ = 0;
+  }
+
   /// Whether a search runs or its path is followed. O(1).
   [[nodiscard]] bool active() const { return state_ != State::Off; }
   /// Escapes started since clear() (one per detected dead end). O(1).

@@ -39,6 +39,11 @@
 // straight line from the vehicle's cell crosses no blocked cell (supercover line), or the goal
 // itself when the descent reaches its cell. The descent goes on to `lookahead` cells past the
 // sight line to check the route ahead (above). Until a route is published the goal is the target.
+// A vehicle's cell that the route's descent cannot leave (a local minimum that is no seed: its
+// way on was blocked since the route was built) takes the cost of its cheapest way out, its
+// least neighbour's plus the step (the LRTA* update), and starts a new wavefront: until that one
+// publishes, the vehicle is led out by that neighbour instead of being sent at the goal, and a
+// cell it has left this way is dearer, so it does not go back and forth.
 //
 // Memory: all in the object, 11 bytes per cell (class, two cost fields, the queued priority and
 // its bucket list's two links) plus the bucket ring (2 bytes and a bit per bucket, a power of
@@ -181,7 +186,8 @@ class RouteGuidance {
   /// seed the border), at most refresh_per_step map.around queries (a freed cell's shortcut
   /// test: 8 neighbours and 4 diagonals), at most expansions_per_step wavefront expansions (8
   /// neighbours, O(1) queue work each and a scan of at most kBuckets / 64 words per pop), and
-  /// the sub-goal: at most lookahead descent steps of 8 neighbours, each with a coarse line
+  /// the sub-goal: the vehicle's cell's repair (8 neighbours), at most lookahead descent steps
+  /// of 8 neighbours, each with a coarse line
   /// check of O(lookahead) cells until one fails. No heap, never blocks. NaN/Inf position or no
   /// goal: an error value, nothing changes.
   template <class Map>
@@ -524,10 +530,11 @@ class RouteGuidance {
 
   // The sub-goal on the published route (the goal while it is unusable here).
   void choose_target(const Vec3& p, GuidanceStep& out) {
-    const std::uint16_t* d = dist_[front_];
+    std::uint16_t* d = dist_[front_];
     const std::int32_t vx = key(p.x()), vy = key(p.y());
     if (!inside(vx, vy)) return;
     std::int32_t cx = vx, cy = vy;
+    if (open(vx, vy)) repair(d, vx, vy);
     std::uint16_t cd = open(vx, vy) ? d[slot(vx, vy)] : kInfinite;
     if (cd == kInfinite) {  // the vehicle's own cell is blocked or unreached: its best neighbour
       for (int dy = -1; dy <= 1; ++dy)
@@ -585,6 +592,34 @@ class RouteGuidance {
     if (!have) return;  // the vehicle's cell is the route's lowest here: the goal's way
     out.target = centre(sx, sy, (cls_[slot(sx, sy)] >> 2) & 3u);
     out.guided = true;
+  }
+
+  // The route cut at the vehicle's own cell (a local minimum that is no seed: a cell of the
+  // way on was blocked since the route was built) until a new wavefront publishes: the cell
+  // takes the cost of its way out, its least neighbour's cost plus the step (the LRTA* update),
+  // so the descent leaves it toward that neighbour and the vehicle, back here, is led on
+  // instead of to the same cell again (no flip-flop between the goal and the cut route).
+  // Cost: O(1), 8 neighbours.
+  void repair(std::uint16_t* d, std::int32_t vx, std::int32_t vy) {
+    const std::size_t v = slot(vx, vy);
+    if (d[v] == kInfinite || d[v] == 0 || is_seed(vx, vy, d[v])) return;
+    std::uint32_t best = kInfinite;
+    for (int dy = -1; dy <= 1; ++dy)
+      for (int dx = -1; dx <= 1; ++dx) {
+        const std::int32_t nx = vx + dx, ny = vy + dy;
+        if ((dx == 0 && dy == 0) || !open(nx, ny)) continue;
+        const bool diagonal = dx != 0 && dy != 0;
+        if (diagonal && (!open(vx + dx, vy) || !open(vx, vy + dy))) continue;
+        const std::uint16_t nd = d[slot(nx, ny)];
+        if (nd == kInfinite) continue;
+        const std::uint32_t c = static_cast<std::uint32_t>(nd) + (diagonal ? kDiagonal : kStraight) +
+                                (cls(vx, vy) == kUnknownClass ? kUnknownExtra : 0u);
+        if (c < best) best = c;
+      }
+    // No neighbour on the route: the vehicle's cell keeps its cost (the goal's way).
+    if (best == kInfinite || best <= d[v]) return;
+    d[v] = static_cast<std::uint16_t>(best > kMaxCost ? kMaxCost : best);
+    if (!building_) stale_ = true;  // the route is cut here: a new wavefront
   }
 
   // The cell is one the wavefront started from at cost c: the goal's, or a border cell with
