@@ -126,6 +126,9 @@ struct Tiny : Small {
 struct TinySlow : Tiny {  // a new route takes several periods to publish
   static constexpr std::size_t expansions_per_step = 3;
 };
+struct FewQueries : Small {  // the refresh takes several periods round the vehicle
+  static constexpr std::size_t refresh_per_step = 16;
+};
 
 RouteGuidanceConfig unit_config() {
   RouteGuidanceConfig c;
@@ -464,6 +467,31 @@ TEST(RouteGuidance, ADeadEndAtTheVehicleLeadsOutWhileTheRouteRebuilds) {
   EXPECT_GE(led_out, 2);
   EXPECT_LT((p - goal).norm(), 1.0f) << "after " << steps << " steps";
   EXPECT_EQ(flips, 0);
+}
+
+// configure() forgets everything a run leaves: the same mission again gives the same periods
+// (a benchmark runs its problems one after another on one object).
+TEST(RouteGuidance, AReconfiguredObjectRepeatsTheSameMission) {
+  const HandGrid map = wall_map();
+  static RouteGuidance<FewQueries> g;
+  RouteGuidanceConfig c = unit_config();
+  c.refresh_radius = 6.0f;
+  const Vec3 start = at_cell(13, 12), goal = at_cell(28, 12);  // the wall is seen over periods
+  std::vector<Vec3> first;
+  for (int run = 0; run < 2; ++run) {
+    ASSERT_EQ(g.configure(c), GuidanceError::None);
+    ASSERT_EQ(g.set_goal(goal), GuidanceError::None);
+    Vec3 p = start;
+    for (int i = 0; i < 13; ++i) {  // the refresh stops part way round the vehicle
+      const cella::GuidanceStep s = g.step(map, p);
+      if (run == 0) {
+        first.push_back(s.target);
+      } else {
+        ASSERT_EQ(s.target, first[static_cast<std::size_t>(i)]) << "period " << i;
+      }
+      if (s.guided) p = s.target;
+    }
+  }
 }
 
 TEST(RouteGuidance, UnknownCellsAreOptimisticButDearerThanFree) {

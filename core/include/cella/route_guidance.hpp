@@ -158,6 +158,7 @@ class RouteGuidance {
     inv_cell_ = 1.0f / cfg_.cell;
     have_window_ = false;
     have_goal_ = false;
+    cursor_ = 0;  // the refresh starts where a new object's does: the same inputs, the same periods
     for (std::size_t i = 0; i < kCells; ++i) cls_[i] = kUnknownClass;
     drop_routes();
     return GuidanceError::None;

@@ -58,6 +58,9 @@ CellAStarPlanner::CellAStarPlanner(const KnownGrid&, const CellSearchConfig& con
 
 void CellAStarPlanner::reset(const KnownGrid& known, const Cell& start, const Cell& goal) {
   search_.reset(known.centre(start), known.centre(goal), config_);
+  // Each problem starts knowing only its start's surroundings (known.reset()): the guidance
+  // forgets the last problem's grid too, as D* Lite and the others forget their maps.
+  if (guided_) (void)guidance_.configure(guidance_.config());
   if (guided_) (void)guidance_.set_goal(search_.goal());
 }
 
