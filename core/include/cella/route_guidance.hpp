@@ -188,9 +188,8 @@ class RouteGuidance {
   /// test: 8 neighbours and 4 diagonals), at most expansions_per_step wavefront expansions (8
   /// neighbours, O(1) queue work each and a scan of at most kBuckets / 64 words per pop), and
   /// the sub-goal: the vehicle's cell's repair (8 neighbours), at most lookahead descent steps
-  /// of 8 neighbours, each with a coarse line
-  /// check of O(lookahead) cells until one fails. No heap, never blocks. NaN/Inf position or no
-  /// goal: an error value, nothing changes.
+  /// of 8 neighbours, each with a coarse line check of O(lookahead) cells until one fails. No
+  /// heap, never blocks. NaN/Inf position or no goal: an error value, nothing changes.
   template <class Map>
   GuidanceStep step(const Map& map, const Vec3& position) {
     GuidanceStep out;
