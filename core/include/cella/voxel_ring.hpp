@@ -859,6 +859,26 @@ class VoxelRing {
   static std::uint32_t nibble_count(std::uint32_t m) {
     return static_cast<std::uint32_t>((0x4332322132212110ull >> (4u * (m & 0xFu))) & 0xFu);
   }
+  // -(m[0] + m[1] + m[2] + m[3]) for lanes that count down from 0. O(1).
+  static std::uint32_t lane_sum_negated(I4 m) {
+    return 0u - static_cast<std::uint32_t>(m[0]) - static_cast<std::uint32_t>(m[1]) -
+           static_cast<std::uint32_t>(m[2]) - static_cast<std::uint32_t>(m[3]);
+  }
+  // For each 4-bit lane mask, the lanes set in it in increasing order (then zeros).
+  struct TakeLanes {
+    std::uint8_t lane[16][kLanes];
+  };
+  static constexpr TakeLanes make_take_lanes() {
+    TakeLanes t{};
+    for (std::uint32_t m = 0; m < 16; ++m) {
+      std::uint32_t n = 0;
+      for (std::uint32_t j = 0; j < kLanes; ++j) {
+        if ((m >> j) & 1u) t.lane[m][n++] = static_cast<std::uint8_t>(j);
+      }
+    }
+    return t;
+  }
+  static constexpr TakeLanes kTakeLanes = make_take_lanes();
   // Each lane's predecessor: (a3, b0, b1, b2), in two shuffles of the kind SSE has. O(1).
   static I4 after(I4 a, I4 b) {
     return __builtin_shufflevector(__builtin_shufflevector(a, b, 3, 3, 4, 4), b, 0, 2, 5, 6);
@@ -979,8 +999,11 @@ class VoxelRing {
     PointLanes pl[kBlock];
     I4 keys[kBlock][3];
     std::uint32_t hits[kBlock];
-    std::uint8_t todo[kBlock * kLanes];   // (group << 2) | lane of the points to note_end()
+    // (group << 2) | lane of the points to note_end(), four bytes written at a time
+    std::uint8_t todo[kBlock * kLanes + kLanes - 1];
     std::uint8_t fresh[kBlock * kLanes];  // of the points whose ray is cast
+    // Per lane, minus the repeats, the repeats beyond max_range and the rejected points.
+    I4 n_rep = {}, n_rep_far = {}, n_bad = {};
     std::size_t i = 0;
     while (i + kLanes <= count) {
       std::size_t groups = (count - i) / kLanes;
@@ -991,10 +1014,18 @@ class VoxelRing {
         const PointLanes& q = pl[g];
         I4 ok = q.len2 < std::numeric_limits<float>::infinity();  // finite
         const I4 hit = q.len2 <= max_range2_;
+        const std::uint32_t h = lane_bits(hit);
         F4 sk[3];
-        for (int a = 0; a < 3; ++a) {
-          sk[a] = (hit ? q.p[a] : o[a] + (q.p[a] - o[a]) * q.s) * inv_resolution_;
-          if (CheckFits)
+        // Depth frames come in runs of hits and of points beyond range: the lanes agree.
+        if (h == 0xFu) {
+          for (int a = 0; a < 3; ++a) sk[a] = q.p[a] * inv_resolution_;
+        } else if (h == 0u) {
+          for (int a = 0; a < 3; ++a) sk[a] = (o[a] + (q.p[a] - o[a]) * q.s) * inv_resolution_;
+        } else {
+          for (int a = 0; a < 3; ++a) sk[a] = (hit ? q.p[a] : o[a] + (q.p[a] - o[a]) * q.s) * inv_resolution_;
+        }
+        if (CheckFits) {
+          for (int a = 0; a < 3; ++a)
             ok &= reinterpret_cast<F4>(reinterpret_cast<I4>(sk[a]) & 0x7FFFFFFF) < kMaxKeyMagnitude;
         }
         I4 same = ok & after(prev_ok, ok);
@@ -1008,18 +1039,18 @@ class VoxelRing {
         same &= after(prev_hit, hit) | ~hit;
         prev_ok = ok;
         prev_hit = hit;
-        const std::uint32_t rep = lane_bits(same);
-        const std::uint32_t valid = lane_bits(ok);
-        const std::uint32_t h = lane_bits(hit);
         hits[g] = h;
-        st.duplicate_ends += nibble_count(rep);
-        st.beyond_range += nibble_count(rep & ~h);
-        st.rejected += 4u - nibble_count(valid);
-        const std::uint32_t take = valid & ~rep;
-        for (std::uint32_t j = 0; j < kLanes; ++j) {
-          todo[n_todo] = static_cast<std::uint8_t>((g << 2) | j);
-          n_todo += (take >> j) & 1u;
-        }
+        n_rep += same;  // a mask is -1 where set
+        n_rep_far += same & ~hit;
+        n_bad += ~ok;
+        const std::uint32_t take = lane_bits(ok & ~same);
+        // The lanes in `take`, in order, plus the group, in four bytes (those past the count
+        // are overwritten or never read). Adding to every byte at once carries into none.
+        std::uint32_t lanes;
+        std::memcpy(&lanes, kTakeLanes.lane[take], sizeof(lanes));
+        lanes += static_cast<std::uint32_t>(g << 2) * 0x01010101u;
+        std::memcpy(todo + n_todo, &lanes, sizeof(lanes));
+        n_todo += nibble_count(take);
       }
       // A repeat leaves `last` as it is (its key is last's; a hit only after a hit).
       std::uint32_t n_fresh = 0;
@@ -1042,6 +1073,9 @@ class VoxelRing {
       i += groups * kLanes;
     }
     last_end = last;
+    st.duplicate_ends += lane_sum_negated(n_rep);
+    st.beyond_range += lane_sum_negated(n_rep_far);
+    st.rejected += lane_sum_negated(n_bad);
     counts.rejected += st.rejected;
     counts.beyond_range += st.beyond_range;
     counts.rays_cast += st.rays_cast;
