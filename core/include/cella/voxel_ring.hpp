@@ -614,7 +614,7 @@ class VoxelRing {
   // Walks the ray a -> b as traverse_ray() does (the same float operations, so the same
   // voxels) and marks in free_bits_ every voxel it visits inside the window; stops where the
   // ray leaves the window. Counts the voxels marked and the clipped ray in st; with Lanes the
-  // walk waits in queue_ until four rays are there or the batch ends (walk_queued()).
+  // walk waits in queue_ until kQueue rays are there or the batch ends (walk_queued()).
   // O(voxels visited).
   // ka, kb: the keys of a and b, start: index_of(ka).
   void cast_ray(const float a[3], const float b[3], const VoxelKey& ka, const VoxelKey& kb,
@@ -666,7 +666,7 @@ class VoxelRing {
     mark_free(start);
     if constexpr (Lanes) {
       queue_[queued_] = w;
-      if (++queued_ == kLanes) walk_queued(st);
+      if (++queued_ == kQueue) walk_queued(st);
       return;
     }
     const std::uint32_t marked = may_leave ? walk<true>(w) : walk<false>(w);
@@ -736,27 +736,45 @@ class VoxelRing {
   typedef float F4 __attribute__((vector_size(16)));
   typedef std::uint32_t U4 __attribute__((vector_size(16)));
 
+  // Walks the queued rays, four at a time. The lanes of one walk take rays queue_[g],
+  // queue_[g + groups], ...: rays found one after the other are neighbours that pass the same
+  // free_bits_ words, and lanes that write one word in the same step wait on each other's
+  // read-modify-write; rays a quarter of the queue apart part sooner.
   void walk_queued(InsertStats& st) {
-    if (queued_ == 0) return;
-    bool clip = false;
-    for (int j = 0; j < queued_; ++j) clip = clip || queue_[j].may_leave;
-    if (clip) {
-      walk_lanes<true>(st);
+    if constexpr (Lanes) {  // (without Lanes nothing is queued)
+      const int groups = (queued_ + kLanes - 1) / kLanes;
+      for (int g = 0; g < groups; ++g) {
+        const Walk* lane[kLanes];
+        int n = 0;
+        bool clip = false;
+        for (int j = 0; j < kLanes; ++j) {
+          const int q = g + j * groups;
+          if (q < queued_) {
+            lane[n++] = &queue_[q];
+            clip = clip || queue_[q].may_leave;
+          }
+        }
+        if (clip) {
+          walk_lanes<true>(lane, n, st);
+        } else {
+          walk_lanes<false>(lane, n, st);
+        }
+      }
+      queued_ = 0;
     } else {
-      walk_lanes<false>(st);
+      (void)st;
     }
-    queued_ = 0;
   }
 
   template <bool Clip>
-  void walk_lanes(InsertStats& st) {
+  void walk_lanes(const Walk* const* lane, int queued, InsertStats& st) {
     // The lanes' fields, gathered as scalars first (then copied whole into the vectors).
     float tl[3][kLanes], dtl[3][kLanes];
     std::uint32_t cl[3][kLanes], wl[3][kLanes], wel[3][kLanes], flipl[kLanes];
     std::int32_t lastl[kLanes];  // steps per lane: the lane moves while its step number is below
     std::uint32_t longest = 0;
     for (int j = 0; j < kLanes; ++j) {
-      const Walk& r = queue_[j < queued_ ? j : 0];
+      const Walk& r = *lane[j < queued ? j : 0];
       for (int i = 0; i < 3; ++i) {
         tl[i][j] = r.t[i];
         dtl[i][j] = r.dt[i];
@@ -766,7 +784,7 @@ class VoxelRing {
       }
       flipl[j] = r.flip;
       // A clipped ray's length may pass 2^31; it leaves the window long before.
-      const std::uint32_t steps = j < queued_ ? r.total - 1 : 0u;
+      const std::uint32_t steps = j < queued ? r.total - 1 : 0u;
       lastl[j] = static_cast<std::int32_t>(steps < 0x7FFFFFFFu ? steps : 0x7FFFFFFFu);
       longest =
           static_cast<std::uint32_t>(lastl[j]) > longest ? static_cast<std::uint32_t>(lastl[j]) : longest;
@@ -801,7 +819,7 @@ class VoxelRing {
         const U4 out =
             reinterpret_cast<U4>(moving) & ((c[0] == leaves) | (c[1] == leaves) | (c[2] == leaves));
         if (lane_bits(reinterpret_cast<I4>(out)) != 0) {
-          for (int j = 0; j < queued_; ++j) {
+          for (int j = 0; j < queued; ++j) {
             if (out[j] == 0) continue;
             left_window[j] = true;
             st.voxels_traversed += s + 1;  // the lane's voxels so far
@@ -825,8 +843,8 @@ class VoxelRing {
       const U4 idx = (w[0] & w[1] & w[2] & slots) ^ flip;
       for (int j = 0; j < kLanes; ++j) mark_free(idx[j]);
     }
-    for (int j = 0; j < queued_; ++j) {
-      if (!left_window[j]) st.voxels_traversed += queue_[j].total;
+    for (int j = 0; j < queued; ++j) {
+      if (!left_window[j]) st.voxels_traversed += lane[j]->total;
     }
   }
 
@@ -1489,7 +1507,8 @@ class VoxelRing {
   std::uint64_t occ_bits_[kBricks];   // end voxels of this batch (hits)
   std::uint64_t free_bits_[kBricks];  // voxels some ray of this batch passed
   std::uint64_t ray_bits_[kBricks];   // end voxels that already cast their ray
-  Walk queue_[Lanes ? 4 : 1]{};       // rays waiting for walk_queued() (Lanes)
+  static constexpr int kQueue = Lanes ? 32 : 1;
+  Walk queue_[static_cast<std::size_t>(kQueue)]{};  // rays waiting for walk_queued() (Lanes)
   int queued_ = 0;
 };
 
