@@ -1163,11 +1163,19 @@ class VoxelRing {
   // Gives the voxels `occ` of brick b a hit and those in `fr` a miss, each once, and sets the
   // brick's masks and the window counts to match: every voxel updated is known afterwards.
   // O(voxels updated), no branch per voxel but the bit scan's.
+  // With vector lanes the brick's 64 cells go 16 at a time, all of them: a touched brick of a
+  // depth frame has about 40 voxels to update.
   void apply_brick(std::uint32_t b, std::uint64_t occ, std::uint64_t fr, InsertStats& st) {
     const std::uint64_t touched = occ | fr;
     std::uint64_t now_occ = 0;
-    st.occupied_updates += update_bits(b, occ, hit_q_, now_occ);
-    st.free_updates += update_bits(b, fr, miss_q_, now_occ);
+    if constexpr (Lanes) {
+      st.occupied_updates += bit_count(occ);
+      st.free_updates += bit_count(fr);
+      update_brick_lanes(b, occ, fr, now_occ);
+    } else {
+      st.occupied_updates += update_bits(b, occ, hit_q_, now_occ);
+      st.free_updates += update_bits(b, fr, miss_q_, now_occ);
+    }
     const std::uint64_t now_free = touched & ~now_occ;
     total_occ_ = total_occ_ + bit_count(now_occ) - bit_count(occ_mask_[b] & touched);
     total_free_ = total_free_ + bit_count(now_free) - bit_count(free_mask_[b] & touched);
@@ -1187,6 +1195,74 @@ class VoxelRing {
       ++n;
     }
     return n;
+  }
+  // update_bits() for the cells `occ` (+ hit) and `fr` (+ miss) of brick b at once, 16 cells
+  // per vector: the same values, as the sum is saturated to int8 before the clamp, which
+  // lies within [-127, 127]. O(64).
+  void update_brick_lanes(std::uint32_t b, std::uint64_t occ, std::uint64_t fr, std::uint64_t& now_occ) {
+    const I8 hit = I8{} + static_cast<std::int8_t>(hit_q_);
+    const I8 miss = I8{} + static_cast<std::int8_t>(miss_q_);
+    const I8 lo = I8{} + static_cast<std::int8_t>(clamp_lo_q_);
+    const I8 hi = I8{} + static_cast<std::int8_t>(clamp_hi_q_);
+    const I8 thr = I8{} + static_cast<std::int8_t>(threshold_q_);
+    const I8 unknown = I8{} + kUnknownLogOdds;
+    std::int8_t* cells = cells_ + (static_cast<std::size_t>(b) << 6);
+    for (std::uint32_t k = 0; k < 4; ++k) {
+      const auto occ16 = static_cast<std::uint32_t>(occ >> (16 * k)) & 0xFFFFu;
+      const auto fr16 = static_cast<std::uint32_t>(fr >> (16 * k)) & 0xFFFFu;
+      if ((occ16 | fr16) == 0) continue;
+      const I8 is_occ = byte_masks(occ16);
+      const I8 is_fr = byte_masks(fr16);
+      I8 v;
+      std::memcpy(&v, cells + 16 * k, sizeof(v));
+      const I8 known = v != unknown;
+      I8 n = add_saturated(v & known, (hit & is_occ) | (miss & is_fr));
+      n = n < lo ? lo : n;
+      n = n > hi ? hi : n;
+      const I8 touched = is_occ | is_fr;
+      v = touched ? n : v;
+      std::memcpy(cells + 16 * k, &v, sizeof(v));
+      now_occ |= static_cast<std::uint64_t>(byte_bits(touched & (v > thr))) << (16 * k);
+    }
+  }
+  typedef std::int8_t I8 __attribute__((vector_size(16)));
+  typedef std::uint8_t U8 __attribute__((vector_size(16)));
+  // Byte j all ones where bit j of m (16 bits) is set. O(1).
+  static I8 byte_masks(std::uint32_t m) {
+    const U8 bit = {1, 2, 4, 8, 16, 32, 64, 128, 1, 2, 4, 8, 16, 32, 64, 128};
+    const auto l = static_cast<std::uint8_t>(m & 0xFFu);
+    const auto h = static_cast<std::uint8_t>(m >> 8);
+    const U8 v = {l, l, l, l, l, l, l, l, h, h, h, h, h, h, h, h};
+    return reinterpret_cast<I8>((v & bit) == bit);
+  }
+  // Bit j: byte j of m (all ones or zero) is set. O(1).
+  static std::uint32_t byte_bits(I8 m) {
+#if defined(__SSE2__)
+    return static_cast<std::uint32_t>(_mm_movemask_epi8(reinterpret_cast<__m128i>(m)));
+#elif defined(__aarch64__)
+    const U8 bit = {1, 2, 4, 8, 16, 32, 64, 128, 1, 2, 4, 8, 16, 32, 64, 128};
+    const uint8x16_t set = vandq_u8(reinterpret_cast<uint8x16_t>(m), reinterpret_cast<uint8x16_t>(bit));
+    return static_cast<std::uint32_t>(vaddv_u8(vget_low_u8(set))) |
+           static_cast<std::uint32_t>(vaddv_u8(vget_high_u8(set))) << 8;
+#else
+    std::uint32_t r = 0;
+    for (int j = 0; j < 16; ++j) r |= static_cast<std::uint32_t>(m[j] != 0) << j;
+    return r;
+#endif
+  }
+  // a + b per byte, saturated to [-128, 127]. O(1).
+  static I8 add_saturated(I8 a, I8 b) {
+#if defined(__SSE2__)
+    return reinterpret_cast<I8>(_mm_adds_epi8(reinterpret_cast<__m128i>(a), reinterpret_cast<__m128i>(b)));
+#elif defined(__aarch64__)
+    return reinterpret_cast<I8>(vqaddq_s8(reinterpret_cast<int8x16_t>(a), reinterpret_cast<int8x16_t>(b)));
+#else
+    for (int j = 0; j < 16; ++j) {
+      const int v = a[j] + b[j];
+      a[j] = static_cast<std::int8_t>(v < -128 ? -128 : (v > 127 ? 127 : v));
+    }
+    return a;
+#endif
   }
   // Bits set in a 64-bit word, without a popcount instruction (not every target has one). O(1).
   static std::uint32_t bit_count(std::uint64_t x) {
