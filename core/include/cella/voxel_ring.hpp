@@ -771,7 +771,7 @@ class VoxelRing {
     // The lanes' fields, gathered as scalars first (then copied whole into the vectors).
     float tl[3][kLanes], dtl[3][kLanes];
     std::uint32_t cl[3][kLanes], wl[3][kLanes], wel[3][kLanes], flipl[kLanes];
-    std::int32_t lastl[kLanes];  // steps per lane: the lane moves while its step number is below
+    std::int32_t leftl[kLanes];  // steps per lane: the lane moves while it has steps left
     std::uint32_t longest = 0;
     for (int j = 0; j < kLanes; ++j) {
       const Walk& r = *lane[j < queued ? j : 0];
@@ -782,33 +782,30 @@ class VoxelRing {
         wl[i][j] = r.u[i] | ~kAxisMask[i];
         wel[i][j] = r.u_end[i] | ~kAxisMask[i];
       }
-      flipl[j] = r.flip;
+      flipl[j] = r.flip | ~(kVoxels - 1);  // also clears the bits above the slot index
       // A clipped ray's length may pass 2^31; it leaves the window long before.
       const std::uint32_t steps = j < queued ? r.total - 1 : 0u;
-      lastl[j] = static_cast<std::int32_t>(steps < 0x7FFFFFFFu ? steps : 0x7FFFFFFFu);
+      leftl[j] = static_cast<std::int32_t>(steps < 0x7FFFFFFFu ? steps : 0x7FFFFFFFu);
       longest =
-          static_cast<std::uint32_t>(lastl[j]) > longest ? static_cast<std::uint32_t>(lastl[j]) : longest;
+          static_cast<std::uint32_t>(leftl[j]) > longest ? static_cast<std::uint32_t>(leftl[j]) : longest;
     }
     F4 t[3], dt[3];
     U4 c[3], w[3], w_end[3], flip;
-    I4 last;
+    I4 left;
     std::memcpy(t, tl, sizeof(t));
     std::memcpy(dt, dtl, sizeof(dt));
     std::memcpy(c, cl, sizeof(c));
     std::memcpy(w, wl, sizeof(w));
     std::memcpy(w_end, wel, sizeof(w_end));
     std::memcpy(&flip, flipl, sizeof(flip));
-    std::memcpy(&last, lastl, sizeof(last));
+    std::memcpy(&left, leftl, sizeof(left));
     const U4 leaves = {kLeaves, kLeaves, kLeaves, kLeaves};
     constexpr float kInf = std::numeric_limits<float>::infinity();
     const U4 inf = reinterpret_cast<U4>(F4{kInf, kInf, kInf, kInf});
     const U4 nm[3] = {U4{} + ~kAxisMask[0], U4{} + ~kAxisMask[1], U4{} + ~kAxisMask[2]};
-    const U4 slots = U4{} + (kVoxels - 1);
     bool left_window[kLanes] = {false, false, false, false};
-    I4 n = {};  // the step number
-    const I4 one = {1, 1, 1, 1};
     for (std::uint32_t s = 0; s < longest; ++s) {
-      const I4 moving = n < last;
+      const I4 moving = left > I4{};
       const I4 x_first = t[0] < t[1];  // tie x/y: y, tie with z: z
       U4 b[3];
       b[0] = reinterpret_cast<U4>(x_first & moving & (t[0] < t[2]));
@@ -825,12 +822,12 @@ class VoxelRing {
             st.voxels_traversed += s + 1;  // the lane's voxels so far
             ++st.rays_clipped;
           }
-          last = reinterpret_cast<I4>(out) ? I4{} : last;
+          left = reinterpret_cast<I4>(out) ? I4{} : left;
           for (int i = 0; i < 3; ++i) b[i] &= ~out;
         }
         // Every lane done or out of the window: the rest would only mark the last voxels again
         // (and `longest` counts a clipped ray's whole length, which may be billions of voxels).
-        if (lane_bits(n < last) == 0) break;
+        if (lane_bits(left > I4{}) == 0) break;
       }
       for (int i = 0; i < 3; ++i) {
         w[i] = (w[i] - b[i]) | nm[i];
@@ -839,8 +836,8 @@ class VoxelRing {
         t[i] = (t[i] + reinterpret_cast<F4>(reinterpret_cast<U4>(dt[i]) & b[i])) +
                reinterpret_cast<F4>(inf & done);
       }
-      n += one;
-      const U4 idx = (w[0] & w[1] & w[2] & slots) ^ flip;
+      left += moving;  // -1 where moving
+      const U4 idx = (w[0] & w[1] & w[2]) ^ flip;
       for (int j = 0; j < kLanes; ++j) mark_free(idx[j]);
     }
     for (int j = 0; j < queued; ++j) {
