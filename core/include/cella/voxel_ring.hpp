@@ -385,8 +385,9 @@ class VoxelRing {
   /// where the target has 128-bit vectors; a few bit operations more for a point that does
   /// not repeat the end voxel of the one before it) + O(voxels traversed) for the rays (one
   /// bit-or each) + O(bricks of the window within max_range of the origin, three words each)
-  /// to find the touched bricks + O(touched voxels) to apply (each updated once). Never
-  /// allocates; with vector lanes it keeps a block of 64 points on the stack (about 2.3 KiB).
+  /// to find the touched bricks + O(touched voxels) to apply (each updated once; with vector
+  /// lanes a touched brick's 64 cells take four vector passes). Never allocates; with vector
+  /// lanes it keeps a block of 64 points on the stack (about 2.3 KiB).
   Result<InsertStats, MapError> insert(const Vec3& origin, const Vec3* points, std::size_t count) {
     if (count > 0 && points == nullptr) return Result<InsertStats, MapError>::fail(MapError::BadBatch);
     if (count > (std::size_t{1} << 31)) return Result<InsertStats, MapError>::fail(MapError::BadBatch);
