@@ -385,8 +385,9 @@ class VoxelRing {
   /// where the target has 128-bit vectors; a few bit operations more for a point that does
   /// not repeat the end voxel of the one before it) + O(voxels traversed) for the rays (one
   /// bit-or each) + O(bricks of the window within max_range of the origin, three words each)
-  /// to find the touched bricks + O(touched voxels) to apply (each updated once). Never
-  /// allocates; with vector lanes it keeps a block of 64 points on the stack (about 2.3 KiB).
+  /// to find the touched bricks + O(touched voxels) to apply (each updated once; with vector
+  /// lanes a touched brick's 64 cells take four vector passes). Never allocates; with vector
+  /// lanes it keeps a block of 64 points on the stack (about 2.3 KiB).
   Result<InsertStats, MapError> insert(const Vec3& origin, const Vec3* points, std::size_t count) {
     if (count > 0 && points == nullptr) return Result<InsertStats, MapError>::fail(MapError::BadBatch);
     if (count > (std::size_t{1} << 31)) return Result<InsertStats, MapError>::fail(MapError::BadBatch);
@@ -614,7 +615,7 @@ class VoxelRing {
   // Walks the ray a -> b as traverse_ray() does (the same float operations, so the same
   // voxels) and marks in free_bits_ every voxel it visits inside the window; stops where the
   // ray leaves the window. Counts the voxels marked and the clipped ray in st; with Lanes the
-  // walk waits in queue_ until four rays are there or the batch ends (walk_queued()).
+  // walk waits in queue_ until kQueue rays are there or the batch ends (walk_queued()).
   // O(voxels visited).
   // ka, kb: the keys of a and b, start: index_of(ka).
   void cast_ray(const float a[3], const float b[3], const VoxelKey& ka, const VoxelKey& kb,
@@ -666,7 +667,7 @@ class VoxelRing {
     mark_free(start);
     if constexpr (Lanes) {
       queue_[queued_] = w;
-      if (++queued_ == kLanes) walk_queued(st);
+      if (++queued_ == kQueue) walk_queued(st);
       return;
     }
     const std::uint32_t marked = may_leave ? walk<true>(w) : walk<false>(w);
@@ -761,27 +762,45 @@ class VoxelRing {
   typedef float F4 __attribute__((vector_size(16)));
   typedef std::uint32_t U4 __attribute__((vector_size(16)));
 
+  // Walks the queued rays, four at a time. The lanes of one walk take rays queue_[g],
+  // queue_[g + groups], ...: rays found one after the other are neighbours that pass the same
+  // free_bits_ words, and lanes that write one word in the same step wait on each other's
+  // read-modify-write; rays a quarter of the queue apart part sooner.
   void walk_queued(InsertStats& st) {
-    if (queued_ == 0) return;
-    bool clip = false;
-    for (int j = 0; j < queued_; ++j) clip = clip || queue_[j].may_leave;
-    if (clip) {
-      walk_lanes<true>(st);
+    if constexpr (Lanes) {  // (without Lanes nothing is queued)
+      const int groups = (queued_ + kLanes - 1) / kLanes;
+      for (int g = 0; g < groups; ++g) {
+        const Walk* lane[kLanes];
+        int n = 0;
+        bool clip = false;
+        for (int j = 0; j < kLanes; ++j) {
+          const int q = g + j * groups;
+          if (q < queued_) {
+            lane[n++] = &queue_[q];
+            clip = clip || queue_[q].may_leave;
+          }
+        }
+        if (clip) {
+          walk_lanes<true>(lane, n, st);
+        } else {
+          walk_lanes<false>(lane, n, st);
+        }
+      }
+      queued_ = 0;
     } else {
-      walk_lanes<false>(st);
+      (void)st;
     }
-    queued_ = 0;
   }
 
   template <bool Clip>
-  void walk_lanes(InsertStats& st) {
+  void walk_lanes(const Walk* const* lane, int queued, InsertStats& st) {
     // The lanes' fields, gathered as scalars first (then copied whole into the vectors).
     float tl[3][kLanes], dtl[3][kLanes];
     std::uint32_t cl[3][kLanes], wl[3][kLanes], wel[3][kLanes], flipl[kLanes];
-    std::int32_t lastl[kLanes];  // steps per lane: the lane moves while its step number is below
+    std::int32_t leftl[kLanes];  // steps per lane: the lane moves while it has steps left
     std::uint32_t longest = 0;
     for (int j = 0; j < kLanes; ++j) {
-      const Walk& r = queue_[j < queued_ ? j : 0];
+      const Walk& r = *lane[j < queued ? j : 0];
       for (int i = 0; i < 3; ++i) {
         tl[i][j] = r.t[i];
         dtl[i][j] = r.dt[i];
@@ -789,33 +808,30 @@ class VoxelRing {
         wl[i][j] = r.u[i] | ~kAxisMask[i];
         wel[i][j] = r.u_end[i] | ~kAxisMask[i];
       }
-      flipl[j] = r.flip;
+      flipl[j] = r.flip | ~(kVoxels - 1);  // also clears the bits above the slot index
       // A clipped ray's length may pass 2^31; it leaves the window long before.
-      const std::uint32_t steps = j < queued_ ? r.total - 1 : 0u;
-      lastl[j] = static_cast<std::int32_t>(steps < 0x7FFFFFFFu ? steps : 0x7FFFFFFFu);
+      const std::uint32_t steps = j < queued ? r.total - 1 : 0u;
+      leftl[j] = static_cast<std::int32_t>(steps < 0x7FFFFFFFu ? steps : 0x7FFFFFFFu);
       longest =
-          static_cast<std::uint32_t>(lastl[j]) > longest ? static_cast<std::uint32_t>(lastl[j]) : longest;
+          static_cast<std::uint32_t>(leftl[j]) > longest ? static_cast<std::uint32_t>(leftl[j]) : longest;
     }
     F4 t[3], dt[3];
     U4 c[3], w[3], w_end[3], flip;
-    I4 last;
+    I4 left;
     std::memcpy(t, tl, sizeof(t));
     std::memcpy(dt, dtl, sizeof(dt));
     std::memcpy(c, cl, sizeof(c));
     std::memcpy(w, wl, sizeof(w));
     std::memcpy(w_end, wel, sizeof(w_end));
     std::memcpy(&flip, flipl, sizeof(flip));
-    std::memcpy(&last, lastl, sizeof(last));
+    std::memcpy(&left, leftl, sizeof(left));
     const U4 leaves = {kLeaves, kLeaves, kLeaves, kLeaves};
     constexpr float kInf = std::numeric_limits<float>::infinity();
     const U4 inf = reinterpret_cast<U4>(F4{kInf, kInf, kInf, kInf});
     const U4 nm[3] = {U4{} + ~kAxisMask[0], U4{} + ~kAxisMask[1], U4{} + ~kAxisMask[2]};
-    const U4 slots = U4{} + (kVoxels - 1);
     bool left_window[kLanes] = {false, false, false, false};
-    I4 n = {};  // the step number
-    const I4 one = {1, 1, 1, 1};
     for (std::uint32_t s = 0; s < longest; ++s) {
-      const I4 moving = n < last;
+      const I4 moving = left > I4{};
       const I4 x_first = t[0] < t[1];  // tie x/y: y, tie with z: z
       U4 b[3];
       b[0] = reinterpret_cast<U4>(x_first & moving & (t[0] < t[2]));
@@ -826,18 +842,18 @@ class VoxelRing {
         const U4 out =
             reinterpret_cast<U4>(moving) & ((c[0] == leaves) | (c[1] == leaves) | (c[2] == leaves));
         if (lane_bits(reinterpret_cast<I4>(out)) != 0) {
-          for (int j = 0; j < queued_; ++j) {
+          for (int j = 0; j < queued; ++j) {
             if (out[j] == 0) continue;
             left_window[j] = true;
             st.voxels_traversed += s + 1;  // the lane's voxels so far
             ++st.rays_clipped;
           }
-          last = reinterpret_cast<I4>(out) ? I4{} : last;
+          left = reinterpret_cast<I4>(out) ? I4{} : left;
           for (int i = 0; i < 3; ++i) b[i] &= ~out;
         }
         // Every lane done or out of the window: the rest would only mark the last voxels again
         // (and `longest` counts a clipped ray's whole length, which may be billions of voxels).
-        if (lane_bits(n < last) == 0) break;
+        if (lane_bits(left > I4{}) == 0) break;
       }
       for (int i = 0; i < 3; ++i) {
         w[i] = (w[i] - b[i]) | nm[i];
@@ -846,12 +862,12 @@ class VoxelRing {
         t[i] = (t[i] + reinterpret_cast<F4>(reinterpret_cast<U4>(dt[i]) & b[i])) +
                reinterpret_cast<F4>(inf & done);
       }
-      n += one;
-      const U4 idx = (w[0] & w[1] & w[2] & slots) ^ flip;
+      left += moving;  // -1 where moving
+      const U4 idx = (w[0] & w[1] & w[2]) ^ flip;
       for (int j = 0; j < kLanes; ++j) mark_free(idx[j]);
     }
-    for (int j = 0; j < queued_; ++j) {
-      if (!left_window[j]) st.voxels_traversed += queue_[j].total;
+    for (int j = 0; j < queued; ++j) {
+      if (!left_window[j]) st.voxels_traversed += lane[j]->total;
     }
   }
 
@@ -884,6 +900,26 @@ class VoxelRing {
   static std::uint32_t nibble_count(std::uint32_t m) {
     return static_cast<std::uint32_t>((0x4332322132212110ull >> (4u * (m & 0xFu))) & 0xFu);
   }
+  // -(m[0] + m[1] + m[2] + m[3]) for lanes that count down from 0. O(1).
+  static std::uint32_t lane_sum_negated(I4 m) {
+    return 0u - static_cast<std::uint32_t>(m[0]) - static_cast<std::uint32_t>(m[1]) -
+           static_cast<std::uint32_t>(m[2]) - static_cast<std::uint32_t>(m[3]);
+  }
+  // For each 4-bit lane mask, the lanes set in it in increasing order (then zeros).
+  struct TakeLanes {
+    std::uint8_t lane[16][kLanes];
+  };
+  static constexpr TakeLanes make_take_lanes() {
+    TakeLanes t{};
+    for (std::uint32_t m = 0; m < 16; ++m) {
+      std::uint32_t n = 0;
+      for (std::uint32_t j = 0; j < kLanes; ++j) {
+        if ((m >> j) & 1u) t.lane[m][n++] = static_cast<std::uint8_t>(j);
+      }
+    }
+    return t;
+  }
+  static constexpr TakeLanes kTakeLanes = make_take_lanes();
   // Each lane's predecessor: (a3, b0, b1, b2), in two shuffles of the kind SSE has. O(1).
   static I4 after(I4 a, I4 b) {
     return __builtin_shufflevector(__builtin_shufflevector(a, b, 3, 3, 4, 4), b, 0, 2, 5, 6);
@@ -1004,8 +1040,11 @@ class VoxelRing {
     PointLanes pl[kBlock];
     I4 keys[kBlock][3];
     std::uint32_t hits[kBlock];
-    std::uint8_t todo[kBlock * kLanes];   // (group << 2) | lane of the points to note_end()
+    // (group << 2) | lane of the points to note_end(), four bytes written at a time
+    std::uint8_t todo[kBlock * kLanes + kLanes - 1];
     std::uint8_t fresh[kBlock * kLanes];  // of the points whose ray is cast
+    // Per lane, minus the repeats, the repeats beyond max_range and the rejected points.
+    I4 n_rep = {}, n_rep_far = {}, n_bad = {};
     std::size_t i = 0;
     while (i + kLanes <= count) {
       std::size_t groups = (count - i) / kLanes;
@@ -1016,10 +1055,18 @@ class VoxelRing {
         const PointLanes& q = pl[g];
         I4 ok = q.len2 < std::numeric_limits<float>::infinity();  // finite
         const I4 hit = q.len2 <= max_range2_;
+        const std::uint32_t h = lane_bits(hit);
         F4 sk[3];
-        for (int a = 0; a < 3; ++a) {
-          sk[a] = (hit ? q.p[a] : o[a] + (q.p[a] - o[a]) * q.s) * inv_resolution_;
-          if (CheckFits)
+        // Depth frames come in runs of hits and of points beyond range: the lanes agree.
+        if (h == 0xFu) {
+          for (int a = 0; a < 3; ++a) sk[a] = q.p[a] * inv_resolution_;
+        } else if (h == 0u) {
+          for (int a = 0; a < 3; ++a) sk[a] = (o[a] + (q.p[a] - o[a]) * q.s) * inv_resolution_;
+        } else {
+          for (int a = 0; a < 3; ++a) sk[a] = (hit ? q.p[a] : o[a] + (q.p[a] - o[a]) * q.s) * inv_resolution_;
+        }
+        if (CheckFits) {
+          for (int a = 0; a < 3; ++a)
             ok &= reinterpret_cast<F4>(reinterpret_cast<I4>(sk[a]) & 0x7FFFFFFF) < kMaxKeyMagnitude;
         }
         I4 same = ok & after(prev_ok, ok);
@@ -1033,18 +1080,18 @@ class VoxelRing {
         same &= after(prev_hit, hit) | ~hit;
         prev_ok = ok;
         prev_hit = hit;
-        const std::uint32_t rep = lane_bits(same);
-        const std::uint32_t valid = lane_bits(ok);
-        const std::uint32_t h = lane_bits(hit);
         hits[g] = h;
-        st.duplicate_ends += nibble_count(rep);
-        st.beyond_range += nibble_count(rep & ~h);
-        st.rejected += 4u - nibble_count(valid);
-        const std::uint32_t take = valid & ~rep;
-        for (std::uint32_t j = 0; j < kLanes; ++j) {
-          todo[n_todo] = static_cast<std::uint8_t>((g << 2) | j);
-          n_todo += (take >> j) & 1u;
-        }
+        n_rep += same;  // a mask is -1 where set
+        n_rep_far += same & ~hit;
+        n_bad += ~ok;
+        const std::uint32_t take = lane_bits(ok & ~same);
+        // The lanes in `take`, in order, plus the group, in four bytes (those past the count
+        // are overwritten or never read). Adding to every byte at once carries into none.
+        std::uint32_t lanes;
+        std::memcpy(&lanes, kTakeLanes.lane[take], sizeof(lanes));
+        lanes += static_cast<std::uint32_t>(g << 2) * 0x01010101u;
+        std::memcpy(todo + n_todo, &lanes, sizeof(lanes));
+        n_todo += nibble_count(take);
       }
       // A repeat leaves `last` as it is (its key is last's; a hit only after a hit).
       std::uint32_t n_fresh = 0;
@@ -1067,6 +1114,9 @@ class VoxelRing {
       i += groups * kLanes;
     }
     last_end = last;
+    st.duplicate_ends += lane_sum_negated(n_rep);
+    st.beyond_range += lane_sum_negated(n_rep_far);
+    st.rejected += lane_sum_negated(n_bad);
     counts.rejected += st.rejected;
     counts.beyond_range += st.beyond_range;
     counts.rays_cast += st.rays_cast;
@@ -1136,11 +1186,19 @@ class VoxelRing {
   // Gives the voxels `occ` of brick b a hit and those in `fr` a miss, each once, and sets the
   // brick's masks and the window counts to match: every voxel updated is known afterwards.
   // O(voxels updated), no branch per voxel but the bit scan's.
+  // With vector lanes the brick's 64 cells go 16 at a time, all of them: a touched brick of a
+  // depth frame has about 40 voxels to update.
   void apply_brick(std::uint32_t b, std::uint64_t occ, std::uint64_t fr, InsertStats& st) {
     const std::uint64_t touched = occ | fr;
     std::uint64_t now_occ = 0;
-    st.occupied_updates += update_bits(b, occ, hit_q_, now_occ);
-    st.free_updates += update_bits(b, fr, miss_q_, now_occ);
+    if constexpr (Lanes) {
+      st.occupied_updates += bit_count(occ);
+      st.free_updates += bit_count(fr);
+      update_brick_lanes(b, occ, fr, now_occ);
+    } else {
+      st.occupied_updates += update_bits(b, occ, hit_q_, now_occ);
+      st.free_updates += update_bits(b, fr, miss_q_, now_occ);
+    }
     const std::uint64_t now_free = touched & ~now_occ;
     total_occ_ = total_occ_ + bit_count(now_occ) - bit_count(occ_mask_[b] & touched);
     total_free_ = total_free_ + bit_count(now_free) - bit_count(free_mask_[b] & touched);
@@ -1160,6 +1218,74 @@ class VoxelRing {
       ++n;
     }
     return n;
+  }
+  // update_bits() for the cells `occ` (+ hit) and `fr` (+ miss) of brick b at once, 16 cells
+  // per vector: the same values, as the sum is saturated to int8 before the clamp, which
+  // lies within [-127, 127]. O(64).
+  void update_brick_lanes(std::uint32_t b, std::uint64_t occ, std::uint64_t fr, std::uint64_t& now_occ) {
+    const I8 hit = I8{} + static_cast<std::int8_t>(hit_q_);
+    const I8 miss = I8{} + static_cast<std::int8_t>(miss_q_);
+    const I8 lo = I8{} + static_cast<std::int8_t>(clamp_lo_q_);
+    const I8 hi = I8{} + static_cast<std::int8_t>(clamp_hi_q_);
+    const I8 thr = I8{} + static_cast<std::int8_t>(threshold_q_);
+    const I8 unknown = I8{} + kUnknownLogOdds;
+    std::int8_t* cells = cells_ + (static_cast<std::size_t>(b) << 6);
+    for (std::uint32_t k = 0; k < 4; ++k) {
+      const auto occ16 = static_cast<std::uint32_t>(occ >> (16 * k)) & 0xFFFFu;
+      const auto fr16 = static_cast<std::uint32_t>(fr >> (16 * k)) & 0xFFFFu;
+      if ((occ16 | fr16) == 0) continue;
+      const I8 is_occ = byte_masks(occ16);
+      const I8 is_fr = byte_masks(fr16);
+      I8 v;
+      std::memcpy(&v, cells + 16 * k, sizeof(v));
+      const I8 known = v != unknown;
+      I8 n = add_saturated(v & known, (hit & is_occ) | (miss & is_fr));
+      n = n < lo ? lo : n;
+      n = n > hi ? hi : n;
+      const I8 touched = is_occ | is_fr;
+      v = touched ? n : v;
+      std::memcpy(cells + 16 * k, &v, sizeof(v));
+      now_occ |= static_cast<std::uint64_t>(byte_bits(touched & (v > thr))) << (16 * k);
+    }
+  }
+  typedef std::int8_t I8 __attribute__((vector_size(16)));
+  typedef std::uint8_t U8 __attribute__((vector_size(16)));
+  // Byte j all ones where bit j of m (16 bits) is set. O(1).
+  static I8 byte_masks(std::uint32_t m) {
+    const U8 bit = {1, 2, 4, 8, 16, 32, 64, 128, 1, 2, 4, 8, 16, 32, 64, 128};
+    const auto l = static_cast<std::uint8_t>(m & 0xFFu);
+    const auto h = static_cast<std::uint8_t>(m >> 8);
+    const U8 v = {l, l, l, l, l, l, l, l, h, h, h, h, h, h, h, h};
+    return reinterpret_cast<I8>((v & bit) == bit);
+  }
+  // Bit j: byte j of m (all ones or zero) is set. O(1).
+  static std::uint32_t byte_bits(I8 m) {
+#if defined(__SSE2__)
+    return static_cast<std::uint32_t>(_mm_movemask_epi8(reinterpret_cast<__m128i>(m)));
+#elif defined(__aarch64__)
+    const U8 bit = {1, 2, 4, 8, 16, 32, 64, 128, 1, 2, 4, 8, 16, 32, 64, 128};
+    const uint8x16_t set = vandq_u8(reinterpret_cast<uint8x16_t>(m), reinterpret_cast<uint8x16_t>(bit));
+    return static_cast<std::uint32_t>(vaddv_u8(vget_low_u8(set))) |
+           static_cast<std::uint32_t>(vaddv_u8(vget_high_u8(set))) << 8;
+#else
+    std::uint32_t r = 0;
+    for (int j = 0; j < 16; ++j) r |= static_cast<std::uint32_t>(m[j] != 0) << j;
+    return r;
+#endif
+  }
+  // a + b per byte, saturated to [-128, 127]. O(1).
+  static I8 add_saturated(I8 a, I8 b) {
+#if defined(__SSE2__)
+    return reinterpret_cast<I8>(_mm_adds_epi8(reinterpret_cast<__m128i>(a), reinterpret_cast<__m128i>(b)));
+#elif defined(__aarch64__)
+    return reinterpret_cast<I8>(vqaddq_s8(reinterpret_cast<int8x16_t>(a), reinterpret_cast<int8x16_t>(b)));
+#else
+    for (int j = 0; j < 16; ++j) {
+      const int v = a[j] + b[j];
+      a[j] = static_cast<std::int8_t>(v < -128 ? -128 : (v > 127 ? 127 : v));
+    }
+    return a;
+#endif
   }
   // Bits set in a 64-bit word, without a popcount instruction (not every target has one). O(1).
   static std::uint32_t bit_count(std::uint64_t x) {
@@ -1480,7 +1606,8 @@ class VoxelRing {
   std::uint64_t occ_bits_[kBricks];   // end voxels of this batch (hits)
   std::uint64_t free_bits_[kBricks];  // voxels some ray of this batch passed
   std::uint64_t ray_bits_[kBricks];   // end voxels that already cast their ray
-  Walk queue_[Lanes ? 4 : 1]{};       // rays waiting for walk_queued() (Lanes)
+  static constexpr int kQueue = Lanes ? 32 : 1;
+  Walk queue_[static_cast<std::size_t>(kQueue)]{};  // rays waiting for walk_queued() (Lanes)
   int queued_ = 0;
 };
 
