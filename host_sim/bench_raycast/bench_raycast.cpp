@@ -1,12 +1,14 @@
 // bench_raycast: rays per second of the simulator's ray casting, for a dense depth camera.
-//   bench_raycast --json OUT [--frames N] [--scan FILE.bt]
+//   bench_raycast --json OUT [--frames N] [--scan FILE.bt] [--path X0,Y0,Z0,X1,Y1,Z1]
 // Worlds: Monte Carlo UAV worlds (boxes, cylinders, poles, beams, wires, door frames, a ground)
 // and an OctoMap scan (default ../shared/datasets/octomap/fr_campus.bt beside the clone; poses
-// 5 cm off its voxel faces, where float and double walks may pick either side).
+// along --path, by default the campus flight's line 5 cm off its voxel faces, where float and
+// double walks may pick either side).
 // Casts N frames of 320 x 240 rays from poses along each world's start-goal line through
 // World::caster() (the indexed caster the sensors use) and through the reference (World::raycast:
 // every primitive per ray; OctreeLayer::raycast_octomap: OctoMap's castRay), counts the rays whose
-// hits differ by more than 1e-9 m (primitives) or 1e-3 m (scan: castRay walks in float), and writes
+// hits differ by more than 1e-9 m (primitives) or 1e-3 m (scan: castRay walks in float) and the
+// frame rays whose hit is not bit for bit the ray-by-ray caster's (`frame_differ`), and writes
 // {"raycast": {"primitives": {...}, "scan": {...}}}. Exit 0; 1 when OUT cannot be written or the
 // scan cannot be read; 2 a bad command line.
 #include <chrono>
@@ -27,7 +29,7 @@ namespace {
 
 struct Measure {
   double frame_rays_per_s = 0, indexed_rays_per_s = 0, reference_rays_per_s = 0;
-  long rays = 0, hits = 0, differ = 0;
+  long rays = 0, hits = 0, differ = 0, frame_differ = 0;
 };
 
 double seconds_since(std::chrono::steady_clock::time_point t0) {
@@ -109,6 +111,7 @@ Measure measure(const sim::World& w, const sim::Vec3d& a, const sim::Vec3d& b, i
     m.hits += want[i] >= 0;
     m.differ += (got[i] < 0) != (want[i] < 0) || std::abs(got[i] - want[i]) > tol;
     m.differ += (frame_got[i] < 0) != (want[i] < 0) || std::abs(frame_got[i] - want[i]) > tol;
+    m.frame_differ += frame_got[i] != got[i];
   }
   return m;
 }
@@ -117,9 +120,10 @@ std::string json(const char* name, const Measure& m) {
   char buf[400];
   std::snprintf(buf, sizeof buf,
                 "\"%s\": {\"rays\": %ld, \"hits\": %ld, \"differ\": %ld, \"frame_rays_per_s\": %.0f, "
-                "\"indexed_rays_per_s\": %.0f, \"reference_rays_per_s\": %.0f, \"speedup\": %.1f}",
+                "\"indexed_rays_per_s\": %.0f, \"reference_rays_per_s\": %.0f, \"speedup\": %.1f, "
+                "\"frame_differ\": %ld}",
                 name, m.rays, m.hits, m.differ, m.frame_rays_per_s, m.indexed_rays_per_s,
-                m.reference_rays_per_s, m.frame_rays_per_s / m.reference_rays_per_s);
+                m.reference_rays_per_s, m.frame_rays_per_s / m.reference_rays_per_s, m.frame_differ);
   return buf;
 }
 
@@ -128,6 +132,7 @@ std::string json(const char* name, const Measure& m) {
 int main(int argc, char** argv) {
   std::string out_path, scan = std::string(CELLA_SHARED_DIR) + "/datasets/octomap/fr_campus.bt";
   int frames = 20;
+  sim::Vec3d from(0, -3, 2.05), to(35, -12, 2.05);  // the campus flight's line, 5 cm off voxel faces
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     if (a == "--json" && i + 1 < argc) {
@@ -136,13 +141,17 @@ int main(int argc, char** argv) {
       frames = std::atoi(argv[++i]);
     } else if (a == "--scan" && i + 1 < argc) {
       scan = argv[++i];
+    } else if (a == "--path" && i + 1 < argc &&
+               std::sscanf(argv[i + 1], "%lf,%lf,%lf,%lf,%lf,%lf", &from.x(), &from.y(), &from.z(), &to.x(),
+                           &to.y(), &to.z()) == 6) {
+      ++i;
     } else {
       out_path.clear();
       break;
     }
   }
   if (out_path.empty() || frames < 1) {
-    std::cerr << "usage: bench_raycast --json OUT [--frames N] [--scan FILE.bt]\n";
+    std::cerr << "usage: bench_raycast --json OUT [--frames N] [--scan FILE.bt] [--path X0,Y0,Z0,X1,Y1,Z1]\n";
     return 2;
   }
   std::ofstream out(out_path);
@@ -162,15 +171,16 @@ int main(int argc, char** argv) {
     prim.rays += m.rays;
     prim.hits += m.hits;
     prim.differ += m.differ;
+    prim.frame_differ += m.frame_differ;
     prim.frame_rays_per_s += m.frame_rays_per_s / 5;
     prim.indexed_rays_per_s += m.indexed_rays_per_s / 5;
     prim.reference_rays_per_s += m.reference_rays_per_s / 5;
   }
   std::printf(
       "primitives: %.2f M rays/s by frame, %.2f M rays/s by ray, %.2f M rays/s reference, %ld of %ld rays "
-      "differ\n",
+      "differ, %ld frame rays differ from the ray-by-ray caster's\n",
       prim.frame_rays_per_s * 1e-6, prim.indexed_rays_per_s * 1e-6, prim.reference_rays_per_s * 1e-6,
-      prim.differ, prim.rays);
+      prim.differ, prim.rays, prim.frame_differ);
   sim::World w;
   try {
     w.octree = std::make_shared<sim::OctreeLayer>(scan, sim::Vec3d::Zero());
@@ -178,15 +188,15 @@ int main(int argc, char** argv) {
     std::cerr << "bench_raycast: " << e.what() << "\n";
     return 1;
   }
-  const Measure sm = measure(w, sim::Vec3d(0, -3, 2.05), sim::Vec3d(35, -12, 2.05), frames, 5.0, 1e-3,
+  const Measure sm = measure(w, from, to, frames, 5.0, 1e-3,
                              [](const sim::World& x, const sim::Vec3d& o, const sim::Vec3d& d, double r) {
                                return x.octree->raycast_octomap(o, d, r);
                              });
   std::printf(
       "scan %s: %.2f M rays/s by frame, %.2f M rays/s by ray, %.2f M rays/s OctoMap castRay, %ld of %ld "
-      "rays differ\n",
+      "rays differ, %ld frame rays differ from the ray-by-ray caster's\n",
       scan.c_str(), sm.frame_rays_per_s * 1e-6, sm.indexed_rays_per_s * 1e-6, sm.reference_rays_per_s * 1e-6,
-      sm.differ, sm.rays);
+      sm.differ, sm.rays, sm.frame_differ);
   out << "{\"raycast\": {" << json("primitives", prim) << ",\n  " << json("scan", sm) << "}}\n";
   return out ? 0 : 1;
 }

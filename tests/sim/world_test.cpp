@@ -175,6 +175,83 @@ TEST(RayCaster, DepthFramesGiveTheHitsOfEveryPrimitiveTestedPerRay) {
   EXPECT_GT(hits, 20000);
 }
 
+TEST(RayCaster, DepthFramesOverAScanGiveTheVoxelWalksHitsBitForBit) {
+  // A synthetic scan: a pillar, a slab overhead, a pruned 0.8 m cube and scattered voxels, with a
+  // ground plane and a box beside them; frames from random poses (some beside a voxel, one inside
+  // one) against the ray-by-ray caster, whose scan walk is checked against OctoMap's castRay.
+  octomap::OcTree tree(0.1);
+  for (double x = 2.0; x < 2.6; x += 0.05)
+    for (double y = -0.3; y < 0.3; y += 0.05)
+      for (double z = 0.0; z < 3.0; z += 0.05) tree.updateNode(octomap::point3d(x, y, z), true);
+  for (double x = -3.0; x < 3.0; x += 0.05)
+    for (double y = -3.0; y < 3.0; y += 0.05) tree.updateNode(octomap::point3d(x, y, 3.5), true);
+  for (double x = -2.4; x < -1.6; x += 0.05)
+    for (double y = 0.8; y < 1.6; y += 0.05)
+      for (double z = 0.8; z < 1.6; z += 0.05) tree.updateNode(octomap::point3d(x, y, z), true);
+  cella::sim::Rng rng(31);
+  std::vector<Vec3d> lone;
+  for (int k = 0; k < 400; ++k) {
+    lone.emplace_back(rng.uniform() * 8 - 4, rng.uniform() * 8 - 4, rng.uniform() * 3.4);
+    tree.updateNode(octomap::point3d(static_cast<float>(lone.back().x()), static_cast<float>(lone.back().y()),
+                                     static_cast<float>(lone.back().z())),
+                    true);
+  }
+  tree.updateInnerOccupancy();
+  tree.prune();
+  const auto path = temp_path("frame_scan.bt");
+  ASSERT_TRUE(tree.writeBinary(path));
+  const Vec3d offset(1, -2, 0.3);
+  World w;
+  w.octree = std::make_shared<cella::sim::OctreeLayer>(path, offset);
+  w.ground_z = 0.2;
+  w.boxes.push_back({Vec3d(-1, -4, 1), Vec3d(0.3, 0.3, 1), 0.4});
+  cella::sim::DepthCameraConfig cfg;  // the dense default
+  std::vector<Vec3d> dirs;
+  std::vector<double> col_tan, row_tan;
+  const double tx = std::tan(0.5 * cfg.fov_h_deg * M_PI / 180),
+               ty = std::tan(0.5 * cfg.fov_v_deg * M_PI / 180);
+  for (int v = 0; v < cfg.height; ++v) {
+    row_tan.push_back(-(2.0 * (v + 0.5) / cfg.height - 1.0) * ty);
+    for (int u = 0; u < cfg.width; ++u) {
+      const double px = (2.0 * (u + 0.5) / cfg.width - 1.0) * tx;
+      if (v == 0) col_tan.push_back(-px);
+      dirs.push_back(Vec3d(1.0, -px, row_tan.back()).normalized());
+    }
+  }
+  std::vector<double> t;
+  long differ = 0, hits = 0, scan_hits = 0, far_from_castray = 0, rays = 0;
+  for (int k = 0; k < 16; ++k) {
+    Vec3d o(rng.uniform() * 8 - 4, rng.uniform() * 8 - 4, 0.4 + rng.uniform() * 3);
+    if (k % 4 == 1)
+      o = lone[static_cast<std::size_t>(k)] + offset + Vec3d(0.12, -0.07, 0.03);  // beside a voxel
+    if (k == 2) o = Vec3d(-2.0, 1.2, 1.2) + offset;  // inside the cube: every pixel at 0
+    const double yaw = rng.uniform() * 2 * M_PI;
+    w.caster().cast_frame(o, yaw, dirs, col_tan, row_tan, 5.0, t);
+    ASSERT_EQ(t.size(), dirs.size());
+    const double c = std::cos(yaw), s = std::sin(yaw);
+    for (std::size_t i = 0; i < dirs.size(); ++i) {
+      const Vec3d& r = dirs[i];
+      const Vec3d d(c * r.x() - s * r.y(), s * r.x() + c * r.y(), r.z());
+      const auto want = w.caster().raycast(o, d, 5.0);
+      ++rays;
+      hits += want.has_value();
+      differ += (want ? *want : -1.0) != t[i];
+      const auto on_scan = w.octree->raycast(o, d, 5.0);
+      scan_hits += on_scan && *on_scan == t[i];  // the scan is what this ray sees
+      if (k == 2) ASSERT_EQ(t[i], 0.0);
+      if (i % 11 == 0) {  // the scan walk itself against OctoMap's castRay (no ground, no box)
+        const auto a = w.octree->raycast(o, d, 5.0), b = w.octree->raycast_octomap(o, d, 5.0);
+        far_from_castray += a.has_value() != b.has_value() || (a && std::abs(*a - *b) > 1e-3);
+      }
+    }
+  }
+  EXPECT_EQ(differ, 0);
+  EXPECT_GT(hits, rays / 3);
+  EXPECT_GT(scan_hits, rays / 10) << scan_hits;
+  EXPECT_LE(far_from_castray, 2) << "at most a grazing ray or two may differ";
+  std::filesystem::remove(path);
+}
+
 TEST(RayCaster, FollowsTheWorldItIndexes) {
   World w;
   w.boxes.push_back({Vec3d(5, 0, 1), Vec3d(1, 1, 1), 0.0});

@@ -218,6 +218,81 @@ std::uint64_t fnv(std::uint64_t h, const void* data, std::size_t n) {
   return h;
 }
 
+// The tangents a body inside the bounds [lo, hi] may cover in a level camera at o turned by
+// (c, s) = (cos, sin) of its yaw: u = y / x (left), v = z / x (up) in the camera frame. dist is
+// the distance from o to the bounds and min_fwd the least forward component of the camera's
+// unit rays. A convex body ahead of the camera projects inside its corners' hull; a ray's hit
+// lies at t >= dist, so at camera-frame x >= dist * min_fwd: the part of the bounds nearer the
+// camera plane is cut off (corners and edge crossings of the cut), which keeps beside-the-camera
+// bodies from spanning the whole image. whole: the camera is inside the bounds (every pixel may
+// see it). False when the body covers no ray.
+struct TanSpan {
+  double u_lo = kInf, u_hi = -kInf, v_lo = kInf, v_hi = -kInf;
+  bool whole = false;
+};
+bool project_bounds(const Vec3d& lo, const Vec3d& hi, const Vec3d& o, double c, double s, double dist,
+                    double min_fwd, TanSpan& r) {
+  r = TanSpan{};
+  Vec3d q[8];
+  for (int k = 0; k < 8; ++k) {
+    const Vec3d w = Vec3d((k & 1 ? hi : lo).x(), (k & 2 ? hi : lo).y(), (k & 4 ? hi : lo).z()) - o;
+    q[k] = Vec3d(c * w.x() + s * w.y(), -s * w.x() + c * w.y(), w.z());
+  }
+  const double cut = dist * min_fwd * (1.0 - 1e-9);
+  auto take = [&](const Vec3d& p) {
+    r.u_lo = std::min(r.u_lo, p.y() / p.x());
+    r.u_hi = std::max(r.u_hi, p.y() / p.x());
+    r.v_lo = std::min(r.v_lo, p.z() / p.x());
+    r.v_hi = std::max(r.v_hi, p.z() / p.x());
+  };
+  bool any = false;
+  for (int k = 0; k < 8; ++k) {
+    if (q[k].x() >= cut && q[k].x() > 0.0) {
+      take(q[k]);
+      any = true;
+    }
+    for (int bit = 1; bit < 8; bit <<= 1) {  // the edges from corner k to a corner with that bit set
+      if (k & bit) continue;
+      const Vec3d& a = q[k];
+      const Vec3d& e = q[k | bit];
+      if ((a.x() < cut) == (e.x() < cut)) continue;
+      const double f = (cut - a.x()) / (e.x() - a.x());
+      Vec3d p = a + f * (e - a);
+      p.x() = cut;
+      if (cut > 0.0) {
+        take(p);
+        any = true;
+      }
+    }
+  }
+  r.whole = dist <= 0.0;
+  return any || r.whole;
+}
+
+// Whether a pixel's tangent lies in [lo, hi], a hair wider than rounding.
+bool tan_in(double tan, double lo, double hi) {
+  const double pad = 1e-9;
+  return tan >= lo - pad - pad * std::abs(lo) && tan <= hi + pad + pad * std::abs(hi);
+}
+
+// The pixels [first, last) of a falling tangent table (a camera's columns or rows) whose tangent
+// tan_in [lo, hi] accepts. O(log n).
+void falling_span(const std::vector<double>& tan, double lo, double hi, std::size_t& first,
+                  std::size_t& last) {
+  const auto below_hi =
+      std::partition_point(tan.begin(), tan.end(), [&](double x) { return !tan_in(x, -kInf, hi); });
+  const auto below_lo =
+      std::partition_point(below_hi, tan.end(), [&](double x) { return tan_in(x, lo, kInf); });
+  first = static_cast<std::size_t>(below_hi - tan.begin());
+  last = static_cast<std::size_t>(below_lo - tan.begin());
+}
+
+bool falling(const std::vector<double>& tan) {
+  for (std::size_t i = 1; i < tan.size(); ++i)
+    if (!(tan[i] < tan[i - 1])) return false;
+  return true;
+}
+
 }  // namespace
 
 // ---------------------------------------------------------------------------------------------
@@ -592,6 +667,88 @@ std::optional<double> OctreeLayer::brick_hit(const long b[3], const Vec3d& os, c
   return hit;
 }
 
+bool OctreeLayer::cast_frame(const Vec3d& o, double c, double s, const std::vector<Vec3d>& d,
+                             const std::vector<double>& col_tan, const std::vector<double>& row_tan,
+                             double min_fwd, double max_range, std::vector<double>& t) const {
+  if (nx_ == 0) return false;
+  const std::size_t cols = col_tan.size(), rows = row_tan.size();
+  const Vec3d os = o - offset_;
+  const double brick = res_ * kBrick;
+  const long nb[3] = {nbx_, nby_, nbz_};
+  long b0[3], b1[3];
+  for (int i = 0; i < 3; ++i) {
+    b0[i] = std::max(0L, floor_long((os[i] - max_range - lo_[i]) / brick));
+    b1[i] = std::min(nb[i] - 1, floor_long((os[i] + max_range - lo_[i]) / brick));
+    if (b0[i] > b1[i]) return true;
+  }
+  // The occupied bricks within range, nearest first: a brick none of whose pixels still waits
+  // for a hit nearer than the brick is passed over.
+  struct Near {
+    double dist;
+    long b[3];
+  };
+  thread_local std::vector<Near> bricks;
+  bricks.clear();
+  for (long bz = b0[2]; bz <= b1[2]; ++bz)
+    for (long by = b0[1]; by <= b1[1]; ++by)
+      for (long bx = b0[0]; bx <= b1[0]; ++bx) {
+        if (bits_[brick_index(bx, by, bz)] == 0) continue;
+        const Vec3d blo =
+            lo_ + brick * Vec3d(static_cast<double>(bx), static_cast<double>(by), static_cast<double>(bz));
+        const double dist = aabb_distance(os, blo, blo + Vec3d::Constant(brick));
+        if (dist <= max_range) bricks.push_back({dist, {bx, by, bz}});
+      }
+  std::sort(bricks.begin(), bricks.end(), [](const Near& a, const Near& b) { return a.dist < b.dist; });
+  // The scan frame is the world's translated, so the camera's yaw turns it as it turns the world.
+  for (const Near& nbk : bricks) {
+    const long* b = nbk.b;
+    // The voxel corners exactly as the ray walk forms them (the same cube, the same entry).
+    double base[3];
+    for (int i = 0; i < 3; ++i) base[i] = lo_[i] + static_cast<double>(b[i] * kBrick) * res_;
+    const Vec3d blo(base[0], base[1], base[2]);
+    TanSpan span;
+    if (!project_bounds(blo, blo + Vec3d::Constant(brick), os, c, s, nbk.dist, min_fwd, span)) continue;
+    std::size_t u0 = 0, u1 = cols, v0 = 0, v1 = rows;
+    if (!span.whole) {
+      falling_span(col_tan, span.u_lo, span.u_hi, u0, u1);
+      falling_span(row_tan, span.v_lo, span.v_hi, v0, v1);
+    }
+    bool waiting = false;
+    for (std::size_t v = v0; v < v1 && !waiting; ++v)
+      for (std::size_t u = u0; u < u1; ++u)
+        if (t[v * cols + u] > nbk.dist) {
+          waiting = true;
+          break;
+        }
+    if (!waiting) continue;
+    std::uint64_t word = bits_[brick_index(b[0], b[1], b[2])];
+    while (word != 0) {
+      const auto bit = static_cast<unsigned>(__builtin_ctzll(word));
+      word &= word - 1;
+      const Vec3d c0 = blo + res_ * Vec3d(static_cast<double>(bit & 3u), static_cast<double>((bit >> 2) & 3u),
+                                          static_cast<double>(bit >> 4));
+      const Vec3d c1 = c0 + Vec3d::Constant(res_);
+      const double dist = aabb_distance(os, c0, c1);
+      if (dist > max_range) continue;
+      TanSpan vs;
+      if (!project_bounds(c0, c1, os, c, s, dist, min_fwd, vs)) continue;
+      std::size_t x0 = 0, x1 = cols, y0 = 0, y1 = rows;
+      if (!vs.whole) {
+        falling_span(col_tan, vs.u_lo, vs.u_hi, x0, x1);
+        falling_span(row_tan, vs.v_lo, vs.v_hi, y0, y1);
+      }
+      for (std::size_t v = y0; v < y1; ++v)
+        for (std::size_t u = x0; u < x1; ++u) {
+          const std::size_t i = v * cols + u;
+          if (!(t[i] > dist)) continue;
+          const auto h = ray_aabb(os, d[i], c0, c1);
+          if (h && *h < t[i] && *h <= max_range) t[i] = *h;
+        }
+    }
+  }
+  return true;
+}
+
 std::optional<double> OctreeLayer::raycast_octomap(const Vec3d& o, const Vec3d& d, double max_range) const {
   const Vec3d os = o - offset_;
   octomap::point3d end;
@@ -938,63 +1095,20 @@ void RayCaster::cast_frame(const Vec3d& o, double yaw, const std::vector<Vec3d>&
       }
     }
   }
-  // Each primitive near enough: its bounds' corners in the camera frame give the range of
-  // tangents it can cover (a convex body ahead of the camera projects inside its corners' hull).
+  // Each primitive near enough: its bounds projected into the image give the pixels it may cover.
   thread_local std::vector<unsigned char> col_in, row_in;
   col_in.resize(cols);
   row_in.resize(rows);
-  // A ray's hit lies at t >= the distance to the bounds, so at camera-frame x >= that times
-  // the least forward component of any ray: the part of the bounds nearer the camera plane is
-  // cut off (corners and edge crossings of the cut), which keeps beside-the-camera bodies from
-  // spanning the whole image.
   double min_fwd = kInf;
   for (const Vec3d& r : dirs) min_fwd = std::min(min_fwd, r.x());
   for (const auto& [b, ref] : items_) {
     const double dist = aabb_distance(o, b.min, b.max);
     if (dist > max_range) continue;
-    double u_lo = kInf, u_hi = -kInf, v_lo = kInf, v_hi = -kInf;
-    Vec3d q[8];
-    for (int k = 0; k < 8; ++k) {
-      const Vec3d w =
-          Vec3d((k & 1 ? b.max : b.min).x(), (k & 2 ? b.max : b.min).y(), (k & 4 ? b.max : b.min).z()) - o;
-      q[k] = Vec3d(c * w.x() + s * w.y(), -s * w.x() + c * w.y(), w.z());
-    }
-    const double cut = dist * min_fwd * (1.0 - 1e-9);
-    auto take = [&](const Vec3d& p) {
-      u_lo = std::min(u_lo, p.y() / p.x());
-      u_hi = std::max(u_hi, p.y() / p.x());
-      v_lo = std::min(v_lo, p.z() / p.x());
-      v_hi = std::max(v_hi, p.z() / p.x());
-    };
-    bool any = false;
-    for (int k = 0; k < 8; ++k) {
-      if (q[k].x() >= cut && q[k].x() > 0.0) {
-        take(q[k]);
-        any = true;
-      }
-      for (int bit = 1; bit < 8; bit <<= 1) {  // the edges from corner k to a corner with that bit set
-        if (k & bit) continue;
-        const Vec3d& a = q[k];
-        const Vec3d& e = q[k | bit];
-        if ((a.x() < cut) == (e.x() < cut)) continue;
-        const double f = (cut - a.x()) / (e.x() - a.x());
-        Vec3d p = a + f * (e - a);
-        p.x() = cut;
-        if (cut > 0.0) {
-          take(p);
-          any = true;
-        }
-      }
-    }
-    const bool whole = dist <= 0.0;  // the camera inside the bounds: every pixel may see it
-    if (!any && !whole) continue;
-    const double pad = 1e-9;
-    for (std::size_t u = 0; u < cols; ++u)
-      col_in[u] = whole || (col_tan[u] >= u_lo - pad - pad * std::abs(u_lo) &&
-                            col_tan[u] <= u_hi + pad + pad * std::abs(u_hi));
-    for (std::size_t v = 0; v < rows; ++v)
-      row_in[v] = whole || (row_tan[v] >= v_lo - pad - pad * std::abs(v_lo) &&
-                            row_tan[v] <= v_hi + pad + pad * std::abs(v_hi));
+    TanSpan span;
+    if (!project_bounds(b.min, b.max, o, c, s, dist, min_fwd, span)) continue;
+    const bool whole = span.whole;
+    for (std::size_t u = 0; u < cols; ++u) col_in[u] = whole || tan_in(col_tan[u], span.u_lo, span.u_hi);
+    for (std::size_t v = 0; v < rows; ++v) row_in[v] = whole || tan_in(row_tan[v], span.v_lo, span.v_hi);
     for (std::size_t v = 0; v < rows; ++v) {
       if (!row_in[v]) continue;
       for (std::size_t u = 0; u < cols; ++u) {
@@ -1005,11 +1119,15 @@ void RayCaster::cast_frame(const Vec3d& o, double yaw, const std::vector<Vec3d>&
       }
     }
   }
+  // The scan by projecting its voxels when the tables are a pinhole's, else ray by ray.
+  const bool scan_frame = octree_ && n == cols * rows && falling(col_tan) && falling(row_tan) &&
+                          octree_->cast_frame(o, c, s, d, col_tan, row_tan, min_fwd, max_range, t);
   for (std::size_t i = 0; i < n; ++i) {
     std::optional<double> best;
     if (t[i] < kInf) best = t[i];
     if (grid_) keep_nearest(best, grid_->raycast(o, d[i], best ? std::min(*best, max_range) : max_range));
-    if (octree_) keep_nearest(best, octree_->raycast(o, d[i], best ? std::min(*best, max_range) : max_range));
+    if (octree_ && !scan_frame)
+      keep_nearest(best, octree_->raycast(o, d[i], best ? std::min(*best, max_range) : max_range));
     t[i] = best && *best <= max_range ? *best : -1.0;
   }
 }

@@ -93,6 +93,19 @@ class OctreeLayer {
   /// in one step, then the exact entry point into the hit voxel's cube.
   /// O(jumps + bricks crossed near surfaces + voxels crossed in bricks the ray may touch).
   [[nodiscard]] std::optional<double> raycast(const Vec3d& o, const Vec3d& dir, double max_range) const;
+  /// One frame of a level pinhole camera at o (world frame) turned by yaw, (c, s) = its cos and
+  /// sin: ray i = v * cols + u has the world direction d[i], whose camera-frame tangents are
+  /// col_tan[u] (falling) and row_tan[v] (falling); min_fwd is the least camera-frame forward
+  /// component of the rays. Lowers t[i] to the ray's hit on the scan where that is nearer and
+  /// within max_range: the same hits as raycast(), found by projecting the occupied voxels of
+  /// the bricks within range, nearest brick first, and taking each pixel's least entry into the
+  /// voxel cubes its ray meets (the first voxel a ray enters is the one it enters first). False
+  /// (t untouched) when the scan has no bit grid.
+  /// Cost: O(bricks within range + (pixels covered by a brick not yet hidden) + occupied voxels
+  /// of those x pixels each covers).
+  bool cast_frame(const Vec3d& o, double c, double s, const std::vector<Vec3d>& d,
+                  const std::vector<double>& col_tan, const std::vector<double>& row_tan, double min_fwd,
+                  double max_range, std::vector<double>& t) const;
   /// OctoMap's own castRay, then the entry point into the voxel it reports: the reference the
   /// voxel walk is checked against. O(voxels crossed, each an octree descent).
   [[nodiscard]] std::optional<double> raycast_octomap(const Vec3d& o, const Vec3d& dir,
