@@ -4,13 +4,15 @@
 // and an OctoMap scan (default ../shared/datasets/octomap/fr_campus.bt beside the clone; poses
 // along --path, by default the campus flight's line 5 cm off its voxel faces, where float and
 // double walks may pick either side).
-// Casts N frames of 320 x 240 rays from poses along each world's start-goal line through
-// World::caster() (the indexed caster the sensors use) and through the reference (World::raycast:
-// every primitive per ray; OctreeLayer::raycast_octomap: OctoMap's castRay), counts the rays whose
-// hits differ by more than 1e-9 m (primitives) or 1e-3 m (scan: castRay walks in float) and the
-// frame rays whose hit is not bit for bit the ray-by-ray caster's (`frame_differ`), and writes
+// Casts N frames of 320 x 240 rays (timed: the best of three passes) from poses along each
+// world's start-goal line through World::caster() (the indexed caster the sensors use) and
+// through the reference (World::raycast: every primitive per ray; OctreeLayer::raycast_octomap:
+// OctoMap's castRay), counts the rays whose hits differ by more than 1e-9 m (primitives) or
+// 1e-3 m (scan: castRay walks in float) and the frame rays whose hit is not bit for bit the
+// ray-by-ray caster's (`frame_differ`), and writes
 // {"raycast": {"primitives": {...}, "scan": {...}}}. Exit 0; 1 when OUT cannot be written or the
 // scan cannot be read; 2 a bad command line.
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -70,16 +72,22 @@ Measure measure(const sim::World& w, const sim::Vec3d& a, const sim::Vec3d& b, i
     yaw = std::atan2(b.y() - a.y(), b.x() - a.x()) + 0.3 * std::sin(k);
   };
   const sim::RayCaster& caster = w.caster();
-  auto t0 = std::chrono::steady_clock::now();
-  for (int k = 0; k < frames; ++k) {
-    sim::Vec3d p;
-    double yaw;
-    poses(k, p, yaw);
-    caster.cast_frame(p, yaw, rays, cam.col_tan, cam.row_tan, range, depth);
-    frame_got.insert(frame_got.end(), depth.begin(), depth.end());
+  // Frames are quick: the best of three passes, which a machine shared with other work disturbs
+  // least.
+  for (int pass = 0; pass < 3; ++pass) {
+    frame_got.clear();
+    const auto start = std::chrono::steady_clock::now();
+    for (int k = 0; k < frames; ++k) {
+      sim::Vec3d p;
+      double yaw;
+      poses(k, p, yaw);
+      caster.cast_frame(p, yaw, rays, cam.col_tan, cam.row_tan, range, depth);
+      frame_got.insert(frame_got.end(), depth.begin(), depth.end());
+    }
+    m.frame_rays_per_s =
+        std::max(m.frame_rays_per_s, static_cast<double>(frame_got.size()) / seconds_since(start));
   }
-  m.frame_rays_per_s = static_cast<double>(frame_got.size()) / seconds_since(t0);
-  t0 = std::chrono::steady_clock::now();
+  auto t0 = std::chrono::steady_clock::now();
   for (int k = 0; k < frames; ++k) {
     sim::Vec3d p;
     double yaw;

@@ -276,15 +276,26 @@ bool tan_in(double tan, double lo, double hi) {
 }
 
 // The pixels [first, last) of a falling tangent table (a camera's columns or rows) whose tangent
-// tan_in [lo, hi] accepts. O(log n).
+// tan_in [lo, hi] accepts: a guess from the table's mean spacing, then stepped to the exact
+// ends. O(1) for an evenly spaced table, O(n) at worst.
 void falling_span(const std::vector<double>& tan, double lo, double hi, std::size_t& first,
                   std::size_t& last) {
-  const auto below_hi =
-      std::partition_point(tan.begin(), tan.end(), [&](double x) { return !tan_in(x, -kInf, hi); });
-  const auto below_lo =
-      std::partition_point(below_hi, tan.end(), [&](double x) { return tan_in(x, lo, kInf); });
-  first = static_cast<std::size_t>(below_hi - tan.begin());
-  last = static_cast<std::size_t>(below_lo - tan.begin());
+  const auto n = static_cast<long>(tan.size());
+  const double spacing = n > 1 ? (tan.front() - tan.back()) / static_cast<double>(n - 1) : 1.0;
+  auto guess = [&](double x) {
+    const double k = (tan.front() - x) / spacing;
+    return k <= 0.0 ? 0L : (k >= static_cast<double>(n) ? n : static_cast<long>(k));
+  };
+  // The first index at which `in` holds, `in` false then true along the table.
+  auto edge = [&](long k, auto&& in) {
+    while (k > 0 && in(tan[static_cast<std::size_t>(k - 1)])) --k;
+    while (k < n && !in(tan[static_cast<std::size_t>(k)])) ++k;
+    return k;
+  };
+  const long a = edge(guess(hi), [&](double x) { return tan_in(x, -kInf, hi); });
+  const long b = std::max(a, edge(guess(lo), [&](double x) { return !tan_in(x, lo, kInf); }));
+  first = static_cast<std::size_t>(a);
+  last = static_cast<std::size_t>(b);
 }
 
 bool falling(const std::vector<double>& tan) {
@@ -689,15 +700,37 @@ bool OctreeLayer::cast_frame(const Vec3d& o, double c, double s, const std::vect
   };
   thread_local std::vector<Near> bricks;
   bricks.clear();
+  // The four side planes of the frustum through o (inward normals, world frame), from the
+  // outermost tangents: a box wholly outside one of them meets no pixel's ray.
+  const double tl = col_tan.front(), tr = col_tan.back(), tt = row_tan.front(), tb = row_tan.back();
+  const Vec3d side[4] = {Vec3d(tl, -1, 0), Vec3d(-tr, 1, 0), Vec3d(tt, 0, -1), Vec3d(-tb, 0, 1)};
+  Vec3d plane[4], plane_abs[4];
+  for (int k = 0; k < 4; ++k) {
+    plane[k] = Vec3d(c * side[k].x() - s * side[k].y(), s * side[k].x() + c * side[k].y(), side[k].z());
+    plane_abs[k] = plane[k].cwiseAbs();
+  }
+  auto outside = [&](const Vec3d& centre, double half) {
+    const Vec3d w = centre - os;
+    for (int k = 0; k < 4; ++k) {
+      const double near = plane[k].dot(w),
+                   spread = half * (plane_abs[k].x() + plane_abs[k].y() + plane_abs[k].z());
+      if (near + spread < -1e-9 * (std::abs(near) + spread + 1.0)) return true;
+    }
+    return false;
+  };
   for (long bz = b0[2]; bz <= b1[2]; ++bz)
     for (long by = b0[1]; by <= b1[1]; ++by)
       for (long bx = b0[0]; bx <= b1[0]; ++bx) {
         if (bits_[brick_index(bx, by, bz)] == 0) continue;
         const Vec3d blo =
             lo_ + brick * Vec3d(static_cast<double>(bx), static_cast<double>(by), static_cast<double>(bz));
+        if (outside(blo + Vec3d::Constant(0.5 * brick), 0.5 * brick)) continue;
         const double dist = aabb_distance(os, blo, blo + Vec3d::Constant(brick));
         if (dist <= max_range) bricks.push_back({dist, {bx, by, bz}});
       }
+  // A ray's entry into a cube is no nearer than the distance to it, up to rounding: the tests
+  // below pass over a pixel only when its hit so far is nearer by more than that.
+  const double below = 1.0 - 1e-9;
   std::sort(bricks.begin(), bricks.end(), [](const Near& a, const Near& b) { return a.dist < b.dist; });
   // The scan frame is the world's translated, so the camera's yaw turns it as it turns the world.
   for (const Near& nbk : bricks) {
@@ -716,7 +749,7 @@ bool OctreeLayer::cast_frame(const Vec3d& o, double c, double s, const std::vect
     bool waiting = false;
     for (std::size_t v = v0; v < v1 && !waiting; ++v)
       for (std::size_t u = u0; u < u1; ++u)
-        if (t[v * cols + u] > nbk.dist) {
+        if (t[v * cols + u] > nbk.dist * below) {
           waiting = true;
           break;
         }
@@ -728,6 +761,7 @@ bool OctreeLayer::cast_frame(const Vec3d& o, double c, double s, const std::vect
       const Vec3d c0 = blo + res_ * Vec3d(static_cast<double>(bit & 3u), static_cast<double>((bit >> 2) & 3u),
                                           static_cast<double>(bit >> 4));
       const Vec3d c1 = c0 + Vec3d::Constant(res_);
+      if (outside(c0 + Vec3d::Constant(0.5 * res_), 0.5 * res_)) continue;
       const double dist = aabb_distance(os, c0, c1);
       if (dist > max_range) continue;
       TanSpan vs;
@@ -740,7 +774,7 @@ bool OctreeLayer::cast_frame(const Vec3d& o, double c, double s, const std::vect
       for (std::size_t v = y0; v < y1; ++v)
         for (std::size_t u = x0; u < x1; ++u) {
           const std::size_t i = v * cols + u;
-          if (!(t[i] > dist)) continue;
+          if (!(t[i] > dist * below)) continue;
           const auto h = ray_aabb(os, d[i], c0, c1);
           if (h && *h < t[i] && *h <= max_range) t[i] = *h;
         }
