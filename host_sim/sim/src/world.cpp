@@ -298,6 +298,23 @@ void falling_span(const std::vector<double>& tan, double lo, double hi, std::siz
   last = static_cast<std::size_t>(b);
 }
 
+// A brick's word with each axis whose flip is 3 mirrored (coordinate k becomes 3 - k = k ^ 3).
+std::uint64_t mirror_brick(std::uint64_t w, const unsigned flip[3]) {
+  if (flip[0] != 0u) {  // x: the 2-bit position inside each group of 4 bits
+    w = ((w & 0x5555555555555555ull) << 1) | ((w >> 1) & 0x5555555555555555ull);
+    w = ((w & 0x3333333333333333ull) << 2) | ((w >> 2) & 0x3333333333333333ull);
+  }
+  if (flip[1] != 0u) {  // y: the 4-bit group inside each group of 16 bits
+    w = ((w & 0x0F0F0F0F0F0F0F0Full) << 4) | ((w >> 4) & 0x0F0F0F0F0F0F0F0Full);
+    w = ((w & 0x00FF00FF00FF00FFull) << 8) | ((w >> 8) & 0x00FF00FF00FF00FFull);
+  }
+  if (flip[2] != 0u) {  // z: the 16-bit group
+    w = ((w & 0x0000FFFF0000FFFFull) << 16) | ((w >> 16) & 0x0000FFFF0000FFFFull);
+    w = (w << 32) | (w >> 32);
+  }
+  return w;
+}
+
 bool falling(const std::vector<double>& tan) {
   for (std::size_t i = 1; i < tan.size(); ++i)
     if (!(tan[i] < tan[i - 1])) return false;
@@ -754,12 +771,18 @@ bool OctreeLayer::cast_frame(const Vec3d& o, double c, double s, const std::vect
           break;
         }
     if (!waiting) continue;
-    std::uint64_t word = bits_[brick_index(b[0], b[1], b[2])];
+    // The voxels from the camera's side of the brick first (each axis walked away from it), so
+    // that more of the later ones find their pixels already nearer.
+    const Vec3d mid = blo + Vec3d::Constant(0.5 * brick);
+    const unsigned flip[3] = {os.x() > mid.x() ? 3u : 0u, os.y() > mid.y() ? 3u : 0u,
+                              os.z() > mid.z() ? 3u : 0u};
+    std::uint64_t word = mirror_brick(bits_[brick_index(b[0], b[1], b[2])], flip);
     while (word != 0) {
       const auto bit = static_cast<unsigned>(__builtin_ctzll(word));
       word &= word - 1;
-      const Vec3d c0 = blo + res_ * Vec3d(static_cast<double>(bit & 3u), static_cast<double>((bit >> 2) & 3u),
-                                          static_cast<double>(bit >> 4));
+      const Vec3d c0 = blo + res_ * Vec3d(static_cast<double>((bit & 3u) ^ flip[0]),
+                                          static_cast<double>(((bit >> 2) & 3u) ^ flip[1]),
+                                          static_cast<double>((bit >> 4) ^ flip[2]));
       const Vec3d c1 = c0 + Vec3d::Constant(res_);
       if (outside(c0 + Vec3d::Constant(0.5 * res_), 0.5 * res_)) continue;
       const double dist = aabb_distance(os, c0, c1);
