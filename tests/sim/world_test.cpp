@@ -225,6 +225,8 @@ TEST(RayCaster, DepthFramesOverAScanGiveTheVoxelWalksHitsBitForBit) {
     if (k % 4 == 1)
       o = lone[static_cast<std::size_t>(k)] + offset + Vec3d(0.12, -0.07, 0.03);  // beside a voxel
     if (k == 2) o = Vec3d(-2.0, 1.2, 1.2) + offset;  // inside the cube: every pixel at 0
+    if (k == 3) o = Vec3d(0.0, 0.5, 1.0) + offset;  // on voxel faces along every axis
+    if (k == 5) o = Vec3d(2.3, 0.0, 3.8) + offset;  // over the pillar, on a face of its voxels
     const double yaw = rng.uniform() * 2 * M_PI;
     w.caster().cast_frame(o, yaw, dirs, col_tan, row_tan, 5.0, t);
     ASSERT_EQ(t.size(), dirs.size());
