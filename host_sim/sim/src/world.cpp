@@ -709,14 +709,17 @@ bool OctreeLayer::cast_frame(const Vec3d& o, double c, double s, const std::vect
     b1[i] = std::min(nb[i] - 1, floor_long((os[i] + max_range - lo_[i]) / brick));
     if (b0[i] > b1[i]) return true;
   }
-  // The occupied bricks within range, nearest first: a brick none of whose pixels still waits
-  // for a hit nearer than the brick is passed over.
+  // The occupied bricks within range and in the frustum, nearest first; a brick none of whose
+  // pixels still waits for a hit nearer than the brick is passed over.
   struct Near {
     double dist;
     long b[3];
   };
   thread_local std::vector<Near> bricks;
   bricks.clear();
+  // A ray's entry into a cube is no nearer than the distance to it, up to rounding: a cube or a
+  // pixel is passed over only when it is beyond by more than that.
+  const double below = 1.0 - 1e-9;
   // The four side planes of the frustum through o (inward normals, world frame), from the
   // outermost tangents: a box wholly outside one of them meets no pixel's ray.
   const double tl = col_tan.front(), tr = col_tan.back(), tt = row_tan.front(), tb = row_tan.back();
@@ -743,13 +746,10 @@ bool OctreeLayer::cast_frame(const Vec3d& o, double c, double s, const std::vect
             lo_ + brick * Vec3d(static_cast<double>(bx), static_cast<double>(by), static_cast<double>(bz));
         if (outside(blo + Vec3d::Constant(0.5 * brick), 0.5 * brick)) continue;
         const double dist = aabb_distance(os, blo, blo + Vec3d::Constant(brick));
-        if (dist <= max_range) bricks.push_back({dist, {bx, by, bz}});
+        if (dist * below <= max_range) bricks.push_back({dist, {bx, by, bz}});
       }
-  // A ray's entry into a cube is no nearer than the distance to it, up to rounding: the tests
-  // below pass over a pixel only when its hit so far is nearer by more than that.
-  const double below = 1.0 - 1e-9;
   std::sort(bricks.begin(), bricks.end(), [](const Near& a, const Near& b) { return a.dist < b.dist; });
-  // The scan frame is the world's translated, so the camera's yaw turns it as it turns the world.
+  // (The scan frame is the world's translated: the camera's yaw turns both alike.)
   for (const Near& nbk : bricks) {
     const long* b = nbk.b;
     // The voxel corners exactly as the ray walk forms them (the same cube, the same entry).
@@ -786,7 +786,7 @@ bool OctreeLayer::cast_frame(const Vec3d& o, double c, double s, const std::vect
       const Vec3d c1 = c0 + Vec3d::Constant(res_);
       if (outside(c0 + Vec3d::Constant(0.5 * res_), 0.5 * res_)) continue;
       const double dist = aabb_distance(os, c0, c1);
-      if (dist > max_range) continue;
+      if (dist * below > max_range) continue;
       TanSpan vs;
       if (!project_bounds(c0, c1, os, c, s, dist, min_fwd, vs)) continue;
       std::size_t x0 = 0, x1 = cols, y0 = 0, y1 = rows;

@@ -4,8 +4,9 @@
 // frames, a ground plane), a Moving AI 2-D `.map` grid extruded to a height, and an OctoMap
 // `.bt` scan. Every query is exact against the geometry it holds (analytic for primitives,
 // cell/voxel boxes for grids and scans). Sensors cast through World::caster(), a uniform grid
-// over the primitives and a flat voxel grid of the scan walked cell by cell, which gives the
-// same hits as World::raycast (every primitive per ray) at a fraction of the cost.
+// over the primitives and a flat voxel grid of the scan walked cell by cell (a depth frame
+// projects the primitives and the scan's voxels into its image instead), which gives the same
+// hits as World::raycast (every primitive per ray) at a fraction of the cost.
 #pragma once
 
 #include <Eigen/Core>
@@ -98,11 +99,12 @@ class OctreeLayer {
   /// col_tan[u] (falling) and row_tan[v] (falling); min_fwd is the least camera-frame forward
   /// component of the rays. Lowers t[i] to the ray's hit on the scan where that is nearer and
   /// within max_range: the same hits as raycast(), found by projecting the occupied voxels of
-  /// the bricks within range, nearest brick first, and taking each pixel's least entry into the
-  /// voxel cubes its ray meets (the first voxel a ray enters is the one it enters first). False
-  /// (t untouched) when the scan has no bit grid.
-  /// Cost: O(bricks within range + (pixels covered by a brick not yet hidden) + occupied voxels
-  /// of those x pixels each covers).
+  /// the bricks within range and inside the frustum, nearest brick first (each brick's voxels
+  /// from the camera's side), and taking each pixel's least entry into the voxel cubes its ray
+  /// meets (the first voxel a ray enters is the one it enters first). False (t untouched) when
+  /// the scan has no bit grid.
+  /// Cost: O(bricks in the box within range + b log b for the b occupied ones in the frustum +
+  /// pixels each of those covers + occupied voxels of those not yet hidden x pixels each covers).
   bool cast_frame(const Vec3d& o, double c, double s, const std::vector<Vec3d>& d,
                   const std::vector<double>& col_tan, const std::vector<double>& row_tan, double min_fwd,
                   double max_range, std::vector<double>& t) const;
@@ -170,8 +172,10 @@ class RayCaster {
   /// dirs[i] = normalize(1, col_tan[u], row_tan[v]) (x forward, y left, z up), turned by `yaw`
   /// about +z as a level camera's; writes its hit distance to t[i], or -1 when nothing is hit
   /// within max_range. The same hits as raycast() of each ray, found by projecting each
-  /// primitive's bounds into the image and testing only the pixels it may cover.
-  /// Cost: O(primitives x (cols + rows) + pixels each covers + rays x grid/scan voxels crossed).
+  /// primitive's bounds into the image and testing only the pixels it may cover, and the scan's
+  /// voxels likewise (OctreeLayer::cast_frame) when col_tan and row_tan fall.
+  /// Cost: O(primitives x (cols + rows) + pixels each covers + rays x grid voxels crossed) plus
+  /// OctreeLayer::cast_frame's (or rays x scan voxels crossed).
   void cast_frame(const Vec3d& o, double yaw, const std::vector<Vec3d>& dirs,
                   const std::vector<double>& col_tan, const std::vector<double>& row_tan, double max_range,
                   std::vector<double>& t) const;
