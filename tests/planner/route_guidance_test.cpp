@@ -7,6 +7,7 @@
 
 #include <cmath>
 #include <cstdint>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -240,39 +241,38 @@ TEST(RouteGuidance, RouteAroundAWallMatchesReference) {
   EXPECT_GT(walked, 33.0f);  // over y = 24 and back down: two legs of about 17 cells
 }
 
-TEST(RouteGuidance, TakesAGapTwiceTheInflatedBodyWide) {
-  // Voxels of 0.1 m, inflated radius 0.3 m, cells of 0.3 m; a wall at x = 3 m across the whole
-  // map with a gap of 4 * 0.3 m between y = 2.4 and 3.6; the goal behind it.
-  using Grid = cella::test::GridMap<64, 64, 8>;
-  static Grid grid(Vec3(0.0f, 0.0f, -0.4f), 0.1f);
-  grid.add_box(Vec3(2.95f, 0.0f, -1.0f), Vec3(3.25f, 2.4f, 1.0f));
-  grid.add_box(Vec3(2.95f, 3.6f, -1.0f), Vec3(3.25f, 6.4f, 1.0f));
-  grid.fill_known();
-  const Bordered<Grid> map{grid};
-  static RouteGuidance<Small> g;
+using GapGrid = cella::test::GridMap<64, 64, 8>;
+
+// Over `grid` (0.1 m voxels, 6.4 m square, a wall at x = 2.95..3.25 m with a gap between y_lo
+// and y_hi), guidance of 0.3 m cells for an inflated radius of 0.3 m routes from (1, 0.8) to
+// (5.5, 0.8): the wall below the gap is blocked, the cell at (3.1, y_open) open, and following
+// the sub-goals crosses x = 3.1 m inside the gap, every point on the way at least
+// `min_clearance` from the wall, and arrives.
+void route_through_gap(const GapGrid& grid, float y_lo, float y_hi, float y_open, float min_clearance) {
+  const Bordered<GapGrid> map{grid};
+  auto g = std::make_unique<RouteGuidance<Small>>();
   RouteGuidanceConfig c = unit_config();
   c.cell = 0.3f;
   c.vehicle_radius = 0.3f;
-  ASSERT_EQ(g.configure(c), GuidanceError::None);
+  ASSERT_EQ(g->configure(c), GuidanceError::None);
   const Vec3 start(1.0f, 0.8f, 0.0f), goal(5.5f, 0.8f, 0.0f);
-  ASSERT_EQ(g.set_goal(goal), GuidanceError::None);
-  ASSERT_GT(run_to_completion(g, map, start), 0);
-  EXPECT_TRUE(g.blocked(Vec3(3.1f, 1.0f, 0.0f)));
-  EXPECT_FALSE(g.blocked(Vec3(3.1f, 3.0f, 0.0f)));  // the gap's middle is passable
-  ASSERT_NE(g.route_cost(start), (RouteGuidance<Small>::kInfinite));
-  // Following the sub-goals crosses x = 3 m inside the gap, with the body clear of the wall.
+  ASSERT_EQ(g->set_goal(goal), GuidanceError::None);
+  ASSERT_GT(run_to_completion(*g, map, start), 0);
+  EXPECT_TRUE(g->blocked(Vec3(3.1f, 1.0f, 0.0f)));
+  EXPECT_FALSE(g->blocked(Vec3(3.1f, y_open, 0.0f)));
+  ASSERT_NE(g->route_cost(start), (RouteGuidance<Small>::kInfinite));
   Vec3 p = start;
   bool crossed = false;
   for (int i = 0; i < 100 && (p - goal).norm() > 0.5f; ++i) {
-    const cella::GuidanceStep s = g.step(map, p);
+    const cella::GuidanceStep s = g->step(map, p);
     ASSERT_TRUE(s.guided);
     for (int k = 1; k <= 40; ++k) {
       const Vec3 q = p + (s.target - p) * (static_cast<float>(k) / 40.0f);
-      EXPECT_GE(grid.clearance(q, 1.0f), 0.1f) << q.transpose();
+      EXPECT_GE(grid.clearance(q, 1.0f), min_clearance) << q.transpose();
       if (!crossed && q.x() >= 3.1f) {
         crossed = true;
-        EXPECT_GT(q.y(), 2.4f);
-        EXPECT_LT(q.y(), 3.6f);
+        EXPECT_GT(q.y(), y_lo);
+        EXPECT_LT(q.y(), y_hi);
       }
     }
     p = s.target;
@@ -281,48 +281,28 @@ TEST(RouteGuidance, TakesAGapTwiceTheInflatedBodyWide) {
   EXPECT_LT((p - goal).norm(), 0.5f);
 }
 
+TEST(RouteGuidance, TakesAGapTwiceTheInflatedBodyWide) {
+  // A gap of 4 * 0.3 m between y = 2.4 and 3.6; its middle cell is open.
+  static GapGrid grid(Vec3(0.0f, 0.0f, -0.4f), 0.1f);
+  grid.add_box(Vec3(2.95f, 0.0f, -1.0f), Vec3(3.25f, 2.4f, 1.0f));
+  grid.add_box(Vec3(2.95f, 3.6f, -1.0f), Vec3(3.25f, 6.4f, 1.0f));
+  grid.fill_known();
+  route_through_gap(grid, 2.4f, 3.6f, 3.0f, 0.1f);
+}
+
 TEST(RouteGuidance, TakesAGapTheBodyFitsThroughBetweenCellCentres) {
-  // The same wall with a gap of 9 voxels (voxel centres y 2.18 and 3.08 are the last occupied
-  // ones): the body fits (no voxel centre within 0.3 m plus half a voxel diagonal) with its
-  // centre in y (2.567, 2.693), which holds no cell centre (2.55, 2.85) but a quadrant's
-  // (2.625). The cells of the gap are passable and the route goes through it.
-  using Grid = cella::test::GridMap<64, 64, 8>;
-  static Grid grid(Vec3(0.0f, 0.03f, -0.4f), 0.1f);
+  // A gap of 9 voxels (voxel centres y 2.18 and 3.08 are the last occupied ones): the body fits
+  // (no voxel centre within 0.3 m plus half a voxel diagonal) with its centre in y (2.567,
+  // 2.693), which holds no cell centre (2.55, 2.85) but a quadrant's (2.625).
+  static GapGrid grid(Vec3(0.0f, 0.03f, -0.4f), 0.1f);
   grid.add_box(Vec3(2.95f, 0.0f, -1.0f), Vec3(3.25f, 2.2f, 1.0f));
   grid.add_box(Vec3(2.95f, 3.05f, -1.0f), Vec3(3.25f, 6.4f, 1.0f));
   grid.fill_known();
-  const Bordered<Grid> map{grid};
+  const Bordered<GapGrid> map{grid};
   ASSERT_EQ(map.around(Vec3(3.15f, 2.55f, 0.0f), 0.3f), Occupancy::Occupied);  // no centre fits
   ASSERT_EQ(map.around(Vec3(3.15f, 2.85f, 0.0f), 0.3f), Occupancy::Occupied);
   ASSERT_EQ(map.around(Vec3(3.15f, 2.625f, 0.0f), 0.3f), Occupancy::Free);
-  static RouteGuidance<Small> g;
-  RouteGuidanceConfig c = unit_config();
-  c.cell = 0.3f;
-  c.vehicle_radius = 0.3f;
-  ASSERT_EQ(g.configure(c), GuidanceError::None);
-  const Vec3 start(1.0f, 0.8f, 0.0f), goal(5.5f, 0.8f, 0.0f);
-  ASSERT_EQ(g.set_goal(goal), GuidanceError::None);
-  ASSERT_GT(run_to_completion(g, map, start), 0);
-  EXPECT_TRUE(g.blocked(Vec3(3.1f, 1.0f, 0.0f)));
-  EXPECT_FALSE(g.blocked(Vec3(3.1f, 2.5f, 0.0f)));
-  ASSERT_NE(g.route_cost(start), (RouteGuidance<Small>::kInfinite));
-  Vec3 p = start;
-  bool crossed = false;
-  for (int i = 0; i < 100 && (p - goal).norm() > 0.5f; ++i) {
-    const cella::GuidanceStep s = g.step(map, p);
-    ASSERT_TRUE(s.guided);
-    for (int k = 1; k <= 40; ++k) {
-      const Vec3 q = p + (s.target - p) * (static_cast<float>(k) / 40.0f);
-      if (!crossed && q.x() >= 3.1f) {
-        crossed = true;
-        EXPECT_GT(q.y(), 2.2f);
-        EXPECT_LT(q.y(), 3.05f);
-      }
-    }
-    p = s.target;
-  }
-  EXPECT_TRUE(crossed);
-  EXPECT_LT((p - goal).norm(), 0.5f);
+  route_through_gap(grid, 2.2f, 3.05f, 2.5f, 0.05f);
 }
 
 TEST(RouteGuidance, GoalOutsideTheWindowAimsAtItsBorder) {

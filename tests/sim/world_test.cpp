@@ -138,12 +138,11 @@ TEST(RayCaster, GivesTheHitsOfEveryPrimitiveTestedOverRandomRays) {
   EXPECT_GT(thin_hits, 20) << "the wires are among the first hits";
 }
 
-TEST(RayCaster, DepthFramesGiveTheHitsOfEveryPrimitiveTestedPerRay) {
-  cella::sim::Rng rng(22);
-  const World w = thin_and_thick_world(rng);
-  cella::sim::DepthCameraConfig cfg;  // the dense default
-  std::vector<Vec3d> dirs;
-  std::vector<double> col_tan, row_tan;
+namespace {
+// The dense default camera's pixel rays (sensor frame, row by row) and the tangents of its
+// columns and rows, as cast_frame takes them.
+void dense_camera_rays(std::vector<Vec3d>& dirs, std::vector<double>& col_tan, std::vector<double>& row_tan) {
+  const cella::sim::DepthCameraConfig cfg;
   const double tx = std::tan(0.5 * cfg.fov_h_deg * M_PI / 180),
                ty = std::tan(0.5 * cfg.fov_v_deg * M_PI / 180);
   for (int v = 0; v < cfg.height; ++v) {
@@ -154,6 +153,15 @@ TEST(RayCaster, DepthFramesGiveTheHitsOfEveryPrimitiveTestedPerRay) {
       dirs.push_back(Vec3d(1.0, -px, row_tan.back()).normalized());
     }
   }
+}
+}  // namespace
+
+TEST(RayCaster, DepthFramesGiveTheHitsOfEveryPrimitiveTestedPerRay) {
+  cella::sim::Rng rng(22);
+  const World w = thin_and_thick_world(rng);
+  std::vector<Vec3d> dirs;
+  std::vector<double> col_tan, row_tan;
+  dense_camera_rays(dirs, col_tan, row_tan);
   std::vector<double> t;
   long differ = 0, hits = 0;
   for (int k = 0; k < 12; ++k) {
@@ -205,19 +213,9 @@ TEST(RayCaster, DepthFramesOverAScanGiveTheVoxelWalksHitsBitForBit) {
   w.octree = std::make_shared<cella::sim::OctreeLayer>(path, offset);
   w.ground_z = 0.2;
   w.boxes.push_back({Vec3d(-1, -4, 1), Vec3d(0.3, 0.3, 1), 0.4});
-  cella::sim::DepthCameraConfig cfg;  // the dense default
   std::vector<Vec3d> dirs;
   std::vector<double> col_tan, row_tan;
-  const double tx = std::tan(0.5 * cfg.fov_h_deg * M_PI / 180),
-               ty = std::tan(0.5 * cfg.fov_v_deg * M_PI / 180);
-  for (int v = 0; v < cfg.height; ++v) {
-    row_tan.push_back(-(2.0 * (v + 0.5) / cfg.height - 1.0) * ty);
-    for (int u = 0; u < cfg.width; ++u) {
-      const double px = (2.0 * (u + 0.5) / cfg.width - 1.0) * tx;
-      if (v == 0) col_tan.push_back(-px);
-      dirs.push_back(Vec3d(1.0, -px, row_tan.back()).normalized());
-    }
-  }
+  dense_camera_rays(dirs, col_tan, row_tan);
   std::vector<double> t;
   long differ = 0, hits = 0, scan_hits = 0, far_from_castray = 0, rays = 0;
   for (int k = 0; k < 16; ++k) {
@@ -225,8 +223,8 @@ TEST(RayCaster, DepthFramesOverAScanGiveTheVoxelWalksHitsBitForBit) {
     if (k % 4 == 1)
       o = lone[static_cast<std::size_t>(k)] + offset + Vec3d(0.12, -0.07, 0.03);  // beside a voxel
     if (k == 2) o = Vec3d(-2.0, 1.2, 1.2) + offset;  // inside the cube: every pixel at 0
-    if (k == 3) o = Vec3d(0.0, 0.5, 1.0) + offset;  // on voxel faces along every axis
-    if (k == 5) o = Vec3d(2.3, 0.0, 3.8) + offset;  // over the pillar, on a face of its voxels
+    if (k == 3) o = Vec3d(0.0, 0.5, 1.0) + offset;   // on voxel faces along every axis
+    if (k == 5) o = Vec3d(2.3, 0.0, 3.8) + offset;   // over the pillar, on a face of its voxels
     const double yaw = rng.uniform() * 2 * M_PI;
     w.caster().cast_frame(o, yaw, dirs, col_tan, row_tan, 5.0, t);
     ASSERT_EQ(t.size(), dirs.size());
