@@ -16,8 +16,9 @@
 // of the `levels` altitudes of the flight band (ref_z + (i - (levels - 1) / 2) * level_step,
 // ref_z the goal's altitude; a car and a planar UAV use one level), i.e. map.around(point,
 // vehicle_radius) is Occupied at all of them; it is free when one is known free, else unknown.
-// The quadrants let a gap 2 * vehicle_radius + cell / 2 wide through wherever it lies on the
-// grid (a depth camera's noise narrows a doorway by a voxel or two on each side). Unknown cells are
+// The quadrants (config `quadrants`, a UAV's) let a gap 2 * vehicle_radius + cell / 2 wide
+// through wherever it lies on the grid (a depth camera's noise narrows a doorway by a voxel or
+// two on each side). Unknown cells are
 // traversable at a cost slightly above free (optimism, as D* Lite's free-space assumption); blocked cells are
 // not. Diagonal moves need both side cells unblocked (no corner cutting).
 //
@@ -90,6 +91,10 @@ struct RouteGuidanceConfig {
   std::uint8_t lookahead = 0;    ///< cells along the route to the sub-goal at most; 0: max_lookahead
   std::uint8_t levels = 1;       ///< altitude levels of the flight band (odd; <= max_levels)
   float level_step = 0.5f;       ///< m between levels
+  /// A cell whose centre the body does not fit is tried at its quadrants' centres too (a UAV's
+  /// doorway narrowed by depth noise). Off for a car: a gap only a quadrant fits is one its
+  /// turning circle rarely takes.
+  bool quadrants = true;
 };
 
 /// Why RouteGuidance refused a call; the state is left as it was.
@@ -396,6 +401,7 @@ class RouteGuidance {
     if (o != Occupancy::Occupied) return o == Occupancy::Free ? kFreeClass : kUnknownClass;
     const float q = 0.25f * cfg_.cell;
     const float inner = cfg_.vehicle_radius - 1.4143f * q;
+    if (!cfg_.quadrants) return kBlockedClass;
     ++queries;
     if (map.around(c, inner > 0.0f ? inner : 0.0f) == Occupancy::Occupied) return kBlockedClass;
     std::uint8_t best = kBlockedClass;

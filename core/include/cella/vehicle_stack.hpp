@@ -190,7 +190,10 @@ class VehicleStack {
         n.search.escape_lookahead = Profile::kEscapeLookahead;
       }
     }
-    if constexpr (kCar) n.guidance.levels = 1;
+    if constexpr (kCar) {
+      n.guidance.levels = 1;
+      n.guidance.quadrants = false;
+    }
     if constexpr (Profile::kPaperRules) apply_paper_rules(n.search);
     if (!Navigator::valid(n)) return StackError::BadNavigator;
     const Vec3 c = kCar ? Vec3(centre.x(), centre.y(), config.plane_z) : centre;
