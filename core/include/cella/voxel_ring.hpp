@@ -1237,14 +1237,14 @@ class VoxelRing {
       const I8 is_occ = byte_masks(occ16);
       const I8 is_fr = byte_masks(fr16);
       I8 v;
-      std::memcpy(&v, cells + 16 * k, sizeof(v));
+      std::memcpy(&v, cells + std::size_t{16} * k, sizeof(v));
       const I8 known = v != unknown;
       I8 n = add_saturated(v & known, (hit & is_occ) | (miss & is_fr));
       n = n < lo ? lo : n;
       n = n > hi ? hi : n;
       const I8 touched = is_occ | is_fr;
       v = touched ? n : v;
-      std::memcpy(cells + 16 * k, &v, sizeof(v));
+      std::memcpy(cells + std::size_t{16} * k, &v, sizeof(v));
       now_occ |= static_cast<std::uint64_t>(byte_bits(touched & (v > thr))) << (16 * k);
     }
   }
