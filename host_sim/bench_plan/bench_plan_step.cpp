@@ -361,6 +361,7 @@ int main(int argc, char** argv) {
     cc.guidance.vehicle_radius = cc.search.vehicle_radius;
     cc.guidance.cell = cc.search.vehicle_radius;
     cc.guidance.refresh_radius = 4.5f;
+    cc.guidance.quadrants = false;  // as VehicleStack configures a car
     cc.guidance.enabled = g_guidance;
     (void)car->configure(cc);
     Vec3 p(0.0f, 0.0f, 1.0f);
