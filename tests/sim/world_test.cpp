@@ -139,6 +139,15 @@ TEST(RayCaster, GivesTheHitsOfEveryPrimitiveTestedOverRandomRays) {
 }
 
 namespace {
+// A synthetic scan's pillar (x 2.0-2.6, y -0.3-0.3, z 0-3 m) and the slab over it (z 3.5 m).
+void add_pillar_and_slab(octomap::OcTree& tree) {
+  for (double x = 2.0; x < 2.6; x += 0.05)
+    for (double y = -0.3; y < 0.3; y += 0.05)
+      for (double z = 0.0; z < 3.0; z += 0.05) tree.updateNode(octomap::point3d(x, y, z), true);
+  for (double x = -3.0; x < 3.0; x += 0.05)
+    for (double y = -3.0; y < 3.0; y += 0.05) tree.updateNode(octomap::point3d(x, y, 3.5), true);
+}
+
 // The dense default camera's pixel rays (sensor frame, row by row) and the tangents of its
 // columns and rows, as cast_frame takes them.
 void dense_camera_rays(std::vector<Vec3d>& dirs, std::vector<double>& col_tan, std::vector<double>& row_tan) {
@@ -188,11 +197,7 @@ TEST(RayCaster, DepthFramesOverAScanGiveTheVoxelWalksHitsBitForBit) {
   // ground plane and a box beside them; frames from random poses (some beside a voxel, one inside
   // one) against the ray-by-ray caster, whose scan walk is checked against OctoMap's castRay.
   octomap::OcTree tree(0.1);
-  for (double x = 2.0; x < 2.6; x += 0.05)
-    for (double y = -0.3; y < 0.3; y += 0.05)
-      for (double z = 0.0; z < 3.0; z += 0.05) tree.updateNode(octomap::point3d(x, y, z), true);
-  for (double x = -3.0; x < 3.0; x += 0.05)
-    for (double y = -3.0; y < 3.0; y += 0.05) tree.updateNode(octomap::point3d(x, y, 3.5), true);
+  add_pillar_and_slab(tree);
   for (double x = -2.4; x < -1.6; x += 0.05)
     for (double y = 0.8; y < 1.6; y += 0.05)
       for (double z = 0.8; z < 1.6; z += 0.05) tree.updateNode(octomap::point3d(x, y, z), true);
@@ -332,11 +337,7 @@ static std::optional<double> brute_force(const octomap::OcTree& tree, const Vec3
 TEST(World, OctomapRaysMatchBruteForceOverEveryLeaf) {
   // A synthetic scan: a pillar and a slab, written to .bt and read back through the layer.
   octomap::OcTree tree(0.1);
-  for (double x = 2.0; x < 2.6; x += 0.05)
-    for (double y = -0.3; y < 0.3; y += 0.05)
-      for (double z = 0.0; z < 3.0; z += 0.05) tree.updateNode(octomap::point3d(x, y, z), true);
-  for (double x = -3.0; x < 3.0; x += 0.05)
-    for (double y = -3.0; y < 3.0; y += 0.05) tree.updateNode(octomap::point3d(x, y, 3.5), true);
+  add_pillar_and_slab(tree);
   tree.updateInnerOccupancy();
   const auto path = temp_path("scan.bt");
   ASSERT_TRUE(tree.writeBinary(path));
