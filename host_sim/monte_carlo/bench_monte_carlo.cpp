@@ -140,8 +140,7 @@ struct ScanTotals {
     if (f.success) ratio_sum += f.path_length_m / f.pair.reference_m;
     wall += f.wall_time_s;
     simulated += f.mission_time_s;
-    // A refused flight never flew: it has no clearance.
-    if (f.failure != "refused" && f.min_clearance_m < least)
+    if (f.min_clearance_m < least)
       least = f.min_clearance_m, least_flight = f.scan + " " + std::to_string(f.seed);
   }
   [[nodiscard]] double success_rate() const { return flights ? static_cast<double>(arrived) / flights : 0.0; }
@@ -187,7 +186,7 @@ bool run_scans(const std::string& scan_dir, int flights, const std::string& only
     for (int i = 0; i < per_scan; ++i) {
       const std::uint64_t seed = first + static_cast<std::uint64_t>(i);
       const mc::ScanFlight f = mc::run_scan_flight(scan, *layer, seed);
-      const bool least = f.failure != "refused" && f.min_clearance_m < total.least;
+      const bool least = f.min_clearance_m < total.least;
       t.add(f);
       total.add(f);
       profile = f.profile;

@@ -87,6 +87,45 @@ TEST(Navigator, RefusesBadGoalsAndKeepsItsState) {
   EXPECT_EQ(rig.nav->goal(), Vec3(7.0f, 0.0f, 2.5f));  // the refused goal changed nothing
 }
 
+// A goal needs room for the body only: 0.7 m from the wall's first voxel centre (0.2 m voxels)
+// it is clear of the 0.35 m body but not of the 0.65 m inflation. With the body radius set it is
+// taken; without one the inflation is the measure and it is refused.
+TEST(Navigator, AGoalNeedsRoomForTheBodyNotForTheSafetyMargin) {
+  for (const float body : {0.35f, 0.0f}) {
+    auto cfg = uav_config();
+    cfg.search.vehicle_radius = 0.65f;
+    cfg.body_radius = body;
+    NavRig rig(cfg);
+    cella::test::add_paper_wall(*rig.map);
+    rig.map->fill_known();
+    (void)rig.tick();
+    const Vec3 near_wall(3.3f - 0.7f, 0.0f, 2.5f);
+    ASSERT_EQ(rig.map->around(near_wall, 0.35f), Occupancy::Free);
+    ASSERT_EQ(rig.map->around(near_wall, 0.65f), Occupancy::Occupied);
+    EXPECT_EQ(rig.nav->set_goal(near_wall, *rig.map, rig.now),
+              body > 0.0f ? GoalError::None : GoalError::InsideObstacle)
+        << "body_radius " << body;
+    EXPECT_EQ(rig.nav->set_goal(Vec3(3.3f - 0.4f, 0.0f, 2.5f), *rig.map, rig.now), GoalError::InsideObstacle);
+  }
+  auto map = make_world<WallWorld>();
+  map->add_box(Vec3(3.0f, -1.0f, -1.0f), Vec3(3.6f, 1.0f, 6.0f));
+  map->fill_known();
+  for (const float body : {0.3f, 0.0f}) {
+    auto cfg = cella::test::scenario_car_config();
+    cfg.search.vehicle_radius = 0.6f;
+    cfg.body_radius = body;
+    auto nav = std::make_unique<CarNav>();
+    ASSERT_TRUE(nav->configure(cfg));
+    cella::PoseEstimate pose;
+    pose.position = Vec3(0.0f, 0.0f, 1.0f);
+    pose.stamp_us = 1000000;
+    (void)nav->update(pose, *map, pose.stamp_us);
+    EXPECT_EQ(nav->set_goal(Vec3(3.1f - 0.6f, 0.0f, 1.0f), *map, pose.stamp_us),
+              body > 0.0f ? GoalError::None : GoalError::InsideObstacle)
+        << "car body_radius " << body;
+  }
+}
+
 TEST(Navigator, AltitudeBandIsOutOfReach) {
   auto cfg = uav_config();
   cfg.goal.min_z = 0.5f;

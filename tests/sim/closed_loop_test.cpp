@@ -167,6 +167,21 @@ TEST(ClosedLoop, WithoutAvoidanceTheWallIsHitAndCounted) {
   EXPECT_LT(r.min_clearance_m, 0.0);
 }
 
+// A goal the map holds inside the wall (0.37 m from its face: clear of the body in the world,
+// but within a voxel of it) is offered again every period, as the vehicle's runtime does, and
+// the run ends "refused" with the reason, not "timeout" and not an exception.
+TEST(ClosedLoop, AGoalTheNavigatorKeepsRefusingEndsTheRunRefused) {
+  auto s = load_scenario(scenario_path("wall"));
+  s.goal = Vec3d(3.35 - 0.37, 0.0, 2.5);
+  s.time_limit = 5.0;
+  const auto r = run_scenario(s, 1, RunOptions{});
+  EXPECT_EQ(r.outcome, "refused");
+  EXPECT_EQ(r.refused_why, "inside an obstacle");
+  EXPECT_FALSE(r.success);
+  EXPECT_EQ(r.collisions, 0);
+  EXPECT_LT(r.path_length_m, 0.5) << "a refused goal is not flown to";
+}
+
 TEST(Cli, RunWritesSummaryTrajectoryAndPlots) {
   const auto out = tmp_dir("cli_run");
   std::string err;

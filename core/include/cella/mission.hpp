@@ -46,7 +46,7 @@ enum class GoalError : std::uint8_t {
   NotFinite = 1,        ///< NaN/Inf in the goal
   NoPose = 2,           ///< no good pose estimate yet, so the goal cannot be checked
   OutOfReach = 3,       ///< farther than max_goal_distance, or outside [min_z, max_z]
-  InsideObstacle = 4,   ///< the map knows the goal (inflated by the vehicle radius) is occupied
+  InsideObstacle = 4,   ///< the map knows the body would touch an obstacle at the goal
   PlannerRejected = 5,  ///< the planner refused the start/goal or its config
 };
 

@@ -106,6 +106,14 @@ template <class Map>
   return b < vehicle_radius ? b : vehicle_radius;
 }
 
+/// The radius a goal must be clear of Occupied within to be accepted: the body's own
+/// (`body_radius`) when set, else the planner's inflation radius. Only the body has to fit at
+/// the goal: the safety margin keeps the path off obstacles, and a margin wide enough to hold a
+/// stray depth hit near a wall seen from afar would refuse goals a body reaches. O(1).
+[[nodiscard]] inline float goal_body_radius(float body_radius, float vehicle_radius) {
+  return body_radius > 0.0f && body_radius < vehicle_radius ? body_radius : vehicle_radius;
+}
+
 /// What MissionGate::begin() found about this update's pose.
 enum class PoseVerdict : std::uint8_t {
   Usable,     ///< good, and the mission is not holding for the pose: run the mission
@@ -335,7 +343,7 @@ class UavNavigator : public NavigatorCore<Search, UavNavigatorConfig, UavSetpoin
   /// Accepts a goal (from Idle, Navigate, Arrived or Hold) or says why not; a refused goal
   /// leaves the mission as it was. Checks: finite, a good pose exists, within
   /// max_goal_distance and the altitude band, and (if the goal is inside the map's window)
-  /// not occupied within the vehicle radius. O(one map query + planner reset).
+  /// not occupied within goal_body_radius(). O(one map query + planner reset).
   template <class Map>
   GoalError set_goal(const Vec3& goal, const Map& map, std::uint64_t now_us) {
     if (!all_finite(goal)) return GoalError::NotFinite;
@@ -345,7 +353,9 @@ class UavNavigator : public NavigatorCore<Search, UavNavigatorConfig, UavSetpoin
         goal.z() > cfg_.goal.max_z) {
       return GoalError::OutOfReach;
     }
-    if (map.in_window(goal) && map.around(goal, cfg_.search.vehicle_radius) == Occupancy::Occupied) {
+    if (map.in_window(goal) &&
+        map.around(goal, goal_body_radius(cfg_.body_radius, cfg_.search.vehicle_radius)) ==
+            Occupancy::Occupied) {
       return GoalError::InsideObstacle;
     }
     const bool climb = cfg_.takeoff_altitude > 0.0f && gate_.machine().state() == MissionState::Idle &&
@@ -685,7 +695,8 @@ class CarNavigator : public NavigatorCore<Search, CarNavigatorConfig, CarSetpoin
     const Vec3& at = gate_.good().position;
     const Vec3 g(goal.x(), goal.y(), at.z());
     if ((g - at).norm() > cfg_.goal.max_goal_distance) return GoalError::OutOfReach;
-    if (map.in_window(g) && map.around(g, cfg_.search.vehicle_radius) == Occupancy::Occupied) {
+    if (map.in_window(g) && map.around(g, goal_body_radius(cfg_.body_radius, cfg_.search.vehicle_radius)) ==
+                                Occupancy::Occupied) {
       return GoalError::InsideObstacle;
     }
     if (search_.reset(at, g, cfg_.search) != PlanError::None) return GoalError::PlannerRejected;

@@ -129,13 +129,16 @@ ScanReach::ScanReach(const sim::OctreeLayer& scan, const sim::Bounds& box, doubl
         }
   }
   for (std::size_t i = 0; i < n; ++i) blocked[i] = !seen[i] || occ[i];
-  // The inflation: every cell whose centre lies within `inflation` of an occupied cell's.
-  const int k = static_cast<int>(std::floor(inflation / cell));
+  // The inflation: every cell whose centre lies within `inflation` plus half a cell diagonal of
+  // an occupied cell's, so that no occupied leaf (anywhere in its cell) lies within `inflation`
+  // of an open cell's centre.
+  const double reach = inflation + 0.5 * std::sqrt(3.0) * cell;
+  const int k = static_cast<int>(std::floor(reach / cell));
   std::vector<int> off;
   for (int dz = -k; dz <= k; ++dz)
     for (int dy = -k; dy <= k; ++dy)
       for (int dx = -k; dx <= k; ++dx)
-        if (std::sqrt(double(dx * dx + dy * dy + dz * dz)) * cell <= inflation)
+        if (std::sqrt(double(dx * dx + dy * dy + dz * dz)) * cell <= reach)
           off.insert(off.end(), {dx, dy, dz});
   for (int z = 0; z < nz; ++z)
     for (int y = 0; y < ny; ++y)
@@ -185,15 +188,16 @@ ScanPair scan_pair(const Scan& scan, const sim::OctreeLayer& layer, std::uint64_
   const sim::StartSpot spot = sim::start_spot(flown_stack());
   const double spot_grow = 0.71 * flown_stack().planner.map_resolution;
   const sim::Bounds all = layer.occupied_bounds();
-  // A point in the band: seen free, clear of the scan by the inflation, band.low..band.high
-  // above the occupied leaf below it.
+  // A point in the band: seen free, band.low..band.high above the occupied leaf below it, and
+  // clear of the scan by the inflation plus a map voxel's diagonal and 0.1 m of depth noise: the
+  // navigator refuses a goal when a voxel of its map comes within the inflation, and a voxel is
+  // occupied by a hit anywhere in its cube.
+  const double clear = inflation + std::sqrt(3.0) * flown_stack().planner.map_resolution + 0.1;
   auto in_band = [&](const Vec3d& p) {
     if (!known_free(layer, p)) return false;
     const auto h = height_above_floor(layer, p, band.high + 0.01);
     if (!h || *h < band.low || *h > band.high) return false;
-    // A map voxel more than the inflation: the navigator's map, 0.2 m voxels filled from noisy
-    // depth, must not find the goal occupied within the radius.
-    return layer.clearance(p, inflation + 0.25) >= inflation + 0.25;
+    return layer.clearance(p, clear) >= clear;
   };
   ScanPair pair;
   for (int draw = 0; draw < 2000; ++draw) {
@@ -250,18 +254,10 @@ ScanFlight run_scan_flight(const Scan& scan, const sim::OctreeLayer& layer, std:
   f.pair = scan_pair(scan, layer, seed);
   const sim::Scenario s = sim::parse_scenario(scan_yaml(scan, f.pair, seed), scan.name + ".yaml");
   const auto t0 = std::chrono::steady_clock::now();
-  sim::RunResult r;
-  try {
-    r = sim::run_scenario(s, seed, sim::RunOptions{});
-  } catch (const std::runtime_error& e) {  // the navigator refused the goal
-    f.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    f.profile = s.planner.profile;
-    f.outcome = f.failure = "refused";
-    f.detail = e.what();
-    return f;
-  }
+  const sim::RunResult r = sim::run_scenario(s, seed, sim::RunOptions{});
   f.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   f.profile = s.planner.profile;
+  if (r.outcome == "refused") f.detail = "the navigator refused the goal: " + r.refused_why;
   f.outcome = r.outcome;
   f.success = r.success;
   f.collisions = r.collisions;

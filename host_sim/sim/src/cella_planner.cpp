@@ -162,11 +162,12 @@ class StackPlanner final : public LocalPlanner {
     const cella::PoseEstimate pose{static_cast<std::uint64_t>(std::llround(r.time_s * 1e6)), f(r.position),
                                    static_cast<float>(r.yaw)};
     const auto u = stack_->update(pose, pose.stamp_us);
-    if (stack_->goal_pending() && u.goal_error != GoalError::None)
-      throw std::runtime_error(s_.file +
-                               ": the navigator refused the goal: " + goal_error_name(u.goal_error));
     const auto& step = u.step;
     PlanReply out;
+    // Refused: the stack offers the goal again each period, as on the vehicle (the map may
+    // clear a noisy voxel near it); the run says why if it never takes it.
+    if (stack_->goal_pending() && u.goal_error != GoalError::None)
+      out.goal_refused = goal_error_name(u.goal_error);
     if constexpr (Stack::kCar) {
       out.car_speed = step.setpoint.speed;
       out.car_steer = step.setpoint.steer;
@@ -261,13 +262,14 @@ class RuntimeCompanion final : public Companion, private drivers::RuntimeObserve
   void run_until_us(port::Micros end_us) override { runtime_->run_until_us(end_us); }
   std::uint64_t plan_periods() const override { return periods_; }
   const drivers::PlanReport& last_plan() const override { return last_; }
+  std::string goal_refused() const override { return goal_refused_; }
   std::vector<Vec3d> learned_occupied() const override { return occupied_centres<Stack>(stack_->map()); }
   double learned_resolution() const override { return s_.planner.map_resolution; }
 
  private:
+  // The runtime offers a refused goal again each period (reported here once).
   void on_goal(const Vec3&, bool accepted, GoalError e) override {
-    if (!accepted)
-      throw std::runtime_error(s_.file + ": the navigator refused the goal: " + goal_error_name(e));
+    goal_refused_ = accepted ? std::string() : std::string(goal_error_name(e));
   }
   void on_plan_begin() override { t0_ = std::chrono::steady_clock::now(); }
   void on_plan(const drivers::PlanReport& r) override {
@@ -285,6 +287,7 @@ class RuntimeCompanion final : public Companion, private drivers::RuntimeObserve
   std::unique_ptr<Runtime> runtime_;
   drivers::MissionClient mission_;
   drivers::PlanReport last_{};
+  std::string goal_refused_;
   std::uint64_t periods_ = 0;
   std::chrono::steady_clock::time_point t0_{};
 };

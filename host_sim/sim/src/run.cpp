@@ -420,7 +420,11 @@ RunResult run_scenario(const Scenario& s, std::uint64_t seed, const RunOptions& 
     t += tick_us;
     loop.clock.sleep_until_us(t);
   }
-  if (r.outcome == "timeout") r.mission_time_s = loop.now_s();
+  if (r.outcome == "timeout") {
+    r.mission_time_s = loop.now_s();
+    r.refused_why = loop.mavlink ? loop.mavlink->companion->goal_refused() : loop.last.goal_refused;
+    if (!r.refused_why.empty()) r.outcome = "refused";
+  }
   loop.check_contact();
   loop.log_sample();
   r.final_error_m = (loop.truth() - s.goal).norm();

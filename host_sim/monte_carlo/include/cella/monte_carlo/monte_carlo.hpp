@@ -80,7 +80,8 @@ double scan_inflation();
 
 /// Where the inflated body fits in a scan, on a grid of `cell` m over `box`: a cell is open when
 /// the scan saw it (unknown space is blocked: paths stay where the scan saw free space), no
-/// occupied leaf lies within `inflation` of its centre, and an occupied cell lies below it
+/// occupied leaf lies within `inflation` of its centre (no occupied cell's centre within
+/// `inflation` plus half a cell diagonal), and an occupied cell lies below it
 /// within `max_height` (the flight band's top plus a cell). Cost: O(leaves in the box + cells x
 /// inflation^3 / cell^3 for occupied cells).
 class ScanReach {
@@ -108,7 +109,9 @@ struct ScanPair {
 };
 
 /// Pair `seed` of a scan: seeded rejection sampling of known-free points in the flight band,
-/// clear of occupied leaves by the inflation, then the reachability search; throws
+/// clear of occupied leaves by the inflation plus a map voxel's diagonal and 0.1 m (the
+/// navigator refuses a goal a voxel of its map within the inflation covers), the start spot
+/// clear of them too, then the reachability search; throws
 /// std::runtime_error when 2000 draws give no reachable pair. O(draws x (clearance + search)).
 ScanPair scan_pair(const Scan& scan, const sim::OctreeLayer& layer, std::uint64_t seed);
 
@@ -123,8 +126,9 @@ struct ScanFlight {
   bool success = false;
   int collisions = 0;
   /// "" when it arrived; else "collision" (it touched the scan), "gave_up" (the planner found
-  /// no way), "timeout" (the time limit passed on the way) or "refused" (the navigator refused
-  /// the goal: its map holds it occupied; `detail` says why).
+  /// no way), "timeout" (the time limit passed on the way) or "refused" (the time limit passed
+  /// with the navigator refusing the goal, offered each period: its map holds it occupied;
+  /// `detail` says why).
   std::string failure, detail;
   double min_clearance_m = 0.0, path_length_m = 0.0, mission_time_s = 0.0, final_error_m = 0.0;
   double wall_time_s = 0.0;

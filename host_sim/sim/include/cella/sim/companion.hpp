@@ -62,6 +62,8 @@ class Companion {
   /// Plan periods reported so far (each with a pose), and the last one's report.
   [[nodiscard]] virtual std::uint64_t plan_periods() const = 0;
   [[nodiscard]] virtual const drivers::PlanReport& last_plan() const = 0;
+  /// Why the navigator refuses the goal it is offered (e.g. "inside an obstacle"); "" once it took it.
+  [[nodiscard]] virtual std::string goal_refused() const { return {}; }
   /// Centres of the map's occupied voxels (for plots); empty when not known.
   [[nodiscard]] virtual std::vector<Vec3d> learned_occupied() const { return {}; }
   [[nodiscard]] virtual double learned_resolution() const { return 0.0; }

@@ -30,7 +30,9 @@ struct PlanReply {
   bool has_car_command = false;        ///< the car's speed and steering come from the navigator
   double car_speed = 0.0, car_steer = 0.0;
   bool arrived = false;
-  bool gave_up = false;     ///< no way forward: the run fails
+  bool gave_up = false;  ///< no way forward: the run fails
+  /// The goal is still offered: the navigator refused it this period (why, e.g. "inside an obstacle").
+  std::string goal_refused;
   std::uint64_t nodes = 0;  ///< nodes evaluated by this step
   std::string state;        ///< the navigator's state, for the trajectory log
 };

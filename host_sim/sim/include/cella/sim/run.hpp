@@ -30,10 +30,13 @@ struct PlanTimes {
 };
 
 struct RunResult {
-  std::string name, vehicle, outcome;  ///< outcome: arrived, timeout, gave_up
-  bool success = false;                ///< arrived with zero collisions
-  int collisions = 0;                  ///< separate contacts (free -> touching transitions)
-  double min_clearance_m = 0.0;        ///< least body clearance seen (capped at clearance_cap)
+  /// outcome: arrived, timeout, gave_up, or refused (the navigator never took the goal: the
+  /// time limit passed with it refused, `refused_why` says why, e.g. "inside an obstacle")
+  std::string name, vehicle, outcome;
+  std::string refused_why;
+  bool success = false;          ///< arrived with zero collisions
+  int collisions = 0;            ///< separate contacts (free -> touching transitions)
+  double min_clearance_m = 0.0;  ///< least body clearance seen (capped at clearance_cap)
   double path_length_m = 0.0, straight_line_m = 0.0, mission_time_s = 0.0;
   double final_error_m = 0.0;  ///< true distance to the goal at the end
   std::uint64_t nodes_evaluated = 0;
