@@ -8,7 +8,8 @@ usage: benchmarks_md.py --results out/bench/results.json --out BENCHMARKS.md
 The file is: a header (commit and whether the tree was dirty, date, machine, load at the start of
 the run, the benchmarks that ran), the fixed methods text (benchmarks_methods.md beside this
 script), one table per key of results.json (every key: a key this script does not know gets a
-generic table), then the goals table, met / missed / not run, judged from the same figures, and
+generic table), then the goals table, met / missed / not run, judged from the same figures, with
+what limits each missed goal (LIMITS), and
 the benchmarks' own "goal missed:" lines from DIR/bench_*.log. Exit 0 written, 1 unreadable
 input, 2 bad command line. The output depends only on its inputs (sorted, no clock readings
 besides --date), so two runs differ only in their figures, commit, date, machine and load.
@@ -178,6 +179,38 @@ def render(key, value):
     return num(value)
 
 
+# What limits each goal a run misses, by the start of its name (the goals table's last column).
+LIMITS = [
+    ("plan_step avoid_3d", "This step runs no route guidance: it is Cell A*'s layered cell (`nodes_*` above) on "
+                           "this shared 2-core machine, and its p99 follows the load; `bench_plan_step` alone on "
+                           "an idle machine gives about 20 us."),
+    ("plan_step", "The route guidance's period: each one refreshes the cells near the vehicle with up to 64 "
+                  "map `around` queries, round robin, whether or not the map changed there "
+                  "(`guidance_map_queries_*` above). The same flights without it "
+                  "(`bench_plan_step --no-guidance`) stay within 20 us on an idle machine; a refresh driven "
+                  "by the map's own change record would drop most of those queries."),
+    ("Moving AI", {"success": "The failures are timeouts on large maps, where the vehicle circles over areas "
+                              "it has already seen; their cause is not found.",
+                   "walked/optimal": "The vehicle sees 5 cells around it and Cell A* follows the guidance's "
+                                     "route from there: a dead end seen late is walked into and out of, and a "
+                                     "problem solved by a long detour weighs fully in the mean.",
+                   "D* Lite": "Cell A*'s step there includes the route guidance's period: its refresh queries "
+                              "and, while a route builds, up to 256 wavefront expansions."}),
+]
+
+
+def limit_of(goal):
+    """What limits a missed goal (prose from LIMITS), or a pointer to the benchmark's log."""
+    for prefix, text in LIMITS:
+        if goal.startswith(prefix):
+            if isinstance(text, str):
+                return text
+            for key, t in text.items():
+                if key in goal:
+                    return t
+    return "not analysed here: see the benchmark's log"
+
+
 def goals(results):
     """[(goal, measured, verdict)] with verdict 'met', 'missed' or 'not run'."""
     out = []
@@ -322,7 +355,8 @@ def generate(results, a, missed_lines):
             "Judged from the figures above. Met %d, missed %d, not run %d." % (
                 sum(v == "met" for _, _, v in g), sum(v != "met" and v != "not run" for _, _, v in g),
                 sum(v == "not run" for _, _, v in g)), "",
-            table([{"goal": x, "measured": m, "verdict": v} for x, m, v in g], ["goal", "measured", "verdict"]), "",
+            table([{"goal": x, "measured": m, "verdict": v, "what limits it": limit_of(x) if v == "**missed**" else ""}
+                   for x, m, v in g], ["goal", "measured", "verdict", "what limits it"]), "",
             "The benchmarks' own `goal missed:` lines in this run:", ""]
     out += ["- %s" % line for line in missed_lines] if missed_lines else ["- none"]
     return "\n".join(out) + "\n"
