@@ -190,7 +190,7 @@ ScanPair scan_pair(const Scan& scan, const sim::OctreeLayer& layer, std::uint64_
   const sim::Bounds all = layer.occupied_bounds();
   // A point in the band: seen free, band.low..band.high above the occupied leaf below it, and
   // clear of the scan by the inflation plus a map voxel's diagonal and 0.1 m of depth noise: the
-  // navigator refuses a goal when a voxel of its map comes within the inflation, and a voxel is
+  // planner arrives only on a node its map queries find clear of the inflation, and a voxel is
   // occupied by a hit anywhere in its cube.
   const double clear = inflation + std::sqrt(3.0) * flown_stack().planner.map_resolution + 0.1;
   auto in_band = [&](const Vec3d& p) {

@@ -109,9 +109,9 @@ struct ScanPair {
 };
 
 /// Pair `seed` of a scan: seeded rejection sampling of known-free points in the flight band,
-/// clear of occupied leaves by the inflation plus a map voxel's diagonal and 0.1 m (the
-/// navigator refuses a goal a voxel of its map within the inflation covers), the start spot
-/// clear of them too, then the reachability search; throws
+/// clear of occupied leaves by the inflation plus a map voxel's diagonal and 0.1 m (the planner
+/// arrives only on a node its voxel map finds clear of the inflation), the start spot clear of
+/// them too, then the reachability search; throws
 /// std::runtime_error when 2000 draws give no reachable pair. O(draws x (clearance + search)).
 ScanPair scan_pair(const Scan& scan, const sim::OctreeLayer& layer, std::uint64_t seed);
 
