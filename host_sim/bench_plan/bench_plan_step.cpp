@@ -11,9 +11,9 @@
 // fast_3d and car_2d fly the TX2 profiles' route guidance (route_guidance.hpp) as the stack
 // configures it; --no-guidance flies them without it (planner.route_guidance: false). With it,
 // their figures add the guidance's expansions and map queries per planning step
-// (guidance_expansions_p50/max, guidance_map_queries_p50/max), the wavefronts started
-// (guidance_wavefronts) and the periods from a wavefront's start to its publication
-// (guidance_publish_periods_p50/max).
+// (guidance_expansions_p50/max, guidance_map_queries_p50/max), the search rounds
+// (guidance_searches) and the periods from a round's start until the vehicle's cell is settled
+// (guidance_settle_periods_p50/max).
 // --replay N (default 0): each planning step is also run on N copies of the navigator with the
 // same input, and the least of those times goes to us_p50_replay_min / us_p99_replay_min: the
 // step's cost with warm caches and without the other processes' interference (on a loaded
@@ -118,23 +118,23 @@ struct Stats {
   std::vector<double> replay_min;
   std::vector<double> guidance_expansions;
   std::vector<double> guidance_queries;
-  std::uint32_t wavefronts = 0;         // route guidance wavefronts started over the flight
-  std::vector<double> publish_periods;  // periods from a wavefront's start to its publication
-  // Call after every update: notes when a wavefront starts and when its route is published.
-  struct PublishClock {
-    std::uint32_t wavefronts = 0;
+  std::uint32_t searches = 0;          // route guidance search rounds over the flight
+  std::vector<double> settle_periods;  // periods from a round's start to the vehicle's cell settled
+  // Call after every update: notes when a search round starts and when it settles.
+  struct SettleClock {
+    std::uint32_t searches = 0;
     int started = 0;
     bool pending = false;
-  } publish_clock;
-  void note_publication(std::uint32_t wavefronts_now, std::uint32_t route_id, int period) {
-    PublishClock& c = publish_clock;
-    if (wavefronts_now != c.wavefronts) {
-      c.wavefronts = wavefronts_now;
+  } settle_clock;
+  void note_search(std::uint32_t searches_now, bool settled, int period) {
+    SettleClock& c = settle_clock;
+    if (searches_now != c.searches) {
+      c.searches = searches_now;
       c.started = period;
       c.pending = true;
     }
-    if (c.pending && route_id == wavefronts_now) {
-      publish_periods.push_back(period - c.started + 1);
+    if (c.pending && settled) {
+      settle_periods.push_back(period - c.started + 1);
       c.pending = false;
     }
   }
@@ -168,11 +168,11 @@ struct Stats {
       std::snprintf(buf, sizeof buf,
                     ", \"guidance_expansions_p50\": %.0f, \"guidance_expansions_max\": %.0f, "
                     "\"guidance_map_queries_p50\": %.0f, \"guidance_map_queries_max\": %.0f, "
-                    "\"guidance_wavefronts\": %u, \"guidance_publish_periods_p50\": %.0f, "
-                    "\"guidance_publish_periods_max\": %.0f}",
+                    "\"guidance_searches\": %u, \"guidance_settle_periods_p50\": %.0f, "
+                    "\"guidance_settle_periods_max\": %.0f}",
                     quantile(guidance_expansions, 0.5), quantile(guidance_expansions, 1.0),
-                    quantile(guidance_queries, 0.5), quantile(guidance_queries, 1.0), wavefronts,
-                    quantile(publish_periods, 0.5), quantile(publish_periods, 1.0));
+                    quantile(guidance_queries, 0.5), quantile(guidance_queries, 1.0), searches,
+                    quantile(settle_periods, 0.5), quantile(settle_periods, 1.0));
       out = out.substr(0, out.size() - 1) + buf;
     }
     if (!replay_min.empty()) {
@@ -279,7 +279,7 @@ bool fly(Ring& map, Sensor& sensor, const std::vector<Box>& world, const Vec3& s
       out.add(t1 - t0, s.plan.nodes_evaluated, s.plan.map_queries + s.guard_queries, replay);
       if (config.guidance.enabled) out.add_guidance(s.guidance);
     }
-    if (config.guidance.enabled) out.note_publication(nav->guidance().wavefronts(), s.guidance.route_id, i);
+    if (config.guidance.enabled) out.note_search(nav->guidance().searches(), nav->guidance().settled(), i);
     hash.add(s.setpoint.position);
     hash.add(s.setpoint.velocity);
     hash.add(s.setpoint.yaw);
@@ -287,7 +287,7 @@ bool fly(Ring& map, Sensor& sensor, const std::vector<Box>& world, const Vec3& s
     for (const Vec3& n : s.plan.path) hash.add(n);
     p += (s.setpoint.position - p) * 0.35f;
     if (s.state == cella::MissionState::Arrived) {
-      out.wavefronts += nav->guidance().wavefronts();
+      out.searches += nav->guidance().searches();
       return true;
     }
   }
@@ -390,7 +390,7 @@ int main(int argc, char** argv) {
         if (cc.guidance.enabled) car_stats.add_guidance(s.guidance);
       }
       if (cc.guidance.enabled)
-        car_stats.note_publication(car->guidance().wavefronts(), s.guidance.route_id, i);
+        car_stats.note_search(car->guidance().searches(), car->guidance().settled(), i);
       hash.add(s.setpoint.speed);
       hash.add(s.setpoint.steer);
       hash.add(s.plan.mode);
@@ -399,7 +399,7 @@ int main(int argc, char** argv) {
       p += Vec3(dl * std::cos(theta), dl * std::sin(theta), 0.0f);
       theta += dl * std::tan(s.setpoint.steer) / cc.search.wheelbase;
       if (s.state == cella::MissionState::Arrived) {
-        car_stats.wavefronts += car->guidance().wavefronts();
+        car_stats.searches += car->guidance().searches();
         ++car_arrived;
         break;
       }

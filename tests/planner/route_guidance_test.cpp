@@ -73,8 +73,8 @@ Vec3 at_cell(int x, int y) {
 
 constexpr int kInf = 1 << 30;
 
-// Bellman-Ford over the window [x0, x0 + w) x [y0, y0 + h): 10 straight, 14 diagonal, +1 into an
-// unknown cell, no blocked cell, no corner cutting. Seeds: the goal's cell when it is inside,
+// Bellman-Ford over the window [x0, x0 + w) x [y0, y0 + h): 10 straight, 14 diagonal (an unknown
+// cell as a free one), no blocked cell, no corner cutting. Seeds: the goal's cell when it is inside,
 // else every unblocked border cell with its octile distance (10/14) to the goal's cell.
 std::vector<int> reference(const HandGrid& g, int x0, int y0, int w, int h, int gx, int gy) {
   std::vector<int> d(static_cast<std::size_t>(w * h), kInf);
@@ -102,7 +102,7 @@ std::vector<int> reference(const HandGrid& g, int x0, int y0, int w, int h, int 
             if ((dx == 0 && dy == 0) || !open(x + dx, y + dy)) continue;
             const bool diag = dx != 0 && dy != 0;
             if (diag && (!open(x + dx, y) || !open(x, y + dy))) continue;
-            const int c = d[idx(x, y)] + (diag ? 14 : 10) + (g.cell(x + dx, y + dy) == '?' ? 1 : 0);
+            const int c = d[idx(x, y)] + (diag ? 14 : 10);
             if (c < d[idx(x + dx, y + dy)]) {
               d[idx(x + dx, y + dy)] = c;
               changed = true;
@@ -124,7 +124,7 @@ struct SmallBudget : Small {
 struct Tiny : Small {
   static constexpr std::size_t cells_x = 16, cells_y = 16;
 };
-struct TinySlow : Tiny {  // a new route takes several periods to publish
+struct TinySlow : Tiny {  // a repair takes several periods
   static constexpr std::size_t expansions_per_step = 3;
 };
 struct FewQueries : Small {  // the refresh takes several periods round the vehicle
@@ -145,7 +145,7 @@ template <class G, class Map>
 int run_to_completion(G& g, const Map& map, const Vec3& p, int limit = 100000) {
   for (int i = 1; i <= limit; ++i) {
     (void)g.step(map, p);
-    if (g.route_complete()) return i;
+    if (g.settled()) return i;
   }
   return -1;
 }
@@ -171,25 +171,43 @@ void window_of(const G& g, int& x0, int& y0, int& w, int& h) {
   w = x1 - x0 + 1, h = y1 - y0 + 1;
 }
 
+// The route from `start` (the search's own descent: the move of least cost plus the
+// neighbour's cost) has the reference's cost at every cell, down to the goal's cell or a seeded
+// border cell: the vehicle's cell's cost is exact and its route is a shortest one. D* Lite
+// settles only what that needs, so cells off the route may still be unreached or stale.
 template <class G>
-void expect_matches_reference(const G& g, const HandGrid& map, int gx, int gy) {
+void expect_matches_reference(const G& g, const HandGrid& map, const Vec3& start, int gx, int gy) {
   int x0, y0, w, h;
   window_of(g, x0, y0, w, h);
   ASSERT_EQ(w, static_cast<int>(G::kCellsX));
   const std::vector<int> ref = reference(map, x0, y0, w, h, gx, gy);
-  int compared = 0;
-  for (int y = y0; y < y0 + h; ++y)
-    for (int x = x0; x < x0 + w; ++x) {
-      const int r = ref[static_cast<std::size_t>((y - y0) * w + (x - x0))];
-      const std::uint16_t c = g.route_cost(at_cell(x, y));
-      if (r == kInf) {
-        EXPECT_EQ(c, G::kInfinite) << x << "," << y;
-      } else {
-        EXPECT_EQ(static_cast<int>(c), r) << x << "," << y;
-        ++compared;
+  auto ref_at = [&](int x, int y) { return ref[static_cast<std::size_t>((y - y0) * w + (x - x0))]; };
+  auto in = [&](int x, int y) { return x >= x0 && y >= y0 && x < x0 + w && y < y0 + h; };
+  auto open = [&](int x, int y) { return in(x, y) && (map.cell(x, y) != '#' || (x == gx && y == gy)); };
+  int x = static_cast<int>(std::floor(start.x())), y = static_cast<int>(std::floor(start.y()));
+  for (int k = 0; k < w * h; ++k) {
+    const std::uint32_t c = g.route_cost(at_cell(x, y));
+    ASSERT_NE(c, G::kInfinite) << x << "," << y;
+    ASSERT_EQ(static_cast<int>(c), ref_at(x, y)) << x << "," << y << " after " << k << " cells";
+    if (x == gx && y == gy) return;
+    const bool border = x == x0 || y == y0 || x == x0 + w - 1 || y == y0 + h - 1;
+    const int ox = std::abs(x - gx), oy = std::abs(y - gy);
+    if (!in(gx, gy) && border && ref_at(x, y) == 10 * std::max(ox, oy) + 4 * std::min(ox, oy)) return;
+    int best = kInf, bx = x, by = y;
+    for (int dy = -1; dy <= 1; ++dy)
+      for (int dx = -1; dx <= 1; ++dx) {
+        if ((dx == 0 && dy == 0) || !open(x + dx, y + dy)) continue;
+        const bool diag = dx != 0 && dy != 0;
+        if (diag && (!open(x + dx, y) || !open(x, y + dy))) continue;
+        const std::uint32_t n = g.route_cost(at_cell(x + dx, y + dy));
+        if (n == G::kInfinite) continue;
+        const int v = static_cast<int>(n) + (diag ? 14 : 10);
+        if (v < best) best = v, bx = x + dx, by = y + dy;
       }
-    }
-  EXPECT_GT(compared, 0);
+    ASSERT_EQ(best, static_cast<int>(c)) << "the route's step from " << x << "," << y;
+    x = bx, y = by;
+  }
+  FAIL() << "the route does not end";
 }
 
 // Follows the sub-goals (the vehicle jumps to each target) until it is within one cell of the
@@ -226,7 +244,7 @@ TEST(RouteGuidance, RouteAroundAWallMatchesReference) {
   const Vec3 start = at_cell(4, 12), goal = at_cell(28, 12);
   ASSERT_EQ(g.set_goal(goal), GuidanceError::None);
   ASSERT_GT(run_to_completion(g, map, start), 0);
-  expect_matches_reference(g, map, 28, 12);
+  expect_matches_reference(g, map, start, 28, 12);
   // The first sub-goal leads toward the wall's open end (above y = 23), not into the wall.
   const cella::GuidanceStep s = g.step(map, start);
   EXPECT_TRUE(s.guided);
@@ -314,7 +332,7 @@ TEST(RouteGuidance, GoalOutsideTheWindowAimsAtItsBorder) {
   const Vec3 start = at_cell(5, 8), goal = at_cell(60, 4);
   ASSERT_NO_FATAL_FAILURE(route_over(g, map, start, goal));
   EXPECT_FALSE(g.in_grid(goal));
-  expect_matches_reference(g, map, 60, 4);
+  expect_matches_reference(g, map, start, 60, 4);
   const cella::GuidanceStep s = g.step(map, start);
   ASSERT_TRUE(s.guided);
   EXPECT_GT(s.target.y(), 13.0f);  // to the wall's end first
@@ -345,9 +363,8 @@ TEST(RouteGuidance, BudgetedExpansionsResumeToTheUnboundedRoute) {
   ASSERT_EQ(budgeted.set_goal(goal), GuidanceError::None);
   EXPECT_EQ(run_to_completion(full, map, start), 1);
   const int steps = run_to_completion(budgeted, map, start);
-  // 32 x 32 - 24 reachable cells (the rest of the window is the drawing's border): each is
-  // expanded once, 7 per step.
-  EXPECT_GE(steps, (32 * 32 - 24) / 7);
+  // The route round the wall's end takes many expansions, 7 per step.
+  EXPECT_GE(steps, 10);
   const cella::GuidanceStep a = full.step(map, start);
   const cella::GuidanceStep b = budgeted.step(map, start);
   EXPECT_LE(b.expansions, 7);
@@ -355,7 +372,7 @@ TEST(RouteGuidance, BudgetedExpansionsResumeToTheUnboundedRoute) {
   for (int y = -28; y < 60; ++y)
     for (int x = -28; x < 60; ++x)
       ASSERT_EQ(full.route_cost(at_cell(x, y)), budgeted.route_cost(at_cell(x, y)));
-  expect_matches_reference(budgeted, map, 28, 12);
+  expect_matches_reference(budgeted, map, start, 28, 12);
 }
 
 TEST(RouteGuidance, MapChangeRepairsTheRoute) {
@@ -363,8 +380,8 @@ TEST(RouteGuidance, MapChangeRepairsTheRoute) {
   static RouteGuidance<SmallBudget> g;
   const Vec3 start = at_cell(4, 12), goal = at_cell(28, 12);
   ASSERT_NO_FATAL_FAILURE(route_over(g, map, start, goal));
-  const std::uint32_t before = g.wavefronts();
-  const std::uint16_t old_cost = g.route_cost(start);
+  const std::uint32_t before = g.searches();
+  const std::uint32_t old_cost = g.route_cost(start);
   // The top end closes; a door opens low in the wall.
   for (int y = 24; y < 32; ++y) map.set(16, y, '#');
   map.set(16, 2, '.');
@@ -373,52 +390,51 @@ TEST(RouteGuidance, MapChangeRepairsTheRoute) {
   ASSERT_GT(steps, 0);
   // run_to_completion may stop at the old route's completion: step on until the repair lands.
   for (int i = 0; i < 5000 && g.route_cost(start) == old_cost; ++i) (void)g.step(map, start);
-  // Published as soon as the vehicle's cell is settled, and exact there already.
-  EXPECT_FALSE(g.route_complete());
+  // Exact at the vehicle's cell.
   {
     const std::vector<int> ref = reference(map, -28, -20, 64, 64, 28, 12);
     EXPECT_EQ(static_cast<int>(g.route_cost(start)),
               ref[static_cast<std::size_t>((12 + 20) * 64 + (4 + 28))]);
   }
   (void)run_to_completion(g, map, start);
-  EXPECT_GT(g.wavefronts(), before);
+  EXPECT_GT(g.searches(), before);
   EXPECT_NE(g.route_cost(start), old_cost);
-  expect_matches_reference(g, map, 28, 12);
+  expect_matches_reference(g, map, start, 28, 12);
   const cella::GuidanceStep s = g.step(map, start);
   ASSERT_TRUE(s.guided);
   EXPECT_LT(s.target.y(), start.y());  // down toward the new door
   EXPECT_GT(follow(g, map, start, goal), 0.0f);
 }
 
-TEST(RouteGuidance, CellBlockedOffTheRouteStartsNoWavefront) {
+TEST(RouteGuidance, CellBlockedOffTheRouteStartsNoSearch) {
   HandGrid map = wall_map();
   static RouteGuidance<Small> g;
   const Vec3 start = at_cell(4, 12), goal = at_cell(28, 12);
   ASSERT_NO_FATAL_FAILURE(route_over(g, map, start, goal));
-  const std::uint32_t before = g.wavefronts();
-  const std::uint16_t cost = g.route_cost(start);
+  const std::uint32_t before = g.searches();
+  const std::uint32_t cost = g.route_cost(start);
   const Vec3 target = g.step(map, start).target;
   map.set(4, 2, '#');  // below the vehicle; its route climbs to the wall's top end
   for (int i = 0; i < 20; ++i) (void)g.step(map, start);
   EXPECT_TRUE(g.blocked(at_cell(4, 2)));
-  EXPECT_EQ(g.wavefronts(), before);
+  EXPECT_EQ(g.searches(), before);
   EXPECT_EQ(g.route_cost(start), cost);
   EXPECT_EQ(g.step(map, start).target, target);
 }
 
-TEST(RouteGuidance, CellBlockedOnTheRouteStartsAWavefront) {
+TEST(RouteGuidance, CellBlockedOnTheRouteStartsARepair) {
   HandGrid map = wall_map();
   static RouteGuidance<Small> g;
   const Vec3 start = at_cell(4, 12), goal = at_cell(28, 12);
   ASSERT_NO_FATAL_FAILURE(route_over(g, map, start, goal));
-  const std::uint32_t before = g.wavefronts();
+  const std::uint32_t before = g.searches();
   // A bar across the climb from (4, 12) to the wall's top end: the way round is to its west.
   for (int x = 6; x < 16; ++x) map.set(x, 17, '#');
   int i = 0;
-  while (i < 20 && g.wavefronts() == before) (void)g.step(map, start), ++i;
-  EXPECT_GT(g.wavefronts(), before);
+  while (i < 20 && g.searches() == before) (void)g.step(map, start), ++i;
+  EXPECT_GT(g.searches(), before);
   ASSERT_GT(run_to_completion(g, map, start), 0);
-  expect_matches_reference(g, map, 28, 12);
+  expect_matches_reference(g, map, start, 28, 12);
   const float walked = follow(g, map, start, goal);
   EXPECT_GT(walked, 0.0f);
 }
@@ -431,56 +447,60 @@ HandGrid thick_wall_map() {
   return g;
 }
 
-TEST(RouteGuidance, CellFreedStartsAWavefrontOnlyWhereItShortensARoute) {
+TEST(RouteGuidance, CellFreedStartsARepairOnlyWhereItShortensARoute) {
   HandGrid map = thick_wall_map();
   static RouteGuidance<Small> g;
   const Vec3 start = at_cell(4, 12), goal = at_cell(28, 12);
   ASSERT_NO_FATAL_FAILURE(route_over(g, map, start, goal));
-  const std::uint32_t before = g.wavefronts();
+  const std::uint32_t before = g.searches();
   // Inside the wall: a free cell with no open neighbour shortens nothing.
   map.set(16, 5, '.');
   for (int i = 0; i < 20; ++i) (void)g.step(map, start);
   EXPECT_FALSE(g.blocked(at_cell(16, 5)));
-  EXPECT_EQ(g.wavefronts(), before);
-  expect_matches_reference(g, map, 28, 12);
+  EXPECT_EQ(g.searches(), before);
+  expect_matches_reference(g, map, start, 28, 12);
   // A door through the wall's middle shortens the vehicle's route.
   for (int x = 15; x < 18; ++x) map.set(x, 12, '.');
   int i = 0;
-  while (i < 20 && g.wavefronts() == before) (void)g.step(map, start), ++i;
-  EXPECT_GT(g.wavefronts(), before);
+  while (i < 20 && g.searches() == before) (void)g.step(map, start), ++i;
+  EXPECT_GT(g.searches(), before);
   ASSERT_GT(run_to_completion(g, map, start), 0);
-  expect_matches_reference(g, map, 28, 12);
+  expect_matches_reference(g, map, start, 28, 12);
   EXPECT_EQ(g.route_cost(start), 24 * 10);  // straight east through the door
 }
 
-// The vehicle's cell becomes a dead end of the published route (every cell of its way on is
-// blocked at once) while the new wavefront still builds (7 expansions a period): the vehicle
-// is led out by a neighbour, never sent to the goal through the cup, and never back and forth
-// between two cells; it arrives along the sub-goals.
-TEST(RouteGuidance, ADeadEndAtTheVehicleLeadsOutWhileTheRouteRebuilds) {
+// The vehicle's cell becomes a dead end of its route (every cell of its way on is blocked at
+// once) and the search repairs it at 3 expansions a period: until the vehicle's cell has a
+// route again the target is the goal and the vehicle waits (here); then it is led out of the
+// cup by its one free neighbour, never back and forth between two cells, and arrives along the
+// sub-goals.
+TEST(RouteGuidance, ADeadEndAtTheVehicleLeadsOutOnceTheSearchRepairsIt) {
   HandGrid map = wall_map();
   static RouteGuidance<TinySlow> g;
   Vec3 p = at_cell(8, 16);
   const Vec3 goal = at_cell(12, 10);
   ASSERT_NO_FATAL_FAILURE(route_over(g, map, p, goal));
-  const std::uint32_t old_route = g.step(map, p).route_id;
+  const cella::GuidanceStep before = g.step(map, p);
+  ASSERT_TRUE(before.guided);
   // A cup round (8, 16), open to the west only: the route led south-east.
   for (int x = 7; x <= 9; ++x) map.set(x, 15, '#');
   for (int y = 15; y <= 17; ++y) map.set(9, y, '#');
   map.set(8, 17, '#');
-  int led_out = 0, flips = 0;
+  int waited = 0, guided = 0, flips = 0;
   int previous_x = -1, previous_y = -1;
   int steps = 0;
   for (; steps < 200 && (p - goal).norm() >= 1.0f; ++steps) {
     const cella::GuidanceStep s = g.step(map, p);
-    if (s.route_id == old_route) {
-      // The cut route until the new one publishes: out of the cup by its one free neighbour
-      // first, then on along what is left of the route; never to the goal through the cup.
-      EXPECT_TRUE(s.guided) << "step " << steps;
-      if (led_out == 0) EXPECT_EQ(s.target, at_cell(7, 16));
-      ++led_out;
+    if (!s.guided) {
+      EXPECT_EQ(guided, 0) << "the route is lost again at step " << steps;
+      ++waited;
+      continue;
     }
-    if (!s.guided) continue;
+    if (guided++ == 0) {
+      EXPECT_LT(s.target.x(), 8.0f);  // west, out by the cup's one opening
+      EXPECT_NEAR(s.target.y(), 16.5f, 1.0f);
+      EXPECT_NE(s.route_id, before.route_id);  // the cost left rose: a new route
+    }
     ASSERT_NE(map.at(s.target), Occupancy::Occupied);
     const int x = static_cast<int>(std::floor(s.target.x())), y = static_cast<int>(std::floor(s.target.y()));
     if (x == previous_x && y == previous_y) ++flips;  // back to the cell it just left
@@ -488,7 +508,7 @@ TEST(RouteGuidance, ADeadEndAtTheVehicleLeadsOutWhileTheRouteRebuilds) {
     previous_y = static_cast<int>(std::floor(p.y()));
     p = s.target;
   }
-  EXPECT_GE(led_out, 2);
+  EXPECT_LT(waited, 40);  // the repair's periods at 3 expansions each
   EXPECT_LT((p - goal).norm(), 1.0f) << "after " << steps << " steps";
   EXPECT_EQ(flips, 0);
 }
@@ -518,13 +538,20 @@ TEST(RouteGuidance, AReconfiguredObjectRepeatsTheSameMission) {
   }
 }
 
-TEST(RouteGuidance, UnknownCellsAreOptimisticButDearerThanFree) {
+// D* Lite's free-space assumption: an unknown band costs as free space, and its cells becoming
+// known free start no search.
+TEST(RouteGuidance, UnknownCellsCostAsFreeOnes) {
   HandGrid map = blank(32, 32);
   for (int x = 6; x < 26; ++x) map.set(x, 12, '?');  // an unknown band
   static RouteGuidance<Small> g;
   ASSERT_NO_FATAL_FAILURE(route_over(g, map, at_cell(16, 4), at_cell(16, 20)));
-  expect_matches_reference(g, map, 16, 20);
-  EXPECT_EQ(g.route_cost(at_cell(16, 4)), 16 * 10 + 1);  // straight through, one unknown cell
+  expect_matches_reference(g, map, at_cell(16, 4), 16, 20);
+  EXPECT_EQ(g.route_cost(at_cell(16, 4)), 16u * 10u);  // straight through the band
+  const std::uint32_t rounds = g.searches();
+  for (int x = 6; x < 26; ++x) map.set(x, 12, '.');
+  for (int i = 0; i < 5; ++i) EXPECT_EQ(g.step(map, at_cell(16, 4)).expansions, 0);
+  EXPECT_EQ(g.searches(), rounds);
+  EXPECT_EQ(g.route_cost(at_cell(16, 4)), 16u * 10u);
 }
 
 TEST(RouteGuidance, BadInputIsAnErrorAndLeavesStateIntact) {
@@ -542,7 +569,7 @@ TEST(RouteGuidance, BadInputIsAnErrorAndLeavesStateIntact) {
   ASSERT_EQ(g.set_goal(goal), GuidanceError::None);
   ASSERT_GT(run_to_completion(g, map, start), 0);
   const cella::GuidanceStep before = g.step(map, start);
-  const std::uint16_t cost = g.route_cost(start);
+  const std::uint32_t cost = g.route_cost(start);
   const float nan = std::nanf("");
   EXPECT_EQ(g.set_goal(Vec3(nan, 1.0f, 0.0f)), GuidanceError::NotFinite);
   EXPECT_EQ(g.set_goal(Vec3(1.0f, INFINITY, 0.0f)), GuidanceError::NotFinite);

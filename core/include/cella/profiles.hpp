@@ -79,15 +79,13 @@ struct Tx2Uav {
     static constexpr std::size_t visit_slots = 8192;
     static constexpr std::size_t learn_slots = 8192;
   };
-  /// Route guidance: 128 x 128 cells (83 m at the default 0.65 m cell), three altitude levels,
-  /// 256 wavefront expansions per period while a wavefront builds (in bench_plan_step's
-  /// flights it publishes in 1 to 3 periods; with 96 bench_movingai arrives less often), 64
-  /// once it is published, and 64 refresh queries per period.
+  /// Route guidance: 256 x 256 cells (166 m at the default 0.65 m cell), three altitude levels,
+  /// at most 512 search expansions and 64 refresh queries per period (bench_movingai: 256
+  /// expansions leave a cut route stale for too many cells of travel on the large maps).
   struct GuidanceCapacity : RouteGuidanceCapacity {
-    static constexpr std::size_t cells_x = 128;
-    static constexpr std::size_t cells_y = 128;
-    static constexpr std::size_t expansions_per_step = 256;
-    static constexpr std::size_t published_expansions_per_step = 64;
+    static constexpr std::size_t cells_x = 256;
+    static constexpr std::size_t cells_y = 256;
+    static constexpr std::size_t expansions_per_step = 512;
     static constexpr std::size_t refresh_per_step = 64;
     static constexpr std::size_t max_levels = 3;
     static constexpr std::size_t max_lookahead = 16;
@@ -165,12 +163,11 @@ inline constexpr std::size_t kMcuStateBudgetBytes = std::size_t{112} * 1024u;
 static_assert(sizeof(McuUav::Map) + sizeof(McuUav::Navigator) <= kMcuStateBudgetBytes,
               "mcu_uav's map and navigator must fit the MCU's RAM budget");
 static_assert(McuUav::Search::kMaxNodesPerStep == 24, "mcu_uav's step budget bounds the planner");
-/// The TX2 profiles' route guidance: 11 bytes per cell, 128 x 128 cells, a ring of 4,096
-/// buckets (2 bytes and a bit each).
-inline constexpr std::size_t kTx2GuidanceBytes =
-    std::size_t{11} * 128u * 128u + std::size_t{4096} * 2u + 512u + 256u;
-static_assert(sizeof(Tx2Uav::Guidance) <= kTx2GuidanceBytes, "tx2_uav's route guidance is 185 KiB");
-static_assert(sizeof(Tx2Car::Guidance) <= kTx2GuidanceBytes, "tx2_car's route guidance is 185 KiB");
+/// The TX2 profiles' route guidance: 28 bytes per cell (16 of state, 12 of heap entry),
+/// 256 x 256 cells.
+inline constexpr std::size_t kTx2GuidanceBytes = std::size_t{28} * 256u * 256u + 256u;
+static_assert(sizeof(Tx2Uav::Guidance) <= kTx2GuidanceBytes, "tx2_uav's route guidance is 1.75 MiB");
+static_assert(sizeof(Tx2Car::Guidance) <= kTx2GuidanceBytes, "tx2_car's route guidance is 1.75 MiB");
 
 }  // namespace profile
 }  // namespace cella

@@ -1,7 +1,8 @@
-// Route guidance above Cell A*: a coarse 2-D grid around the vehicle (2.5-D for a UAV), a
-// budgeted wavefront (A* toward the vehicle) from the goal over it, and each period a sub-goal
-// for Cell A* on the route's descending cost. Cell A* plans toward the sub-goal (H and the line L use it) and
-// stays the one that keeps the body out of obstacles; the guidance only says which way round.
+// Route guidance above Cell A*: a coarse 2-D grid around the vehicle (2.5-D for a UAV), an
+// incremental search over it (D* Lite, from the goal toward the vehicle, resumed across periods
+// under a budget), and each period a sub-goal for Cell A* on the route's descending cost. Cell
+// A* plans toward the sub-goal (H and the line L use it) and stays the one that keeps the body
+// out of obstacles; the guidance only says which way round.
 //
 // Grid: Capacity::cells_x x cells_y cells of edge `cell` metres (run time), ring-buffered like
 // VoxelRing: a cell's key is floor(p / cell), its slot key & (cells - 1); the window recentres
@@ -18,45 +19,38 @@
 // vehicle_radius) is Occupied at all of them; it is free when one is known free, else unknown.
 // The quadrants (config `quadrants`, a UAV's) let a gap 2 * vehicle_radius + cell / 2 wide
 // through wherever it lies on the grid (a depth camera's noise narrows a doorway by a voxel or
-// two on each side). Unknown cells are
-// traversable at a cost slightly above free (optimism, as D* Lite's free-space assumption); blocked cells are
-// not. Diagonal moves need both side cells unblocked (no corner cutting).
+// two on each side). Unknown cells cost as free ones (D* Lite's free-space assumption), so only
+// a cell's blocking or unblocking changes the search; blocked cells are not crossed. Diagonal
+// moves need both side cells unblocked (no corner cutting).
 //
-// Route: a wavefront from the goal's cell (or, when the goal lies outside the window, from every
-// border cell, each seeded with its octile distance to the goal), in A* order toward the
-// vehicle's cell (cost + octile distance to it), expands at most
-// Capacity::expansions_per_step cells per period, reading the classes as they are when it
-// expands. It is published (used for sub-goals) once it has settled the vehicle's cell, and
-// goes on expanding in place until it has covered the window. A new wavefront starts only when
-// the published route may be wrong where the vehicle goes: the window recentred, a cell freed
-// that shortens a route (a neighbour dearer than a way through it), or the sub-goal's descent
-// finding the route cut ahead (a step dearer than its cells' costs say, or a local minimum
-// that is no seed: a cell blocked since the route was built). A cell blocked off the route
-// changes no cost on the way the vehicle goes and starts nothing; should the vehicle later
-// come there, the descent finds the cut. A new wavefront runs in the second buffer while the
-// published one stays in use, so the vehicle always follows the latest complete route and
-// every wavefront runs to its publication.
+// Route: D* Lite (Koenig and Likhachev 2002, the optimized version) with the goal's cell as its
+// root, or, when the goal lies outside the window, every border cell seeded with its octile
+// distance to the goal (the way beyond the window assumed straight). Each cell keeps its cost
+// to the goal (g) and its one-step lookahead (rhs); a cell blocked or unblocked, a cell that
+// enters the window and the border when the window moves update only their own lookahead, and
+// the search re-expands what that changes on the way to the vehicle's cell, in key order
+// (cost + octile distance to the vehicle + the key modifier of its moves). It expands at most
+// Capacity::expansions_per_step cells per period and resumes where it stopped, so a route cut
+// ahead is repaired in the periods that follow while the vehicle keeps the route as it is.
 //
-// Sub-goal: from the vehicle's cell the route descends (least-cost unblocked neighbour, strictly
-// lower) for at most `lookahead` cells; the sub-goal is the last of the leading cells whose
-// straight line from the vehicle's cell crosses no blocked cell (supercover line), or the goal
-// itself when the descent reaches its cell. The descent goes on to `lookahead` cells past the
-// sight line to check the route ahead (above). Until a route is published the goal is the target.
-// A vehicle's cell that the route's descent cannot leave (a local minimum that is no seed: its
-// way on was blocked since the route was built) takes the cost of its cheapest way out, its
-// least neighbour's plus the step (the LRTA* update), and starts a new wavefront: until that one
-// publishes, the vehicle is led out by that neighbour instead of being sent at the goal, and a
-// cell it has left this way is dearer, so it does not go back and forth.
+// Sub-goal: from the vehicle's cell the route descends (the move of least cost plus the
+// neighbour's cost) for at most `lookahead` cells; the sub-goal is the last of the leading cells
+// whose straight line from the vehicle's cell crosses no blocked cell (supercover line), or the
+// goal itself when the descent reaches its cell. Until the vehicle's cell has a route the goal
+// is the target. GuidanceStep::route_id changes when a search round that raised costs (the map
+// cut a route) settles, so the planner's progress watch restarts from the new cost; the vehicle
+// moving back along its route changes nothing, so a vehicle that makes no progress still
+// stalls and the planner's dead-end escape takes over.
 //
-// Memory: all in the object, 11 bytes per cell (class, two cost fields, the queued priority and
-// its bucket list's two links) plus the bucket ring (2 bytes and a bit per bucket, a power of
-// two above twice the window's octile diameter: 4,096 buckets for 128 x 128 cells). No heap,
-// no exceptions, no libm transcendentals.
+// Memory: all in the object: per cell its state (the two costs, its heap position, its class:
+// 12 bytes with 16-bit slot indices, up to 65,534 cells, 16 above) and a heap entry (its key
+// and slot: 10 or 12 bytes). No heap allocation, no exceptions, no libm transcendentals.
 #pragma once
 
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
+#include <type_traits>
 
 #include "cella/geometry.hpp"
 #include "cella/map_query.hpp"
@@ -69,11 +63,8 @@ struct RouteGuidanceCapacity {
   /// Cells per axis (powers of two; cells_x * cells_y <= 65,535).
   static constexpr std::size_t cells_x = 64;
   static constexpr std::size_t cells_y = 64;
-  /// Wavefront expansions per period (each relaxes 8 neighbours): the bound of a period's search.
+  /// Search expansions per period (each updates up to 9 cells): the bound of a period's search.
   static constexpr std::size_t expansions_per_step = 256;
-  /// Expansions per period once the wavefront is published (covering the rest of the window,
-  /// which the vehicle needs only when it leaves the route); expansions_per_step when larger.
-  static constexpr std::size_t published_expansions_per_step = 256;
   /// Map queries (map.around) per period to refresh the cells near the vehicle.
   static constexpr std::size_t refresh_per_step = 128;
   /// Altitude levels of the flight band at most (2.5-D for a UAV; 1 for a car). 1..3.
@@ -108,11 +99,11 @@ enum class GuidanceError : std::uint8_t {
 /// What one RouteGuidance::step() did.
 struct GuidanceStep {
   Vec3 target = Vec3::Zero();  ///< where Cell A* should head this period
-  bool guided = false;         ///< target is a sub-goal of a published route (else the goal)
-  /// m, the published route's cost from the vehicle's cell to the goal; -1 without a route here
+  bool guided = false;         ///< target is a sub-goal of the route (else the goal)
+  /// m, the route's cost from the vehicle's cell to the goal; -1 without a route here
   float route_left = -1.0f;
-  std::uint32_t route_id = 0;     ///< which published route (each wavefront's is new)
-  std::uint16_t expansions = 0;   ///< wavefront expansions made
+  std::uint32_t route_id = 0;     ///< which route (new each time the map cuts it and it is repaired)
+  std::uint16_t expansions = 0;   ///< search expansions made
   std::uint16_t map_queries = 0;  ///< map.around queries made refreshing cells
   GuidanceError error = GuidanceError::None;
 };
@@ -124,19 +115,15 @@ class RouteGuidance {
   static constexpr std::size_t kCells = NX * NY;
   static_assert(NX >= 4 && NY >= 4 && (NX & (NX - 1)) == 0 && (NY & (NY - 1)) == 0,
                 "cells_x and cells_y must be powers of two >= 4");
-  static_assert(kCells <= 65535u, "cell indices are 16-bit");
+  static_assert(kCells <= (std::size_t{1} << 28), "at most 2^28 cells");
   static_assert(Capacity::expansions_per_step >= 1 && Capacity::expansions_per_step <= 65535u,
                 "expansions_per_step must be 1..65535");
-  static_assert(Capacity::published_expansions_per_step >= 1, "published_expansions_per_step must be >= 1");
-  // A published wavefront's budget (never above a building one's).
-  static constexpr std::size_t kPublishedBudget =
-      Capacity::published_expansions_per_step < Capacity::expansions_per_step
-          ? Capacity::published_expansions_per_step
-          : Capacity::expansions_per_step;
   static_assert(Capacity::refresh_per_step >= 1 && Capacity::refresh_per_step <= 65535u,
                 "refresh_per_step must be 1..65535");
   static_assert(Capacity::max_levels >= 1 && Capacity::max_levels <= 3, "max_levels must be 1..3");
   static_assert(Capacity::max_lookahead >= 1 && Capacity::max_lookahead <= 255, "max_lookahead 1..255");
+  // A slot index: 16 bits while every slot and the "none" mark fit, else 32.
+  using Index = std::conditional_t<(kCells < 0xFFFFu), std::uint16_t, std::uint32_t>;
 
  public:
   static constexpr bool kEnabled = true;
@@ -144,9 +131,10 @@ class RouteGuidance {
   static constexpr std::size_t kCellsY = NY;
   static constexpr std::size_t kExpansionsPerStep = Capacity::expansions_per_step;
   static constexpr std::size_t kRefreshPerStep = Capacity::refresh_per_step;
-  /// The cost of a step to a free neighbour (straight, diagonal) and to an unknown one.
-  static constexpr std::uint16_t kStraight = 10, kDiagonal = 14, kUnknownExtra = 1;
-  static constexpr std::uint16_t kInfinite = 0xFFFFu;
+  /// The cost of a step to a neighbour (straight, diagonal), known free or unknown alike.
+  static constexpr std::uint32_t kStraight = 10, kDiagonal = 14;
+  /// No route (a cost field's "unreached").
+  static constexpr std::uint32_t kInfinite = 0xFFFFFFFFu;
 
   /// Whether configure() would take `c`. O(1).
   [[nodiscard]] static bool valid(const RouteGuidanceConfig& c) {
@@ -166,21 +154,21 @@ class RouteGuidance {
     have_window_ = false;
     have_goal_ = false;
     cursor_ = 0;  // the refresh starts where a new object's does: the same inputs, the same periods
-    for (std::size_t i = 0; i < kCells; ++i) cls_[i] = kUnknownClass;
-    drop_routes();
+    for (std::size_t i = 0; i < kCells; ++i) cells_[i].cls = kUnknownClass;
+    forget_route();
     return GuidanceError::None;
   }
 
-  /// A new goal (ENU; its z is the flight band's reference altitude): the routes are dropped
-  /// and a wavefront starts from it at the next step; the grid's classes stay. NaN/Inf: an
-  /// error, nothing changes. Cost: O(cells) (the wavefront's buffers are cleared).
+  /// A new goal (ENU; its z is the flight band's reference altitude): the route is forgotten
+  /// and the search starts from the goal at the next step; the grid's classes stay. NaN/Inf: an
+  /// error, nothing changes. Cost: O(cells) (the cost fields and the queue are cleared).
   GuidanceError set_goal(const Vec3& goal) {
     if (!all_finite(goal)) return GuidanceError::NotFinite;
     goal_ = goal;
     goal_kx_ = key(goal.x());
     goal_ky_ = key(goal.y());
     have_goal_ = true;
-    drop_routes();
+    forget_route();
     return GuidanceError::None;
   }
 
@@ -189,14 +177,14 @@ class RouteGuidance {
 
   /// One period from the vehicle at `position`, reading `map` only through the query concept
   /// (map_query.hpp). Cost: the window's recentring when the vehicle nears its edge (O(cells)
-  /// at most, resetting the cells that enter), a new wavefront when the route may be wrong
-  /// (O(cells) to clear its cost buffer, O(cells queued) the queue, O(cells_x + cells_y) to
-  /// seed the border), at most refresh_per_step map.around queries (a freed cell's shortcut
-  /// test: 8 neighbours and 4 diagonals), at most expansions_per_step wavefront expansions (8
-  /// neighbours, O(1) queue work each and a scan of at most kBuckets / 64 words per pop), and
-  /// the sub-goal: the vehicle's cell's repair (8 neighbours), at most lookahead descent steps
-  /// of 8 neighbours, each with a coarse line check of O(lookahead) cells until one fails. No
-  /// heap, never blocks. NaN/Inf position or no goal: an error value, nothing changes.
+  /// to find the cells that enter, O(cells_x + cells_y) cell updates at its edges), the goal's
+  /// seeding after set_goal() (O(cells_x + cells_y) cell updates), at most refresh_per_step
+  /// map.around queries (a cell blocked or unblocked: 9 cell updates), at most
+  /// expansions_per_step search expansions (each up to 9 cell updates), and the sub-goal (at
+  /// most lookahead descent steps of 8 neighbours, each with a coarse line check of
+  /// O(lookahead) cells until one fails). A cell update reads 8 neighbours and moves one queue
+  /// entry (O(log cells)). No heap, never blocks. NaN/Inf position or no goal: an error value,
+  /// nothing changes.
   template <class Map>
   GuidanceStep step(const Map& map, const Vec3& position) {
     GuidanceStep out;
@@ -212,36 +200,39 @@ class RouteGuidance {
     }
     out.target = goal_;
     if (!cfg_.enabled) return out;
+    note_move(position);  // first: every key computed this period measures from this cell
     follow(position);
+    if (!seeded_) seed_goal();
     refresh(map, position, out);
-    if (!building_ && stale_ && published_) start_wavefront(position);
-    if (!building_ && !published_) start_wavefront(position);
-    expand(position, out);
-    if (published_) choose_target(position, out);
+    pick_start(position);
+    search(out);
+    choose_target(position, out);
     return out;
   }
 
   // --- Introspection (O(1) unless stated) ---
   [[nodiscard]] const RouteGuidanceConfig& config() const { return cfg_; }
-  /// A route is published: sub-goals come from it.
-  [[nodiscard]] bool route_ready() const { return published_; }
-  /// The published route has covered the whole window (its wavefront is empty).
-  [[nodiscard]] bool route_complete() const { return published_ && front_complete_; }
-  /// Wavefronts started since set_goal().
-  [[nodiscard]] std::uint32_t wavefronts() const { return wavefronts_; }
+  /// The vehicle's cell has a route to the goal: sub-goals come from it.
+  [[nodiscard]] bool route_ready() const { return have_start_ && cells_[start_].g != kInfinite; }
+  /// The search has settled the vehicle's cell: its cost is exact on the map as last refreshed
+  /// (nothing queued could lower or raise it). O(1).
+  [[nodiscard]] bool settled() const { return have_start_ && !start_unsettled(); }
+  /// Rounds of the search since set_goal(): the first, and one each time a map change or a move
+  /// leaves the vehicle's cell unsettled and the search resumes.
+  [[nodiscard]] std::uint32_t searches() const { return searches_; }
   /// Whether the cell holding p is in the window.
   [[nodiscard]] bool in_grid(const Vec3& p) const {
     return have_window_ && all_finite(p) && inside(key(p.x()), key(p.y()));
   }
-  /// The published route's cost from the cell holding p to the goal (in tenths of a cell;
-  /// kInfinite when not reached, outside the window or no route).
-  [[nodiscard]] std::uint16_t route_cost(const Vec3& p) const {
-    if (!published_ || !in_grid(p)) return kInfinite;
-    return dist_[front_][slot(key(p.x()), key(p.y()))];
+  /// The route's cost from the cell holding p to the goal, in tenths of a cell: exact where the
+  /// search settled it (kInfinite when not reached, outside the window or no goal).
+  [[nodiscard]] std::uint32_t route_cost(const Vec3& p) const {
+    if (!have_goal_ || !in_grid(p)) return kInfinite;
+    return cells_[slot(key(p.x()), key(p.y()))].g;
   }
   /// The cell holding p is blocked (false outside the window).
   [[nodiscard]] bool blocked(const Vec3& p) const {
-    return in_grid(p) && (cls_[slot(key(p.x()), key(p.y()))] & kClassMask) == kBlockedClass;
+    return in_grid(p) && (cells_[slot(key(p.x()), key(p.y()))].cls & kClassMask) == kBlockedClass;
   }
   /// The centre of the cell holding p (z as given). O(1).
   [[nodiscard]] Vec3 cell_centre(const Vec3& p) const {
@@ -252,20 +243,10 @@ class RouteGuidance {
  private:
   static constexpr std::uint8_t kFreeClass = 0, kUnknownClass = 1, kBlockedClass = 2, kClassMask = 3;
   static constexpr std::size_t kSamples = 6;  // map queries per cell and level at most (level_class)
-  static constexpr std::uint16_t kNone = 0xFFFFu;
-  static constexpr std::uint16_t kNotQueued = 0xFFFFu;
-  static constexpr std::uint16_t kMaxCost = 60000u;
-  // The bucket ring's size: a power of two above twice the window's octile diameter plus the
-  // largest step of priority (see the queue below).
-  static constexpr std::size_t ring_size(std::size_t span) {
-    return span <= 1 ? 1 : 2 * ring_size((span + 1) / 2);
-  }
-  static constexpr std::size_t kOctileDiameter =
-      std::size_t{kStraight} * ((NX > NY ? NX : NY) - 1u) +
-      std::size_t{kDiagonal - kStraight} * ((NX < NY ? NX : NY) - 1u);
-  static constexpr std::size_t kBuckets = ring_size(std::size_t{2} * kOctileDiameter + 64u);
-  static constexpr std::size_t kBucketWords = kBuckets / 64u;
-  static_assert(kMaxCost + kBuckets / 2u < kNotQueued, "a priority must fit 16 bits below kNotQueued");
+  static constexpr Index kNone = static_cast<Index>(~Index{0});
+  // Costs saturate here (a goal 10^8 cells away still orders correctly beside the window).
+  static constexpr std::uint32_t kMaxCost = 1u << 30;
+  static constexpr std::uint64_t kNoKey = ~std::uint64_t{0};
   static constexpr std::int32_t kMaskX = static_cast<std::int32_t>(NX - 1);
   static constexpr std::int32_t kMaskY = static_cast<std::int32_t>(NY - 1);
 
@@ -278,6 +259,10 @@ class RouteGuidance {
   [[nodiscard]] bool inside(std::int32_t kx, std::int32_t ky) const {
     return kx >= ox_ && kx < ox_ + static_cast<std::int32_t>(NX) && ky >= oy_ &&
            ky < oy_ + static_cast<std::int32_t>(NY);
+  }
+  [[nodiscard]] bool on_border(std::int32_t kx, std::int32_t ky) const {
+    return kx == ox_ || ky == oy_ || kx == ox_ + static_cast<std::int32_t>(NX) - 1 ||
+           ky == oy_ + static_cast<std::int32_t>(NY) - 1;
   }
   [[nodiscard]] static std::size_t slot(std::int32_t kx, std::int32_t ky) {
     return static_cast<std::size_t>(kx & kMaskX) + NX * static_cast<std::size_t>(ky & kMaskY);
@@ -297,54 +282,295 @@ class RouteGuidance {
                 level_z(level));
   }
   [[nodiscard]] std::uint8_t cls(std::int32_t kx, std::int32_t ky) const {
-    return static_cast<std::uint8_t>(cls_[slot(kx, ky)] & kClassMask);
+    return static_cast<std::uint8_t>(cells_[slot(kx, ky)].cls & kClassMask);
   }
+  [[nodiscard]] bool is_goal(std::int32_t kx, std::int32_t ky) const {
+    return kx == goal_kx_ && ky == goal_ky_;
+  }
+  // A cell the route may hold: in the window and not blocked (the goal's cell always: the
+  // planner decides whether the body reaches it).
   [[nodiscard]] bool open(std::int32_t kx, std::int32_t ky) const {
-    return inside(kx, ky) && cls(kx, ky) != kBlockedClass;
+    return inside(kx, ky) && (cls(kx, ky) != kBlockedClass || is_goal(kx, ky));
+  }
+  static std::uint32_t add(std::uint32_t a, std::uint32_t b) {
+    if (a == kInfinite || b == kInfinite) return kInfinite;
+    const std::uint32_t c = a + b;
+    return c > kMaxCost ? kMaxCost : c;
+  }
+  // The cost of the move from the open cell (kx, ky) to its neighbour (kx + dx, ky + dy):
+  // 10 straight, 14 diagonal; kInfinite into a closed cell or across a closed corner (no corner
+  // cutting). O(1).
+  [[nodiscard]] std::uint32_t move_cost(std::int32_t kx, std::int32_t ky, int dx, int dy) const {
+    const std::int32_t nx = kx + dx, ny = ky + dy;
+    if (!open(nx, ny)) return kInfinite;
+    const bool diagonal = dx != 0 && dy != 0;
+    if (diagonal && (!open(kx + dx, ky) || !open(kx, ky + dy))) return kInfinite;
+    return diagonal ? kDiagonal : kStraight;
   }
 
-  void drop_routes() {
-    published_ = false;
-    building_ = false;
-    stale_ = false;
-    front_complete_ = false;
-    wavefronts_ = 0;
+  // Octile cost between two keys, saturated at kMaxCost.
+  static std::uint32_t octile(std::int32_t ax, std::int32_t ay, std::int32_t bx, std::int32_t by) {
+    // Keys differ by at most 2e9 (key() clamps to +-1e9): 32 bits unsigned, the sum 64.
+    const std::uint32_t dx = ax > bx ? static_cast<std::uint32_t>(ax) - static_cast<std::uint32_t>(bx)
+                                     : static_cast<std::uint32_t>(bx) - static_cast<std::uint32_t>(ax);
+    const std::uint32_t dy = ay > by ? static_cast<std::uint32_t>(ay) - static_cast<std::uint32_t>(by)
+                                     : static_cast<std::uint32_t>(by) - static_cast<std::uint32_t>(ay);
+    const std::uint64_t lo = dx < dy ? dx : dy, hi = dx < dy ? dy : dx;
+    const std::uint64_t c = kStraight * hi + (kDiagonal - kStraight) * lo;
+    return static_cast<std::uint32_t>(c > kMaxCost ? kMaxCost : c);
+  }
+
+  // The cost of ending the route at the open cell (kx, ky): 0 at the goal's cell; with the goal
+  // outside the window, a border cell's octile distance to it (the route beyond the window is
+  // assumed straight); else none.
+  [[nodiscard]] std::uint32_t seed_cost(std::int32_t kx, std::int32_t ky) const {
+    if (inside(goal_kx_, goal_ky_)) return is_goal(kx, ky) ? 0u : kInfinite;
+    return on_border(kx, ky) ? octile(kx, ky, goal_kx_, goal_ky_) : kInfinite;
+  }
+
+  // The one-step lookahead of the cell (D* Lite's rhs): its seed or its best move plus the
+  // neighbour's cost. O(1), 8 neighbours.
+  [[nodiscard]] std::uint32_t lookahead_cost(std::int32_t kx, std::int32_t ky) const {
+    if (!open(kx, ky)) return kInfinite;
+    std::uint32_t best = seed_cost(kx, ky);
+    for (int dy = -1; dy <= 1; ++dy)
+      for (int dx = -1; dx <= 1; ++dx) {
+        if (dx == 0 && dy == 0) continue;
+        const std::uint32_t c = move_cost(kx, ky, dx, dy);
+        if (c == kInfinite) continue;
+        const std::uint32_t via = add(c, cells_[slot(kx + dx, ky + dy)].g);
+        if (via < best) best = via;
+      }
+    return best;
+  }
+
+  void forget_route() {
     for (std::size_t i = 0; i < kCells; ++i) {
-      dist_[0][i] = kInfinite;
-      dist_[1][i] = kInfinite;
+      cells_[i].g = kInfinite;
+      cells_[i].rhs = kInfinite;
+      cells_[i].pos = kNone;
     }
-    reset_queue();
+    queued_ = 0;
+    km_ = 0;
+    have_last_ = false;
+    have_start_ = false;
+    seeded_ = false;
+    searching_ = false;
+    searches_ = 0;
+    route_id_ = 0;
+    raised_ = false;
+  }
+
+  // --- The search: D* Lite (Koenig and Likhachev, the optimized version) from the goal toward
+  // the vehicle's cell, over the cells' move costs. g_ is a cell's cost to the goal as last
+  // settled, rhs_ its one-step lookahead; a cell whose two differ is queued by the key
+  // [min(g, rhs) + octile(cell, last) + km, min(g, rhs)] (last: the vehicle's cell when km was
+  // last raised, by the octile distance of each move, so queued keys stay lower bounds).
+
+  [[nodiscard]] std::uint64_t key_of_cell(std::size_t s, std::int32_t kx, std::int32_t ky) const {
+    const std::uint32_t m = cells_[s].g < cells_[s].rhs ? cells_[s].g : cells_[s].rhs;
+    if (m == kInfinite) return kNoKey;
+    std::uint64_t k1 = std::uint64_t{m} + octile(kx, ky, last_kx_, last_ky_) + km_;
+    if (k1 > 0xFFFFFFFEu) k1 = 0xFFFFFFFEu;
+    return (k1 << 32) | m;
+  }
+
+  // Brings the cell's rhs up to date and queues it when inconsistent. O(1) + O(log cells).
+  void update_cell(std::int32_t kx, std::int32_t ky) {
+    if (!inside(kx, ky)) return;
+    const std::size_t s = slot(kx, ky);
+    cells_[s].rhs = lookahead_cost(kx, ky);
+    requeue(s, kx, ky);
+  }
+  void requeue(std::size_t s, std::int32_t kx, std::int32_t ky) {
+    if (cells_[s].g != cells_[s].rhs) {
+      heap_set(s, key_of_cell(s, kx, ky));
+    } else if (cells_[s].pos != kNone) {
+      heap_remove(s);
+    }
+  }
+  // The cell and its 8 neighbours (a change of its class changes the moves into it, and the
+  // diagonals past it).
+  void update_around(std::int32_t kx, std::int32_t ky) {
+    for (int dy = -1; dy <= 1; ++dy)
+      for (int dx = -1; dx <= 1; ++dx) update_cell(kx + dx, ky + dy);
+  }
+
+  // The vehicle's cell is not settled: something queued keys below it, or it is inconsistent.
+  [[nodiscard]] bool start_unsettled() const {
+    if (cells_[start_].g != cells_[start_].rhs) return true;
+    if (queued_ == 0) return false;
+    std::int32_t kx = 0, ky = 0;
+    key_of(start_, kx, ky);
+    return heap_key_[0] < key_of_cell(start_, kx, ky);
+  }
+
+  // Up to expansions_per_step expansions, until the vehicle's cell is settled.
+  void search(GuidanceStep& out) {
+    if (!have_start_) return;
+    std::size_t n = 0;
+    bool was_settled = !searching_;
+    while (n < Capacity::expansions_per_step && queued_ > 0 && start_unsettled()) {
+      if (was_settled) {
+        ++searches_;
+        was_settled = false;
+      }
+      searching_ = true;
+      ++n;
+      const std::size_t u = heap_slot_[0];
+      const std::uint64_t old_key = heap_key_[0];
+      std::int32_t kx = 0, ky = 0;
+      key_of(u, kx, ky);
+      const std::uint64_t new_key = key_of_cell(u, kx, ky);
+      if (old_key < new_key) {
+        heap_set(u, new_key);
+      } else if (cells_[u].g > cells_[u].rhs) {  // overconsistent: settle it and offer it to its neighbours
+        cells_[u].g = cells_[u].rhs;
+        heap_remove(u);
+        for (int dy = -1; dy <= 1; ++dy)
+          for (int dx = -1; dx <= 1; ++dx) {
+            const std::int32_t px = kx + dx, py = ky + dy;
+            if ((dx == 0 && dy == 0) || !open(px, py)) continue;
+            const std::size_t p = slot(px, py);
+            const std::uint32_t via = add(move_cost(px, py, -dx, -dy), cells_[u].g);
+            if (via < cells_[p].rhs) {
+              cells_[p].rhs = via;
+              requeue(p, px, py);
+            }
+          }
+      } else {  // underconsistent: raise it, and every neighbour that went through it looks again
+        raised_ = true;
+        const std::uint32_t old_g = cells_[u].g;
+        cells_[u].g = kInfinite;
+        for (int dy = -1; dy <= 1; ++dy)
+          for (int dx = -1; dx <= 1; ++dx) {
+            const std::int32_t px = kx + dx, py = ky + dy;
+            if (!inside(px, py)) continue;
+            const std::size_t p = slot(px, py);
+            if ((dx == 0 && dy == 0) ||
+                (open(px, py) && cells_[p].rhs == add(move_cost(px, py, -dx, -dy), old_g)))
+              cells_[p].rhs = lookahead_cost(px, py);
+            requeue(p, px, py);
+          }
+      }
+    }
+    if (!start_unsettled()) {
+      searching_ = false;
+      // A round that raised costs settled: the map cut a route near the vehicle's, so the
+      // route is a new one (the planner's progress watch restarts from its cost).
+      if (raised_) ++route_id_;
+      raised_ = false;
+    }
+    out.expansions = static_cast<std::uint16_t>(n);
+  }
+
+  // The goal's cell, or with the goal outside the window every border cell, takes its seed.
+  // O(cells_x + cells_y) cell updates.
+  void seed_goal() {
+    seeded_ = true;
+    if (inside(goal_kx_, goal_ky_)) {
+      update_cell(goal_kx_, goal_ky_);
+      return;
+    }
+    update_border(ox_, oy_);
+  }
+  // Every cell of the window's border ring with origin (bx, by) that lies in the current window.
+  void update_border(std::int32_t bx, std::int32_t by) {
+    const auto w = static_cast<std::int32_t>(NX), h = static_cast<std::int32_t>(NY);
+    for (std::int32_t i = 0; i < w; ++i) {
+      update_cell(bx + i, by);
+      update_cell(bx + i, by + h - 1);
+    }
+    for (std::int32_t j = 1; j < h - 1; ++j) {
+      update_cell(bx, by + j);
+      update_cell(bx + w - 1, by + j);
+    }
+  }
+
+  // The vehicle's move: km grows by its octile distance, so the queued keys stay lower bounds
+  // of their keys from the new cell. O(1).
+  void note_move(const Vec3& p) {
+    const std::int32_t vx = key(p.x()), vy = key(p.y());
+    if (!have_last_) {
+      last_kx_ = vx, last_ky_ = vy;
+      have_last_ = true;
+    } else if (vx != last_kx_ || vy != last_ky_) {
+      km_ += octile(last_kx_, last_ky_, vx, vy);
+      last_kx_ = vx, last_ky_ = vy;
+    }
+  }
+  // The cell the search settles: the vehicle's, or when that is closed its open neighbour of
+  // least cost. O(1).
+  void pick_start(const Vec3& p) {
+    const std::int32_t vx = key(p.x()), vy = key(p.y());
+    have_start_ = false;
+    if (!inside(vx, vy)) return;
+    if (open(vx, vy)) {
+      start_ = slot(vx, vy);
+      have_start_ = true;
+      return;
+    }
+    std::uint32_t best = kInfinite;
+    for (int dy = -1; dy <= 1; ++dy)
+      for (int dx = -1; dx <= 1; ++dx) {
+        const std::int32_t nx = vx + dx, ny = vy + dy;
+        if ((dx == 0 && dy == 0) || !open(nx, ny)) continue;
+        const std::size_t s = slot(nx, ny);
+        if (!have_start_ || cells_[s].g < best) {
+          best = cells_[s].g;
+          start_ = s;
+          have_start_ = true;
+        }
+      }
   }
 
   // Keeps the vehicle away from the window's edges: recentres by whole cells, resetting the
-  // cells that enter (unknown, unreached in both fields).
+  // cells that enter (unknown, no cost), and updates the cells whose lookahead the move
+  // changes: the entering cells beside the kept ones, the new border (its seeds, and the kept
+  // cells that lost neighbours) and the old border's kept cells (their seeds are gone).
   void follow(const Vec3& p) {
     const std::int32_t kx = key(p.x()), ky = key(p.y());
-    const auto qx = static_cast<std::int32_t>(NX / 4), qy = static_cast<std::int32_t>(NY / 4);
-    if (have_window_ && kx >= ox_ + qx && kx < ox_ + static_cast<std::int32_t>(NX) - qx && ky >= oy_ + qy &&
-        ky < oy_ + static_cast<std::int32_t>(NY) - qy)
-      return;
-    const std::int32_t nox = kx - static_cast<std::int32_t>(NX / 2),
-                       noy = ky - static_cast<std::int32_t>(NY / 2);
+    const auto w = static_cast<std::int32_t>(NX), h = static_cast<std::int32_t>(NY);
+    const std::int32_t qx = w / 4, qy = h / 4;
+    if (have_window_ && kx >= ox_ + qx && kx < ox_ + w - qx && ky >= oy_ + qy && ky < oy_ + h - qy) return;
+    const std::int32_t nox = kx - w / 2, noy = ky - h / 2;
+    const std::int32_t old_ox = ox_, old_oy = oy_;
+    const bool had_window = have_window_;
     for (std::size_t s = 0; s < kCells; ++s) {
       const auto sx = static_cast<std::int32_t>(s % NX), sy = static_cast<std::int32_t>(s / NX);
       const std::int32_t nkx = nox + ((sx - nox) & kMaskX), nky = noy + ((sy - noy) & kMaskY);
       std::int32_t okx = 0, oky = 0;
       key_of(s, okx, oky);
       if (have_window_ && okx == nkx && oky == nky) continue;  // the same cell stays
-      cls_[s] = kUnknownClass;
-      dist_[0][s] = kInfinite;
-      dist_[1][s] = kInfinite;
+      if (cells_[s].pos != kNone) heap_remove(s);
+      cells_[s].cls = kUnknownClass;
+      cells_[s].g = kInfinite;
+      cells_[s].rhs = kInfinite;
     }
     ox_ = nox;
     oy_ = noy;
     have_window_ = true;
-    building_ = false;  // the wavefront's seeds changed: start again (the published field stays)
-    clear_queue();
-    stale_ = true;
+    if (!had_window || !seeded_) return;  // seed_goal() seeds the new window
+    // The kept rectangle [x0, x1) x [y0, y1), and the ring of cells just outside it.
+    const std::int32_t x0 = old_ox > nox ? old_ox : nox, y0 = old_oy > noy ? old_oy : noy;
+    const std::int32_t x1 = (old_ox < nox ? old_ox : nox) + w, y1 = (old_oy < noy ? old_oy : noy) + h;
+    if (x0 < x1 && y0 < y1) {
+      for (std::int32_t x = x0 - 1; x <= x1; ++x) {
+        update_cell(x, y0 - 1);
+        update_cell(x, y1);
+      }
+      for (std::int32_t y = y0; y < y1; ++y) {
+        update_cell(x0 - 1, y);
+        update_cell(x1, y);
+      }
+      update_border(old_ox, old_oy);
+    }
+    update_border(ox_, oy_);
+    if (inside(goal_kx_, goal_ky_)) update_cell(goal_kx_, goal_ky_);
   }
 
-  // Refreshes up to refresh_per_step queries' worth of the cells near the vehicle, round robin.
+  // Refreshes up to refresh_per_step queries' worth of the cells near the vehicle, round robin;
+  // a cell blocked or unblocked updates the search around it.
   template <class Map>
   void refresh(const Map& map, const Vec3& p, GuidanceStep& out) {
     const auto r = static_cast<std::int32_t>(std::ceil(cfg_.refresh_radius * inv_cell_));
@@ -376,13 +602,10 @@ class RouteGuidance {
         }
       }
       const std::size_t s = slot(kx, ky);
-      const std::uint8_t before = static_cast<std::uint8_t>(cls_[s] & kClassMask);
-      cls_[s] = static_cast<std::uint8_t>(best | (best_level << 2));
-      // A cell freed that shortens a route (shortcut()): a new wavefront. A cell blocked matters only
-      // where it cuts the route ahead (choose_target()) or the wavefront still to come.
-      if (before == kBlockedClass && best != kBlockedClass &&
-          (shortcut(front_, kx, ky) || (building_ && shortcut(back_, kx, ky))))
-        stale_ = true;
+      const auto before = static_cast<std::uint8_t>(cells_[s].cls & kClassMask);
+      cells_[s].cls = static_cast<std::uint8_t>(best | (best_level << 2));
+      // Only blocking or unblocking changes a move's cost (unknown costs as free).
+      if (seeded_ && (before == kBlockedClass) != (best == kBlockedClass)) update_around(kx, ky);
     }
     out.map_queries = static_cast<std::uint16_t>(queries);
   }
@@ -416,253 +639,52 @@ class RouteGuidance {
     return best;
   }
 
-  // Whether the freed cell (kx, ky) shortens a route of field f: a neighbour dearer than a way
-  // through the cell, or a diagonal the cell no longer blocks between two of its side
-  // neighbours (free costs; the unknown extra is no reason for a new wavefront). Cost: O(1),
-  // 8 neighbours and 4 diagonals.
-  [[nodiscard]] bool shortcut(std::uint8_t f, std::int32_t kx, std::int32_t ky) const {
-    const std::uint16_t* d = dist_[f];
-    std::uint32_t via = kInfinite;  // the cheapest way into the cell
-    std::uint32_t cost[3][3];
-    for (int dy = -1; dy <= 1; ++dy)
-      for (int dx = -1; dx <= 1; ++dx) {
-        const std::int32_t nx = kx + dx, ny = ky + dy;
-        cost[dy + 1][dx + 1] = kInfinite;
-        if ((dx == 0 && dy == 0) || !open(nx, ny)) continue;
-        const bool diagonal = dx != 0 && dy != 0;
-        if (diagonal && (!open(kx + dx, ky) || !open(kx, ky + dy))) continue;
-        const std::uint32_t step_cost = diagonal ? kDiagonal : kStraight;
-        cost[dy + 1][dx + 1] = step_cost;
-        const std::uint16_t nd = d[slot(nx, ny)];
-        if (nd != kInfinite && nd + step_cost < via) via = nd + step_cost;
-      }
-    for (int dy = -1; dy <= 1; ++dy)
-      for (int dx = -1; dx <= 1; ++dx) {
-        if (cost[dy + 1][dx + 1] == kInfinite || via == kInfinite) continue;
-        if (d[slot(kx + dx, ky + dy)] > via + cost[dy + 1][dx + 1]) return true;
-      }
-    // The diagonals between the cell's side neighbours it stood beside.
-    for (int sx = -1; sx <= 1; sx += 2)
-      for (int sy = -1; sy <= 1; sy += 2) {
-        const std::int32_t ax = kx + sx, ay = ky, bx = kx, by = ky + sy;
-        if (!open(ax, ay) || !open(bx, by) || !open(kx + sx, ky + sy)) continue;
-        const std::uint16_t da = d[slot(ax, ay)], db = d[slot(bx, by)];
-        if (da != kInfinite && db > da + kDiagonal) return true;
-        if (db != kInfinite && da > db + kDiagonal) return true;
-      }
-    return false;
-  }
-
-  // Octile cost between two keys, saturated at kMaxCost.
-  static std::uint16_t octile(std::int32_t ax, std::int32_t ay, std::int32_t bx, std::int32_t by) {
-    // Keys differ by at most 2e9 (key() clamps to +-1e9): 32 bits unsigned, the sum 64.
-    const std::uint32_t dx = ax > bx ? static_cast<std::uint32_t>(ax) - static_cast<std::uint32_t>(bx)
-                                     : static_cast<std::uint32_t>(bx) - static_cast<std::uint32_t>(ax);
-    const std::uint32_t dy = ay > by ? static_cast<std::uint32_t>(ay) - static_cast<std::uint32_t>(by)
-                                     : static_cast<std::uint32_t>(by) - static_cast<std::uint32_t>(ay);
-    const std::uint64_t lo = dx < dy ? dx : dy, hi = dx < dy ? dy : dx;
-    const std::uint64_t c = kStraight * hi + (kDiagonal - kStraight) * lo;
-    return static_cast<std::uint16_t>(c > kMaxCost ? kMaxCost : c);
-  }
-
-  void start_wavefront(const Vec3& p) {
-    aim_kx_ = key(p.x());
-    aim_ky_ = key(p.y());
-    back_ = published_ ? static_cast<std::uint8_t>(1u - front_) : front_;
-    building_ = true;  // before seeding: the queue orders by the building field
-    std::uint16_t* d = dist_[back_];
-    for (std::size_t i = 0; i < kCells; ++i) d[i] = kInfinite;
-    clear_queue();
-    seeding_ = true;
-    if (inside(goal_kx_, goal_ky_)) {
-      const std::size_t s = slot(goal_kx_, goal_ky_);
-      d[s] = 0;
-      push(s);
-    } else {  // every border cell, seeded with its octile distance to the goal's cell
-      const auto last_x = static_cast<std::int32_t>(NX - 1), last_y = static_cast<std::int32_t>(NY - 1);
-      for (std::int32_t i = 0; i < static_cast<std::int32_t>(NX); ++i) {
-        seed(ox_ + i, oy_);
-        seed(ox_ + i, oy_ + last_y);
-      }
-      for (std::int32_t j = 1; j < last_y; ++j) {
-        seed(ox_, oy_ + j);
-        seed(ox_ + last_x, oy_ + j);
-      }
-    }
-    seeding_ = false;
-    building_ = true;
-    stale_ = false;
-    ++wavefronts_;
-  }
-
-  void seed(std::int32_t kx, std::int32_t ky) {
-    if (cls(kx, ky) == kBlockedClass) return;
-    const std::size_t s = slot(kx, ky);
-    dist_[back_][s] = octile(kx, ky, goal_kx_, goal_ky_);
-    push(s);
-  }
-
-  // Up to expansions_per_step wavefront expansions into the building buffer, or, once that was
-  // published, up to published_expansions_per_step on into the published one until the window
-  // is covered.
-  void expand(const Vec3& p, GuidanceStep& out) {
-    const bool in_front = published_ && !building_;
-    if (!building_ && (front_complete_ || !published_)) return;
-    if (in_front && queued_ == 0) {
-      front_complete_ = true;
-      return;
-    }
-    std::uint16_t* d = dist_[building_ ? back_ : front_];
-    const std::int32_t vx = key(p.x()), vy = key(p.y());
-    std::size_t n = 0;
-    const std::size_t budget = in_front ? kPublishedBudget : Capacity::expansions_per_step;
-    while (n < budget && queued_ > 0) {
-      const std::size_t s = pop();
-      ++n;
-      std::int32_t kx = 0, ky = 0;
-      key_of(s, kx, ky);
-      const std::uint16_t base = d[s];
-      // The 3 x 3 block's classes once (blocked or outside: kBlockedClass).
-      std::uint8_t c3[3][3];
-      for (int dy = -1; dy <= 1; ++dy)
-        for (int dx = -1; dx <= 1; ++dx)
-          c3[dy + 1][dx + 1] = inside(kx + dx, ky + dy) ? cls(kx + dx, ky + dy) : kBlockedClass;
-      for (int dy = -1; dy <= 1; ++dy) {
-        for (int dx = -1; dx <= 1; ++dx) {
-          const std::uint8_t k = c3[dy + 1][dx + 1];
-          if ((dx == 0 && dy == 0) || k == kBlockedClass) continue;
-          const bool diagonal = dx != 0 && dy != 0;
-          if (diagonal && (c3[1][dx + 1] == kBlockedClass || c3[dy + 1][1] == kBlockedClass)) continue;
-          const std::int32_t nx = kx + dx, ny = ky + dy;
-          const std::size_t t = slot(nx, ny);
-          const std::uint32_t step_cost =
-              (diagonal ? kDiagonal : kStraight) + (k == kUnknownClass ? kUnknownExtra : 0u);
-          const std::uint32_t c = base + step_cost;
-          const auto nc = static_cast<std::uint16_t>(c > kMaxCost ? kMaxCost : c);
-          if (nc < d[t]) {
-            d[t] = nc;
-            if (prio_[t] != kNotQueued) unlink(t);
-            link(t, static_cast<std::uint32_t>(nc) + octile(nx, ny, aim_kx_, aim_ky_));
-          }
-        }
-      }
-      // Published once the vehicle's cell or a neighbour of it is settled.
-      if (building_ && kx - vx <= 1 && vx - kx <= 1 && ky - vy <= 1 && vy - ky <= 1) publish();
-    }
-    if (building_ && queued_ == 0) publish();
-    if (!building_ && published_ && queued_ == 0) front_complete_ = true;
-    out.expansions = static_cast<std::uint16_t>(n);
-  }
-
-  void publish() {
-    front_ = back_;
-    published_ = true;
-    published_id_ = wavefronts_;
-    building_ = false;
-    front_complete_ = queued_ == 0;
-  }
-
-  // The sub-goal on the published route (the goal while it is unusable here).
+  // The sub-goal: from the vehicle's settled cell the route descends (the move of least cost
+  // plus the neighbour's cost, D* Lite's path) for at most `lookahead` cells; the sub-goal is
+  // the last of the leading cells whose straight line from the vehicle's cell crosses no
+  // blocked cell, or the goal when the descent reaches its cell. The target stays the goal
+  // while the vehicle's cell has no route.
   void choose_target(const Vec3& p, GuidanceStep& out) {
-    std::uint16_t* d = dist_[front_];
+    if (!have_start_) return;
+    std::int32_t cx = 0, cy = 0;
+    key_of(start_, cx, cy);
+    const std::uint32_t here = cells_[start_].rhs < cells_[start_].g ? cells_[start_].rhs : cells_[start_].g;
+    if (here == kInfinite) return;
+    if (route_id_ == 0) route_id_ = 1;  // the first route
+    out.route_left = static_cast<float>(here) * (cfg_.cell / static_cast<float>(kStraight));
+    out.route_id = route_id_;
     const std::int32_t vx = key(p.x()), vy = key(p.y());
-    if (!inside(vx, vy)) return;
-    std::int32_t cx = vx, cy = vy;
-    if (open(vx, vy)) repair(d, vx, vy);
-    std::uint16_t cd = open(vx, vy) ? d[slot(vx, vy)] : kInfinite;
-    if (cd == kInfinite) {  // the vehicle's own cell is blocked or unreached: its best neighbour
-      for (int dy = -1; dy <= 1; ++dy)
-        for (int dx = -1; dx <= 1; ++dx) {
-          const std::int32_t nx = vx + dx, ny = vy + dy;
-          if ((dx == 0 && dy == 0) || !open(nx, ny)) continue;
-          const std::uint16_t nd = d[slot(nx, ny)];
-          if (nd < cd) cd = nd, cx = nx, cy = ny;
-        }
-      if (cd == kInfinite) return;
-    }
-    const float route_left = static_cast<float>(cd) * (cfg_.cell / static_cast<float>(kStraight));
     std::int32_t sx = cx, sy = cy;  // the sub-goal's cell
     bool have = cx != vx || cy != vy;
     bool in_sight = true;  // every cell so far is in straight sight of the vehicle's cell
-    bool broken = false;   // a step of the descent is dearer than its cells' costs say
-    for (std::size_t k = 0; k < cfg_.lookahead && cd > 0; ++k) {
+    std::uint32_t cd = here;
+    for (std::size_t k = 0; k < cfg_.lookahead && !is_goal(cx, cy); ++k) {
+      if (seed_cost(cx, cy) <= cd) break;  // the route ends here (a border cell's seed)
       std::int32_t bx = cx, by = cy;
-      std::uint16_t bd = cd;
-      std::uint32_t bstep = 0;
+      std::uint32_t bd = kInfinite;
       for (int dy = -1; dy <= 1; ++dy)
         for (int dx = -1; dx <= 1; ++dx) {
-          const std::int32_t nx = cx + dx, ny = cy + dy;
-          if ((dx == 0 && dy == 0) || !open(nx, ny)) continue;
-          const bool diagonal = dx != 0 && dy != 0;
-          if (diagonal && (!open(cx + dx, cy) || !open(cx, cy + dy))) continue;
-          const std::uint16_t nd = d[slot(nx, ny)];
-          if (nd < bd) bd = nd, bx = nx, by = ny, bstep = diagonal ? kDiagonal : kStraight;
+          if (dx == 0 && dy == 0) continue;
+          const std::uint32_t via = add(move_cost(cx, cy, dx, dy), cells_[slot(cx + dx, cy + dy)].g);
+          if (via < bd) bd = via, bx = cx + dx, by = cy + dy;
         }
-      if (bd >= cd) {  // a local minimum: a seed, or the route through here was cut
-        broken = !is_seed(cx, cy, cd);
-        break;
-      }
-      // A cell's cost came from a neighbour at its cost less the step (free cost; a cell that
-      // turned unknown since costs 1 more and is no reason for a new wavefront): a blocked cell
-      // on the route leaves a dearer step only.
-      if (static_cast<std::uint32_t>(bd) + bstep > cd) broken = true;
-      cx = bx, cy = by, cd = bd;
+      const std::uint32_t next = cells_[slot(bx, by)].g;
+      if (bd == kInfinite || next >= cd) break;  // no way on, or a loop while the search settles
+      cx = bx, cy = by, cd = next;
       if (in_sight && !line_clear(vx, vy, cx, cy)) in_sight = false;
       if (in_sight) {
         sx = cx, sy = cy;
         have = true;
       }
     }
-    // The published route is cut ahead of the vehicle by a cell blocked since it was built: a
-    // new wavefront (a cell blocked off the route changes no cost on the way the vehicle goes).
-    if (broken && !building_) stale_ = true;
-    out.route_left = route_left;
-    out.route_id = published_id_;
-    if (sx == goal_kx_ && sy == goal_ky_) {
+    if (is_goal(sx, sy)) {
       out.target = goal_;
       out.guided = true;
       return;
     }
-    if (!have) return;  // the vehicle's cell is the route's lowest here: the goal's way
-    out.target = centre(sx, sy, (cls_[slot(sx, sy)] >> 2) & 3u);
+    if (!have) return;  // the vehicle's cell is the route's end here: the goal's way
+    out.target = centre(sx, sy, (cells_[slot(sx, sy)].cls >> 2) & 3u);
     out.guided = true;
-  }
-
-  // The route cut at the vehicle's own cell (a local minimum that is no seed: a cell of the
-  // way on was blocked since the route was built) until a new wavefront publishes: the cell
-  // takes the cost of its way out, its least neighbour's cost plus the step (the LRTA* update),
-  // so the descent leaves it toward that neighbour and the vehicle, back here, is led on
-  // instead of to the same cell again (no flip-flop between the goal and the cut route).
-  // Cost: O(1), 8 neighbours.
-  void repair(std::uint16_t* d, std::int32_t vx, std::int32_t vy) {
-    const std::size_t v = slot(vx, vy);
-    if (d[v] == kInfinite || d[v] == 0 || is_seed(vx, vy, d[v])) return;
-    std::uint32_t best = kInfinite;
-    for (int dy = -1; dy <= 1; ++dy)
-      for (int dx = -1; dx <= 1; ++dx) {
-        const std::int32_t nx = vx + dx, ny = vy + dy;
-        if ((dx == 0 && dy == 0) || !open(nx, ny)) continue;
-        const bool diagonal = dx != 0 && dy != 0;
-        if (diagonal && (!open(vx + dx, vy) || !open(vx, vy + dy))) continue;
-        const std::uint16_t nd = d[slot(nx, ny)];
-        if (nd == kInfinite) continue;
-        const std::uint32_t c = static_cast<std::uint32_t>(nd) + (diagonal ? kDiagonal : kStraight) +
-                                (cls(vx, vy) == kUnknownClass ? kUnknownExtra : 0u);
-        if (c < best) best = c;
-      }
-    // No neighbour on the route: the vehicle's cell keeps its cost (the goal's way).
-    if (best == kInfinite || best <= d[v]) return;
-    d[v] = static_cast<std::uint16_t>(best > kMaxCost ? kMaxCost : best);
-    if (!building_) stale_ = true;  // the route is cut here: a new wavefront
-  }
-
-  // The cell is one the wavefront started from at cost c: the goal's, or a border cell with
-  // its octile distance to the goal when the goal lies outside the window.
-  [[nodiscard]] bool is_seed(std::int32_t kx, std::int32_t ky, std::uint16_t c) const {
-    if (inside(goal_kx_, goal_ky_)) return kx == goal_kx_ && ky == goal_ky_ && c == 0;
-    const bool border = kx == ox_ || ky == oy_ || kx == ox_ + static_cast<std::int32_t>(NX) - 1 ||
-                        ky == oy_ + static_cast<std::int32_t>(NY) - 1;
-    return border && c == octile(kx, ky, goal_kx_, goal_ky_);
   }
 
   // No blocked cell on the supercover line from cell a to cell b (a's own cell not checked).
@@ -687,123 +709,99 @@ class RouteGuidance {
     return true;
   }
 
-  // --- Bucket queue of slots, ordered by cost + octile distance to the vehicle's cell when
-  // the wavefront started (A* toward it: the vehicle's cell is settled early; a fixed,
-  // consistent heuristic, so every settled cell's cost is exact and the wavefront, run on,
-  // settles the whole window). With a consistent heuristic the popped priorities never
-  // decrease and a relaxed cell's priority is at most 29 above the popped one; the seeds span
-  // at most twice the window's octile diameter. So every queued priority lies within
-  // kBuckets of the least one, and a ring of kBuckets doubly linked lists (one per priority,
-  // last in first out, which favours the deepest cell among equals) replaces a heap: push,
-  // decrease and unlink are O(1), pop is O(kBuckets / 64) word tests at most (a bit per
-  // non-empty bucket). Priorities are clamped into the ring's span, so a saturated cost can
-  // only reorder, never index out of it.
-  [[nodiscard]] const std::uint16_t* queue_field() const { return dist_[building_ ? back_ : front_]; }
-  [[nodiscard]] std::uint32_t priority(std::size_t s, const std::uint16_t* d) const {
-    std::int32_t kx = 0, ky = 0;
-    key_of(s, kx, ky);
-    return static_cast<std::uint32_t>(d[s]) + octile(kx, ky, aim_kx_, aim_ky_);
-  }
-  void link(std::size_t s, std::uint32_t f) {
-    if (queued_ == 0) {
-      queue_min_ = f;
-    } else if (f < queue_min_) {
-      if (seeding_) {
-        queue_min_ = f;  // the seeds' span fits the ring (kBuckets)
-      } else {
-        f = queue_min_;  // only a saturated cost is below the popped priority
-      }
+  // --- The queue: a binary min-heap of slots by key, with each slot's heap position (kNone:
+  // not queued). Set, remove and pop are O(log cells).
+  void heap_set(std::size_t s, std::uint64_t k) {
+    std::size_t i = cells_[s].pos;
+    if (cells_[s].pos == kNone) {
+      i = queued_++;
+      heap_slot_[i] = static_cast<Index>(s);
+      heap_key_[i] = k;
+      cells_[s].pos = static_cast<Index>(i);
+      sift_up(i);
+      return;
     }
-    if (f > queue_min_ + (kBuckets - 1u)) f = queue_min_ + (kBuckets - 1u);
-    const auto b = static_cast<std::size_t>(f & (kBuckets - 1u));
-    prio_[s] = static_cast<std::uint16_t>(f);
-    const std::uint16_t head = bucket_[b];
-    next_[s] = head;
-    prev_[s] = kNone;
-    if (head != kNone) prev_[head] = static_cast<std::uint16_t>(s);
-    bucket_[b] = static_cast<std::uint16_t>(s);
-    nonempty_[b >> 6] |= std::uint64_t{1} << (b & 63u);
-    ++queued_;
-  }
-  void unlink(std::size_t s) {
-    const auto b = static_cast<std::size_t>(prio_[s] & (kBuckets - 1u));
-    const std::uint16_t p = prev_[s], n = next_[s];
-    if (p == kNone) {
-      bucket_[b] = n;
-      if (n == kNone) nonempty_[b >> 6] &= ~(std::uint64_t{1} << (b & 63u));
+    const std::uint64_t old = heap_key_[i];
+    heap_key_[i] = k;
+    if (k < old) {
+      sift_up(i);
     } else {
-      next_[p] = n;
+      sift_down(i);
     }
-    if (n != kNone) prev_[n] = p;
-    prio_[s] = kNotQueued;
-    --queued_;
   }
-  void push(std::size_t s) { link(s, priority(s, queue_field())); }
-  std::size_t pop() {
-    const auto b0 = static_cast<std::size_t>(queue_min_ & (kBuckets - 1u));
-    std::size_t w = b0 >> 6;
-    std::uint64_t bits = nonempty_[w] & (~std::uint64_t{0} << (b0 & 63u));
-    for (std::size_t i = 0; bits == 0 && i < kBucketWords; ++i) {
-      w = (w + 1u) & (kBucketWords - 1u);
-      bits = nonempty_[w];
+  void heap_remove(std::size_t s) {
+    const std::size_t i = cells_[s].pos;
+    cells_[s].pos = kNone;
+    const std::size_t last = --queued_;
+    if (i == last) return;
+    heap_slot_[i] = heap_slot_[last];
+    heap_key_[i] = heap_key_[last];
+    cells_[heap_slot_[i]].pos = static_cast<Index>(i);
+    if (i > 0 && heap_key_[i] < heap_key_[(i - 1) / 2]) {
+      sift_up(i);
+    } else {
+      sift_down(i);
     }
-    const std::size_t b = (w << 6) | static_cast<std::size_t>(__builtin_ctzll(bits));
-    queue_min_ += static_cast<std::uint32_t>((b - b0) & (kBuckets - 1u));
-    const std::uint16_t top = bucket_[b];
-    unlink(top);
-    return top;
   }
-  // Empties the queue: O(queued cells + kBuckets / 64), every queued cell found through its
-  // bucket.
-  void clear_queue() {
-    for (std::size_t w = 0; w < kBucketWords; ++w) {
-      std::uint64_t bits = nonempty_[w];
-      while (bits != 0) {
-        const std::size_t b = (w << 6) | static_cast<std::size_t>(__builtin_ctzll(bits));
-        bits &= bits - 1u;
-        for (std::uint16_t s = bucket_[b]; s != kNone; s = next_[s]) prio_[s] = kNotQueued;
-        bucket_[b] = kNone;
-      }
-      nonempty_[w] = 0;
+  void place(std::size_t i, Index s, std::uint64_t k) {
+    heap_slot_[i] = s;
+    heap_key_[i] = k;
+    cells_[s].pos = static_cast<Index>(i);
+  }
+  void sift_up(std::size_t i) {
+    const Index s = heap_slot_[i];
+    const std::uint64_t k = heap_key_[i];
+    while (i > 0) {
+      const std::size_t parent = (i - 1) / 2;
+      if (heap_key_[parent] <= k) break;
+      place(i, heap_slot_[parent], heap_key_[parent]);
+      i = parent;
     }
-    queued_ = 0;
-    queue_min_ = 0;
+    place(i, s, k);
   }
-  // The queue as construction leaves it (every cell unqueued, every bucket empty). O(cells).
-  void reset_queue() {
-    for (std::size_t i = 0; i < kCells; ++i) prio_[i] = kNotQueued;
-    for (std::size_t b = 0; b < kBuckets; ++b) bucket_[b] = kNone;
-    for (std::size_t w = 0; w < kBucketWords; ++w) nonempty_[w] = 0;
-    queued_ = 0;
-    queue_min_ = 0;
+  void sift_down(std::size_t i) {
+    const Index s = heap_slot_[i];
+    const std::uint64_t k = heap_key_[i];
+    for (;;) {
+      std::size_t child = 2 * i + 1;
+      if (child >= queued_) break;
+      if (child + 1 < queued_ && heap_key_[child + 1] < heap_key_[child]) ++child;
+      if (heap_key_[child] >= k) break;
+      place(i, heap_slot_[child], heap_key_[child]);
+      i = child;
+    }
+    place(i, s, k);
   }
 
   RouteGuidanceConfig cfg_{};
   float inv_cell_ = 2.0f;
   Vec3 goal_ = Vec3::Zero();
   std::int32_t goal_kx_ = 0, goal_ky_ = 0;
-  std::int32_t aim_kx_ = 0, aim_ky_ = 0;  // the vehicle's cell when the wavefront started
-  std::int32_t ox_ = 0, oy_ = 0;          // key of the window's lowest cell
-  std::int32_t cursor_ = 0;               // the refresh's round robin
+  std::int32_t last_kx_ = 0, last_ky_ = 0;  // the vehicle's cell when km_ was last raised
+  std::int32_t ox_ = 0, oy_ = 0;            // key of the window's lowest cell
+  std::int32_t cursor_ = 0;                 // the refresh's round robin
+  std::uint64_t km_ = 0;                    // D* Lite's key modifier
+  std::size_t start_ = 0;                   // the slot the search settles (the vehicle's)
+  std::size_t queued_ = 0;                  // cells in the queue
+  std::uint32_t searches_ = 0;
+  std::uint32_t route_id_ = 0;
   bool have_window_ = false;
   bool have_goal_ = false;
-  bool published_ = false;       // dist_[front_] is a route in use
-  bool building_ = false;        // a wavefront runs into dist_[back_]
-  bool stale_ = false;           // a cell's blockedness changed since the building one started
-  bool front_complete_ = false;  // the published wavefront covered the window
-  std::uint8_t front_ = 0, back_ = 0;
-  std::size_t queued_ = 0;       // cells in the queue
-  std::uint32_t queue_min_ = 0;  // no queued priority is below this
-  bool seeding_ = false;         // start_wavefront() is seeding the border
-  std::uint32_t wavefronts_ = 0;
-  std::uint32_t published_id_ = 0;
-  std::uint8_t cls_[kCells] = {};  // class (bits 0-1) and the level it is passable at (bits 2-3)
-  std::uint16_t dist_[2][kCells] = {};
-  std::uint16_t prio_[kCells] = {};            // a queued cell's priority (cost + heuristic), kNotQueued
-  std::uint16_t next_[kCells] = {};            // its bucket's list, toward the tail
-  std::uint16_t prev_[kCells] = {};            // and toward the head (kNone at the head)
-  std::uint16_t bucket_[kBuckets] = {};        // each priority's list head (kNone: empty)
-  std::uint64_t nonempty_[kBucketWords] = {};  // a bit per non-empty bucket
+  bool have_last_ = false;
+  bool have_start_ = false;
+  bool seeded_ = false;     // the goal's seed is in the search
+  bool searching_ = false;  // a round of the search is under way
+  bool raised_ = false;     // the round under way raised a cell's cost
+  // A cell's state, together so that a neighbour's is one cache line away.
+  struct CellState {
+    std::uint32_t g;    // cost to the goal as last settled (kInfinite: none)
+    std::uint32_t rhs;  // the one-step lookahead
+    Index pos;          // place in the heap (kNone: not queued)
+    std::uint8_t cls;   // class (bits 0-1) and the level it is passable at (bits 2-3)
+  };
+  CellState cells_[kCells] = {};
+  Index heap_slot_[kCells] = {};         // the heap: slots
+  std::uint64_t heap_key_[kCells] = {};  // and their keys
 };
 
 /// The profile policy "no route guidance": the planner always heads for the goal. Empty.
