@@ -140,7 +140,7 @@ RouteGuidanceConfig unit_config() {
   return c;
 }
 
-// Steps until the route covers the window (at most `limit` steps); returns the steps taken.
+// Steps until the vehicle's cell is settled (at most `limit` steps); returns the steps taken.
 template <class G, class Map>
 int run_to_completion(G& g, const Map& map, const Vec3& p, int limit = 100000) {
   for (int i = 1; i <= limit; ++i) {
