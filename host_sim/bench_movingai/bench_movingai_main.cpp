@@ -1,25 +1,28 @@
 // bench_movingai: the Moving AI part of `make bench`. Writes ONE JSON object with the keys
 //   astar_oracle  {problems, mismatches, unreachable, ...}: A* vs every scenario length
-//   online        [{suite, planner, problems, success_rate, length_ratio_mean, step_us_p50,
-//                   step_us_p99, memory_bytes, revisits_mean, ...}]
+//   online        [{suite, planner, sensor_radius, problems, success_rate, length_ratio_mean,
+//                   length_ratio_all_mean, step_us_p50, step_us_p99, memory_bytes, revisits_mean, ...}]
+//                 one object per suite, sensor radius and planner, in that order
 //   paper_tables  the paper's three tables re-run on our own worlds, beside the paper's figures
 // and regenerates the marked block of BENCHMARKS.md. Options (a subset for quick runs):
 //   --suites random,street,dao,rooms,mazes,warframe3d   --planners dstar_lite,astar_replan
-//   --per-map K (default 5)   --sensor-radius R (default 5)   --oracle full|2d|none (default full)
+//   --per-map K (default 5)   --sensor-radius R[,R...] (default 5,10: each radius runs every suite
+//   and planner)   --oracle full|2d|none (default full)
 //   --oracle-stride-2d N (default 10: every 10th 2-D problem)   --oracle-stride-3d N (default 500: 20
 //   per 3-D file; 1 = all 50,000, hours on A1)   --hybrid-budget N (default 64)   --markdown FILE|none
 //   (default: the repo's BENCHMARKS.md)
 //   --full (or CELLA_BENCH_FULL=1 in the environment, as `CELLA_BENCH_FULL=1 make bench`): every 2-D
 //   problem in the oracle (44,542, about 40 min), 3-D stride 20, 10 problems per map online.
 //   Later options override --full's values.
-// Ends with one "goal missed: ..." line per goal below that the run misses (or "every goal checked
-// is met"); a goal whose suite or planners were not run is not checked. Exit status 0 either way;
-// 1 when a dataset cannot be read or the results cannot be written, 2 a bad command line.
+// Ends with one "goal missed: ..." line per goal below and sensor radius that the run misses (or
+// "every goal checked is met"); a goal whose suite or planners were not run is not checked. Exit status 0
+// either way; 1 when a dataset cannot be read or the results cannot be written, 2 a bad command line.
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
 #include <ctime>
 #include <fstream>
+#include <iterator>
 #include <map>
 #include <sstream>
 #include <string>
@@ -43,34 +46,49 @@ constexpr SuccessGoal kSuccessGoals[] = {
 constexpr double kLengthRatioGoal = 1.15;  // walked / optimal, mean over the successes, every suite
 constexpr double kStepRatioGoal = 10.0;    // D* Lite's step p99 over Cell A*'s, every suite
 constexpr std::size_t kOracleMismatchGoal = 0;
+// The route-guidance goal compares the planners at both sensor ranges (cells).
+constexpr double kSensorRadii[] = {5.0, 10.0};
 
-// Prints one "goal missed:" line per goal the online summaries and the oracle miss; returns how many.
-int print_missed_goals(const std::vector<OnlineSummary>& online, bool oracle_ran, std::size_t mismatches) {
+// One online summary and the sensor radius of its runs.
+struct RadiusSummary {
+  double sensor_radius;
+  OnlineSummary summary;
+};
+
+// Prints one "goal missed:" line per goal and sensor radius the online summaries miss, and for the
+// oracle; returns how many.
+int print_missed_goals(const std::vector<RadiusSummary>& online, bool oracle_ran, std::size_t mismatches) {
   int missed = 0;
-  auto find = [&](const std::string& suite, const char* planner) -> const OnlineSummary* {
+  auto find = [&](const std::string& suite, const char* planner, double radius) -> const OnlineSummary* {
     for (const auto& o : online)
-      if (o.suite == suite && o.planner == planner) return &o;
+      if (o.summary.suite == suite && o.summary.planner == planner && o.sensor_radius == radius)
+        return &o.summary;
     return nullptr;
   };
-  for (const auto& o : online) {
+  for (const auto& ro : online) {
+    const OnlineSummary& o = ro.summary;
     if (o.planner != "cell_astar") continue;
+    const double radius = ro.sensor_radius;
     for (const SuccessGoal& g : kSuccessGoals) {
       if (o.suite == g.suite && o.success_rate < g.rate) {
-        std::printf("goal missed: Moving AI %s success %.1f %% < %.0f %% (%zu of %zu reachable)\n", g.suite,
-                    100.0 * o.success_rate, 100.0 * g.rate, o.successes, o.reachable);
+        std::printf(
+            "goal missed: Moving AI %s (sensor radius %g) success %.1f %% < %.0f %% (%zu of %zu reachable)\n",
+            g.suite, radius, 100.0 * o.success_rate, 100.0 * g.rate, o.successes, o.reachable);
         ++missed;
       }
     }
     if (o.length_ratio_mean > kLengthRatioGoal) {
-      std::printf("goal missed: Moving AI %s walked/optimal mean %.3f > %.2f\n", o.suite.c_str(),
-                  o.length_ratio_mean, kLengthRatioGoal);
+      std::printf("goal missed: Moving AI %s (sensor radius %g) walked/optimal mean %.3f > %.2f\n",
+                  o.suite.c_str(), radius, o.length_ratio_mean, kLengthRatioGoal);
       ++missed;
     }
-    if (const OnlineSummary* d = find(o.suite, "dstar_lite")) {
+    if (const OnlineSummary* d = find(o.suite, "dstar_lite", radius)) {
       const double ratio = o.step_us_p99 > 0.0 ? d->step_us_p99 / o.step_us_p99 : 0.0;
       if (ratio < kStepRatioGoal) {
-        std::printf("goal missed: Moving AI %s D* Lite p99 / Cell A* p99 %.1fx < %.0fx (%.1f / %.1f us)\n",
-                    o.suite.c_str(), ratio, kStepRatioGoal, d->step_us_p99, o.step_us_p99);
+        std::printf(
+            "goal missed: Moving AI %s (sensor radius %g) D* Lite p99 / Cell A* p99 %.1fx < %.0fx "
+            "(%.1f / %.1f us)\n",
+            o.suite.c_str(), radius, ratio, kStepRatioGoal, d->step_us_p99, o.step_us_p99);
         ++missed;
       }
     }
@@ -125,6 +143,7 @@ int main(int argc, char** argv) {
   auto set_full = [&] { per_map = 10, stride2d = 1, stride3d = 20; };
   if (full_env && std::string(full_env) == "1") set_full();
   OnlineOptions options;
+  std::vector<double> radii(std::begin(kSensorRadii), std::end(kSensorRadii));
   for (const auto& s : default_suites()) suites.push_back(s.name);
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
@@ -145,9 +164,10 @@ int main(int argc, char** argv) {
       per_map = std::size_t(std::atol(value().c_str()));
     else if (a == "--hybrid-budget")
       set_hybrid_budget(std::size_t(std::atol(value().c_str())));
-    else if (a == "--sensor-radius")
-      options.sensor_radius = std::atof(value().c_str());
-    else if (a == "--oracle")
+    else if (a == "--sensor-radius") {
+      radii.clear();
+      for (const auto& r : split(value())) radii.push_back(std::atof(r.c_str()));
+    } else if (a == "--oracle")
       oracle_mode = value();
     else if (a == "--full")
       set_full();
@@ -167,6 +187,18 @@ int main(int argc, char** argv) {
   }
   if (json.empty()) {
     std::fprintf(stderr, "usage: bench_movingai --json OUT [options]\n");
+    return 2;
+  }
+  for (double r : radii) {
+    if (!(r >= 2.0)) {
+      std::fprintf(stderr,
+                   "bench_movingai: --sensor-radius takes radii >= 2 cells, comma separated (the planners "
+                   "must see every cell of a move)\n");
+      return 2;
+    }
+  }
+  if (radii.empty()) {
+    std::fprintf(stderr, "bench_movingai: --sensor-radius needs at least one radius\n");
     return 2;
   }
   const auto t_start = std::chrono::steady_clock::now();
@@ -271,45 +303,53 @@ int main(int argc, char** argv) {
         std::fprintf(stderr, "bench_movingai: %s\n", error.c_str());
         return 1;
       }
-      total += spread_subset(ps, per_map).size() * planners.size();
+      total += spread_subset(ps, per_map).size() * planners.size() * radii.size();
     }
   }
   ProgressBar bar("online", total);
   std::size_t done = 0;
   std::string online_json = "[";
-  std::vector<OnlineSummary> summaries;
-  md << "### Online navigation (sensor radius " << options.sensor_radius << " cells, " << per_map
-     << " problems per map)\n\n"
-        "| suite | planner | problems | success | walked/optimal mean (median) | step p50 us | step p99 us | "
-        "nodes/step | peak memory B | revisits/problem | failures: stall / oscillation / timeout / other |\n"
-        "|---|---|---|---|---|---|---|---|---|---|---|\n";
+  std::vector<RadiusSummary> summaries;
+  std::string radius_list;
+  for (double r : radii) radius_list += (radius_list.empty() ? "" : ", ") + fmt("%g", r);
+  md << "### Online navigation (" << per_map << " problems per map, sensor radius " << radius_list
+     << " cells)\n\nWalked/optimal over all problems counts a failed run at its step budget, "
+     << fmt("%g", options.step_budget_factor) << "x the optimal moves.\n\n"
+     << "| suite | sensor radius (cells) | planner | problems | success | walked/optimal mean (median) | "
+        "walked/optimal all problems | step p50 us | step p99 us | nodes/step | peak memory B | "
+        "revisits/problem | failures: stall / oscillation / timeout / other |\n"
+        "|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
   for (const SuiteSpec* s : chosen) {
-    std::vector<std::vector<OnlineRun>> runs(planners.size());
-    for (const auto& f : s->scenarios) {
-      const std::string scen = shared + "/datasets/" + f;
-      std::vector<Problem> ps;
-      read_any_scen(scen, ps, error);
-      const std::string map = find_map_for(scen, ps.front().map);
-      std::vector<std::vector<OnlineRun>> file_runs;
-      if (!run_suite_file(map, scen, per_map, planners, options, file_runs, error, &bar, done)) {
-        std::fprintf(stderr, "\nbench_movingai: %s\n", error.c_str());
-        return 1;
+    for (double radius : radii) {
+      options.sensor_radius = radius;
+      std::vector<std::vector<OnlineRun>> runs(planners.size());
+      for (const auto& f : s->scenarios) {
+        const std::string scen = shared + "/datasets/" + f;
+        std::vector<Problem> ps;
+        read_any_scen(scen, ps, error);
+        const std::string map = find_map_for(scen, ps.front().map);
+        std::vector<std::vector<OnlineRun>> file_runs;
+        if (!run_suite_file(map, scen, per_map, planners, options, file_runs, error, &bar, done)) {
+          std::fprintf(stderr, "\nbench_movingai: %s\n", error.c_str());
+          return 1;
+        }
+        for (std::size_t k = 0; k < planners.size(); ++k)
+          runs[k].insert(runs[k].end(), file_runs[k].begin(), file_runs[k].end());
       }
-      for (std::size_t k = 0; k < planners.size(); ++k)
-        runs[k].insert(runs[k].end(), file_runs[k].begin(), file_runs[k].end());
-    }
-    for (std::size_t k = 0; k < planners.size(); ++k) {
-      if (runs[k].empty()) continue;  // the planner does not run on this suite (hybrid_astar: 2-D only)
-      const OnlineSummary sum = summarize(s->name, planners[k], runs[k]);
-      summaries.push_back(sum);
-      online_json += (online_json.size() > 1 ? ", " : "") + summary_json(sum, options.sensor_radius);
-      md << "| " << s->name << " | " << planners[k] << " | " << sum.problems << " | "
-         << fmt("%.1f%%", 100.0 * sum.success_rate) << " | " << fmt("%.3f", sum.length_ratio_mean) << " ("
-         << fmt("%.3f", sum.length_ratio_median) << ") | " << fmt("%.1f", sum.step_us_p50) << " | "
-         << fmt("%.1f", sum.step_us_p99) << " | " << fmt("%.1f", sum.nodes_per_step) << " | "
-         << sum.memory_bytes << " | " << fmt("%.2f", sum.revisits_mean) << " | " << sum.stalls << " / "
-         << sum.oscillations << " / " << sum.timeouts << " / "
-         << (sum.reachable - sum.successes - sum.stalls - sum.oscillations - sum.timeouts) << " |\n";
+      for (std::size_t k = 0; k < planners.size(); ++k) {
+        if (runs[k].empty()) continue;  // the planner does not run on this suite (hybrid_astar: 2-D only)
+        const OnlineSummary sum = summarize(s->name, planners[k], runs[k]);
+        summaries.push_back({radius, sum});
+        online_json += (online_json.size() > 1 ? ", " : "") + summary_json(sum, options);
+        md << "| " << s->name << " | " << fmt("%g", radius) << " | " << planners[k] << " | " << sum.problems
+           << " | " << fmt("%.1f%%", 100.0 * sum.success_rate) << " | " << fmt("%.3f", sum.length_ratio_mean)
+           << " (" << fmt("%.3f", sum.length_ratio_median) << ") | " << fmt("%.3f", sum.length_ratio_all_mean)
+           << " | " << fmt("%.1f", sum.step_us_p50) << " | " << fmt("%.1f", sum.step_us_p99) << " | "
+           << fmt("%.1f", sum.nodes_per_step) << " | " << sum.memory_bytes << " | "
+           << fmt("%.2f", sum.revisits_mean) << " | " << sum.stalls << " / " << sum.oscillations << " / "
+           << sum.timeouts << " / "
+           << (sum.reachable - sum.successes - sum.stalls - sum.oscillations - sum.timeouts) << " |\n";
+      }
     }
   }
   bar.finish();

@@ -162,7 +162,7 @@ std::string json_number(double v) {
   return buf;
 }
 
-std::string summary_json(const OnlineSummary& s, double sensor_radius) {
+std::string summary_json(const OnlineSummary& s, const OnlineOptions& options) {
   std::ostringstream o;
   // Cell A* runs the TX2 UAV's planner type (as published: paper_uav); the baselines have none.
   const std::string profile = s.planner == "cell_astar"         ? CellAStarPlanner::kProfile
@@ -174,6 +174,7 @@ std::string summary_json(const OnlineSummary& s, double sensor_radius) {
     << ", \"success_rate\": " << json_number(s.success_rate)
     << ", \"length_ratio_mean\": " << json_number(s.length_ratio_mean)
     << ", \"length_ratio_median\": " << json_number(s.length_ratio_median)
+    << ", \"length_ratio_all_mean\": " << json_number(s.length_ratio_all_mean)
     << ", \"step_us_p50\": " << json_number(s.step_us_p50)
     << ", \"step_us_p99\": " << json_number(s.step_us_p99)
     << ", \"step_us_max\": " << json_number(s.step_us_max)
@@ -182,7 +183,8 @@ std::string summary_json(const OnlineSummary& s, double sensor_radius) {
     << ", \"false_no_path\": " << s.false_no_path << ", \"out_of_steps\": " << s.out_of_steps
     << ", \"holds\": " << s.holds << ", \"stalls\": " << s.stalls << ", \"oscillations\": " << s.oscillations
     << ", \"timeouts\": " << s.timeouts << ", \"legit_failures\": " << s.legit_failures
-    << ", \"steps\": " << s.steps << ", \"sensor_radius\": " << json_number(sensor_radius) << "}";
+    << ", \"steps\": " << s.steps << ", \"sensor_radius\": " << json_number(options.sensor_radius)
+    << ", \"step_budget_factor\": " << json_number(options.step_budget_factor) << "}";
   return o.str();
 }
 

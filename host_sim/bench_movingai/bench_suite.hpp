@@ -62,6 +62,7 @@ bool run_suite_file(const std::string& map_path, const std::string& scen_path, s
 /// Minimal JSON text building.
 std::string json_string(const std::string& s);
 std::string json_number(double v);
-std::string summary_json(const baselines::OnlineSummary& s, double sensor_radius);
+/// One `online` object: the summary's figures plus the run's sensor radius and step budget factor.
+std::string summary_json(const baselines::OnlineSummary& s, const baselines::OnlineOptions& options);
 
 }  // namespace cella::bench

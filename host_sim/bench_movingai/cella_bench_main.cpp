@@ -97,8 +97,11 @@ int main(int argc, char** argv) {
   bar.finish();
   std::string out = "{\"online\": [";
   const std::string suite = basename_of(map);
-  std::printf("%-16s %-13s %8s %9s %9s %10s %10s %12s %9s\n", "suite", "planner", "problems", "success",
-              "walked/opt", "step p50us", "step p99us", "memory B", "revisits");
+  std::printf("%-16s %-13s %8s %9s %10s %10s %10s %10s %12s %9s\n", "suite", "planner", "problems", "success",
+              "walked/opt", "all/opt", "step p50us", "step p99us", "memory B", "revisits");
+  std::printf(
+      "%16s %-13s (walked/opt: successes; all/opt: every reachable problem, a failure at its budget)\n", "",
+      "");
   std::printf("%16s %-13s (failures: collided / said no path / out of steps; steps held)\n", "", "");
   for (std::size_t k = 0; k < planners.size(); ++k) {
     if (runs[k].empty()) {
@@ -106,15 +109,15 @@ int main(int argc, char** argv) {
       continue;
     }
     const OnlineSummary s = summarize(suite, planners[k], runs[k]);
-    std::printf("%-16s %-13s %8zu %8.1f%% %10.3f %10.1f %10.1f %12zu %9.2f\n", suite.c_str(),
-                planners[k].c_str(), s.problems, 100.0 * s.success_rate, s.length_ratio_mean, s.step_us_p50,
-                s.step_us_p99, s.memory_bytes, s.revisits_mean);
+    std::printf("%-16s %-13s %8zu %8.1f%% %10.3f %10.3f %10.1f %10.1f %12zu %9.2f\n", suite.c_str(),
+                planners[k].c_str(), s.problems, 100.0 * s.success_rate, s.length_ratio_mean,
+                s.length_ratio_all_mean, s.step_us_p50, s.step_us_p99, s.memory_bytes, s.revisits_mean);
     std::printf(
         "%16s %-13s failures %zu / %zu / %zu (stall %zu, oscillation %zu, timeout %zu); held %zu of %zu "
         "steps\n",
         "", "", s.collisions, s.false_no_path, s.out_of_steps, s.stalls, s.oscillations, s.timeouts, s.holds,
         s.steps);
-    out += (out.back() == '[' ? "" : ", ") + summary_json(s, options.sensor_radius);
+    out += (out.back() == '[' ? "" : ", ") + summary_json(s, options);
   }
   out += "]";
   if (oracle) {

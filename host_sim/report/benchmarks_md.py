@@ -8,9 +8,9 @@ usage: benchmarks_md.py --results out/bench/results.json --out BENCHMARKS.md
 The file is: a header (commit and whether the tree was dirty, date, machine, load at the start of
 the run, the benchmarks that ran), the fixed methods text (benchmarks_methods.md beside this
 script), one table per key of results.json (every key: a key this script does not know gets a
-generic table), then the goals table, met / missed / not run, judged from the same figures, with
-what limits each missed goal (LIMITS), and
-the benchmarks' own "goal missed:" lines from DIR/bench_*.log. Exit 0 written, 1 unreadable
+generic table), then the goals table, met / missed / not run (the Moving AI ones per sensor
+radius), judged from the same figures, with what limits each missed goal (LIMITS), and the
+benchmarks' own "goal missed:" lines from DIR/bench_*.log. Exit 0 written, 1 unreadable
 input, 2 bad command line. The output depends only on its inputs (sorted, no clock readings
 besides --date), so two runs differ only in their figures, commit, date, machine and load.
 """
@@ -27,7 +27,7 @@ HERE = os.path.dirname(os.path.abspath(__file__))
 # The goals the benchmarks check and print as "goal missed:" (their constants: bench_plan_step
 # kStepP99GoalUs, bench_targets kRamGoal/kFlashGoal/kStepGoal, bench_monte_carlo kSuccessGoal /
 # kCollisionsGoal, bench_movingai kSuccessGoals / kLengthRatioGoal / kStepRatioGoal /
-# kOracleMismatchGoal). tests/readme/test-benchmarks-md checks these values against those sources.
+# kOracleMismatchGoal / kSensorRadii). tests/readme/test-benchmarks-md checks these values against those sources.
 PLAN_STEP_P99_US = 20.0
 TARGET_RAM_BYTES = 128 * 1024
 TARGET_FLASH_BYTES = 256 * 1024
@@ -38,6 +38,7 @@ MC_SCAN_SUCCESS = 0.95  # bench_monte_carlo kScanSuccessGoal (collisions: kColli
 MOVINGAI_SUCCESS = {"random": 0.99, "street": 0.99, "dao": 0.97, "rooms": 0.97, "mazes": 0.97}
 MOVINGAI_LENGTH_RATIO = 1.15
 MOVINGAI_STEP_RATIO = 10.0
+MOVINGAI_SENSOR_RADII = (5.0, 10.0)  # cells: bench_movingai's default; the Moving AI goals are judged per radius
 ORACLE_MISMATCHES = 0
 MAP_UPDATE_MS = 1.0       # cella's TX2 window, one 320 x 240 frame, median thread CPU time
 MAP_UPDATE_SPEEDUP = 25.0  # against OctoMap's insertPointCloud with discretize, same process
@@ -56,9 +57,10 @@ SECTIONS = [
     ("online", "bench_movingai", "Online navigation (Moving AI)"),
     ("paper_tables", "bench_movingai", "Paper tables"),
 ]
-ONLINE_FIRST = ["suite", "planner", "profile", "problems", "reachable", "successes", "success_rate",
-                "length_ratio_mean", "length_ratio_median", "step_us_p50", "step_us_p99", "step_us_max",
-                "nodes_per_step", "memory_bytes", "revisits_mean"]
+ONLINE_FIRST = ["suite", "sensor_radius", "planner", "profile", "problems", "reachable", "successes",
+                "success_rate", "length_ratio_mean", "length_ratio_median", "length_ratio_all_mean",
+                "step_budget_factor", "step_us_p50", "step_us_p99", "step_us_max", "nodes_per_step",
+                "memory_bytes", "revisits_mean"]
 
 
 def num(v):
@@ -189,11 +191,13 @@ LIMITS = [
                   "(`guidance_map_queries_*` above). The same flights without it "
                   "(`bench_plan_step --no-guidance`) stay within 20 us on an idle machine; a refresh driven "
                   "by the map's own change record would drop most of those queries."),
-    ("Moving AI", {"success": "The failures are timeouts on large maps, where the vehicle circles over areas "
-                              "it has already seen; their cause is not found.",
-                   "walked/optimal": "The vehicle sees 5 cells around it and Cell A* follows the guidance's "
-                                     "route from there: a dead end seen late is walked into and out of, and a "
-                                     "problem solved by a long detour weighs fully in the mean.",
+    ("Moving AI", {"success": "The failures (their kinds in the measured column) run out of steps: the vehicle "
+                              "holds (stall) or circles over areas it has already seen (timeout, "
+                              "oscillation); their cause is not found.",
+                   "walked/optimal": "The vehicle sees only the cells within its sensor radius and Cell A* "
+                                     "follows the guidance's route from there: a dead end seen late is walked "
+                                     "into and out of, and a problem solved by a long detour weighs fully in "
+                                     "the mean.",
                    "D* Lite": "Cell A*'s step there includes the route guidance's period: its refresh queries "
                               "and, while a route builds, up to 256 wavefront expansions."}),
 ]
@@ -209,6 +213,17 @@ def limit_of(goal):
                 if key in goal:
                     return t
     return "not analysed here: see the benchmark's log"
+
+
+def failure_kinds(o):
+    """An online object's successes and failures by kind, as the success goal's measured column."""
+    kinds = [(o.get(k), one, many) for k, one, many in (
+        ("timeouts", "timeout", "timeouts"), ("oscillations", "oscillation", "oscillations"),
+        ("stalls", "stall", "stalls"), ("collisions", "collision", "collisions"),
+        ("false_no_path", "false no-path claim", "false no-path claims"))]
+    failed = ", ".join("%d %s" % (n, one if n == 1 else many) for n, one, many in kinds if isinstance(n, int) and n > 0)
+    return "%s of %s reachable%s" % (num(o.get("successes")), num(o.get("reachable")),
+                                     "; failed: " + failed if failed else "")
 
 
 def goals(results):
@@ -265,30 +280,38 @@ def goals(results):
 
     online = results.get("online") if isinstance(results.get("online"), list) else []
 
-    def find(suite, planner):
+    def find(suite, planner, radius):
         for o in online:
-            if o.get("suite") == suite and o.get("planner") == planner:
+            if o.get("suite") == suite and o.get("planner") == planner and o.get("sensor_radius") == radius:
                 return o
         return None
 
+    # Every radius run, and the default ones whether run or not (an object without a radius is not judged).
+    radii = sorted({o["sensor_radius"] for o in online if isinstance(o.get("sensor_radius"), (int, float))}
+                   | set(MOVINGAI_SENSOR_RADII))
     suites = sorted({o.get("suite") for o in online if o.get("planner") == "cell_astar"} | set(MOVINGAI_SUCCESS))
     for suite in suites:
-        c = find(suite, "cell_astar")
-        if suite in MOVINGAI_SUCCESS:
-            rate = c.get("success_rate") if c else None
-            add("Moving AI %s: Cell A* success >= %g %%" % (suite, 100 * MOVINGAI_SUCCESS[suite]),
-                None if rate is None else rate >= MOVINGAI_SUCCESS[suite],
-                "-" if rate is None else "%.1f %%" % (100 * rate))
-        ratio = c.get("length_ratio_mean") if c else None
-        add("Moving AI %s: Cell A* walked/optimal mean <= %g" % (suite, MOVINGAI_LENGTH_RATIO),
-            None if ratio is None else ratio <= MOVINGAI_LENGTH_RATIO, "-" if ratio is None else num(ratio))
-        d = find(suite, "dstar_lite")
-        if c and d:
-            r = d["step_us_p99"] / c["step_us_p99"] if c.get("step_us_p99") else 0.0
-            add("Moving AI %s: D* Lite step p99 / Cell A* step p99 >= %gx" % (suite, MOVINGAI_STEP_RATIO),
-                r >= MOVINGAI_STEP_RATIO, "%.1fx (%s / %s us)" % (r, num(d["step_us_p99"]), num(c["step_us_p99"])))
-        else:
-            add("Moving AI %s: D* Lite step p99 / Cell A* step p99 >= %gx" % (suite, MOVINGAI_STEP_RATIO), None, "-")
+        for radius in radii:
+            name = "Moving AI %s (sensor radius %s)" % (suite, num(radius))
+            c = find(suite, "cell_astar", radius)
+            if suite in MOVINGAI_SUCCESS:
+                rate = c.get("success_rate") if c else None
+                add("%s: Cell A* success >= %g %%" % (name, 100 * MOVINGAI_SUCCESS[suite]),
+                    None if rate is None else rate >= MOVINGAI_SUCCESS[suite],
+                    "-" if rate is None else "%.1f %% (%s)" % (100 * rate, failure_kinds(c)))
+            ratio = c.get("length_ratio_mean") if c else None
+            everything = c.get("length_ratio_all_mean") if c else None
+            add("%s: Cell A* walked/optimal mean <= %g" % (name, MOVINGAI_LENGTH_RATIO),
+                None if ratio is None else ratio <= MOVINGAI_LENGTH_RATIO,
+                "-" if ratio is None else "%s (all problems, a failure at its budget: %s)" % (num(ratio), num(everything)))
+            d = find(suite, "dstar_lite", radius)
+            goal = "%s: D* Lite step p99 / Cell A* step p99 >= %gx" % (name, MOVINGAI_STEP_RATIO)
+            if c and d:
+                r = d["step_us_p99"] / c["step_us_p99"] if c.get("step_us_p99") else 0.0
+                add(goal, r >= MOVINGAI_STEP_RATIO,
+                    "%.1fx (%s / %s us)" % (r, num(d["step_us_p99"]), num(c["step_us_p99"])))
+            else:
+                add(goal, None, "-")
     o = results.get("astar_oracle")
     ran = isinstance(o, dict) and not o.get("skipped")
     add("A* oracle mismatches <= %d" % ORACLE_MISMATCHES, o["mismatches"] <= ORACLE_MISMATCHES if ran else None,

@@ -163,6 +163,56 @@ TEST(OnlineHarness, UnreachableGoalIsReportedAsNoPath) {
   }
 }
 
+// Never moves and never gives up: every reachable problem fails at its step budget.
+class HoldingPlanner final : public OnlinePlanner {
+ public:
+  const char* name() const override { return "holding"; }
+  void reset(const KnownGrid&, const Cell&, const Cell&) override {}
+  StepOutcome step(const KnownGrid&, const Cell&, const std::vector<Cell>&) override {
+    StepOutcome out;
+    out.hold = true;
+    return out;
+  }
+  std::size_t memory_bytes() const override { return 0; }
+};
+
+// length_ratio_all_mean: successes at walked/optimal, failures at step budget / optimal moves,
+// unreachable problems left out; length_ratio_mean stays over the successes only.
+TEST(OnlineSummary, AllProblemsRatioCountsAFailureAtItsStepBudget) {
+  Grid g;
+  g.resize(8, 8, 1);
+  for (int x = 4; x <= 6; ++x)  // a closed box around (5,5): unreachable
+    for (int y = 4; y <= 6; ++y)
+      if (x != 5 || y != 5) g.blocked[g.index({x, y, 0})] = 1;
+  KnownGrid known(g);
+  GridAStar oracle(g);
+  OnlineOptions options;
+  options.step_budget_factor = 2.5;
+  const Cell start{1, 1, 0}, goal{4, 1, 0};  // 3 straight moves, length 3
+  auto dstar = make_grid_planner("dstar_lite", known);
+  HoldingPlanner holding;
+  std::vector<OnlineRun> runs;
+  runs.push_back(run_online(*dstar, known, oracle, start, goal, options));
+  runs.push_back(run_online(holding, known, oracle, start, goal, options));
+  runs.push_back(run_online(holding, known, oracle, start, {5, 5, 0}, options));
+  ASSERT_TRUE(runs[0].success);
+  EXPECT_DOUBLE_EQ(runs[0].walked, 3.0);
+  ASSERT_FALSE(runs[1].success);
+  EXPECT_EQ(runs[1].step_budget, 8u);  // ceil(2.5 * 3)
+  EXPECT_EQ(runs[1].steps, 8u);
+  ASSERT_FALSE(runs[2].reachable);
+  const OnlineSummary s = summarize("box", "mixed", runs);
+  EXPECT_EQ(s.reachable, 2u);
+  EXPECT_EQ(s.successes, 1u);
+  EXPECT_DOUBLE_EQ(s.length_ratio_mean, 1.0);
+  EXPECT_DOUBLE_EQ(s.length_ratio_all_mean, (1.0 + 8.0 / 3.0) / 2.0);
+  // Only failures: every reachable one at its budget ratio; nothing reachable: 0.
+  const OnlineSummary f = summarize("box", "holding", {runs[1], runs[1]});
+  EXPECT_DOUBLE_EQ(f.length_ratio_all_mean, 8.0 / 3.0);
+  EXPECT_DOUBLE_EQ(f.length_ratio_mean, 0.0);
+  EXPECT_DOUBLE_EQ(summarize("box", "holding", {runs[2]}).length_ratio_all_mean, 0.0);
+}
+
 // On a shipped map: the walked length is never below the scenario's optimum.
 TEST(OnlineHarness, ShippedMazeWalkedLengthIsAtLeastOptimal) {
   const std::string dir = std::string(CELLA_SHARED_DIR) + "/datasets/movingai-2d/mapf/";

@@ -84,6 +84,7 @@ OnlineRun run_online(OnlinePlanner& planner, KnownGrid& known, GridAStar& oracle
                                  ? std::size_t(std::ceil(options.step_budget_factor *
                                                          double(std::max<std::size_t>(run.optimal_moves, 1))))
                                  : std::size_t(std::min<CellIndex>(known.truth().cells(), 1000000));
+  run.step_budget = budget;
   known.reset();
   std::vector<Cell> newly_blocked;
   known.reveal(start, options.sensor_radius, nullptr);
@@ -191,7 +192,7 @@ OnlineSummary summarize(const std::string& suite, const std::string& planner,
   s.planner = planner;
   s.problems = runs.size();
   std::vector<double> times, ratios;
-  double revisits = 0.0, nodes = 0.0;
+  double revisits = 0.0, nodes = 0.0, all_ratios = 0.0;
   for (const OnlineRun& r : runs) {
     times.insert(times.end(), r.step_us.begin(), r.step_us.end());
     s.steps += r.steps;
@@ -212,9 +213,13 @@ OnlineSummary summarize(const std::string& suite, const std::string& planner,
     if (r.success) {
       ++s.successes;
       ratios.push_back(r.optimal > 0.0 ? r.walked / r.optimal : 1.0);
+      all_ratios += ratios.back();
+    } else {
+      all_ratios += double(r.step_budget) / double(std::max<std::size_t>(r.optimal_moves, 1));
     }
   }
   s.success_rate = s.reachable ? double(s.successes) / double(s.reachable) : 1.0;
+  if (s.reachable) s.length_ratio_all_mean = all_ratios / double(s.reachable);
   if (!ratios.empty()) {
     double sum = 0.0;
     for (double x : ratios) sum += x;

@@ -94,6 +94,7 @@ struct OnlineRun {
   std::size_t steps = 0;
   std::size_t holds = 0;  // steps without a move
   std::size_t optimal_moves = 0;
+  std::size_t step_budget = 0;  // steps allowed: ceil(step_budget_factor * optimal_moves) when reachable
   double walked = 0.0, optimal = 0.0;
   std::size_t revisits = 0;
   std::size_t distinct_cells = 0;  // cells ever occupied
@@ -123,13 +124,17 @@ struct OnlineSummary {
   std::size_t holds = 0;                                   // steps without a move
   std::size_t stalls = 0, oscillations = 0, timeouts = 0;  // out_of_steps by FailureKind
   double success_rate = 0.0, length_ratio_mean = 0.0, length_ratio_median = 0.0;
+  // walked / optimal over every reachable run, a failed one counted at its step budget
+  // (step_budget / optimal_moves: the step_budget_factor).
+  double length_ratio_all_mean = 0.0;
   double step_us_p50 = 0.0, step_us_p99 = 0.0, step_us_max = 0.0;
   double nodes_per_step = 0.0, revisits_mean = 0.0;
   std::size_t memory_bytes = 0;  // peak over the suite
   std::size_t steps = 0;
 };
 
-/// Folds runs into a summary (length ratios over successful runs only). O(steps log steps).
+/// Folds runs into a summary: length_ratio_mean / _median over the successful runs,
+/// length_ratio_all_mean over the reachable ones. O(steps log steps).
 OnlineSummary summarize(const std::string& suite, const std::string& planner,
                         const std::vector<OnlineRun>& runs);
 
