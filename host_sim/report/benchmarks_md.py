@@ -186,20 +186,25 @@ LIMITS = [
     ("plan_step avoid_3d", "This step runs no route guidance: it is Cell A*'s layered cell (`nodes_*` above) on "
                            "this shared 2-core machine, and its p99 follows the load; `bench_plan_step` alone on "
                            "an idle machine gives about 20 us."),
-    ("plan_step", "The route guidance's period: each one refreshes the cells near the vehicle with up to 64 "
-                  "map `around` queries, round robin, whether or not the map changed there "
-                  "(`guidance_map_queries_*` above). The same flights without it "
-                  "(`bench_plan_step --no-guidance`) stay within 20 us on an idle machine; a refresh driven "
-                  "by the map's own change record would drop most of those queries."),
-    ("Moving AI", {"success": "The failures (their kinds in the measured column) run out of steps: the vehicle "
-                              "holds (stall) or circles over areas it has already seen (timeout, "
-                              "oscillation); their cause is not found.",
-                   "walked/optimal": "The vehicle sees only the cells within its sensor radius and Cell A* "
-                                     "follows the guidance's route from there: a dead end seen late is walked "
-                                     "into and out of, and a problem solved by a long detour weighs fully in "
-                                     "the mean.",
-                   "D* Lite": "Cell A*'s step there includes the route guidance's period: its refresh queries "
-                              "and, while a route builds, up to 256 wavefront expansions."}),
+    ("plan_step car_2d", "The route guidance's repairs: in a period where the map cut the route it runs up to "
+                         "512 D* Lite expansions (`guidance_expansions_*` above), and the car's flight through "
+                         "its block field repairs in about one period in ten (`guidance_searches` over `steps`), "
+                         "so those periods make its p99."),
+    ("plan_step", "The route guidance's period: up to 64 map `around` queries refreshing the cells near "
+                  "the vehicle (`guidance_map_queries_*` above) and, when the map cut the route, up to 512 "
+                  "D* Lite expansions; the fast flight repairs rarely (`guidance_searches`), so its p99 "
+                  "follows this shared machine's load."),
+    ("Moving AI", {"success": "The failures (their kinds in the measured column) run out of steps on "
+                              "maze512-32-9: its detours reach beyond the route guidance's 256 x 256 grid, which "
+                              "keeps nothing of the cells that leave it and takes the way past its border as "
+                              "straight.",
+                   "walked/optimal": "The vehicle sees only the cells within its sensor radius and takes the "
+                                     "unknown as free, as D* Lite does, which walks 1.1 to 2.6 times the optimal "
+                                     "length on the same problems (the online table): a dead end seen late is "
+                                     "walked into and out of, and a long detour weighs fully in the mean.",
+                   "D* Lite": "Cell A*'s step p99 is the route guidance's repair: up to 512 D* Lite expansions "
+                              "in a period where the map cut the route (its p50 stays near 5 us); a smaller "
+                              "budget trades against the success above."}),
 ]
 
 
