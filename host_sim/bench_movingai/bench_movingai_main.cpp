@@ -41,8 +41,8 @@ struct SuccessGoal {
   const char* suite;
   double rate;
 };
-constexpr SuccessGoal kSuccessGoals[] = {
-    {"random", 0.99}, {"street", 0.99}, {"dao", 0.97}, {"rooms", 0.97}, {"mazes", 0.97}};
+constexpr SuccessGoal kSuccessGoals[] = {{"random", 0.99}, {"street", 0.99}, {"dao", 0.97},
+                                         {"rooms", 0.97},  {"mazes", 0.97},  {"warframe3d", 1.0}};
 constexpr double kLengthRatioGoal = 1.15;  // walked / optimal, mean over the successes, every suite
 constexpr double kStepRatioGoal = 10.0;    // D* Lite's step p99 over Cell A*'s, every suite
 constexpr std::size_t kOracleMismatchGoal = 0;
