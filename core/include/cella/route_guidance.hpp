@@ -328,20 +328,29 @@ class RouteGuidance {
     return on_border(kx, ky) ? octile(kx, ky, goal_kx_, goal_ky_) : kInfinite;
   }
 
-  // The one-step lookahead of the cell (D* Lite's rhs): its seed or its best move plus the
-  // neighbour's cost. O(1), 8 neighbours.
-  [[nodiscard]] std::uint32_t lookahead_cost(std::int32_t kx, std::int32_t ky) const {
-    if (!open(kx, ky)) return kInfinite;
-    std::uint32_t best = seed_cost(kx, ky);
+  // The open cell's best move: the least move cost plus the neighbour's cost (kInfinite when
+  // no move leads to a reached cell), its neighbour in (bx, by). O(1), 8 neighbours.
+  [[nodiscard]] std::uint32_t best_move(std::int32_t kx, std::int32_t ky, std::int32_t& bx,
+                                        std::int32_t& by) const {
+    std::uint32_t best = kInfinite;
+    bx = kx, by = ky;
     for (int dy = -1; dy <= 1; ++dy)
       for (int dx = -1; dx <= 1; ++dx) {
         if (dx == 0 && dy == 0) continue;
         const std::uint32_t c = move_cost(kx, ky, dx, dy);
         if (c == kInfinite) continue;
         const std::uint32_t via = add(c, cells_[slot(kx + dx, ky + dy)].g);
-        if (via < best) best = via;
+        if (via < best) best = via, bx = kx + dx, by = ky + dy;
       }
     return best;
+  }
+
+  // The one-step lookahead of the cell (D* Lite's rhs): its seed or its best move. O(1).
+  [[nodiscard]] std::uint32_t lookahead_cost(std::int32_t kx, std::int32_t ky) const {
+    if (!open(kx, ky)) return kInfinite;
+    std::int32_t bx = 0, by = 0;
+    const std::uint32_t seed = seed_cost(kx, ky), move = best_move(kx, ky, bx, by);
+    return seed < move ? seed : move;
   }
 
   void forget_route() {
@@ -661,13 +670,7 @@ class RouteGuidance {
     for (std::size_t k = 0; k < cfg_.lookahead && !is_goal(cx, cy); ++k) {
       if (seed_cost(cx, cy) <= cd) break;  // the route ends here (a border cell's seed)
       std::int32_t bx = cx, by = cy;
-      std::uint32_t bd = kInfinite;
-      for (int dy = -1; dy <= 1; ++dy)
-        for (int dx = -1; dx <= 1; ++dx) {
-          if (dx == 0 && dy == 0) continue;
-          const std::uint32_t via = add(move_cost(cx, cy, dx, dy), cells_[slot(cx + dx, cy + dy)].g);
-          if (via < bd) bd = via, bx = cx + dx, by = cy + dy;
-        }
+      const std::uint32_t bd = best_move(cx, cy, bx, by);
       const std::uint32_t next = cells_[slot(bx, by)].g;
       if (bd == kInfinite || next >= cd) break;  // no way on, or a loop while the search settles
       cx = bx, cy = by, cd = next;
