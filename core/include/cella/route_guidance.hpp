@@ -176,8 +176,9 @@ class RouteGuidance {
   void clear_goal() { have_goal_ = false; }
 
   /// One period from the vehicle at `position`, reading `map` only through the query concept
-  /// (map_query.hpp). Cost: the window's recentring when the vehicle nears its edge (O(cells)
-  /// to find the cells that enter, O(cells_x + cells_y) cell updates at its edges), the goal's
+  /// (map_query.hpp). Cost: the window's recentring when the vehicle nears its edge (a reset of
+  /// each cell that enters, about a quarter of the window's cells per axis it moves on, all of
+  /// them on the first step or after a jump; O(cells_x + cells_y) cell updates at its edges), the goal's
   /// seeding after set_goal() (O(cells_x + cells_y) cell updates), at most refresh_per_step
   /// map.around queries (a cell blocked or unblocked: 9 cell updates), at most
   /// expansions_per_step search expansions (each up to 9 cell updates), and the sub-goal (at
@@ -545,16 +546,23 @@ class RouteGuidance {
     const std::int32_t nox = kx - w / 2, noy = ky - h / 2;
     const std::int32_t old_ox = ox_, old_oy = oy_;
     const bool had_window = have_window_;
-    for (std::size_t s = 0; s < kCells; ++s) {
-      const auto sx = static_cast<std::int32_t>(s % NX), sy = static_cast<std::int32_t>(s / NX);
-      const std::int32_t nkx = nox + ((sx - nox) & kMaskX), nky = noy + ((sy - noy) & kMaskY);
-      std::int32_t okx = 0, oky = 0;
-      key_of(s, okx, oky);
-      if (have_window_ && okx == nkx && oky == nky) continue;  // the same cell stays
+    auto reset = [this](std::size_t s) {
       if (cells_[s].pos != kNone) heap_remove(s);
       cells_[s].cls = kUnknownClass;
       cells_[s].g = kInfinite;
       cells_[s].rhs = kInfinite;
+    };
+    const std::int64_t sx = std::int64_t{nox} - old_ox, sy = std::int64_t{noy} - old_oy;
+    if (!had_window || sx >= w || -sx >= w || sy >= h || -sy >= h) {
+      for (std::size_t s = 0; s < kCells; ++s) reset(s);
+    } else {  // only the cells that enter: the new columns, then the new rows of the kept columns
+      const std::int32_t cx0 = sx > 0 ? old_ox + w : nox, cx1 = sx > 0 ? nox + w : old_ox;
+      for (std::int32_t y = noy; y < noy + h; ++y)
+        for (std::int32_t x = cx0; x < cx1; ++x) reset(slot(x, y));
+      const std::int32_t kx0 = sx > 0 ? nox : old_ox, kx1 = sx > 0 ? old_ox + w : nox + w;
+      const std::int32_t ry0 = sy > 0 ? old_oy + h : noy, ry1 = sy > 0 ? noy + h : old_oy;
+      for (std::int32_t y = ry0; y < ry1; ++y)
+        for (std::int32_t x = kx0; x < kx1; ++x) reset(slot(x, y));
     }
     ox_ = nox;
     oy_ = noy;
