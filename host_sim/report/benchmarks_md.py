@@ -187,17 +187,16 @@ LIMITS = [
                            "this shared 2-core machine, and its p99 follows the load; `bench_plan_step` alone on "
                            "an idle machine gives about 20 us."),
     ("plan_step car_2d", "The route guidance's repairs: in a period where the map cut the route it runs up to "
-                         "512 D* Lite expansions (`guidance_expansions_*` above), and the car's flight through "
-                         "its block field repairs in about one period in ten (`guidance_searches` over `steps`), "
-                         "so those periods make its p99."),
+                         "64 D* Lite expansions (`guidance_expansions_*` above) beside the car's Cell A* step, "
+                         "and the car's flight through its block field repairs in about one period in ten "
+                         "(`guidance_searches` over `steps`), so those periods make its p99."),
     ("plan_step", "The route guidance's period: up to 64 map `around` queries refreshing the cells near "
                   "the vehicle (`guidance_map_queries_*` above) and, when the map cut the route, up to 512 "
                   "D* Lite expansions; the fast flight repairs rarely (`guidance_searches`), so its p99 "
                   "follows this shared machine's load."),
-    ("Moving AI", {"success": "The failures (their kinds in the measured column) run out of steps on "
-                              "maze512-32-9: its detours reach beyond the route guidance's 256 x 256 grid, which "
-                              "keeps nothing of the cells that leave it and takes the way past its border as "
-                              "straight.",
+    ("Moving AI", {"success": "The failures (their kinds in the measured column) are listed in "
+                              "`bench_movingai.log`; the route guidance's window is 1024 x 1024 cells, and a "
+                              "detour beyond it is taken as straight past its border.",
                    "walked/optimal": "The vehicle sees only the cells within its sensor radius and takes the "
                                      "unknown as free, as D* Lite does, which walks 1.1 to 2.6 times the optimal "
                                      "length on the same problems (the online table): a dead end seen late is "

@@ -1,6 +1,7 @@
 // The sensor-revealed known map, D* Lite and the online harness on generated and shipped worlds.
 #include <gtest/gtest.h>
 
+#include <memory>
 #include <random>
 
 #include "cella/baselines/cell_astar_planner.hpp"
@@ -301,16 +302,17 @@ TEST(CellAStarEscape, ShippedStallsArriveThroughUnknownAndNotWithTheFrontierEsca
     GridAStar oracle(g);
     cella::CellSearchConfig cfg = CellAStarPlanner::grid_config(known.resolution(), true);
     cfg.escape_through_unknown = true;
-    CellAStarPlanner now(known, cfg);
-    const OnlineRun r = run_online(now, known, oracle, p->start, p->goal, OnlineOptions{});
+    // On the heap: the planner holds the TX2 profile's route guidance (28 MiB).
+    auto now = std::make_unique<CellAStarPlanner>(known, cfg);
+    const OnlineRun r = run_online(*now, known, oracle, p->start, p->goal, OnlineOptions{});
     std::printf("%s line %d through unknown: success %d steps %zu held %zu walked %.1f optimal %.1f\n", c.map,
                 c.line, r.success, r.steps, r.holds, r.walked, r.optimal);
     EXPECT_TRUE(r.success) << c.map << " line " << c.line;
     EXPECT_FALSE(r.collided);
     EXPECT_LT(r.walked, 3.0 * r.optimal);
     cfg.escape_through_unknown = false;
-    CellAStarPlanner before(known, cfg);
-    const OnlineRun b = run_online(before, known, oracle, p->start, p->goal, OnlineOptions{});
+    auto before = std::make_unique<CellAStarPlanner>(known, cfg);
+    const OnlineRun b = run_online(*before, known, oracle, p->start, p->goal, OnlineOptions{});
     std::printf("%s line %d frontier escape: success %d steps %zu held %zu\n", c.map, c.line, b.success,
                 b.steps, b.holds);
     EXPECT_FALSE(b.success) << c.map << " line " << c.line;

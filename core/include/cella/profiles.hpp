@@ -79,12 +79,14 @@ struct Tx2Uav {
     static constexpr std::size_t visit_slots = 8192;
     static constexpr std::size_t learn_slots = 8192;
   };
-  /// Route guidance: 256 x 256 cells (166 m at the default 0.65 m cell), three altitude levels,
-  /// at most 512 search expansions and 64 refresh queries per period (bench_movingai: 256
-  /// expansions leave a cut route stale for too many cells of travel on the large maps).
+  /// Route guidance: 1024 x 1024 cells (666 m at the default 0.65 m cell), three altitude
+  /// levels, at most 512 search expansions and 64 refresh queries per period (bench_movingai:
+  /// 256 expansions leave a cut route stale for too many cells of travel on the large maps; a
+  /// 256- or 512-cell window forgets the walls of a maze's dead ends once the vehicle leaves
+  /// them, and the border's straight-line seeds send it back in).
   struct GuidanceCapacity : RouteGuidanceCapacity {
-    static constexpr std::size_t cells_x = 256;
-    static constexpr std::size_t cells_y = 256;
+    static constexpr std::size_t cells_x = 1024;
+    static constexpr std::size_t cells_y = 1024;
     static constexpr std::size_t expansions_per_step = 512;
     static constexpr std::size_t refresh_per_step = 64;
     static constexpr std::size_t max_levels = 3;
@@ -129,9 +131,13 @@ struct Tx2Car {
     static constexpr std::size_t steer_samples = 7;
     static constexpr std::size_t visit_slots = 4096;
   };
-  /// Route guidance: tx2_uav's grid on the car's plane (one level).
+  /// Route guidance: tx2_uav's grid on the car's plane (one level), at most 64 expansions per
+  /// period: the car's repairs are small and frequent (its block field cuts the route about
+  /// one period in ten), and 512 made them its slowest periods (bench_plan_step car_2d p99
+  /// about 45 us against 26 us with 64; Monte Carlo 998 of 1,000 car worlds arrive with 64).
   struct GuidanceCapacity : Tx2Uav::GuidanceCapacity {
     static constexpr std::size_t max_levels = 1;
+    static constexpr std::size_t expansions_per_step = 64;
   };
   using Map = VoxelRing<256, 256, 4>;
   using Search = CarSearch<SearchCapacity>;
@@ -164,10 +170,10 @@ static_assert(sizeof(McuUav::Map) + sizeof(McuUav::Navigator) <= kMcuStateBudget
               "mcu_uav's map and navigator must fit the MCU's RAM budget");
 static_assert(McuUav::Search::kMaxNodesPerStep == 24, "mcu_uav's step budget bounds the planner");
 /// The TX2 profiles' route guidance: 28 bytes per cell (16 of state, 12 of heap entry),
-/// 256 x 256 cells.
-inline constexpr std::size_t kTx2GuidanceBytes = std::size_t{28} * 256u * 256u + 256u;
-static_assert(sizeof(Tx2Uav::Guidance) <= kTx2GuidanceBytes, "tx2_uav's route guidance is 1.75 MiB");
-static_assert(sizeof(Tx2Car::Guidance) <= kTx2GuidanceBytes, "tx2_car's route guidance is 1.75 MiB");
+/// 1024 x 1024 cells.
+inline constexpr std::size_t kTx2GuidanceBytes = std::size_t{28} * 1024u * 1024u + 256u;
+static_assert(sizeof(Tx2Uav::Guidance) <= kTx2GuidanceBytes, "tx2_uav's route guidance is 28 MiB");
+static_assert(sizeof(Tx2Car::Guidance) <= kTx2GuidanceBytes, "tx2_car's route guidance is 28 MiB");
 
 }  // namespace profile
 }  // namespace cella

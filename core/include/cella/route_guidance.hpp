@@ -60,7 +60,7 @@ namespace cella {
 /// The compile-time capacities of a RouteGuidance (a profile derives from this and overrides
 /// what it changes).
 struct RouteGuidanceCapacity {
-  /// Cells per axis (powers of two; cells_x * cells_y <= 65,535).
+  /// Cells per axis (powers of two; at most 2^28 cells, 16-bit slot indices below 65,535).
   static constexpr std::size_t cells_x = 64;
   static constexpr std::size_t cells_y = 64;
   /// Search expansions per period (each updates up to 9 cells): the bound of a period's search.
@@ -154,7 +154,11 @@ class RouteGuidance {
     have_window_ = false;
     have_goal_ = false;
     cursor_ = 0;  // the refresh starts where a new object's does: the same inputs, the same periods
-    for (std::size_t i = 0; i < kCells; ++i) cells_[i].cls = kUnknownClass;
+    for (std::size_t i = 0; i < kCells; ++i) {
+      cells_[i].cls = kUnknownClass;
+      heap_slot_[i] = 0;  // touches the queue's pages here, not in a period
+      heap_key_[i] = 0;
+    }
     forget_route();
     return GuidanceError::None;
   }
@@ -178,7 +182,7 @@ class RouteGuidance {
   /// One period from the vehicle at `position`, reading `map` only through the query concept
   /// (map_query.hpp). Cost: the window's recentring when the vehicle nears its edge (a reset of
   /// each cell that enters, about a quarter of the window's cells per axis it moves on, all of
-  /// them on the first step or after a jump; O(cells_x + cells_y) cell updates at its edges), the goal's
+  /// them after a jump; O(cells_x + cells_y) cell updates at its edges), the goal's
   /// seeding after set_goal() (O(cells_x + cells_y) cell updates), at most refresh_per_step
   /// map.around queries (a cell blocked or unblocked: 9 cell updates), at most
   /// expansions_per_step search expansions (each up to 9 cell updates), and the sub-goal (at
@@ -553,7 +557,9 @@ class RouteGuidance {
       cells_[s].rhs = kInfinite;
     };
     const std::int64_t sx = std::int64_t{nox} - old_ox, sy = std::int64_t{noy} - old_oy;
-    if (!had_window || sx >= w || -sx >= w || sy >= h || -sy >= h) {
+    if (!had_window) {
+      // configure() left every cell unknown and unreached (the only way to lose the window).
+    } else if (sx >= w || -sx >= w || sy >= h || -sy >= h) {
       for (std::size_t s = 0; s < kCells; ++s) reset(s);
     } else {  // only the cells that enter: the new columns, then the new rows of the kept columns
       const std::int32_t cx0 = sx > 0 ? old_ox + w : nox, cx1 = sx > 0 ? nox + w : old_ox;
