@@ -8,6 +8,7 @@
 //   avoid_3d: a row of the paper's walls, steps that ran in avoidance mode (cell size 7),
 //             without the route guidance (it leads round the walls in fast mode)
 //   car_2d  : the Ackermann car through a field of blocks, every planning step
+// The navigators are configured as VehicleStack configures them (bench_settings below), and
 // fast_3d and car_2d fly the TX2 profiles' route guidance (route_guidance.hpp) as the stack
 // configures it; --no-guidance flies them without it (planner.route_guidance: false). With it,
 // their figures add the guidance's expansions and map queries per planning step
@@ -38,6 +39,7 @@
 
 #include "cella/navigator.hpp"
 #include "cella/profiles.hpp"
+#include "cella/vehicle_stack.hpp"
 #include "cella/voxel_ring.hpp"
 
 namespace {
@@ -48,8 +50,10 @@ constexpr double kStepP99GoalUs = 20.0;
 using cella::Vec3;
 // The planners the vehicles fly (profiles.hpp) on the benchmark's own small window.
 using Ring = cella::VoxelRing<64, 64, 32>;
-using Uav = cella::profile::Tx2Uav::Navigator;
-using Car = cella::profile::Tx2Car::Navigator;
+using UavStack = cella::VehicleStack<cella::profile::Tx2Uav>;
+using CarStack = cella::VehicleStack<cella::profile::Tx2Car>;
+using Uav = UavStack::Navigator;
+using Car = CarStack::Navigator;
 
 struct Box {
   Vec3 lo, hi;
@@ -226,24 +230,37 @@ struct Replayer {
 
 bool g_guidance = true;  // --no-guidance: the navigators without route guidance
 
-cella::UavNavigatorConfig uav_config() {
-  cella::UavNavigatorConfig c;
-  c.search.vehicle_radius = 0.35f;
-  c.search.grid = 0.3f;
-  c.search.big_step = 0.6f;
-  c.search.cell_size = 7;
-  c.max_speed = 1.5f;
-  c.max_accel = 1.5f;
-  c.goal.max_goal_distance = 1000.0f;
-  // The route guidance as the stack sets it for a 3-D UAV (vehicle_stack.hpp): cells of the
-  // inflated radius, three levels, the sensor's range refreshed.
-  c.guidance.vehicle_radius = c.search.vehicle_radius;
-  c.guidance.cell = c.search.vehicle_radius;
-  c.guidance.levels = 3;
-  c.guidance.level_step = c.search.vehicle_radius;
-  c.guidance.refresh_radius = 4.5f;
-  c.guidance.enabled = g_guidance;
-  return c;
+// The navigators' configurations as a vehicle's configuration file gives them and the stack
+// hands them over (stack_config, VehicleStack::navigator_config): the settings below, the
+// others at their defaults. The sensor's 4.5 m range is the map's and the guidance's refresh.
+cella::VehicleSettings bench_settings() {
+  cella::VehicleSettings v;
+  v.map_resolution = 0.2f;
+  v.sensor_range = 4.5f;
+  v.route_guidance = g_guidance;
+  return v;
+}
+
+UavStack::Config uav_stack_config() {
+  cella::VehicleSettings v = bench_settings();
+  v.body_radius = 0.2f;  // inflated 0.35 m
+  v.safety_margin = 0.15f;
+  v.grid = 0.3f;
+  v.big_step = 0.6f;
+  v.cell_size = 7;
+  v.max_speed = 1.5f;
+  v.max_accel = 1.5f;
+  return cella::stack_config<UavStack>(v);
+}
+
+CarStack::Config car_stack_config() {
+  cella::VehicleSettings v = bench_settings();
+  v.body_radius = 0.15f;  // inflated 0.3 m
+  v.safety_margin = 0.15f;
+  v.wheelbase = 0.33f;
+  v.max_steer = 0.45f;
+  v.cell_size = 5;  // the shipped car scenarios' chained primitives
+  return cella::stack_config<CarStack>(v);
 }
 
 // Flies start -> goal; adds the timing of the steps whose plan mode is `mode` to `out`.
@@ -251,12 +268,13 @@ bool fly(Ring& map, Sensor& sensor, const std::vector<Box>& world, const Vec3& s
          cella::PlanMode mode, Stats& out, DecisionHash& hash, int max_steps) {
   auto nav = std::make_unique<Uav>();
   auto replayer = std::make_unique<Replayer<Uav>>();
-  cella::UavNavigatorConfig config = uav_config();
+  const UavStack::Config stack = uav_stack_config();
+  cella::UavNavigatorConfig config = UavStack::navigator_config(stack);
   // The route guidance leads round the walls, so the avoidance mode would hardly run: the
   // avoid_3d flight measures Cell A*'s avoidance steps without it.
   if (mode == cella::PlanMode::Avoid) config.guidance.enabled = false;
   if (!nav->configure(config)) return false;
-  (void)map.configure(0.2f, cella::MapParams{}, start);
+  (void)map.configure(stack.map_resolution, stack.map, start);
   Vec3 p = start;
   std::uint64_t now = 1000000;
   cella::PoseEstimate pose;
@@ -352,21 +370,12 @@ int main(int argc, char** argv) {
     }
     auto car = std::make_unique<Car>();
     auto replayer = std::make_unique<Replayer<Car>>();
-    cella::CarNavigatorConfig cc;
-    cc.search.wheelbase = 0.33f;
-    cc.search.max_steer = 0.45f;
-    cc.search.vehicle_radius = 0.3f;
-    cc.search.layers = 5;  // the shipped car scenarios' cell size
-    cc.goal.max_goal_distance = 1000.0f;
-    cc.guidance.vehicle_radius = cc.search.vehicle_radius;
-    cc.guidance.cell = cc.search.vehicle_radius;
-    cc.guidance.refresh_radius = 4.5f;
-    cc.guidance.quadrants = false;  // as VehicleStack configures a car
-    cc.guidance.enabled = g_guidance;
-    (void)car->configure(cc);
+    const CarStack::Config stack = car_stack_config();
+    const cella::CarNavigatorConfig cc = CarStack::navigator_config(stack);
+    if (!car->configure(cc)) ok = false;
     Vec3 p(0.0f, 0.0f, 1.0f);
     float theta = 0.0f;
-    (void)map->configure(0.2f, cella::MapParams{}, p);
+    (void)map->configure(stack.map_resolution, stack.map, p);
     std::uint64_t now = 1000000;
     cella::PoseEstimate pose;
     pose.stamp_us = now;

@@ -168,17 +168,11 @@ class VehicleStack {
            0.87f * config.map_resolution;
   }
 
-  /// Takes the configuration, centres the map window on `centre` (all unknown) and resets the
-  /// navigator (Idle, no goal). Everything is checked first: on error nothing changes (a
-  /// running mission goes on). O(map size).
-  StackError configure(const Config& config, const Vec3& centre) {
-    if (!(config.body_radius >= 0.0f) || !(config.safety_margin >= 0.0f) || !(config.body_radius < 1.0e3f) ||
-        !(config.safety_margin < 1.0e3f) || !std::isfinite(config.plane_z) || !all_finite(centre) ||
-        !(config.start_clear_radius >= 0.0f) || !(config.start_clear_radius < 1.0e2f)) {
-      return StackError::BadGeometry;
-    }
-    Config next = config;
-    NavigatorConfig& n = next.navigator;
+  /// The navigator's configuration as configure() hands it over: `config.navigator` with the
+  /// inflation, the bodies and the profile's rules set from the rest of `config` (see Config).
+  /// A benchmark that drives the navigator alone takes its configuration here. O(1).
+  static NavigatorConfig navigator_config(const Config& config) {
+    NavigatorConfig n = config.navigator;
     n.search.vehicle_radius = config.body_radius + config.safety_margin;
     n.body_radius = config.body_radius;
     n.guidance.vehicle_radius = n.search.vehicle_radius;
@@ -195,6 +189,21 @@ class VehicleStack {
       n.guidance.quadrants = false;
     }
     if constexpr (Profile::kPaperRules) apply_paper_rules(n.search);
+    return n;
+  }
+
+  /// Takes the configuration, centres the map window on `centre` (all unknown) and resets the
+  /// navigator (Idle, no goal). Everything is checked first: on error nothing changes (a
+  /// running mission goes on). O(map size).
+  StackError configure(const Config& config, const Vec3& centre) {
+    if (!(config.body_radius >= 0.0f) || !(config.safety_margin >= 0.0f) || !(config.body_radius < 1.0e3f) ||
+        !(config.safety_margin < 1.0e3f) || !std::isfinite(config.plane_z) || !all_finite(centre) ||
+        !(config.start_clear_radius >= 0.0f) || !(config.start_clear_radius < 1.0e2f)) {
+      return StackError::BadGeometry;
+    }
+    Config next = config;
+    next.navigator = navigator_config(config);
+    const NavigatorConfig& n = next.navigator;
     if (!Navigator::valid(n)) return StackError::BadNavigator;
     const Vec3 c = kCar ? Vec3(centre.x(), centre.y(), config.plane_z) : centre;
     if (map_.configure(config.map_resolution, config.map, c) != MapError::None) return StackError::BadMap;
