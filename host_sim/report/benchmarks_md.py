@@ -201,9 +201,11 @@ LIMITS = [
                                      "unknown as free, as D* Lite does, which walks 1.1 to 2.6 times the optimal "
                                      "length on the same problems (the online table): a dead end seen late is "
                                      "walked into and out of, and a long detour weighs fully in the mean.",
-                   "D* Lite": "Cell A*'s step p99 is the route guidance's repair: up to 512 D* Lite expansions "
-                              "in a period where the map cut the route (its p50 stays near 5 us); a smaller "
-                              "budget trades against the success above."}),
+                   "D* Lite": "Cell A*'s step p99 is the route guidance's repair: on these maps the guidance "
+                              "is D* Lite itself at one cell per map cell (its 1024 x 1024 window holds the "
+                              "whole map), up to 512 expansions in a period where the map cut the route, while "
+                              "the step's p50 stays a few microseconds; a smaller budget trades against the "
+                              "success above (256 expansions: random 93.3 % and mazes 80 % at radius 10)."}),
 ]
 
 
