@@ -184,8 +184,8 @@ def render(key, value):
 # What limits each goal a run misses, by the start of its name (the goals table's last column).
 LIMITS = [
     ("plan_step avoid_3d", "This step runs no route guidance: it is Cell A*'s layered cell (`nodes_*` above) on "
-                           "this shared 2-core machine, and its p99 follows the load; `bench_plan_step` alone on "
-                           "an idle machine gives about 20 us."),
+                           "this shared 2-core machine, and its p99 follows the load: back-to-back runs of "
+                           "`bench_plan_step --only avoid_3d` alone spread by a factor of 4 or more."),
     ("plan_step car_2d", "The route guidance's repairs: in a period where the map cut the route it runs up to "
                          "64 D* Lite expansions (`guidance_expansions_*` above) beside the car's Cell A* step, "
                          "and the car's flight through its block field repairs in about one period in ten "
