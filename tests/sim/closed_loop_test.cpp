@@ -177,6 +177,9 @@ TEST(ClosedLoop, AGoalTheNavigatorKeepsRefusingEndsTheRunRefused) {
   const auto r = run_scenario(s, 1, RunOptions{});
   EXPECT_EQ(r.outcome, "refused");
   EXPECT_EQ(r.refused_why, "inside an obstacle");
+  // summary.json says why, so a refused run reads as one without the trajectory.
+  EXPECT_NE(summary_json(r).find("\"refused_why\": \"inside an obstacle\""), std::string::npos)
+      << summary_json(r);
   EXPECT_FALSE(r.success);
   EXPECT_EQ(r.collisions, 0);
   EXPECT_LT(r.path_length_m, 0.5) << "a refused goal is not flown to";

@@ -53,9 +53,10 @@ std::string summary_json(const RunResult& r, bool with_timing) {
   std::ostringstream o;
   o << "{\"name\": " << str(r.name) << ", \"vehicle\": " << str(r.vehicle)
     << ", \"planner\": " << str(r.planner) << ", \"success\": " << (r.success ? "true" : "false")
-    << ", \"outcome\": " << str(r.outcome) << ", \"collisions\": " << r.collisions
-    << ", \"min_clearance_m\": " << num(r.min_clearance_m) << ", \"path_length_m\": " << num(r.path_length_m)
-    << ", \"straight_line_m\": " << num(r.straight_line_m)
+    << ", \"outcome\": " << str(r.outcome)
+    << ", \"refused_why\": " << (r.refused_why.empty() ? "null" : str(r.refused_why))
+    << ", \"collisions\": " << r.collisions << ", \"min_clearance_m\": " << num(r.min_clearance_m)
+    << ", \"path_length_m\": " << num(r.path_length_m) << ", \"straight_line_m\": " << num(r.straight_line_m)
     << ", \"mission_time_s\": " << num(r.mission_time_s) << ", \"final_error_m\": " << num(r.final_error_m)
     << ", \"nodes_evaluated\": " << r.nodes_evaluated << ", \"plan_steps\": " << r.plan_steps;
   if (with_timing) {
