@@ -131,13 +131,12 @@ struct Tx2Car {
     static constexpr std::size_t steer_samples = 7;
     static constexpr std::size_t visit_slots = 4096;
   };
-  /// Route guidance: tx2_uav's grid on the car's plane (one level), at most 64 expansions per
-  /// period: the car's repairs are small and frequent (its block field cuts the route about
-  /// one period in ten), and 512 made them its slowest periods (bench_plan_step car_2d p99
-  /// about 45 us against 26 us with 64; Monte Carlo 998 of 1,000 car worlds arrive with 64).
+  /// Route guidance: tx2_uav's grid on the car's plane (one level), tx2_uav's 512 expansions
+  /// per period: with 64 (car_2d p99 about 26 us against 45 us) a repair left unfinished for
+  /// several periods led the car off in fast mode, 120 m away from its goal (Monte Carlo car
+  /// worlds 31 and 877, which arrive with 512).
   struct GuidanceCapacity : Tx2Uav::GuidanceCapacity {
     static constexpr std::size_t max_levels = 1;
-    static constexpr std::size_t expansions_per_step = 64;
   };
   using Map = VoxelRing<256, 256, 4>;
   using Search = CarSearch<SearchCapacity>;
