@@ -187,7 +187,7 @@ LIMITS = [
                            "this shared 2-core machine, and its p99 follows the load: back-to-back runs of "
                            "`bench_plan_step --only avoid_3d` alone spread by a factor of 4 or more."),
     ("plan_step car_2d", "The route guidance's repairs: in a period where the map cut the route it runs up to "
-                         "512 D* Lite expansions (`guidance_expansions_*` above) beside the car's Cell A* step, "
+                         "128 D* Lite expansions (`guidance_expansions_*` above) beside the car's Cell A* step, "
                          "and the car's flight through its block field repairs in about one period in ten "
                          "(`guidance_searches` over `steps`), so those periods make its p99."),
     ("plan_step", "The route guidance's period: up to 64 map `around` queries refreshing the cells near "

@@ -34,9 +34,9 @@ int main() {
   m << 4.0f, 1.0f, 0.5f, 1.0f, 3.0f, 0.25f, 0.5f, 0.25f, 2.0f;
   MCU_CHECK((m.inverse() * m).isApprox(Eigen::Matrix3f::Identity(), 1e-5f));
 
-  const float d = cella::distance_to_line(Vec3(5.0f, 3.0f, 4.0f), Vec3::Zero(), Vec3(10.0f, 0.0f, 0.0f));
+  const float d = cella::distance_to_segment(Vec3(5.0f, 3.0f, 4.0f), Vec3::Zero(), Vec3(10.0f, 0.0f, 0.0f));
   MCU_CHECK(d == 5.0f);
-  MCU_CHECK(cella::distance_to_line(Vec3(1.0f, 2.0f, 3.0f), Vec3::Zero(), Vec3::Zero()) == 0.0f);
+  MCU_CHECK(cella::distance_to_segment(Vec3(0.0f, 3.0f, 4.0f), Vec3::Zero(), Vec3::Zero()) == 5.0f);
 
   cella::StaticVector<int, 2> v;
   MCU_CHECK(v.push_back(1) && v.push_back(2) && !v.push_back(3));

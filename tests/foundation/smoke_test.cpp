@@ -43,12 +43,14 @@ TEST(EigenFixedSize, FixedSizeMathDoesNotAllocate) {
   EXPECT_EQ(v, Vec3(1.0f, 2.0f, 3.0f));
 }
 
-TEST(Geometry, DistanceToLineMeasuresThePerpendicular) {
+TEST(Geometry, DistanceToSegmentIsThePerpendicularBetweenItsEnds) {
   const Vec3 a(0.0f, 0.0f, 0.0f), b(10.0f, 0.0f, 0.0f);
-  EXPECT_FLOAT_EQ(cella::distance_to_line(Vec3(5.0f, 3.0f, 4.0f), a, b), 5.0f);
-  EXPECT_FLOAT_EQ(cella::distance_to_line(Vec3(-2.0f, 0.0f, 0.0f), a, b), 0.0f);
-  // Degenerate line (start == goal): L is defined as 0, never NaN.
-  EXPECT_EQ(cella::distance_to_line(Vec3(1.0f, 2.0f, 3.0f), a, a), 0.0f);
+  EXPECT_FLOAT_EQ(cella::distance_to_segment(Vec3(5.0f, 3.0f, 4.0f), a, b), 5.0f);
+  // Beyond either end: the distance to that end, not 0 on the line's continuation.
+  EXPECT_FLOAT_EQ(cella::distance_to_segment(Vec3(-2.0f, 0.0f, 0.0f), a, b), 2.0f);
+  EXPECT_FLOAT_EQ(cella::distance_to_segment(Vec3(13.0f, 4.0f, 0.0f), a, b), 5.0f);
+  // Degenerate segment (start == goal): the distance to that point, never NaN.
+  EXPECT_FLOAT_EQ(cella::distance_to_segment(Vec3(0.0f, 3.0f, 4.0f), a, a), 5.0f);
 }
 
 TEST(StaticVector, RefusesToGrowPastItsCapacity) {

@@ -347,4 +347,17 @@ TEST(CarSearch, RandomWorldsNeverCommitIntoTheInflation) {
   EXPECT_GT(arrived, worlds / 4);
 }
 
+// A car facing straight away from its goal: with L measured to the whole line through the
+// start and the goal, driving on costs no L while every turn leaves the line, and the car
+// never turns. L to the segment is the distance to the start there: the car comes round.
+TEST(CarSearch, ACarFacingAwayFromItsGoalTurnsRound) {
+  auto map = make_world<WallWorld>();
+  map->clear();
+  auto nav = std::make_unique<CarNav>();
+  const Vec3 start(5.0f, 0.0f, 1.0f), goal(0.5f, 0.0f, 1.0f);
+  const auto run = cella::test::drive(*nav, *map, start, 0.0f, goal, 1500);
+  std::printf("car facing away: arrived %d steps %d\n", run.arrived, run.steps);
+  EXPECT_TRUE(run.arrived);
+}
+
 }  // namespace

@@ -175,7 +175,7 @@ TEST(CellSearch, OpenSpaceStaysOnTheStartGoalLine) {
     ASSERT_EQ(plan.mode, PlanMode::Fast) << "step " << i << " at " << p.transpose();
     ASSERT_EQ(plan.path.size(), 1u);
     p = plan.path[0];
-    max_l = std::max(max_l, cella::distance_to_line(p, start, goal));
+    max_l = std::max(max_l, cella::distance_to_segment(p, start, goal));
   }
   EXPECT_TRUE(arrived);
   // The 26 lattice directions cannot follow an oblique line exactly; L keeps it within a step.

@@ -7,5 +7,5 @@
 
 namespace cella::test {
 inline constexpr std::uint32_t kWallScenarioSetpointHash = 0x45f8c07bu;
-inline constexpr std::uint32_t kCarScenarioSetpointHash = 0xd176b268u;
+inline constexpr std::uint32_t kCarScenarioSetpointHash = 0x09575008u;
 }  // namespace cella::test

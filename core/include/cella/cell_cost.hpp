@@ -2,8 +2,11 @@
 //
 //   J(P) = w1 * H(P) + s * w2 * L(P)
 //
-// H: distance to the goal; L: distance to the line through line_start and the goal (0 when
-// they coincide). s flips to -1 while the way ahead is blocked, with hysteresis: it returns
+// H: distance to the goal; L: distance to the segment from line_start to the goal. (The paper
+// measures L to the whole line through them. Beyond either end that makes driving straight
+// away along it free of L, and a car facing away from its goal, whose every turn leaves the
+// line, drives on for ever: past the start, or past a missed goal, L is the distance to that
+// end.) s flips to -1 while the way ahead is blocked, with hysteresis: it returns
 // to +1 only after `clear_steps` consecutive clear steps (0 or 1: the paper's rule, s follows
 // each step's answer). With `keep_side` (beyond the paper), while s = -1 and a side has been
 // chosen, L is replaced by the signed offset toward that side, so leaving the line is
@@ -62,9 +65,9 @@ class CellCost {
   /// J at p. O(1).
   [[nodiscard]] float operator()(const Vec3& p) const {
     const float h = (p - goal_).norm();
-    if (sign_ > 0) return w1_ * h + w2_ * distance_to_line(p, line_start_, goal_);
+    if (sign_ > 0) return w1_ * h + w2_ * distance_to_segment(p, line_start_, goal_);
     if (side_.squaredNorm() > 0.0f) return w1_ * h - w2_ * lateral(p).dot(side_);
-    return w1_ * h - w2_ * distance_to_line(p, line_start_, goal_);
+    return w1_ * h - w2_ * distance_to_segment(p, line_start_, goal_);
   }
   /// Component of p - line_start perpendicular to the line (zero for a degenerate line). O(1).
   [[nodiscard]] Vec3 lateral(const Vec3& p) const {

@@ -20,8 +20,9 @@ template <class Derived>
   return true;
 }
 
-/// Distance from p to the line through a and b (the start-goal line of Cell A*'s L term);
-/// 0 when a == b, where the line is undefined. O(1).
-[[nodiscard]] float distance_to_line(const Vec3& p, const Vec3& a, const Vec3& b);
+/// Distance from p to the segment from a to b (the start-goal line of Cell A*'s L term): the
+/// perpendicular where p projects onto it, else the distance to the nearer end (|p - a| when
+/// a == b). O(1).
+[[nodiscard]] float distance_to_segment(const Vec3& p, const Vec3& a, const Vec3& b);
 
 }  // namespace cella

@@ -131,12 +131,13 @@ struct Tx2Car {
     static constexpr std::size_t steer_samples = 7;
     static constexpr std::size_t visit_slots = 4096;
   };
-  /// Route guidance: tx2_uav's grid on the car's plane (one level), tx2_uav's 512 expansions
-  /// per period: with 64 (car_2d p99 about 26 us against 45 us) a repair left unfinished for
-  /// several periods led the car off in fast mode, 120 m away from its goal (Monte Carlo car
-  /// worlds 31 and 877, which arrive with 512).
+  /// Route guidance: tx2_uav's grid on the car's plane (one level), at most 128 expansions
+  /// per period (bench_plan_step car_2d p99 about 29 us, 42 us with 512; Monte Carlo 1000 of
+  /// 1000 car worlds arrive with either, 999 with 64: a repair that lands late leaves the car
+  /// to and fro in a gap).
   struct GuidanceCapacity : Tx2Uav::GuidanceCapacity {
     static constexpr std::size_t max_levels = 1;
+    static constexpr std::size_t expansions_per_step = 128;
   };
   using Map = VoxelRing<256, 256, 4>;
   using Search = CarSearch<SearchCapacity>;
