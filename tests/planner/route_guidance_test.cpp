@@ -406,6 +406,27 @@ TEST(RouteGuidance, MapChangeRepairsTheRoute) {
   EXPECT_GT(follow(g, map, start, goal), 0.0f);
 }
 
+// The vehicle's own cell closed (it is inside the inflation), and so are the cells north, west
+// and south of it: the route starts from the east neighbour, the one cell it can move to. The
+// north-west one is nearer the goal, but reaching it cuts between two closed cells.
+TEST(RouteGuidance, FromAClosedCellTheRouteStartsWhereTheVehicleCanMove) {
+  HandGrid map = blank(32, 32);
+  const int closed[][2] = {{10, 10}, {10, 11}, {9, 10}, {10, 9}};
+  for (const auto& c : closed) map.set(c[0], c[1], '#');
+  static RouteGuidance<Small> g;
+  const Vec3 p = at_cell(10, 10);
+  ASSERT_NO_FATAL_FAILURE(route_over(g, map, p, at_cell(4, 28)));
+  const cella::GuidanceStep s = g.step(map, p);
+  ASSERT_TRUE(s.guided);
+  int x0, y0, w, h;
+  window_of(g, x0, y0, w, h);
+  const std::vector<int> ref = reference(map, x0, y0, w, h, 4, 28);
+  auto ref_at = [&](int x, int y) { return ref[static_cast<std::size_t>((y - y0) * w + (x - x0))]; };
+  ASSERT_LT(ref_at(9, 11), ref_at(11, 10));
+  EXPECT_FLOAT_EQ(s.route_left, static_cast<float>(ref_at(11, 10)) / 10.0f);
+  EXPECT_GT(s.target.x(), 10.0f);  // east first, round the closed cells
+}
+
 TEST(RouteGuidance, CellBlockedOffTheRouteStartsNoSearch) {
   HandGrid map = wall_map();
   static RouteGuidance<Small> g;

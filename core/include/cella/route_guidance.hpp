@@ -513,8 +513,9 @@ class RouteGuidance {
       last_kx_ = vx, last_ky_ = vy;
     }
   }
-  // The cell the search settles: the vehicle's, or when that is closed its open neighbour of
-  // least cost. O(1).
+  // The cell the search settles: the vehicle's, or when that is closed the neighbour it can
+  // move to (no diagonal past a closed side, as every route move) of least move plus cost.
+  // O(1).
   void pick_start(const Vec3& p) {
     const std::int32_t vx = key(p.x()), vy = key(p.y());
     have_start_ = false;
@@ -527,11 +528,12 @@ class RouteGuidance {
     std::uint32_t best = kInfinite;
     for (int dy = -1; dy <= 1; ++dy)
       for (int dx = -1; dx <= 1; ++dx) {
-        const std::int32_t nx = vx + dx, ny = vy + dy;
-        if ((dx == 0 && dy == 0) || !open(nx, ny)) continue;
-        const std::size_t s = slot(nx, ny);
-        if (!have_start_ || cells_[s].g < best) {
-          best = cells_[s].g;
+        const std::uint32_t c = (dx == 0 && dy == 0) ? kInfinite : move_cost(vx, vy, dx, dy);
+        if (c == kInfinite) continue;
+        const std::size_t s = slot(vx + dx, vy + dy);
+        const std::uint32_t via = add(c, cells_[s].g);
+        if (!have_start_ || via < best) {
+          best = via;
           start_ = s;
           have_start_ = true;
         }
