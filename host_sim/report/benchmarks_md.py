@@ -200,7 +200,11 @@ LIMITS = [
                    "walked/optimal": "The vehicle sees only the cells within its sensor radius and takes the "
                                      "unknown as free, as D* Lite does, which walks 1.1 to 2.6 times the optimal "
                                      "length on the same problems (the online table): a dead end seen late is "
-                                     "walked into and out of, and a long detour weighs fully in the mean.",
+                                     "walked into and out of, and a long detour weighs fully in the mean. "
+                                     "The route guidance also learns the map late: it reads it through at "
+                                     "most 64 map queries per period (`plan_step`'s "
+                                     "`guidance_map_queries_*`), so a wall in sight enters the route a few "
+                                     "periods after the sensor saw it.",
                    "D* Lite": "Cell A*'s step p99 is the route guidance's repair: on these maps the guidance "
                               "is D* Lite itself at one cell per map cell (its 1024 x 1024 window holds the "
                               "whole map), up to 512 expansions in a period where the map cut the route, while "
