@@ -203,8 +203,9 @@ LIMITS = [
                                      "walked into and out of, and a long detour weighs fully in the mean. "
                                      "The route guidance also learns the map late: it reads it through at "
                                      "most 64 map queries per period (`plan_step`'s "
-                                     "`guidance_map_queries_*`), so a wall in sight enters the route a few "
-                                     "periods after the sensor saw it.",
+                                     "`guidance_map_queries_*`), up to 6 per cell and level, so one sweep "
+                                     "of the cells near the vehicle takes several periods and a wall in "
+                                     "sight enters the route that much later.",
                    "D* Lite": "Cell A*'s step p99 is the route guidance's repair: on these maps the guidance "
                               "is D* Lite itself at one cell per map cell (its 1024 x 1024 window holds the "
                               "whole map), up to 512 expansions in a period where the map cut the route, while "

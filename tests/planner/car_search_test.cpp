@@ -352,7 +352,6 @@ TEST(CarSearch, RandomWorldsNeverCommitIntoTheInflation) {
 // never turns. L to the segment is the distance to the start there: the car comes round.
 TEST(CarSearch, ACarFacingAwayFromItsGoalTurnsRound) {
   auto map = make_world<WallWorld>();
-  map->clear();
   auto nav = std::make_unique<CarNav>();
   const Vec3 start(5.0f, 0.0f, 1.0f), goal(0.5f, 0.0f, 1.0f);
   const auto run = cella::test::drive(*nav, *map, start, 0.0f, goal, 1500);

@@ -132,9 +132,8 @@ struct Tx2Car {
     static constexpr std::size_t visit_slots = 4096;
   };
   /// Route guidance: tx2_uav's grid on the car's plane (one level), at most 128 expansions
-  /// per period (bench_plan_step car_2d p99 about 29 us, 42 us with 512; Monte Carlo 1000 of
-  /// 1000 car worlds arrive with either, 999 with 64: a repair that lands late leaves the car
-  /// to and fro in a gap).
+  /// per period: bench_plan_step car_2d p99 27-33 us against 39-47 us with 512 (7 runs each);
+  /// Monte Carlo car worlds (bench_monte_carlo, 1000): 999 arrive, 1000 with 512.
   struct GuidanceCapacity : Tx2Uav::GuidanceCapacity {
     static constexpr std::size_t max_levels = 1;
     static constexpr std::size_t expansions_per_step = 128;
